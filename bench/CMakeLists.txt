@@ -1,0 +1,11 @@
+# Benchmarks print figures side by side with the peers; they are programs, never timed tests.
+find_package(CGAL QUIET)
+if(CGAL_FOUND)
+  file(GLOB DYNREMESH_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+  if(DYNREMESH_BENCH_SOURCES)
+    add_executable(dynremesh_bench ${DYNREMESH_BENCH_SOURCES})
+    target_link_libraries(dynremesh_bench PRIVATE dynremesh_core CGAL::CGAL CLI11::CLI11)
+  endif()
+else()
+  message(STATUS "CGAL not found: the side-by-side benchmark is not built")
+endif()

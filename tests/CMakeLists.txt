@@ -1,0 +1,13 @@
+# One GoogleTest binary; every tests/*.cpp file is part of it. Tests find the shared meshes
+# through DYNREMESH_MESH_DIR (default: ../shared/meshes next to the repository).
+file(GLOB DYNREMESH_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(dynremesh_tests ${DYNREMESH_TEST_SOURCES})
+target_link_libraries(dynremesh_tests PRIVATE dynremesh_core GTest::gtest GTest::gtest_main)
+get_filename_component(DYNREMESH_DEFAULT_MESH_DIR "${PROJECT_SOURCE_DIR}/../shared/meshes" ABSOLUTE)
+set(DYNREMESH_MESH_DIR "${DYNREMESH_DEFAULT_MESH_DIR}" CACHE PATH "Folder of the shared test meshes")
+target_compile_definitions(dynremesh_tests PRIVATE
+  DYNREMESH_MESH_DIR="${DYNREMESH_MESH_DIR}"
+  DYNREMESH_CLI="$<TARGET_FILE:dynremesh>")
+add_dependencies(dynremesh_tests dynremesh)
+include(GoogleTest)
+gtest_discover_tests(dynremesh_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
