@@ -1,7 +1,10 @@
 #include "core/quality.h"
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -72,6 +75,21 @@ std::size_t count_faces(const Mesh& mesh) {
   for ([[maybe_unused]] const auto f : mesh.faces()) ++n;
   return n;
 }
+
+// Logs the time since the previous call at debug level (cheap, and the only way to see where a
+// slow report spends its time).
+class StageTimer {
+ public:
+  void done(const char* stage) {
+    const auto now = std::chrono::steady_clock::now();
+    spdlog::debug("quality: {} took {:.3f} s", stage,
+                  std::chrono::duration<double>(now - last_).count());
+    last_ = now;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
 
 double percent(std::size_t part, std::size_t whole) {
   return whole == 0 ? 0.0 : 100.0 * static_cast<double>(part) / static_cast<double>(whole);
@@ -320,14 +338,17 @@ TopologySummary topology_summary(const Mesh& mesh) {
 
 QualityReport quality(const Mesh& original, const Mesh& result, std::optional<double> target_edge,
                       const QualityOptions& options) {
+  StageTimer timer;
   QualityReport r;
   r.target_edge = target_edge;
   r.original = element_quality(original, target_edge);
   r.result = element_quality(result, target_edge);
+  timer.done("element statistics");
 
   // One tree per mesh, shared by the distance, normal and self-intersection queries.
   const AabbTree original_tree(original);
   const AabbTree result_tree(result);
+  timer.done("AABB trees");
 
   // Distances, both ways.
   r.bbox_diagonal = bbox_diagonal(original);
@@ -336,6 +357,7 @@ QualityReport quality(const Mesh& original, const Mesh& result, std::optional<do
       directed_distance(result, original_tree, r.bbox_diagonal, options, sum_sqr_forward);
   r.original_to_result =
       directed_distance(original, result_tree, r.bbox_diagonal, options, sum_sqr_backward);
+  timer.done("distances");
   r.hausdorff = std::max(r.result_to_original.max, r.original_to_result.max);
   const std::size_t n_all = r.result_to_original.area_samples +
                             r.result_to_original.vertex_samples +
@@ -368,6 +390,8 @@ QualityReport quality(const Mesh& original, const Mesh& result, std::optional<do
   }
   r.mean_normal_deviation = total_weight > 0.0 ? weighted_deviation / total_weight : 0.0;
 
+  timer.done("normals");
+
   // Topology.
   r.original_topology = topology_summary(original);
   r.result_topology = topology_summary(result);
@@ -379,6 +403,7 @@ QualityReport quality(const Mesh& original, const Mesh& result, std::optional<do
     r.original_topology.self_intersections = count_self_intersections(original, original_tree);
     r.result_topology.self_intersections = count_self_intersections(result, result_tree);
   }
+  timer.done("topology");
   return r;
 }
 
