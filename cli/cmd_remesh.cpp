@@ -1,0 +1,131 @@
+// `dynremesh remesh IN OUT`: dynamic remeshing of a mesh over itself (M0 = D), thesis Chapter 3.
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include "cli/command.h"
+#include "core/errors.h"
+#include "core/io.h"
+#include "core/quality.h"
+#include "core/remesher.h"
+
+namespace dynremesh::cli {
+namespace {
+
+struct RemeshOptions {
+  std::string input, output, stats;
+  std::optional<double> target_edge, target_edge_rel, eps_min, eps_max;
+  int iterations = 10;
+  bool until_converged = false;
+  bool progress = false;
+  bool repair = false;
+  bool uniform_weights = false;
+  double lambda = RemeshParams{}.lambda;
+};
+
+EdgeTargets targets_from(const RemeshOptions& o, const Domain& d) {
+  const int given = o.target_edge.has_value() + o.target_edge_rel.has_value() +
+                    (o.eps_min.has_value() || o.eps_max.has_value());
+  if (given != 1)
+    throw InputError(
+        "give exactly one of --target-edge L, --target-edge-rel F, or --eps-min/--eps-max");
+  if (o.target_edge) return EdgeTargets::from_length(*o.target_edge);
+  if (o.target_edge_rel) return EdgeTargets::from_length(*o.target_edge_rel * d.mean_edge_length());
+  if (!o.eps_min || !o.eps_max) throw InputError("--eps-min and --eps-max go together");
+  return EdgeTargets::from_band(*o.eps_min, *o.eps_max);
+}
+
+void print_progress(const ChangeSet& cs, int total) {
+  const int width = 30;
+  const int filled = std::min(width, cs.iteration * width / std::max(1, total));
+  std::fprintf(stderr, "\r[%.*s%*s] %d/%d  %zu faces  %zu splits %zu collapses %zu flips", filled,
+               "##############################", width - filled, "", cs.iteration, total,
+               cs.num_faces, cs.counts.splits, cs.counts.collapses, cs.counts.flips);
+  std::fflush(stderr);
+}
+
+void run_remesh(const RemeshOptions& o) {
+  LoadOptions load;
+  load.repair = o.repair;
+  LoadedMesh loaded = load_mesh(o.input, load);
+  Mesh original = loaded.mesh;  // kept for the quality report
+  Domain probe(loaded.mesh);
+  RemeshParams params;
+  params.targets = targets_from(o, probe);
+  params.lambda = o.lambda;
+  params.uniform_weights = o.uniform_weights;
+  if (!(params.lambda > 0 && params.lambda <= 1)) throw InputError("--lambda must be in (0, 1]");
+
+  const auto t0 = std::chrono::steady_clock::now();
+  Remesher remesher(std::move(loaded.mesh), params);
+  Remesher::RunOptions run;
+  run.max_iterations = o.iterations;
+  run.until_converged = o.until_converged;
+  const bool bar = o.progress && isatty(STDERR_FILENO);
+  if (o.progress)
+    run.progress = [&](const ChangeSet& cs) {
+      if (bar) {
+        print_progress(cs, o.iterations);
+      } else {
+        std::cerr << "iteration " << cs.iteration << ": " << cs.num_faces << " faces, "
+                  << cs.counts.splits << " splits, " << cs.counts.collapses << " collapses, "
+                  << cs.counts.flips << " flips, " << cs.counts.moves << " moves\n";
+      }
+    };
+  const int done = remesher.run(run);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (bar) std::cerr << "\n";
+
+  const Mesh result = remesher.result();
+  write_mesh(result, o.output);
+  QualityReport report = quality(original, result, params.targets.target());
+  nlohmann::json j = report.to_json();
+  j["remesh"] = {{"iterations", done},
+                 {"converged", remesher.converged()},
+                 {"seconds", seconds},
+                 {"eps_min", params.targets.eps_min},
+                 {"eps_max", params.targets.eps_max},
+                 {"target_edge", params.targets.target()}};
+  if (!o.stats.empty()) {
+    std::ofstream out(o.stats);
+    if (!out) throw InputError(o.stats + ": cannot write the stats file");
+    out << j.dump(2) << "\n";
+  }
+  std::cout << j.dump(2) << "\n";
+}
+
+void setup_remesh(CLI::App& app) {
+  auto o = std::make_shared<RemeshOptions>();
+  CLI::App* sub = app.add_subcommand("remesh", "Remesh IN to the target edge length, write OUT");
+  sub->add_option("input", o->input, "Input mesh (obj, off, ply, stl)")->required();
+  sub->add_option("output", o->output, "Output mesh (obj, off, ply)")->required();
+  sub->add_option("--target-edge", o->target_edge, "Target edge length L (band 4/5 L .. 4/3 L)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--target-edge-rel", o->target_edge_rel,
+                  "Target edge length as a multiple of the input's mean edge length")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--eps-min", o->eps_min, "Collapse edges shorter than this");
+  sub->add_option("--eps-max", o->eps_max, "Split edges longer than this (> 2 eps-min)");
+  sub->add_option("--iterations", o->iterations, "Maximum number of iterations")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  sub->add_flag("--until-converged", o->until_converged, "Stop early once converged");
+  sub->add_option("--stats", o->stats, "Write the quality report (JSON) to this file");
+  sub->add_flag("--progress", o->progress, "Show progress on stderr");
+  sub->add_flag("--repair", o->repair, "Repair input defects instead of refusing the file");
+  sub->add_option("--lambda", o->lambda, "Relaxation step (0, 1]")->capture_default_str();
+  sub->add_flag("--uniform-weights", o->uniform_weights,
+                "Uniform umbrella weights instead of covered-area weights");
+  sub->callback([o] { run_remesh(*o); });
+}
+
+const CommandRegistrar registrar{"remesh", setup_remesh};
+
+}  // namespace
+}  // namespace dynremesh::cli

@@ -1,0 +1,151 @@
+#include "core/coverage.h"
+
+#include <algorithm>
+
+namespace dynremesh {
+
+namespace {
+Coverage merged(const Coverage& a, const Coverage& b) {
+  Coverage c;
+  std::set_union(a.faces.begin(), a.faces.end(), b.faces.begin(), b.faces.end(),
+                 std::back_inserter(c.faces));
+  c.area = a.area + b.area;
+  return c;
+}
+
+bool bbox_overlap(const Vec2 (&a)[3], const Vec2 (&b)[3]) {
+  for (int axis = 0; axis < 2; ++axis) {
+    const double amin = std::min({a[0][axis], a[1][axis], a[2][axis]});
+    const double amax = std::max({a[0][axis], a[1][axis], a[2][axis]});
+    const double bmin = std::min({b[0][axis], b[1][axis], b[2][axis]});
+    const double bmax = std::max({b[0][axis], b[1][axis], b[2][axis]});
+    if (amax < bmin || bmax < amin) return false;
+  }
+  return true;
+}
+}  // namespace
+
+double measure_coverage(const Domain& d, const LocalParam& param, const Vec2 (&tri)[3],
+                        Coverage& out) {
+  out.faces.clear();
+  out.area = 0;
+  const double tri_area = 0.5 * orient2d(tri[0], tri[1], tri[2]);
+  if (!(tri_area > 0)) return 1.0;  // degenerate (e.g. just split): covers nothing (thesis 3.2)
+  double covered = 0;
+  for (int i = 0; i < param.num_faces(); ++i) {
+    Vec2 t[3];
+    param.triangle(i, t);
+    if (!bbox_overlap(tri, t)) continue;
+    const double a = clipped_area(t, tri);
+    if (a <= 0) continue;
+    const double face_area_2d = 0.5 * orient2d(t[0], t[1], t[2]);
+    out.faces.push_back(param.domain_face(i));
+    out.area += d.area(param.domain_face(i)) * (a / face_area_2d);
+    covered += a;
+  }
+  return covered / tri_area;  // faces() of a LocalParam are sorted, so out.faces is too
+}
+
+CoverageStore::CoverageStore(Mesh& mesh) : mesh_(mesh) { mesh_.add_property(prop_, "coverage"); }
+CoverageStore::~CoverageStore() { mesh_.remove_property(prop_); }
+
+double CoverageStore::ring_area(VertexHandle v) const {
+  double sum = 0;
+  for (auto f : mesh_.vf_range(v)) sum += coverage(f).area;
+  return sum;
+}
+
+void CoverageStore::ring_faces(VertexHandle v, std::vector<int>& out) const {
+  for (auto f : mesh_.vf_range(v)) {
+    const auto& c = coverage(f).faces;
+    out.insert(out.end(), c.begin(), c.end());
+  }
+}
+
+void CoverageStore::post_move(const OpData&) {
+  for (auto& [f, c] : pending_) set(f, std::move(c));
+  pending_.clear();
+}
+
+bool CoverageStore::pre_split(const OpData& d) {
+  const auto h = mesh_.halfedge_handle(d.edge, 0);
+  const auto o = mesh_.opposite_halfedge_handle(h);
+  saved_[0] = mesh_.is_boundary(h) ? Coverage{} : coverage(mesh_.face_handle(h));
+  saved_[1] = mesh_.is_boundary(o) ? Coverage{} : coverage(mesh_.face_handle(o));
+  return true;
+}
+
+void CoverageStore::post_split(const OpData& d) {
+  // The new vertex sits on its parent, so the faces holding both are degenerate and cover
+  // nothing; each other face is its pre-split face and keeps that face's set (thesis 3.2).
+  const VertexHandle parent = d.vertex;
+  for (auto f : mesh_.vf_range(d.new_vertex)) {
+    bool has_parent = false, has_c = false;
+    for (auto v : mesh_.fv_range(f)) {
+      has_parent |= v == parent;
+      has_c |= v == d.quad[2];
+    }
+    if (has_parent) {
+      set(f, Coverage{});
+    } else {
+      set(f, has_c ? saved_[0] : saved_[1]);
+    }
+  }
+}
+
+bool CoverageStore::pre_collapse(const OpData& d) {
+  for (int k = 0; k < 2; ++k)
+    saved_[k] = d.removed_faces[k].is_valid() ? coverage(d.removed_faces[k]) : Coverage{};
+  return true;
+}
+
+void CoverageStore::post_collapse(const OpData& d) {
+  // The removed triangles hand their domain triangles to their neighbours around the kept
+  // vertex (thesis 3.2); the relaxation of the kept vertex right after refines them.
+  const VertexHandle kept = d.quad[1];
+  for (int k = 0; k < 2; ++k) {
+    const VertexHandle opposite = d.quad[2 + k];
+    if (!opposite.is_valid() || saved_[k].faces.empty()) continue;
+    for (auto f : mesh_.vf_range(kept)) {
+      bool has_opposite = false;
+      for (auto v : mesh_.fv_range(f)) has_opposite |= v == opposite;
+      if (!has_opposite) continue;
+      Coverage half = saved_[k];
+      half.area *= 0.5;  // two neighbours share the removed triangle's area
+      set(f, merged(coverage(f), half));
+    }
+  }
+}
+
+bool CoverageStore::pre_flip(const OpData& d) {
+  const auto h = mesh_.halfedge_handle(d.edge, 0);
+  saved_[0] = coverage(mesh_.face_handle(h));
+  saved_[1] = coverage(mesh_.face_handle(mesh_.opposite_halfedge_handle(h)));
+  return true;
+}
+
+void CoverageStore::post_flip(const OpData& d) {
+  // Both new triangles lie in the union of the old pair: each gets the union with half the area.
+  Coverage both = merged(saved_[0], saved_[1]);
+  both.area *= 0.5;
+  const auto h = mesh_.halfedge_handle(d.edge, 0);
+  set(mesh_.face_handle(h), both);
+  set(mesh_.face_handle(mesh_.opposite_halfedge_handle(h)), both);
+}
+
+void CoverageStore::post_face_split(const OpData& d) {
+  // Three children share the parent's set; the area is split by their 3D areas.
+  std::vector<FaceHandle> children(mesh_.vf_range(d.new_vertex).begin(),
+                                   mesh_.vf_range(d.new_vertex).end());
+  Coverage parent;
+  for (auto f : children) parent = merged(parent, coverage(f));
+  double total = 0;
+  for (auto f : children) total += mesh_.calc_face_area(f);
+  for (auto f : children) {
+    Coverage c = parent;
+    c.area = total > 0 ? parent.area * mesh_.calc_face_area(f) / total : parent.area / 3;
+    set(f, std::move(c));
+  }
+}
+
+}  // namespace dynremesh

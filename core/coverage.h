@@ -1,0 +1,60 @@
+#pragma once
+// C(Delta) (thesis 3.1): for every triangle of M, the set of domain triangles it covers in the
+// parameter plane, and the 3D area of D under it. The area weights of the relaxation operator
+// come from here. Kept up to date as a Hub client: moves recompute the 1-ring in the vertex's
+// local parameterization; splits, collapses and flips reassign sets as the thesis describes (3.2).
+//
+// Beyond the thesis: A(Delta) is the area of D actually under Delta (domain triangles clipped to
+// Delta in the parameter plane), not the whole area of every touched domain triangle, so the
+// weights do not jump when a corner of Delta crosses a domain edge.
+#include <vector>
+
+#include "core/dynamic.h"
+#include "core/local_param.h"
+
+namespace dynremesh {
+
+struct Coverage {
+  std::vector<int> faces;  // C(Delta): D faces, sorted
+  double area = 0;         // 3D area of D covered by Delta
+};
+
+// Measures the coverage of the parameter triangle `tri` in `param`. Returns the fraction of the
+// triangle's parameter area that lies inside the local domain (1 when the domain covers it).
+double measure_coverage(const Domain& d, const LocalParam& param, const Vec2 (&tri)[3],
+                        Coverage& out);
+
+class CoverageStore : public InfoBase {
+ public:
+  explicit CoverageStore(Mesh& mesh);
+  ~CoverageStore() override;
+
+  const Coverage& coverage(FaceHandle f) const { return mesh_.property(prop_, f); }
+  void set(FaceHandle f, Coverage c) { mesh_.property(prop_, f) = std::move(c); }
+  // Sum of A over the faces around v: the relaxation weight of neighbour v.
+  double ring_area(VertexHandle v) const;
+  // C(Delta) of all faces around v, merged (seeds of v's minimal local domain).
+  void ring_faces(VertexHandle v, std::vector<int>& out) const;
+
+  // The moved vertex's faces get the coverage the relaxation measured (pending_ is filled by it
+  // just before Dynamic::move).
+  void set_pending(std::vector<std::pair<FaceHandle, Coverage>> pending) {
+    pending_ = std::move(pending);
+  }
+  void post_move(const OpData& d) override;
+  bool pre_split(const OpData& d) override;
+  void post_split(const OpData& d) override;
+  bool pre_collapse(const OpData& d) override;
+  void post_collapse(const OpData& d) override;
+  bool pre_flip(const OpData& d) override;
+  void post_flip(const OpData& d) override;
+  void post_face_split(const OpData& d) override;
+
+ private:
+  Mesh& mesh_;
+  OpenMesh::FPropHandleT<Coverage> prop_;
+  std::vector<std::pair<FaceHandle, Coverage>> pending_;
+  std::array<Coverage, 2> saved_;  // coverage of the faces an operation replaces
+};
+
+}  // namespace dynremesh

@@ -1,0 +1,27 @@
+#pragma once
+// Dynamic Connectivity Meshes (thesis 3.2): edge splits above eps_max, half-edge collapses below
+// eps_min, and flips that lower the valence excess. Each operator goes through Dynamic; the
+// vertices an operation touched are relaxed and their edges flip-tested right away (3.2).
+//
+// The strategies (which edge, which direction, whether a flip helps) live here and not in Hub
+// clients: thesis A.1 separates influencing the optimisation from keeping data up to date, and a
+// Hub veto would also block forced flips such as the one inside a 1-to-4 split.
+#include "core/remesh_context.h"
+
+namespace dynremesh {
+
+// Splits every edge longer than eps_max (new edges included) with the new vertex on its parent.
+void split_long_edges(RemeshContext& ctx);
+// Collapses every edge shorter than eps_min when the result stays 2-manifold, keeps D's boundary,
+// folds nothing over, and makes no edge longer than eps_max.
+void collapse_short_edges(RemeshContext& ctx);
+// One pass of valence-balancing flips over all edges.
+void flip_edges(RemeshContext& ctx);
+
+// The single-edge tests, exposed for the tests and for other strategies (features, regions).
+bool flip_improves_valence(const RemeshContext& ctx, EdgeHandle e);
+bool flip_keeps_geometry(const RemeshContext& ctx, EdgeHandle e);
+bool collapse_allowed(RemeshContext& ctx, HalfedgeHandle h);
+bool try_flip(RemeshContext& ctx, EdgeHandle e);
+
+}  // namespace dynremesh

@@ -1,0 +1,44 @@
+#pragma once
+// The domain D: the input mesh, fixed while M is remeshed over it. Flat per-face arrays (corners,
+// neighbours across edges, normals, areas) make the hot paths (link lifting, local domain growth)
+// cheap and keep D's handles stable: D is never garbage collected.
+#include <array>
+#include <vector>
+
+#include "core/mesh.h"
+
+namespace dynremesh {
+
+class Domain {
+ public:
+  explicit Domain(Mesh mesh);
+
+  const Mesh& mesh() const { return mesh_; }
+  int num_faces() const { return static_cast<int>(corners_.size()); }
+
+  // Corner vertex indices of face f in its halfedge order.
+  const std::array<int, 3>& corners(int f) const { return corners_[f]; }
+  // The face across the edge (corner k, corner k+1) of f, or -1 on D's boundary.
+  int neighbor(int f, int k) const { return neighbors_[f][k]; }
+  const Vec3& normal(int f) const { return normals_[f]; }  // unit length (zero if degenerate)
+  double area(int f) const { return areas_[f]; }
+  Vec3 centroid(int f) const;
+  const Vec3& point(int v) const { return mesh_.point(VertexHandle(v)); }
+  bool is_boundary_vertex(int v) const { return mesh_.is_boundary(VertexHandle(v)); }
+  // Faces around D vertex v (one-ring), in circulator order.
+  const std::vector<int>& vertex_faces(int v) const { return vertex_faces_[v]; }
+  double bbox_diagonal() const { return diagonal_; }
+  double mean_edge_length() const { return mean_edge_; }
+
+ private:
+  Mesh mesh_;
+  std::vector<std::array<int, 3>> corners_;
+  std::vector<std::array<int, 3>> neighbors_;
+  std::vector<Vec3> normals_;
+  std::vector<double> areas_;
+  std::vector<std::vector<int>> vertex_faces_;
+  double diagonal_ = 0;
+  double mean_edge_ = 0;
+};
+
+}  // namespace dynremesh

@@ -1,0 +1,82 @@
+#pragma once
+// Local parameterizations (thesis 3.1): a piecewise linear map Phi from a small disk-like set of
+// domain triangles D_L (the local domain) to the plane. Through the link, a vertex of M and its
+// 1-ring map to the plane too, where the relaxation operator works in 2D.
+//
+// A LocalParam is immutable once built and shared (std::shared_ptr) between the vertices that use
+// it, so caching costs one pointer per vertex and a split vertex inherits its parent's map.
+#include <memory>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "core/domain.h"
+#include "core/geometry.h"
+#include "core/link.h"
+
+namespace dynremesh {
+
+class LocalParam {
+ public:
+  enum class Kind { Projection, ShapePreserving, Circle };
+
+  Kind kind() const { return kind_; }
+  const std::vector<int>& faces() const { return faces_; }  // D faces, sorted
+  int num_faces() const { return static_cast<int>(faces_.size()); }
+  bool contains_face(int d_face) const { return local_face(d_face) >= 0; }
+  int local_face(int d_face) const;
+  int local_vertex(int d_vertex) const;
+  // The 2D triangle of local face i.
+  void triangle(int i, Vec2 (&t)[3]) const;
+  int domain_face(int i) const { return faces_[i]; }
+
+  // Phi of a link point; nullopt when the point is outside the local domain. A point on an edge
+  // or vertex of D maps through any local triangle that shares that edge or vertex.
+  std::optional<Vec2> map(const Domain& d, const LinkPoint& lp) const;
+  // Phi^-1: the link point of a parameter point, or nullopt when outside the local domain.
+  std::optional<LinkPoint> locate(const Domain& d, const Vec2& p) const;
+  // Closest point of p on the edges of D's boundary inside the local domain (for boundary
+  // vertices, which slide along D's boundary only); nullopt when the domain has none.
+  std::optional<Vec2> closest_on_domain_boundary(const Domain& d, const Vec2& p) const;
+
+ private:
+  friend class LocalParamBuilder;
+  Kind kind_ = Kind::Projection;
+  std::vector<int> faces_;                         // sorted D face indices
+  std::vector<std::array<int, 3>> local_corners_;  // local vertex indices per face
+  std::vector<int> vertices_;                      // D vertex indices, sorted
+  std::vector<Vec2> uv_;                           // parallel to vertices_
+};
+
+using LocalParamPtr = std::shared_ptr<const LocalParam>;
+
+struct LocalParamOptions {
+  // Below this opening angle of the normal cone of D_L a projection to the fitting plane is used
+  // (cheap and nearly isometric); above it Floater's shape-preserving map (thesis 3.1, Fig. 3.2).
+  double projection_cone_degrees = 25.0;
+  // Local domains larger than this are refused (the vertex is skipped this iteration).
+  int max_faces = 4000;
+  // Map the boundary of D_L to a circle instead of projecting it to a plane: always valid (Tutte),
+  // used after repeated failures (thesis 3.1).
+  bool circle_boundary = false;
+};
+
+enum class LocalParamStatus { Ok, NotDisk, TooLarge, Folded };
+
+struct LocalParamResult {
+  LocalParamPtr param;
+  LocalParamStatus status = LocalParamStatus::Ok;
+};
+
+// Builds the minimal local domain around `center` (a point of D): grows a connected set of D faces
+// outward from `start` (nearest face centroids first, so the domain stays a small geodesic disk)
+// until it contains every face in `required`, makes sure it is a topological disk, and
+// parameterizes it.
+LocalParamResult build_local_param(const Domain& d, const Vec3& center, std::span<const int> start,
+                                   std::span<const int> required, const LocalParamOptions& opt);
+
+// The faces of D that contain a link point: one face inside, two on an edge, the 1-ring on a
+// vertex (D_L^v in the thesis, Fig. 3.1).
+std::vector<int> faces_containing(const Domain& d, const LinkPoint& lp);
+
+}  // namespace dynremesh

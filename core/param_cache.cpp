@@ -1,0 +1,68 @@
+#include "core/param_cache.h"
+
+#include <spdlog/spdlog.h>
+
+namespace dynremesh {
+
+LocalParamCache::LocalParamCache(Mesh& mesh, const Domain& domain, LocalParamOptions options)
+    : mesh_(mesh), domain_(domain), options_(options) {
+  mesh_.add_property(prop_, "local_param");
+}
+
+LocalParamCache::~LocalParamCache() { mesh_.remove_property(prop_); }
+
+const LocalParam* LocalParamCache::get(VertexHandle v, const Vec3& center,
+                                       std::span<const int> start, std::span<const int> required,
+                                       bool force_rebuild) {
+  Entry& entry = mesh_.property(prop_, v);
+  if (entry.param && !force_rebuild) {
+    bool covers = true;
+    for (int f : required)
+      if (!entry.param->contains_face(f)) {
+        covers = false;
+        break;
+      }
+    for (int f : start)
+      if (covers && !entry.param->contains_face(f)) covers = false;
+    if (covers) {
+      ++stats_.hits;
+      return entry.param.get();
+    }
+  }
+  ++stats_.misses;
+  LocalParamOptions opt = options_;
+  opt.circle_boundary = entry.failures >= kCircleAfterFailures;
+  // When rebuilding because the old map was too small, keep its faces: the new map must contain
+  // them (the thesis only ever adds domain triangles to a vertex's local domain).
+  std::vector<int> needed(required.begin(), required.end());
+  if (entry.param && force_rebuild) {
+    for (int f : entry.param->faces()) {
+      needed.push_back(f);
+      for (int k = 0; k < 3; ++k)
+        if (int g = domain_.neighbor(f, k); g >= 0) needed.push_back(g);
+    }
+  }
+  auto result = build_local_param(domain_, center, start, needed, opt);
+  if (!result.param) {
+    spdlog::trace("local parameterization of vertex {} failed: status {}, {} required faces",
+                  v.idx(), static_cast<int>(result.status), needed.size());
+    ++stats_.failures;
+    ++entry.failures;
+    return nullptr;
+  }
+  entry.failures = 0;
+  entry.param = std::move(result.param);
+  return entry.param.get();
+}
+
+void LocalParamCache::post_split(const OpData& d) {
+  mesh_.property(prop_, d.new_vertex) = Entry{mesh_.property(prop_, d.vertex).param, 0};
+}
+
+void LocalParamCache::post_collapse(const OpData& d) { drop(d.vertex); }
+
+void LocalParamCache::post_face_split(const OpData& d) {
+  mesh_.property(prop_, d.new_vertex) = Entry{};
+}
+
+}  // namespace dynremesh

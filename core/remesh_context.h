@@ -1,0 +1,37 @@
+#pragma once
+// The pieces of engine state the relaxation and DCM modules work on, by reference. The Remesher
+// owns them; the free functions in relaxation.h and dcm.h only borrow them.
+#include "core/change_set.h"
+#include "core/coverage.h"
+#include "core/domain.h"
+#include "core/dynamic.h"
+#include "core/param_cache.h"
+#include "core/remesh_params.h"
+#include "core/valence_store.h"
+
+namespace dynremesh {
+
+struct RemeshContext {
+  const Domain& domain;
+  Mesh& mesh;
+  LinkProperty link;
+  Dynamic& dynamic;
+  CoverageStore& coverage;
+  LocalParamCache& cache;
+  ValenceStore& valence;
+  const RemeshParams& params;
+  StepCounts counts;
+  double max_relaxation = 0;
+
+  const LinkPoint& link_of(VertexHandle v) const { return mesh.property(link, v); }
+  // The unit normal of D under a link point (the face normal of its D triangle).
+  const Vec3& domain_normal(VertexHandle v) const { return domain.normal(link_of(v).face); }
+};
+
+// True when the 3D triangle (a, b, c) of M faces the same way as D under its corners: the normal
+// check that vetoes fold-overs (our addition to the thesis; the peers' fold-overs come from the
+// lack of it). A degenerate triangle does not pass.
+bool faces_like_domain(const RemeshContext& ctx, const Vec3& a, const Vec3& b, const Vec3& c,
+                       VertexHandle va, VertexHandle vb, VertexHandle vc);
+
+}  // namespace dynremesh

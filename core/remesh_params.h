@@ -1,0 +1,42 @@
+#pragma once
+// Parameters of the dynamic remesher (thesis 3.1-3.2).
+#include <functional>
+#include <optional>
+
+#include "core/link.h"
+#include "core/local_param.h"
+
+namespace dynremesh {
+
+// The edge-length band of DCM: edges shorter than eps_min collapse, longer than eps_max split.
+// Given explicitly, eps_max > 2 eps_min is required, or a split would make two edges that are
+// too short (thesis 3.2). Given as a target length L, the band is (4/5 L, 4/3 L), the choice of
+// Botsch & Kobbelt that the peers use: there the collapse test "no new edge longer than eps_max"
+// keeps the split halves from collapsing back.
+struct EdgeTargets {
+  double eps_min = 0, eps_max = 0;
+  bool from_target_length = false;
+
+  static EdgeTargets from_length(double target);
+  static EdgeTargets from_band(double eps_min, double eps_max);
+  // The edge length the band aims at.
+  double target() const;
+  // Throws InputError naming the violated condition.
+  void validate() const;
+};
+
+struct RemeshParams {
+  EdgeTargets targets;
+  double lambda = 1.0;           // umbrella step p <- p + lambda U(p), 0 < lambda <= 1
+  bool uniform_weights = false;  // thesis default: area weights (Fig. 3.3)
+  int max_step_halvings = 5;     // fold veto: halve a move up to this often, then keep the vertex
+  LocalParamOptions local_param;
+  // Converged when a step changes no connectivity and no vertex moves farther than this fraction
+  // of the target edge length.
+  double convergence_tolerance = 2e-3;
+  // Sizing hook (thesis abstract: a user-defined scalar field): multiplies each neighbour's
+  // relaxation weight. Unset: 1 everywhere.
+  std::function<double(const LinkPoint&)> density;
+};
+
+}  // namespace dynremesh

@@ -1,0 +1,199 @@
+#include "core/remesher.h"
+
+#include <spdlog/spdlog.h>
+
+#include <sstream>
+
+#include "core/dcm.h"
+#include "core/errors.h"
+#include "core/relaxation.h"
+
+namespace dynremesh {
+
+Mesh compact_copy(const Mesh& m) {
+  Mesh out;
+  std::vector<VertexHandle> map(m.n_vertices());
+  for (auto v : m.vertices()) map[v.idx()] = out.add_vertex(m.point(v));
+  for (auto f : m.faces()) {
+    std::vector<VertexHandle> corners;
+    for (auto v : f.vertices()) corners.push_back(map[v.idx()]);
+    out.add_face(corners);
+  }
+  return out;
+}
+
+namespace {
+LinkProperty add_link_property(Mesh& mesh) {
+  LinkProperty link;
+  mesh.add_property(link, "link");
+  return link;
+}
+}  // namespace
+
+Remesher::Remesher(Mesh domain, RemeshParams params)
+    : domain_(std::move(domain)),
+      mesh_(compact_copy(domain_.mesh())),
+      params_(std::move(params)),
+      link_(add_link_property(mesh_)),
+      dynamic_(mesh_, hub_),
+      link_upkeep_(mesh_, link_),
+      recorder_(mesh_) {
+  params_.targets.validate();
+  for (auto v : mesh_.vertices())
+    mesh_.property(link_, v) = link_of_domain_vertex(domain_, v.idx());
+  register_clients();
+  init_identity_coverage();
+}
+
+Remesher::Remesher(Mesh domain, Mesh m0, const std::vector<LinkPoint>& link, RemeshParams params)
+    : domain_(std::move(domain)),
+      mesh_(compact_copy(m0)),
+      params_(std::move(params)),
+      link_(add_link_property(mesh_)),
+      dynamic_(mesh_, hub_),
+      link_upkeep_(mesh_, link_),
+      recorder_(mesh_) {
+  params_.targets.validate();
+  if (link.size() != mesh_.n_vertices()) {
+    std::ostringstream msg;
+    msg << "link has " << link.size() << " points but M0 has " << mesh_.n_vertices() << " vertices";
+    throw InputError(msg.str());
+  }
+  for (auto v : mesh_.vertices()) {
+    const LinkPoint& lp = link[v.idx()];
+    if (!is_valid_link(domain_, lp, 1e-9)) {
+      std::ostringstream msg;
+      msg << "link point of M0 vertex " << v.idx() << " is invalid (face " << lp.face
+          << ", barycentrics " << lp.bary << ")";
+      throw InputError(msg.str());
+    }
+    mesh_.property(link_, v) = normalized(lp);
+    mesh_.set_point(v, lift(domain_, mesh_.property(link_, v)));
+  }
+  register_clients();
+  init_coverage_from_link();
+}
+
+Remesher::~Remesher() = default;
+
+void Remesher::register_clients() {
+  valence_ = std::make_unique<ValenceStore>(mesh_);
+  coverage_ = std::make_unique<CoverageStore>(mesh_);
+  cache_ = std::make_unique<LocalParamCache>(mesh_, domain_, params_.local_param);
+  // Order matters only for data that one client reads from another; none do in post callbacks.
+  hub_.register_callee(&link_upkeep_);
+  hub_.register_callee(valence_.get());
+  hub_.register_callee(coverage_.get());
+  hub_.register_callee(cache_.get());
+  hub_.register_callee(&recorder_);
+}
+
+void Remesher::init_identity_coverage() {
+  // M = D: each M triangle covers exactly its own D triangle.
+  for (auto f : mesh_.faces()) coverage_->set(f, Coverage{{f.idx()}, domain_.area(f.idx())});
+}
+
+void Remesher::init_coverage_from_link() {
+  // For a given M0, measure every triangle in a local parameterization around its corners.
+  for (auto f : mesh_.faces()) {
+    std::vector<int> start, required;
+    std::vector<VertexHandle> corners(f.vertices().begin(), f.vertices().end());
+    Vec3 center(0, 0, 0);
+    for (auto v : corners) {
+      const auto& lp = mesh_.property(link_, v);
+      for (int g : faces_containing(domain_, lp)) required.push_back(g);
+      center += mesh_.point(v) / 3.0;
+    }
+    start.push_back(mesh_.property(link_, corners[0]).face);
+    auto built = build_local_param(domain_, center, start, required, params_.local_param);
+    Coverage c;
+    if (built.param) {
+      Vec2 tri[3];
+      bool mapped = true;
+      for (int k = 0; k < 3; ++k) {
+        auto p = built.param->map(domain_, mesh_.property(link_, corners[k]));
+        if (!p)
+          mapped = false;
+        else
+          tri[k] = *p;
+      }
+      if (mapped) measure_coverage(domain_, *built.param, tri, c);
+    }
+    if (c.faces.empty()) c.area = mesh_.calc_face_area(f);  // fallback: M's own area
+    coverage_->set(f, std::move(c));
+  }
+}
+
+RemeshContext Remesher::context() {
+  return RemeshContext{domain_, mesh_,     link_,   dynamic_, *coverage_,
+                       *cache_, *valence_, params_, {},       0.0};
+}
+
+void Remesher::set_targets(const EdgeTargets& targets) {
+  targets.validate();
+  params_.targets = targets;
+  converged_ = false;
+}
+
+ChangeSet Remesher::step() {
+  recorder_.begin();
+  cache_->reset_stats();
+  RemeshContext ctx = context();
+  split_long_edges(ctx);
+  collapse_short_edges(ctx);
+  flip_edges(ctx);
+  for (std::size_t i = 0; i < mesh_.n_vertices(); ++i) relax_vertex(ctx, VertexHandle(int(i)));
+  dynamic_.end(Op::Move);
+
+  ChangeSet cs = recorder_.finish();
+  cs.iteration = ++iteration_;
+  cs.counts = ctx.counts;
+  cs.counts.cache_hits = cache_->stats().hits;
+  cs.counts.cache_misses = cache_->stats().misses;
+  cs.counts.param_failures = cache_->stats().failures;
+  cs.max_relaxation = ctx.max_relaxation;
+  cs.num_vertices = num_vertices();
+  cs.num_faces = num_faces();
+  converged_ = !cs.topology_changed() &&
+               cs.max_relaxation <= params_.convergence_tolerance * params_.targets.target();
+  spdlog::debug(
+      "iteration {}: {} faces, {} splits, {} collapses, {} flips, {} moves ({} vetoed, {} "
+      "skipped), cache {} hits {} misses {} failures, max move {:.3g}",
+      cs.iteration, cs.num_faces, cs.counts.splits, cs.counts.collapses, cs.counts.flips,
+      cs.counts.moves, cs.counts.vetoed_moves, cs.counts.skipped_vertices, cs.counts.cache_hits,
+      cs.counts.cache_misses, cs.counts.param_failures, cs.max_relaxation);
+  return cs;
+}
+
+RelaxOutcome Remesher::relax(VertexHandle v) {
+  RemeshContext ctx = context();
+  return relax_vertex(ctx, v);
+}
+
+int Remesher::run(const RunOptions& options) {
+  int done = 0;
+  while (done < options.max_iterations) {
+    if (options.cancel && options.cancel->load()) break;
+    ChangeSet cs = step();
+    ++done;
+    if (options.progress) options.progress(cs);
+    if (options.until_converged && converged_) break;
+  }
+  return done;
+}
+
+std::size_t Remesher::num_vertices() const {
+  std::size_t n = 0;
+  for (auto v : mesh_.vertices()) (void)v, ++n;
+  return n;
+}
+
+std::size_t Remesher::num_faces() const {
+  std::size_t n = 0;
+  for (auto f : mesh_.faces()) (void)f, ++n;
+  return n;
+}
+
+Mesh Remesher::result() const { return compact_copy(mesh_); }
+
+}  // namespace dynremesh

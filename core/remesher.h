@@ -1,0 +1,90 @@
+#pragma once
+// The dynamic remesher (thesis Chapter 3): M floats on the fixed domain D through the link, is
+// relaxed in local parameterizations and adapted by DCM, one iteration per step(). Everything a
+// session needs between iterations is held here, so targets may change between steps.
+#include <atomic>
+#include <functional>
+#include <memory>
+
+#include "core/change_set.h"
+#include "core/coverage.h"
+#include "core/domain.h"
+#include "core/dynamic.h"
+#include "core/link_upkeep.h"
+#include "core/param_cache.h"
+#include "core/relaxation.h"
+#include "core/remesh_context.h"
+#include "core/remesh_params.h"
+#include "core/valence_store.h"
+
+namespace dynremesh {
+
+class Remesher {
+ public:
+  // Start with M = D and the identity link.
+  Remesher(Mesh domain, RemeshParams params);
+  // Start from an arbitrary M0 attached to D by the given link (one point per M0 vertex, by
+  // index). M0's positions are replaced by the lifted link points. Throws InputError when a
+  // link point is invalid or the sizes differ.
+  Remesher(Mesh domain, Mesh m0, const std::vector<LinkPoint>& link, RemeshParams params);
+  ~Remesher();
+  Remesher(const Remesher&) = delete;
+  Remesher& operator=(const Remesher&) = delete;
+
+  // One iteration: splits, collapses, flips, then a relaxation sweep over all vertices in index
+  // order. Returns exactly what changed.
+  ChangeSet step();
+
+  struct RunOptions {
+    int max_iterations = 10;
+    bool until_converged = false;  // stop early once converged()
+    std::function<void(const ChangeSet&)> progress;
+    const std::atomic<bool>* cancel = nullptr;  // checked between iterations
+  };
+  // Relaxes one vertex now (the building block of step(); for tests and interactive tools).
+  RelaxOutcome relax(VertexHandle v);
+
+  // Runs steps; returns the number of iterations done.
+  int run(const RunOptions& options);
+
+  bool converged() const { return converged_; }
+  int iteration() const { return iteration_; }
+  void set_targets(const EdgeTargets& targets);  // validated; takes effect at the next step
+  const RemeshParams& params() const { return params_; }
+
+  const Domain& domain() const { return domain_; }
+  const Mesh& mesh() const { return mesh_; }  // may contain deleted elements (stable ids)
+  const LinkPoint& link(VertexHandle v) const { return mesh_.property(link_, v); }
+  Hub& hub() { return hub_; }  // register further clients (skeleton, delta recorder, ...)
+  Dynamic& dynamic() { return dynamic_; }
+  std::size_t num_vertices() const;
+  std::size_t num_faces() const;
+
+  // A compact copy of M with no deleted elements and no engine properties, for output.
+  Mesh result() const;
+
+ private:
+  void register_clients();
+  void init_identity_coverage();
+  void init_coverage_from_link();
+  RemeshContext context();
+
+  Domain domain_;
+  Mesh mesh_;
+  RemeshParams params_;
+  LinkProperty link_;
+  Hub hub_;
+  Dynamic dynamic_;
+  LinkUpkeep link_upkeep_;
+  std::unique_ptr<ValenceStore> valence_;
+  std::unique_ptr<CoverageStore> coverage_;
+  std::unique_ptr<LocalParamCache> cache_;
+  ChangeRecorder recorder_;
+  int iteration_ = 0;
+  bool converged_ = false;
+};
+
+// A compact copy of any mesh (live elements only, renumbered in order, points only).
+Mesh compact_copy(const Mesh& m);
+
+}  // namespace dynremesh
