@@ -6,8 +6,8 @@
 #include <algorithm>
 #include <cctype>
 #include <charconv>
+#include <filesystem>
 #include <fstream>
-#include <sstream>
 
 #include "core/errors.h"
 
@@ -35,12 +35,17 @@ PolygonSoup parse_soup(std::string_view bytes, const std::string& format, const 
 }
 
 std::string read_file(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError(path + ": cannot open file (missing or not a regular file)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open file");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
+  // One allocation of the right size: meshes can be large, and the bytes are parsed in place.
+  std::string bytes(std::filesystem::file_size(path, ec), '\0');
+  in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  bytes.resize(static_cast<std::size_t>(in.gcount()));
   if (in.bad()) throw InputError(path + ": read error");
-  return std::move(buffer).str();
+  return bytes;
 }
 
 }  // namespace

@@ -79,12 +79,15 @@ std::vector<Triangle> triangulate(const PolygonSoup& soup, const std::vector<cha
   triangles.reserve(total);
   for (std::size_t p = 0; p < soup.num_polygons(); ++p) {
     const auto polygon = soup.polygon(p);
-    const std::vector<std::int64_t> corners(
-        polygon.begin(), polygon.begin() + std::min<std::size_t>(polygon.size(), 8));
+    // The first few corners, for the report's samples (built only when a defect is recorded).
+    const auto corners = [&polygon] {
+      return std::vector<std::int64_t>(polygon.begin(),
+                                       polygon.begin() + std::min<std::size_t>(polygon.size(), 8));
+    };
     const auto outside = std::find_if(polygon.begin(), polygon.end(),
                                       [n](std::int64_t i) { return i < 0 || i >= n; });
     if (outside != polygon.end()) {
-      report.out_of_range_indices.add(p, corners);
+      report.out_of_range_indices.add(p, corners());
       if (!options.repair)
         throw InputError(soup.polygon_location(p) + ": face " + std::to_string(p) +
                          " has out-of-range vertex index " + std::to_string(*outside) +
@@ -95,7 +98,7 @@ std::vector<Triangle> triangulate(const PolygonSoup& soup, const std::vector<cha
     if (std::any_of(polygon.begin(), polygon.end(), [&](std::int64_t i) { return bad_point[i]; }))
       continue;  // repair mode: faces on NaN/Inf vertices are dropped with them
     if (polygon.size() < 3) {
-      report.zero_area_faces.add(p, corners);
+      report.zero_area_faces.add(p, corners());
       continue;
     }
     if (polygon.size() > 3) ++report.polygons_triangulated;
@@ -313,6 +316,9 @@ Mesh build_openmesh(const std::vector<Triangle>& triangles, const std::vector<Ve
     for (std::uint32_t v : t.v) used[v] = 1;
   report.isolated_vertices =
       input_points - std::count(used.begin(), used.begin() + input_points, 1);
+  if (report.isolated_vertices > 0)
+    spdlog::info("{}: {} isolated vertices (used by no face) were not added", report.source,
+                 report.isolated_vertices);
   Mesh mesh;
   mesh.reserve(std::count(used.begin(), used.end(), 1), triangles.size() * 3 / 2 + 3,
                triangles.size());
