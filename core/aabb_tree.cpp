@@ -170,14 +170,20 @@ std::uint32_t AabbTree::build(std::uint32_t begin, std::uint32_t end) {
 AabbTree::Hit AabbTree::closest_point(const Vec3& q) const {
   Hit hit;
   if (nodes_.empty()) return hit;
-  // Depth-first, nearer child first, pruning boxes farther than the best hit so far. The tree is
-  // balanced (depth <= 32 for 2^32 triangles) and the stack never holds more than depth + 1 nodes.
-  std::array<std::uint32_t, 128> stack;
+  // Depth-first, nearer child first, pruning boxes farther than the best hit so far. Entries
+  // carry their box distance so that it is computed once per node. The tree is balanced (depth
+  // <= 32 for 2^32 triangles) and the stack never holds more than depth + 1 entries.
+  struct Entry {
+    std::uint32_t node;
+    double sqr_distance;
+  };
+  std::array<Entry, 128> stack;
   std::size_t top = 0;
-  stack[top++] = 0;
+  stack[top++] = {0, nodes_[0].box.sqr_distance(q)};
   while (top > 0) {
-    const Node& node = nodes_[stack[--top]];
-    if (node.box.sqr_distance(q) >= hit.sqr_distance) continue;
+    const Entry entry = stack[--top];
+    if (entry.sqr_distance >= hit.sqr_distance) continue;
+    const Node& node = nodes_[entry.node];
     if (node.count > 0) {
       for (std::uint32_t i = node.first; i < node.first + node.count; ++i) {
         const Triangle& t = triangles_[i];
@@ -191,17 +197,15 @@ AabbTree::Hit AabbTree::closest_point(const Vec3& q) const {
       }
       continue;
     }
-    const double dl = nodes_[node.first].box.sqr_distance(q);
-    const double dr = nodes_[node.second].box.sqr_distance(q);
+    const Entry left{node.first, nodes_[node.first].box.sqr_distance(q)};
+    const Entry right{node.second, nodes_[node.second].box.sqr_distance(q)};
     // Push the farther child first so that the nearer one is popped (and tightens the bound)
     // first.
-    if (dl <= dr) {
-      if (dr < hit.sqr_distance) stack[top++] = node.second;
-      if (dl < hit.sqr_distance) stack[top++] = node.first;
-    } else {
-      if (dl < hit.sqr_distance) stack[top++] = node.first;
-      if (dr < hit.sqr_distance) stack[top++] = node.second;
-    }
+    const bool left_nearer = left.sqr_distance <= right.sqr_distance;
+    const Entry& nearer = left_nearer ? left : right;
+    const Entry& farther = left_nearer ? right : left;
+    if (farther.sqr_distance < hit.sqr_distance) stack[top++] = farther;
+    if (nearer.sqr_distance < hit.sqr_distance) stack[top++] = nearer;
   }
   return hit;
 }

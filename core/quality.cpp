@@ -6,6 +6,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <limits>
 #include <numeric>
 #include <vector>
@@ -76,19 +77,23 @@ std::size_t count_faces(const Mesh& mesh) {
   return n;
 }
 
-// Logs the time since the previous call at debug level (cheap, and the only way to see where a
-// slow report spends its time).
+// Logs the wall and CPU time since the previous call at debug level (cheap, and the only way to
+// see where a slow report spends its time; CPU time stays meaningful on a loaded machine).
 class StageTimer {
  public:
   void done(const char* stage) {
     const auto now = std::chrono::steady_clock::now();
-    spdlog::debug("quality: {} took {:.3f} s", stage,
-                  std::chrono::duration<double>(now - last_).count());
+    const std::clock_t cpu_now = std::clock();
+    spdlog::debug("quality: {} took {:.3f} s ({:.3f} s CPU)", stage,
+                  std::chrono::duration<double>(now - last_).count(),
+                  static_cast<double>(cpu_now - last_cpu_) / CLOCKS_PER_SEC);
     last_ = now;
+    last_cpu_ = cpu_now;
   }
 
  private:
   std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+  std::clock_t last_cpu_ = std::clock();
 };
 
 double percent(std::size_t part, std::size_t whole) {
