@@ -585,6 +585,14 @@ int bench_main(const std::string& mesh_dir, const std::vector<std::string>& only
       "process (includes loading the input)\n"
       "input rows: the original's element figures and L; ratio rows: faces ours/CGAL, time "
       "CGAL/ours (speed-up), peak ours/CGAL, Hausdorff ours/CGAL, RMS ours/CGAL\n\n");
+  {
+    std::ifstream la("/proc/loadavg");
+    std::string l1, l5, l15;
+    if (la >> l1 >> l5 >> l15)
+      std::printf("load average at start: %s %s %s (%ld CPUs online); the sides run one after "
+                  "the other, single-threaded\n\n",
+                  l1.c_str(), l5.c_str(), l15.c_str(), sysconf(_SC_NPROCESSORS_ONLN));
+  }
   std::printf("%s\n", kHeader);
   print_rule();
   std::fflush(stdout);
@@ -624,6 +632,11 @@ int bench_main(const std::string& mesh_dir, const std::vector<std::string>& only
     print_row(name, "ours", m.ours);
     print_row(name, "CGAL", m.cgal);
     print_ratio_row(name, m.ours, m.cgal);
+    for (const SideResult* r : {&m.ours, &m.cgal})
+      if (r->ok && r->rejected_faces > 0)
+        std::printf("%-14s %-6s  note: %zu result faces could not be added to an OpenMesh mesh "
+                    "(non-manifold) and are missing from its figures\n",
+                    name.c_str(), r->side.c_str(), r->rejected_faces);
     print_rule();
     std::fflush(stdout);
 
