@@ -74,6 +74,14 @@ double proc_status_mib(const char* key) {
   return -1.0;
 }
 
+// User + system CPU seconds of this process so far.
+double cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Result transfer: raw triangle soup, little-endian, native doubles.
 //   "DRMB" u64 nv u64 nf  nv*3 f64  nf*3 i32
@@ -188,6 +196,7 @@ int worker_main(const WorkerArgs& a) {
     if (a.side == "ours") {
       RemeshParams params;
       params.targets = EdgeTargets::from_length(L);
+      const double c0 = cpu_seconds();
       const auto t0 = std::chrono::steady_clock::now();
       Remesher r(std::move(loaded.mesh), params);
       Remesher::RunOptions run;
@@ -195,6 +204,7 @@ int worker_main(const WorkerArgs& a) {
       const int done = r.run(run);
       const double seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      j["cpu_seconds"] = cpu_seconds() - c0;
       j["peak_mib"] = proc_status_mib("VmHWM:");  // before the output copy is made
       j["seconds"] = seconds;
       j["iterations_done"] = done;
@@ -220,6 +230,7 @@ int worker_main(const WorkerArgs& a) {
         loaded.mesh = Mesh();  // CGAL remeshes its own copy; do not carry ours into its peak
       }
       namespace PMP = CGAL::Polygon_mesh_processing;
+      const double c0 = cpu_seconds();
       const auto t0 = std::chrono::steady_clock::now();
       PMP::isotropic_remeshing(
           faces(sm), L, sm,
@@ -227,6 +238,7 @@ int worker_main(const WorkerArgs& a) {
               .protect_constraints(false));
       const double seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      j["cpu_seconds"] = cpu_seconds() - c0;
       j["peak_mib"] = proc_status_mib("VmHWM:");
       j["seconds"] = seconds;
       j["iterations_done"] = a.iterations;
@@ -254,7 +266,7 @@ struct SideResult {
   std::string side;
   bool ok = false;
   std::string failure;  // why not ok: the child's error or exit status
-  double seconds = 0, peak_mib = 0, rss_after_load_mib = 0;
+  double seconds = 0, cpu_seconds = 0, peak_mib = 0, rss_after_load_mib = 0;
   int iterations_done = 0;
   std::optional<bool> converged;
   std::size_t rejected_faces = 0;
@@ -354,6 +366,7 @@ SideResult run_side(const std::string& side, const std::string& mesh_path, doubl
     return r;
   }
   r.seconds = r.child.value("seconds", 0.0);
+  r.cpu_seconds = r.child.value("cpu_seconds", 0.0);
   r.peak_mib = r.child.value("peak_mib", 0.0);
   r.rss_after_load_mib = r.child.value("rss_after_load_mib", 0.0);
   r.iterations_done = r.child.value("iterations_done", 0);
@@ -492,21 +505,24 @@ void print_summary(const std::vector<MeshOutcome>& all) {
     std::printf("  %-54s %7s %7s   %s\n", tg.name.c_str(), ours, tg.ours_only ? "" : cgal,
                 missed.empty() ? "-" : missed.c_str());
   }
-  double so = 0, sc = 0, mo = 0, mc = 0;
+  double so = 0, sc = 0, co = 0, cc = 0, mo = 0, mc = 0;
   int n = 0;
   for (const MeshOutcome& m : all)
     if (m.ours.ok && m.cgal.ok) {
       so += m.ours.seconds;
       sc += m.cgal.seconds;
+      co += m.ours.cpu_seconds;
+      cc += m.cgal.cpu_seconds;
       mo = std::max(mo, m.ours.peak_mib);
       mc = std::max(mc, m.cgal.peak_mib);
       ++n;
     }
   if (n > 0)
     std::printf(
-        "  total time over the %d meshes where both ran: ours %.2f s, CGAL %.2f s (CGAL/ours "
-        "%s); largest peak: ours %.1f MiB, CGAL %.1f MiB\n",
-        n, so, sc, ratio(sc, so).c_str(), mo, mc);
+        "  total over the %d meshes where both ran: wall ours %.2f s, CGAL %.2f s (CGAL/ours "
+        "%s); CPU ours %.2f s, CGAL %.2f s (CGAL/ours %s)\n"
+        "  largest peak: ours %.1f MiB, CGAL %.1f MiB\n",
+        n, so, sc, ratio(sc, so).c_str(), co, cc, ratio(cc, co).c_str(), mo, mc);
   std::fflush(stdout);
 }
 
@@ -515,6 +531,7 @@ json side_json(const SideResult& r) {
   j["ok"] = r.ok;
   if (!r.ok) j["failure"] = r.failure;
   j["seconds"] = r.seconds;
+  j["cpu_seconds"] = r.cpu_seconds;
   j["peak_mib"] = r.peak_mib;
   j["rss_after_load_mib"] = r.rss_after_load_mib;
   j["iterations_done"] = r.iterations_done;
