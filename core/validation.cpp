@@ -13,7 +13,6 @@
 #include <queue>
 #include <sstream>
 #include <unordered_map>
-#include <unordered_set>
 
 #include "core/errors.h"
 
@@ -118,30 +117,34 @@ bool has_zero_area(const Triangle& t, const std::vector<Vec3>& points) {
   return n.sqrnorm() == 0.0;  // exactly zero: collinear corners, not merely thin
 }
 
-struct SortedTriangleHash {
-  std::size_t operator()(const std::array<std::uint32_t, 3>& v) const {
-    return (std::size_t(v[0]) * 0x9E3779B97F4A7C15ull) ^
-           (std::size_t(v[1]) * 0xC2B2AE3D27D4EB4Full) ^ v[2];
-  }
-};
-
 // Step 3. Zero-area faces and faces with the same vertex set as an earlier one (in either
 // orientation) are always removed: they carry no surface and would break the edge checks.
 void remove_degenerate_and_duplicates(std::vector<Triangle>& triangles,
                                       const std::vector<Vec3>& points, ValidationReport& report) {
-  std::unordered_set<std::array<std::uint32_t, 3>, SortedTriangleHash> seen;
-  seen.reserve(triangles.size());
   std::erase_if(triangles, [&](const Triangle& t) {
-    if (has_zero_area(t, points)) {
-      report.zero_area_faces.add(t.polygon, corners_of(t));
-      return true;
-    }
-    std::array<std::uint32_t, 3> key = t.v;
-    std::sort(key.begin(), key.end());
-    if (seen.insert(key).second) return false;
-    report.duplicate_faces.add(t.polygon, corners_of(t));
+    if (!has_zero_area(t, points)) return false;
+    report.zero_area_faces.add(t.polygon, corners_of(t));
     return true;
   });
+  // Sorting the vertex sets puts duplicates next to each other; the earliest face is kept.
+  // (Much faster than a hash set of triples on meshes of a few 100k faces.)
+  std::vector<std::pair<std::array<std::uint32_t, 3>, std::uint32_t>> keys(triangles.size());
+  for (std::uint32_t i = 0; i < triangles.size(); ++i) {
+    keys[i] = {triangles[i].v, i};
+    std::sort(keys[i].first.begin(), keys[i].first.end());
+  }
+  std::sort(keys.begin(), keys.end());
+  std::vector<char> duplicate(triangles.size(), 0);
+  for (std::size_t i = 1; i < keys.size(); ++i)
+    if (keys[i].first == keys[i - 1].first) duplicate[keys[i].second] = 1;
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < triangles.size(); ++i) {
+    if (duplicate[i])
+      report.duplicate_faces.add(triangles[i].polygon, corners_of(triangles[i]));
+    else
+      triangles[kept++] = triangles[i];
+  }
+  triangles.resize(kept);
   if (report.zero_area_faces.count > 0)
     spdlog::warn("{}: removed {} zero-area faces (first: {})", report.source,
                  report.zero_area_faces.count, report.zero_area_faces.describe_first());
@@ -159,15 +162,65 @@ struct EdgeUse {
 
 enum class EdgeVerdict { kOk, kNonManifold, kOrientation };
 
-EdgeVerdict classify(const Triangle& t, const std::unordered_map<std::uint64_t, EdgeUse>& edges) {
+// Open-addressing table from undirected edge key to its use: several times faster than
+// std::unordered_map here, which matters on large meshes (one lookup per halfedge).
+class EdgeTable {
+ public:
+  explicit EdgeTable(std::size_t expected_edges) {
+    std::size_t capacity = 16;
+    while (capacity < 2 * expected_edges) capacity *= 2;
+    keys_.assign(capacity, kEmpty);
+    uses_.resize(capacity);
+  }
+  static std::uint64_t key(std::uint32_t a, std::uint32_t b) {
+    return std::uint64_t(std::min(a, b)) << 32 | std::max(a, b);
+  }
+  const EdgeUse* find(std::uint64_t key) const {
+    const std::size_t slot = slot_of(key);
+    return keys_[slot] == key ? &uses_[slot] : nullptr;
+  }
+  EdgeUse& operator[](std::uint64_t key) {
+    if (2 * (size_ + 1) > keys_.size()) grow();  // stay at most half full
+    const std::size_t slot = slot_of(key);
+    if (keys_[slot] == kEmpty) ++size_;
+    keys_[slot] = key;
+    return uses_[slot];
+  }
+
+ private:
+  // Kept triangles have distinct corners, so min << 32 | max is never all ones.
+  static constexpr std::uint64_t kEmpty = ~std::uint64_t(0);
+  std::size_t slot_of(std::uint64_t key) const {
+    const std::size_t mask = keys_.size() - 1;
+    std::size_t slot = (key * 0x9E3779B97F4A7C15ull >> 20) & mask;
+    while (keys_[slot] != kEmpty && keys_[slot] != key) slot = (slot + 1) & mask;
+    return slot;
+  }
+  void grow() {
+    std::vector<std::uint64_t> keys(keys_.size() * 2, kEmpty);
+    std::vector<EdgeUse> uses(keys.size());
+    keys.swap(keys_);
+    uses.swap(uses_);
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      if (keys[i] == kEmpty) continue;
+      const std::size_t slot = slot_of(keys[i]);
+      keys_[slot] = keys[i];
+      uses_[slot] = uses[i];
+    }
+  }
+  std::vector<std::uint64_t> keys_;
+  std::vector<EdgeUse> uses_;
+  std::size_t size_ = 0;
+};
+
+EdgeVerdict classify(const Triangle& t, const EdgeTable& edges) {
   EdgeVerdict verdict = EdgeVerdict::kOk;
   for (int k = 0; k < 3; ++k) {
     const std::uint32_t a = t.v[k], b = t.v[(k + 1) % 3];
-    const auto it = edges.find(std::uint64_t(std::min(a, b)) << 32 | std::max(a, b));
-    if (it == edges.end()) continue;
-    if (it->second.faces >= 2) return EdgeVerdict::kNonManifold;
-    if (a < b ? it->second.low_to_high : it->second.high_to_low)
-      verdict = EdgeVerdict::kOrientation;
+    const EdgeUse* use = edges.find(EdgeTable::key(a, b));
+    if (use == nullptr) continue;
+    if (use->faces >= 2) return EdgeVerdict::kNonManifold;
+    if (a < b ? use->low_to_high : use->high_to_low) verdict = EdgeVerdict::kOrientation;
   }
   return verdict;
 }
@@ -183,8 +236,7 @@ EdgeVerdict classify(const Triangle& t, const std::unordered_map<std::uint64_t, 
 // (its orientation contradicts a neighbour's). These are the faces OpenMesh's add_face refuses.
 void reject_bad_edges(std::vector<Triangle>& triangles, const LoadOptions& options,
                       ValidationReport& report) {
-  std::unordered_map<std::uint64_t, EdgeUse> edges;
-  edges.reserve(triangles.size() * 2);
+  EdgeTable edges(triangles.size() * 3 / 2 + 3);
   std::erase_if(triangles, [&](const Triangle& t) {
     switch (classify(t, edges)) {
       case EdgeVerdict::kNonManifold:
@@ -198,7 +250,7 @@ void reject_bad_edges(std::vector<Triangle>& triangles, const LoadOptions& optio
     }
     for (int k = 0; k < 3; ++k) {
       const std::uint32_t a = t.v[k], b = t.v[(k + 1) % 3];
-      EdgeUse& use = edges[std::uint64_t(std::min(a, b)) << 32 | std::max(a, b)];
+      EdgeUse& use = edges[EdgeTable::key(a, b)];
       ++use.faces;
       (a < b ? use.low_to_high : use.high_to_low) = true;
     }

@@ -229,6 +229,23 @@ TEST(Validation, PolygonsAreFanTriangulated) {
   EXPECT_EQ(r.euler, 1);
 }
 
+// Disjoint triangles have three edges each, more than a closed mesh's 1.5 per face.
+TEST(Validation, ManyDisjointTriangles) {
+  std::string text;
+  for (int i = 0; i < 2000; ++i) {
+    text += "v " + std::to_string(i) + " 0 0\nv " + std::to_string(i) + " 1 0\nv " +
+            std::to_string(i) + " 0 1\n";
+    text += "f " + std::to_string(3 * i + 1) + " " + std::to_string(3 * i + 2) + " " +
+            std::to_string(3 * i + 3) + "\n";
+  }
+  const ValidationReport r = load_obj(text).report;
+  EXPECT_EQ(r.faces, 2000u);
+  EXPECT_EQ(r.edges, 6000u);
+  EXPECT_EQ(r.components, 2000u);
+  EXPECT_EQ(r.boundary_loops, 2000u);
+  EXPECT_EQ(r.genus, 0);
+}
+
 TEST(Validation, IsolatedVerticesAreNotAdded) {
   const ValidationReport r = load_obj("v 0 0 0\nv 9 9 9\nv 1 0 0\nv 0 1 0\nf 1 3 4\n").report;
   EXPECT_EQ(r.isolated_vertices, 1u);
