@@ -10,10 +10,11 @@ double edge_length(const Mesh& m, EdgeHandle e) { return m.calc_edge_length(e); 
 
 int sqr(int x) { return x * x; }
 
-// Relax the vertex an operation touched and flip-test the edges around it (thesis 3.2).
-void settle(RemeshContext& ctx, VertexHandle v) {
+// Relax the vertex an operation touched (unless done already) and flip-test the edges around
+// it (thesis 3.2).
+void settle(RemeshContext& ctx, VertexHandle v, bool relax = true) {
   if (ctx.mesh.status(v).deleted()) return;
-  relax_vertex(ctx, v);
+  if (relax) relax_vertex(ctx, v);
   std::vector<EdgeHandle> around;
   for (auto e : ctx.mesh.ve_range(v)) around.push_back(e);
   for (auto e : around)
@@ -71,8 +72,15 @@ void split_long_edges(RemeshContext& ctx) {
     const auto h = ctx.mesh.halfedge_handle(e, 0);
     const VertexHandle parent = ctx.mesh.from_vertex_handle(h);
     if (!ctx.dynamic.split(e, parent)) continue;
+    const VertexHandle created = ctx.dynamic.data().new_vertex;
+    if (relax_vertex(ctx, created) != RelaxOutcome::Moved) {
+      // The new vertex could not leave its parent (no valid local map this time): undo the split
+      // rather than leave degenerate triangles for the next operations to trip over.
+      const auto back = ctx.mesh.find_halfedge(created, parent);
+      if (back.is_valid() && ctx.dynamic.collapse(back)) continue;
+    }
     ++ctx.counts.splits;
-    settle(ctx, ctx.dynamic.data().new_vertex);
+    settle(ctx, created, /*relax=*/false);
   }
   ctx.dynamic.end(Op::Split);
 }

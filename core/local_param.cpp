@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <queue>
+#include <unordered_map>
 #include <unordered_set>
 
 #include "core/shape_preserving.h"
@@ -220,8 +221,17 @@ class LocalParamBuilder {
     std::vector<Vec3> positions;
     positions.reserve(p.vertices_.size());
     for (int v : p.vertices_) positions.push_back(d_.point(v));
-    if (!shape_preserving_parameterization(positions, p.local_corners_, boundary, p.uv_))
-      return false;
+    if (shape_preserving_parameterization(positions, p.local_corners_, boundary, p.uv_) &&
+        is_valid(p))
+      return true;
+    if (opt_.circle_boundary) return false;
+    // Beyond the thesis: a projected boundary that is far from convex can make Floater's map
+    // fold, while the plain projection is still one-to-one whenever every domain normal is
+    // within 90 degrees of the fitting normal. Trying it costs little and saves the vertex an
+    // iteration of standing still (the thesis would skip it).
+    if (min_cos <= 0) return false;
+    p.kind_ = LocalParam::Kind::Projection;
+    for (std::size_t i = 0; i < p.vertices_.size(); ++i) p.uv_[i] = project(static_cast<int>(i));
     return is_valid(p);
   }
 
@@ -256,49 +266,57 @@ class LocalParamBuilder {
 };
 
 LocalParamResult build_local_param(const Domain& d, const Vec3& center, std::span<const int> start,
-                                   std::span<const int> required, const LocalParamOptions& opt) {
-  std::vector<int> faces;
-  std::vector<int> required_sorted(required.begin(), required.end());
-  std::sort(required_sorted.begin(), required_sorted.end());
-  required_sorted.erase(std::unique(required_sorted.begin(), required_sorted.end()),
-                        required_sorted.end());
-  std::size_t missing = required_sorted.size();
+                                   std::span<const int> required, std::span<const LinkPoint> points,
+                                   const LocalParamOptions& opt) {
+  // Requirements: each is a set of alternative faces, met when one of them is in the domain.
+  // A required face is its own single alternative.
+  std::vector<std::vector<int>> alternatives;
+  for (int f : required) alternatives.push_back({f});
+  for (const auto& lp : points) alternatives.push_back(faces_containing(d, lp));
+  std::unordered_map<int, std::vector<int>> meets;  // face -> requirements it meets
+  for (std::size_t r = 0; r < alternatives.size(); ++r)
+    for (int f : alternatives[r]) meets[f].push_back(static_cast<int>(r));
+  std::vector<char> met(alternatives.size(), 0);
+  std::size_t missing = alternatives.size();
 
   using Entry = std::pair<double, int>;  // (squared distance of centroid to center, face)
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> front;
   std::unordered_set<int> queued;  // membership only: iteration order never depends on it
-  auto was_queued = [&](int f) { return queued.count(f) > 0; };
   for (int f : start)
-    if (!was_queued(f)) {
-      queued.insert(f);
-      front.push({-1.0, f});  // start faces first
-    }
+    if (queued.insert(f).second) front.push({-1.0, f});  // start faces first
 
+  std::vector<int> faces;
   LocalParamBuilder builder(d, opt);
-  int extra_rounds = 0;
+  int extra = 0;
+  bool tried_last = false;
   while (!front.empty()) {
     const int f = front.top().second;
     front.pop();
     faces.push_back(f);
-    if (std::binary_search(required_sorted.begin(), required_sorted.end(), f)) --missing;
+    if (auto it = meets.find(f); it != meets.end())
+      for (int r : it->second)
+        if (!met[r]) {
+          met[r] = 1;
+          --missing;
+        }
     for (int k = 0; k < 3; ++k) {
       const int g = d.neighbor(f, k);
-      if (g < 0 || was_queued(g)) continue;
-      queued.insert(g);
-      front.push({(d.centroid(g) - center).sqrnorm(), g});
+      if (g >= 0 && queued.insert(g).second) front.push({(d.centroid(g) - center).sqrnorm(), g});
     }
     if (static_cast<int>(faces.size()) > opt.max_faces)
       return {nullptr, LocalParamStatus::TooLarge};
+    tried_last = false;
     if (missing > 0) continue;
-    // All required faces are in: accept the first disk. Growing a little further closes holes and
-    // removes pinches, so try again every few faces before giving up.
-    if (extra_rounds % 4 == 0) {
+    // All requirements are met: accept the first disk. Growing a little further closes holes
+    // and removes pinches, so try again every few faces before giving up.
+    if (extra % 4 == 0) {
       auto result = builder.build(faces);
       if (result.status != LocalParamStatus::NotDisk) return result;
+      tried_last = true;
     }
-    if (++extra_rounds > 48) break;
+    if (++extra > 48) break;
   }
-  if (missing == 0 && extra_rounds % 4 != 1) {
+  if (missing == 0 && !tried_last) {
     auto result = builder.build(faces);  // the front ran out: D itself is small
     if (result.status != LocalParamStatus::NotDisk) return result;
   }

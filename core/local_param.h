@@ -70,10 +70,12 @@ struct LocalParamResult {
 
 // Builds the minimal local domain around `center` (a point of D): grows a connected set of D faces
 // outward from `start` (nearest face centroids first, so the domain stays a small geodesic disk)
-// until it contains every face in `required`, makes sure it is a topological disk, and
+// until it contains every face in `required` and some face containing each of `points` (a point
+// on a D vertex or edge needs only one face around it), makes sure it is a topological disk, and
 // parameterizes it.
 LocalParamResult build_local_param(const Domain& d, const Vec3& center, std::span<const int> start,
-                                   std::span<const int> required, const LocalParamOptions& opt);
+                                   std::span<const int> required, std::span<const LinkPoint> points,
+                                   const LocalParamOptions& opt);
 
 // The faces of D that contain a link point: one face inside, two on an edge, the 1-ring on a
 // vertex (D_L^v in the thesis, Fig. 3.1).

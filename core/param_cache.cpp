@@ -13,7 +13,7 @@ LocalParamCache::~LocalParamCache() { mesh_.remove_property(prop_); }
 
 const LocalParam* LocalParamCache::get(VertexHandle v, const Vec3& center,
                                        std::span<const int> start, std::span<const int> required,
-                                       bool force_rebuild) {
+                                       std::span<const LinkPoint> points, bool force_rebuild) {
   Entry& entry = mesh_.property(prop_, v);
   if (entry.param && !force_rebuild) {
     bool covers = true;
@@ -24,6 +24,8 @@ const LocalParam* LocalParamCache::get(VertexHandle v, const Vec3& center,
       }
     for (int f : start)
       if (covers && !entry.param->contains_face(f)) covers = false;
+    for (const auto& lp : points)
+      if (covers && !entry.param->map(domain_, lp)) covers = false;
     if (covers) {
       ++stats_.hits;
       return entry.param.get();
@@ -42,7 +44,7 @@ const LocalParam* LocalParamCache::get(VertexHandle v, const Vec3& center,
         if (int g = domain_.neighbor(f, k); g >= 0) needed.push_back(g);
     }
   }
-  auto result = build_local_param(domain_, center, start, needed, opt);
+  auto result = build_local_param(domain_, center, start, needed, points, opt);
   if (!result.param) {
     spdlog::trace("local parameterization of vertex {} failed: status {}, {} required faces",
                   v.idx(), static_cast<int>(result.status), needed.size());

@@ -19,11 +19,13 @@ class LocalParamCache : public InfoBase {
   LocalParamCache(Mesh& mesh, const Domain& domain, LocalParamOptions options);
   ~LocalParamCache() override;
 
-  // A map of the local domain for v that contains all `required` faces. `start` are the faces
+  // A map of the local domain for v that contains all `required` faces and maps all `points`
+  // (v's neighbours). `start` are the faces
   // holding v (D_L^v). Returns nullptr when no valid map could be built this time; after
   // `kCircleAfterFailures` failures in a row the boundary is mapped to a circle.
   const LocalParam* get(VertexHandle v, const Vec3& center, std::span<const int> start,
-                        std::span<const int> required, bool force_rebuild = false);
+                        std::span<const int> required, std::span<const LinkPoint> points,
+                        bool force_rebuild = false);
   void drop(VertexHandle v) { mesh_.property(prop_, v).param.reset(); }
 
   const ParamCacheStats& stats() const { return stats_; }

@@ -56,7 +56,6 @@ bool map_ring(const RemeshContext& ctx, const LocalParam& param, VertexHandle v,
 std::vector<int> required_faces(const RemeshContext& ctx, VertexHandle v,
                                 const std::vector<int>& start) {
   std::vector<int> req(start);
-  for (auto n : ctx.mesh.vv_range(v)) req.push_back(ctx.link_of(n).face);
   ctx.coverage.ring_faces(v, req);
   std::sort(req.begin(), req.end());
   req.erase(std::unique(req.begin(), req.end()), req.end());
@@ -176,12 +175,14 @@ RelaxOutcome relax_vertex(RemeshContext& ctx, VertexHandle v) {
   const bool on_boundary = ctx.mesh.is_boundary(v);
   const std::vector<int> start = faces_containing(ctx.domain, ctx.link_of(v));
   const std::vector<int> required = required_faces(ctx, v, start);
+  std::vector<LinkPoint> points;
+  for (auto n : ctx.mesh.vv_range(v)) points.push_back(ctx.link_of(n));
 
   // Two attempts: if the moved 1-ring reaches beyond the cached local domain, grow it once.
   for (int attempt = 0; attempt < 2; ++attempt) {
     const auto misses_before = ctx.cache.stats().misses;
     const LocalParam* param =
-        ctx.cache.get(v, ctx.mesh.point(v), start, required, /*force_rebuild=*/attempt > 0);
+        ctx.cache.get(v, ctx.mesh.point(v), start, required, points, /*force_rebuild=*/attempt > 0);
     if (!param) {
       ++ctx.counts.skipped_vertices;
       return RelaxOutcome::Skipped;

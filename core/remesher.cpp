@@ -96,16 +96,15 @@ void Remesher::init_identity_coverage() {
 void Remesher::init_coverage_from_link() {
   // For a given M0, measure every triangle in a local parameterization around its corners.
   for (auto f : mesh_.faces()) {
-    std::vector<int> start, required;
     std::vector<VertexHandle> corners(f.vertices().begin(), f.vertices().end());
+    std::vector<LinkPoint> points;
     Vec3 center(0, 0, 0);
     for (auto v : corners) {
-      const auto& lp = mesh_.property(link_, v);
-      for (int g : faces_containing(domain_, lp)) required.push_back(g);
+      points.push_back(mesh_.property(link_, v));
       center += mesh_.point(v) / 3.0;
     }
-    start.push_back(mesh_.property(link_, corners[0]).face);
-    auto built = build_local_param(domain_, center, start, required, params_.local_param);
+    const int start[1] = {points[0].face};
+    auto built = build_local_param(domain_, center, start, {}, points, params_.local_param);
     Coverage c;
     if (built.param) {
       Vec2 tri[3];

@@ -1,0 +1,130 @@
+// Local parameterizations (thesis 3.1): Floater's map reproduces planar patches, the minimal
+// local domain covers what it must, point location inverts the map.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "core/domain.h"
+#include "core/local_param.h"
+#include "core/shape_preserving.h"
+#include "tests/test_mesh_fixtures.h"
+
+using namespace dynremesh;
+
+namespace {
+
+// A jittered planar grid as a raw patch (positions + faces) with the boundary flagged.
+struct Patch {
+  std::vector<Vec3> positions;
+  std::vector<std::array<int, 3>> faces;
+  std::vector<char> boundary;
+};
+
+Patch jittered_planar_patch(int n, unsigned seed) {
+  Mesh m = test::flat_grid(n);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> jitter(-0.3 / n, 0.3 / n);
+  Patch p;
+  for (auto v : m.vertices()) {
+    Vec3 x = m.point(v);
+    if (!m.is_boundary(v)) x += Vec3(jitter(rng), jitter(rng), 0);
+    p.positions.push_back(x);
+    p.boundary.push_back(m.is_boundary(v));
+  }
+  for (auto f : m.faces()) {
+    std::array<int, 3> c;
+    int k = 0;
+    for (auto v : f.vertices()) c[k++] = v.idx();
+    p.faces.push_back(c);
+  }
+  return p;
+}
+
+}  // namespace
+
+TEST(ShapePreserving, ReproducesPlanarPatches) {
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    Patch p = jittered_planar_patch(6, seed);
+    std::vector<Vec2> uv(p.positions.size(), Vec2(0, 0));
+    for (std::size_t i = 0; i < uv.size(); ++i)
+      if (p.boundary[i]) uv[i] = Vec2(p.positions[i][0], p.positions[i][1]);
+    ASSERT_TRUE(shape_preserving_parameterization(p.positions, p.faces, p.boundary, uv));
+    for (std::size_t i = 0; i < uv.size(); ++i) {
+      EXPECT_NEAR(uv[i].x(), p.positions[i][0], 1e-9) << "vertex " << i;
+      EXPECT_NEAR(uv[i].y(), p.positions[i][1], 1e-9) << "vertex " << i;
+    }
+  }
+}
+
+TEST(ShapePreserving, WeightsAreConvexAndReproduceTheCenter) {
+  // A planar star: the weights must reproduce the center exactly (linear precision).
+  const Vec3 center(0.1, -0.2, 0);
+  std::vector<Vec3> ring;
+  for (int k = 0; k < 7; ++k) {
+    const double phi = 2 * M_PI * k / 7 + 0.1 * std::sin(k);
+    const double r = 1.0 + 0.3 * std::cos(3 * k);
+    ring.emplace_back(r * std::cos(phi), r * std::sin(phi), 0);
+  }
+  const auto w = shape_preserving_weights(center, ring);
+  Vec3 sum(0, 0, 0);
+  double total = 0;
+  for (std::size_t k = 0; k < ring.size(); ++k) {
+    EXPECT_GE(w[k], 0);
+    sum += ring[k] * w[k];
+    total += w[k];
+  }
+  EXPECT_NEAR(total, 1.0, 1e-12);
+  EXPECT_NEAR((sum - center).norm(), 0.0, 1e-12);
+}
+
+TEST(LocalParam, MinimalDomainContainsRequiredFacesAndInvertsMap) {
+  Domain d(test::grid(10, 1.0, [](double x, double y) { return 0.3 * std::sin(3 * x + 2 * y); }));
+  const int start = 95;
+  const std::vector<int> required = {94, 96, 75, 115};
+  const Vec3 center = d.centroid(start);
+  const int s[1] = {start};
+  auto built = build_local_param(d, center, s, required, {}, LocalParamOptions{});
+  ASSERT_TRUE(built.param);
+  for (int f : required) EXPECT_TRUE(built.param->contains_face(f)) << f;
+  // Round trip: a link point maps into the plane and locates back to the same point of D.
+  LinkPoint lp{start, Vec3(0.2, 0.5, 0.3)};
+  auto uv = built.param->map(d, lp);
+  ASSERT_TRUE(uv);
+  auto back = built.param->locate(d, *uv);
+  ASSERT_TRUE(back);
+  EXPECT_NEAR((lift(d, *back) - lift(d, lp)).norm(), 0.0, 1e-12);
+  // Every triangle of the map keeps its orientation (no fold-over).
+  for (int i = 0; i < built.param->num_faces(); ++i) {
+    Vec2 t[3];
+    built.param->triangle(i, t);
+    EXPECT_GT(orient2d(t[0], t[1], t[2]), 0);
+  }
+}
+
+TEST(LocalParam, CurvedDomainUsesShapePreservingMapOrCircle) {
+  // A tightly curved region (half of a small sphere) has a wide normal cone: no projection.
+  Domain d(test::sphere(3));
+  const Vec3 center = d.centroid(0);
+  std::vector<int> required;
+  for (int f = 0; f < d.num_faces(); ++f)
+    if ((d.centroid(f) - center).norm() < 0.9) required.push_back(f);
+  const int s[1] = {0};
+  LocalParamOptions opt;
+  auto floater = build_local_param(d, center, s, required, {}, opt);
+  ASSERT_TRUE(floater.param);
+  EXPECT_EQ(floater.param->kind(), LocalParam::Kind::ShapePreserving);
+  opt.circle_boundary = true;
+  auto circle = build_local_param(d, center, s, required, {}, opt);
+  ASSERT_TRUE(circle.param);
+  EXPECT_EQ(circle.param->kind(), LocalParam::Kind::Circle);
+}
+
+TEST(LocalParam, ClosedSurfaceIsNeverADisk) {
+  Domain d(test::sphere(1));
+  std::vector<int> all;
+  for (int f = 0; f < d.num_faces(); ++f) all.push_back(f);
+  const int s[1] = {0};
+  auto built = build_local_param(d, d.centroid(0), s, all, {}, LocalParamOptions{});
+  EXPECT_FALSE(built.param);
+  EXPECT_EQ(built.status, LocalParamStatus::NotDisk);
+}

@@ -1,0 +1,42 @@
+#pragma once
+// Meshes built in code for the engine tests: planar grids, a cube-like closed surface, and access
+// to the shared real meshes.
+#include <cmath>
+#include <string>
+
+#include "core/io.h"
+#include "core/mesh.h"
+
+namespace dynremesh::test {
+
+// An n x n grid of squares on [0, size]^2 (z = height(x, y)), each square split along a diagonal.
+template <class Height>
+Mesh grid(int n, double size, Height height) {
+  Mesh m;
+  std::vector<VertexHandle> v;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      const double x = size * i / n, y = size * j / n;
+      v.push_back(m.add_vertex(Vec3(x, y, height(x, y))));
+    }
+  auto at = [&](int i, int j) { return v[j * (n + 1) + i]; };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      m.add_face(at(i, j), at(i + 1, j), at(i + 1, j + 1));
+      m.add_face(at(i, j), at(i + 1, j + 1), at(i, j + 1));
+    }
+  return m;
+}
+
+inline Mesh flat_grid(int n, double size = 1.0) {
+  return grid(n, size, [](double, double) { return 0.0; });
+}
+
+// A unit sphere-like closed mesh: a subdivided octahedron projected to the sphere.
+Mesh sphere(int subdivisions);
+
+inline std::string shared_mesh(const std::string& name) {
+  return std::string(DYNREMESH_MESH_DIR) + "/" + name;
+}
+
+}  // namespace dynremesh::test

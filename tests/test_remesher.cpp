@@ -1,0 +1,171 @@
+// The dynamic remesher (thesis Chapter 3): invariants after every step on real meshes, topology
+// preservation, convergence, determinism, coarse-to-fine remeshing.
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include "core/domain.h"
+#include "core/io.h"
+#include "core/quality.h"
+#include "core/remesher.h"
+#include "tests/test_mesh_fixtures.h"
+
+using namespace dynremesh;
+
+namespace {
+
+RemeshParams params_for(const Mesh& d, double factor) {
+  RemeshParams p;
+  p.targets = EdgeTargets::from_length(factor * Domain(d).mean_edge_length());
+  return p;
+}
+
+// The link invariant: barycentrics valid and every vertex exactly at its lifted link point.
+void expect_link_valid(const Remesher& r, const std::string& where) {
+  const double tol = 1e-9 * r.domain().bbox_diagonal();
+  std::size_t bad_bary = 0, bad_lift = 0;
+  for (auto v : r.mesh().vertices()) {
+    const LinkPoint& lp = r.link(v);
+    if (!is_valid_link(r.domain(), lp)) ++bad_bary;
+    if ((lift(r.domain(), lp) - r.mesh().point(v)).norm() > tol) ++bad_lift;
+  }
+  EXPECT_EQ(bad_bary, 0u) << where << ": invalid barycentrics";
+  EXPECT_EQ(bad_lift, 0u) << where << ": vertices off their link point";
+}
+
+// 2-manifold: every edge has one or two faces, every vertex a single fan.
+void expect_manifold(const Mesh& m, const std::string& where) {
+  std::size_t bad = 0;
+  for (auto v : m.vertices())
+    if (!m.is_manifold(v)) ++bad;
+  for (auto e : m.edges())
+    if (m.is_boundary(e) && m.is_boundary(m.halfedge_handle(e, 0)) &&
+        m.is_boundary(m.halfedge_handle(e, 1)))
+      ++bad;
+  EXPECT_EQ(bad, 0u) << where << ": non-manifold elements";
+}
+
+}  // namespace
+
+TEST(Remesher, IdentityLinkAtStart) {
+  Mesh d = test::sphere(2);
+  Remesher r(d, params_for(d, 1.0));
+  expect_link_valid(r, "start");
+  EXPECT_EQ(r.num_vertices(), d.n_vertices());
+}
+
+TEST(Remesher, StepReportsExactChanges) {
+  Mesh d = test::sphere(3);
+  Remesher r(d, params_for(d, 0.5));  // finer: many splits
+  const std::size_t v0 = r.num_vertices(), f0 = r.num_faces();
+  ChangeSet cs = r.step();
+  EXPECT_GT(cs.counts.splits, 0u);
+  EXPECT_EQ(cs.num_vertices, r.num_vertices());
+  EXPECT_EQ(cs.num_faces, r.num_faces());
+  // Net vertex count change = added - removed.
+  EXPECT_EQ(
+      static_cast<long>(r.num_vertices()) - static_cast<long>(v0),
+      static_cast<long>(cs.vertices_added.size()) - static_cast<long>(cs.vertices_removed.size()));
+  for (int v : cs.vertices_added) EXPECT_FALSE(r.mesh().status(VertexHandle(v)).deleted());
+  for (int f : cs.faces_added) EXPECT_FALSE(r.mesh().status(FaceHandle(f)).deleted());
+  for (int f : cs.faces_removed) EXPECT_TRUE(r.mesh().status(FaceHandle(f)).deleted());
+  (void)f0;
+}
+
+TEST(Remesher, SphereConverges) {
+  Mesh d = test::sphere(3);
+  RemeshParams p = params_for(d, 1.5);
+  Remesher r(d, p);
+  Remesher::RunOptions run;
+  run.max_iterations = 60;
+  run.until_converged = true;
+  const int done = r.run(run);
+  EXPECT_TRUE(r.converged()) << "not converged after " << done << " iterations";
+  expect_link_valid(r, "converged sphere");
+}
+
+TEST(Remesher, DeterministicOutput) {
+  Mesh d = test::grid(12, 1.0, [](double x, double y) { return 0.2 * std::sin(4 * x) * y; });
+  auto run_once = [&] {
+    Remesher r(d, params_for(d, 0.7));
+    Remesher::RunOptions run;
+    run.max_iterations = 4;
+    r.run(run);
+    return write_mesh_to_memory(r.result(), "off");
+  };
+  EXPECT_EQ(run_once(), run_once());
+}
+
+TEST(Remesher, RejectsInvalidBand) {
+  Mesh d = test::sphere(1);
+  RemeshParams p;
+  p.targets = EdgeTargets::from_band(1.0, 1.5);  // eps_max <= 2 eps_min
+  EXPECT_THROW(Remesher(d, p), InputError);
+}
+
+TEST(Remesher, GivenM0WithLink) {
+  // M0 = a coarser copy: the octahedron's vertices are vertices of the subdivided sphere.
+  Mesh d = test::sphere(3);
+  Mesh m0 = test::sphere(0);
+  Domain dom(d);
+  std::vector<LinkPoint> link;
+  for (auto v : m0.vertices()) {
+    // The first six vertices of the subdivided sphere are the octahedron's.
+    link.push_back(link_of_domain_vertex(dom, v.idx()));
+  }
+  Remesher r(d, m0, link, params_for(d, 1.0));
+  expect_link_valid(r, "M0");
+  for (int i = 0; i < 5; ++i) {
+    r.step();
+    expect_link_valid(r, "M0 step " + std::to_string(i));
+  }
+  EXPECT_GT(r.num_faces(), 8u);
+  std::vector<LinkPoint> bad = link;
+  bad[0].bary = Vec3(0.7, 0.7, -0.4);
+  EXPECT_THROW(Remesher(d, m0, bad, params_for(d, 1.0)), InputError);
+}
+
+// Every shared mesh: link valid and M 2-manifold after every step; topology preserved.
+class SharedMeshRemesh : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(SharedMeshRemesh, InvariantsHoldAfterEveryStep) {
+  LoadedMesh in = load_mesh(test::shared_mesh(GetParam()));
+  Mesh original = in.mesh;
+  Remesher r(in.mesh, params_for(original, 1.0));
+  for (int i = 0; i < 3; ++i) {
+    r.step();
+    const std::string where = GetParam() + " step " + std::to_string(i + 1);
+    expect_link_valid(r, where);
+    expect_manifold(r.mesh(), where);
+  }
+  const Mesh result = r.result();
+  const TopologySummary a = topology_summary(original), b = topology_summary(result);
+  EXPECT_EQ(a.euler_characteristic, b.euler_characteristic);
+  EXPECT_EQ(a.boundary_loops, b.boundary_loops);
+  EXPECT_EQ(a.components, b.components);
+}
+
+INSTANTIATE_TEST_SUITE_P(Meshes, SharedMeshRemesh,
+                         ::testing::Values("fandisk.obj", "joint.off", "block.obj", "bunny.off",
+                                           "tweety.off", "camelhead.off", "beetle.off",
+                                           "fertility.off", "kitten.off", "igea.obj"),
+                         [](const auto& info) {
+                           std::string n = info.param;
+                           return n.substr(0, n.find('.'));
+                         });
+
+TEST(Remesher, CoarseDomainFineRemesh) {
+  // Only a link-based method refines far below D's resolution without projection artifacts:
+  // every new vertex still lies exactly on D.
+  LoadedMesh in = load_mesh(test::shared_mesh("block.obj"));
+  Mesh original = in.mesh;
+  Remesher r(in.mesh, params_for(original, 0.25));
+  for (int i = 0; i < 3; ++i) r.step();
+  expect_link_valid(r, "block fine");
+  EXPECT_GT(r.num_faces(), 8 * original.n_faces());
+  QualityReport q = quality(original, r.result(), std::nullopt);
+  // Features are off here, so creases are cut by up to about half an edge; no fold-overs.
+  EXPECT_LT(q.hausdorff, 0.5 * r.params().targets.target());
+  EXPECT_EQ(q.fold_overs, 0u);
+  EXPECT_TRUE(q.topology_matches);
+}
