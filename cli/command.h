@@ -1,7 +1,6 @@
 #pragma once
 // Subcommands register themselves here, so adding a command touches only its own file.
 #include <CLI/CLI.hpp>
-
 #include <functional>
 #include <string>
 #include <vector>
