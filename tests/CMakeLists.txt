@@ -11,3 +11,7 @@ target_compile_definitions(dynremesh_tests PRIVATE
 add_dependencies(dynremesh_tests dynremesh)
 include(GoogleTest)
 gtest_discover_tests(dynremesh_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+if(TARGET dynremesh_service)
+  target_link_libraries(dynremesh_tests PRIVATE dynremesh_service dynremesh_client)
+  target_compile_definitions(dynremesh_tests PRIVATE DYNREMESH_HAVE_SERVICE=1)
+endif()

@@ -1,0 +1,8 @@
+# dynremesh_client: the frame-applying replica and a blocking client; dynremesh-client: its CLI.
+add_library(dynremesh_client STATIC replica.cpp client.cpp)
+target_include_directories(dynremesh_client PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(dynremesh_client PUBLIC dynremesh_core dynremesh_proto dynremesh_codec
+                      gRPC::grpc++)
+
+add_executable(dynremesh-client main.cpp)
+target_link_libraries(dynremesh-client PRIVATE dynremesh_client CLI11::CLI11)

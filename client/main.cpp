@@ -1,0 +1,190 @@
+// `dynremesh-client`: remesh a file on a dynremesh server, or watch a session.
+// Exit codes: 0 ok, 2 bad input or usage (INVALID_ARGUMENT etc.), 1 other failures.
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <sstream>
+
+#include "client/client.h"
+#include "core/errors.h"
+#include "core/io.h"
+
+namespace {
+
+using namespace dynremesh;
+using namespace dynremesh::client;
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string lower_ext(const std::string& path) {
+  const auto dot = path.rfind('.');
+  if (dot == std::string::npos) return "";
+  std::string e = path.substr(dot + 1);
+  for (auto& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return e == "drc" ? "draco" : e;
+}
+
+void print_frame(const v1::Frame& f, std::size_t bytes) {
+  std::printf("frame %llu %-9s it %3u seq %llu  %6u V %6u F  minangle %5.1f  Q %.3f  val6 %5.1f%%"
+              "  %zu bytes  %s\n",
+              static_cast<unsigned long long>(f.frame_number()),
+              f.kind() == v1::Frame::KIND_KEYFRAME  ? "keyframe"
+              : f.kind() == v1::Frame::KIND_DELTA ? "delta"
+                                                  : "heartbeat",
+              f.iteration(), static_cast<unsigned long long>(f.last_applied_seq()),
+              f.num_vertices(), f.num_faces(), f.quality().min_angle(), f.quality().mean_quality(),
+              f.quality().percent_valence_6(), bytes,
+              v1::SessionState_Name(f.state()).c_str() + std::strlen("SESSION_STATE_"));
+  std::fflush(stdout);
+}
+
+bool terminal(v1::SessionState s) {
+  return s == v1::SESSION_STATE_FINISHED || s == v1::SESSION_STATE_CANCELLED ||
+         s == v1::SESSION_STATE_FAILED || s == v1::SESSION_STATE_CLOSED;
+}
+
+int run_remesh(const std::string& server, const std::string& in, const std::string& out,
+               std::optional<double> target_edge, std::optional<double> target_edge_rel,
+               std::uint32_t iterations, bool quiet) {
+  if (target_edge.has_value() == target_edge_rel.has_value())
+    throw InputError("give exactly one of --target-edge L or --target-edge-rel F");
+  const std::string out_format = format_from_path(out);
+  if (out_format != "obj" && out_format != "off" && out_format != "ply")
+    throw InputError(out + ": output format must be .obj, .off or .ply");
+  v1::SessionParams params;
+  params.set_format(lower_ext(in));
+  params.set_name(in);
+  params.set_iterations(iterations);
+  if (target_edge)
+    params.mutable_targets()->set_target_edge(*target_edge);
+  else
+    params.mutable_targets()->set_target_edge_rel(*target_edge_rel);
+
+  RemeshClient client(RemeshClient::connect(server));
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto created = client.create_session(read_file(in), params);
+  if (!quiet)
+    std::printf("session %s: %u vertices, %u faces, band %.6g..%.6g, cap %u\n",
+                created.session_id().c_str(), created.num_vertices(), created.num_faces(),
+                created.eps_min(), created.eps_max(), created.iterations());
+  auto stream = client.attach();
+  const auto step = client.step(created.iterations());
+  Replica replica;
+  v1::Frame frame;
+  std::size_t frames = 0, bytes = 0;
+  bool done = false;
+  while (!done && stream->read(&frame)) {
+    const std::size_t n = frame.ByteSizeLong();
+    replica.apply(frame);
+    ++frames;
+    bytes += n;
+    if (!quiet && frame.kind() != v1::Frame::KIND_HEARTBEAT) print_frame(frame, n);
+    if (frame.state() == v1::SESSION_STATE_FAILED)
+      throw std::runtime_error("session failed: " + frame.message());
+    done = frame.last_applied_seq() >= step.seq() &&
+           (frame.iteration() >= created.iterations() ||
+            frame.state() != v1::SESSION_STATE_RUNNING);
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  write_mesh(replica.to_mesh(), out);
+  client.close();
+  stream->cancel();
+  stream->finish();
+  if (!quiet)
+    std::printf("wrote %s: %zu vertices, %zu faces after %u iterations; %zu frames, %zu bytes, "
+                "%.2f s\n",
+                out.c_str(), replica.num_vertices(), replica.num_faces(), frame.iteration(), frames,
+                bytes, seconds);
+  return 0;
+}
+
+int run_watch(const std::string& server, const std::string& session, const std::string& token,
+              const std::string& out) {
+  RemeshClient client(RemeshClient::connect(server));
+  client.use(session, token);
+  auto stream = client.attach();
+  Replica replica;
+  v1::Frame frame;
+  while (stream->read(&frame)) {
+    replica.apply(frame);
+    print_frame(frame, frame.ByteSizeLong());
+    if (!out.empty() && frame.kind() != v1::Frame::KIND_HEARTBEAT)
+      write_mesh(replica.to_mesh(), out);
+    if (frame.state() == v1::SESSION_STATE_CLOSED) break;
+  }
+  grpc::Status st = stream->finish();
+  if (!st.ok()) throw RpcError("Attach", st);
+  (void)terminal;
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"dynremesh-client: remesh on a dynremesh server, or watch a session"};
+  app.require_subcommand(1);
+  std::string server = "127.0.0.1:50051";
+  app.add_option("--server", server, "Server address host:port")
+      ->envname("DYNREMESH_SERVER")
+      ->capture_default_str();
+
+  auto* remesh = app.add_subcommand("remesh", "Upload IN, remesh it on the server, save OUT");
+  std::string in, out;
+  std::optional<double> target_edge, target_edge_rel;
+  std::uint32_t iterations = 10;
+  bool quiet = false;
+  remesh->add_option("--server", server, "Server address host:port");
+  remesh->add_option("input", in, "Input mesh (obj, off, ply, stl, drc)")->required();
+  remesh->add_option("output", out, "Output mesh (obj, off, ply)")->required();
+  remesh->add_option("--target-edge", target_edge, "Target edge length L")
+      ->check(CLI::PositiveNumber);
+  remesh->add_option("--target-edge-rel", target_edge_rel,
+                     "Target edge length as a multiple of the input's mean edge length")
+      ->check(CLI::PositiveNumber);
+  remesh->add_option("--iterations", iterations, "Iterations to run")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  remesh->add_flag("--quiet", quiet, "Print nothing but errors");
+
+  auto* watch = app.add_subcommand("watch", "Follow a session's frames");
+  std::string session, token, watch_out;
+  watch->add_option("--server", server, "Server address host:port");
+  watch->add_option("--session", session, "Session id")->required();
+  watch->add_option("--token", token, "Session token")->required();
+  watch->add_option("--output", watch_out, "Rewrite this mesh file after every frame");
+
+  try {
+    app.parse(argc, argv);
+    if (remesh->parsed())
+      return run_remesh(server, in, out, target_edge, target_edge_rel, iterations, quiet);
+    return run_watch(server, session, token, watch_out);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  } catch (const RpcError& e) {
+    std::cerr << e.what() << "\n";
+    const auto c = e.code();
+    return (c == grpc::StatusCode::INVALID_ARGUMENT || c == grpc::StatusCode::NOT_FOUND ||
+            c == grpc::StatusCode::PERMISSION_DENIED || c == grpc::StatusCode::RESOURCE_EXHAUSTED)
+               ? 2
+               : 1;
+  } catch (const InputError& e) {
+    std::cerr << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,54 @@
+#pragma once
+// A subscriber's copy of a session's mesh, rebuilt by stable id from Attach frames (keyframe,
+// then deltas; see proto/dynremesh/v1/remesh.proto for the encoding).
+#include <array>
+#include <cstdint>
+#include <stdexcept>
+#include <vector>
+
+#include "codec/codec.h"
+#include "core/mesh.h"
+#include "dynremesh/v1/remesh.pb.h"
+
+namespace dynremesh::client {
+
+// A frame that does not fit the replica (decoding failed, unknown ids, counts disagree).
+class ReplicaError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class Replica {
+ public:
+  // Applies one frame; frames must come in stream order, the first being a keyframe.
+  // Throws ReplicaError; the replica is then unusable.
+  void apply(const v1::Frame& frame);
+
+  bool has_vertex(std::uint32_t id) const { return id < has_.size() && has_[id]; }
+  bool has_face(std::uint32_t id) const { return id < faces_.size() && faces_[id][0] != kNone; }
+  const wire::Float3& position(std::uint32_t id) const { return pos_.at(id); }
+  // Canonical corner ids (smallest first, orientation kept).
+  const wire::Tri& face(std::uint32_t id) const { return faces_.at(id); }
+  std::size_t vertex_id_bound() const { return has_.size(); }
+  std::size_t face_id_bound() const { return faces_.size(); }
+  std::size_t num_vertices() const { return num_vertices_; }
+  std::size_t num_faces() const { return num_faces_; }
+  const wire::Quantization& quantization() const { return quant_; }
+  const v1::Frame& last_frame() const { return last_; }  // without its patch
+
+  // A compact mesh (ids renumbered in id order) for saving.
+  Mesh to_mesh() const;
+
+ private:
+  static constexpr std::uint32_t kNone = 0xffffffffu;
+  void upsert_vertex(std::uint32_t id, const wire::Float3& p);
+  std::vector<wire::Float3> pos_;
+  std::vector<std::uint8_t> has_;
+  std::vector<wire::Tri> faces_;
+  std::size_t num_vertices_ = 0, num_faces_ = 0;
+  wire::Quantization quant_;
+  bool started_ = false;
+  v1::Frame last_;
+};
+
+}  // namespace dynremesh::client

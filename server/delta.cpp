@@ -1,0 +1,116 @@
+#include "server/delta.h"
+
+#include <algorithm>
+
+namespace dynremesh::service {
+
+MeshState capture(const Mesh& mesh, const wire::Quantization& quant) {
+  MeshState s;
+  s.q.resize(mesh.n_vertices());
+  s.alive.assign(mesh.n_vertices(), 0);
+  s.faces.assign(mesh.n_faces(), FaceCorners{kNoFace, kNoFace, kNoFace});
+  for (auto v : mesh.vertices()) {
+    const auto& p = mesh.point(v);
+    s.q[v.idx()] = quant.quantize(p[0], p[1], p[2]);
+    s.alive[v.idx()] = 1;
+    ++s.num_vertices;
+  }
+  for (auto f : mesh.faces()) {
+    wire::Tri t{};
+    int k = 0;
+    for (auto v : mesh.fv_range(f)) {
+      if (k < 3) t[k] = static_cast<std::uint32_t>(v.idx());
+      ++k;
+    }
+    if (k != 3) continue;  // not a triangle: cannot happen in a TriMesh
+    const wire::Tri c = wire::canonical(t);
+    s.faces[f.idx()] = {static_cast<std::int32_t>(c[0]), static_cast<std::int32_t>(c[1]),
+                        static_cast<std::int32_t>(c[2])};
+    ++s.num_faces;
+  }
+  return s;
+}
+
+PatchStats make_patch(const MeshState& now, SubscriberView& view, const wire::Quantization& quant,
+                      v1::MeshPatch* patch) {
+  PatchStats st;
+  const std::size_t nv = now.alive.size(), nf = now.faces.size();
+  if (view.has.size() < nv) {
+    view.has.resize(nv, 0);
+    view.q.resize(nv);
+  }
+  if (view.faces.size() < nf) view.faces.resize(nf, FaceCorners{kNoFace, kNoFace, kNoFace});
+
+  // Faces: removed, and upserted (new or corners changed).
+  std::vector<std::uint32_t> upserts;
+  for (std::size_t f = 0; f < view.faces.size(); ++f) {
+    const bool had = view.faces[f][0] != kNoFace;
+    const bool live = f < nf && now.faces[f][0] != kNoFace;
+    if (had && !live) {
+      patch->add_removed_face_ids(static_cast<std::uint32_t>(f));
+      view.faces[f][0] = kNoFace;
+      ++st.faces_removed;
+    } else if (live && view.faces[f] != now.faces[f]) {
+      upserts.push_back(static_cast<std::uint32_t>(f));
+    }
+  }
+  // Vertices: removed.
+  for (std::size_t v = 0; v < view.has.size(); ++v) {
+    if (view.has[v] && !(v < nv && now.alive[v])) {
+      patch->add_removed_vertex_ids(static_cast<std::uint32_t>(v));
+      view.has[v] = 0;
+      ++st.vertices_removed;
+    }
+  }
+
+  // The upserted faces with all their vertices, in canonical order.
+  std::sort(upserts.begin(), upserts.end(),
+            [&](std::uint32_t a, std::uint32_t b) { return now.faces[a] < now.faces[b]; });
+  std::vector<std::int32_t> local(nv, -1);
+  std::vector<std::uint8_t> in_mesh(nv, 0);
+  if (!upserts.empty()) {
+    wire::Geometry g;
+    g.faces.reserve(upserts.size());
+    for (std::uint32_t f : upserts) {
+      wire::Tri t{};
+      for (int k = 0; k < 3; ++k) {
+        const auto v = static_cast<std::size_t>(now.faces[f][k]);
+        if (local[v] < 0) {
+          local[v] = static_cast<std::int32_t>(g.positions.size());
+          g.positions.push_back(quant.dequantize(now.q[v]));
+          g.ids.push_back(static_cast<std::uint32_t>(v));
+          in_mesh[v] = 1;
+          view.has[v] = 1;
+          view.q[v] = now.q[v];
+        }
+        t[k] = static_cast<std::uint32_t>(local[v]);
+      }
+      g.faces.push_back(t);
+      patch->add_face_ids(f);
+      view.faces[f] = now.faces[f];
+    }
+    patch->set_faces_draco(wire::encode(g, quant));
+    st.faces_upserted = upserts.size();
+    st.vertices_sent = g.positions.size();
+  }
+
+  // Moved vertices: the subscriber has them, they are not in the patch mesh, and their quantized
+  // position changed.
+  wire::Geometry moved;
+  for (std::size_t v = 0; v < nv; ++v) {
+    if (!now.alive[v] || in_mesh[v] || !view.has[v] || view.q[v] == now.q[v]) continue;
+    moved.positions.push_back(quant.dequantize(now.q[v]));
+    moved.ids.push_back(static_cast<std::uint32_t>(v));
+    view.q[v] = now.q[v];
+  }
+  if (!moved.positions.empty()) {
+    patch->set_moved_draco(wire::encode(moved, quant));
+    patch->set_num_moved(static_cast<std::uint32_t>(moved.positions.size()));
+    st.vertices_moved = moved.positions.size();
+  }
+  view.num_vertices = now.num_vertices;
+  view.num_faces = now.num_faces;
+  return st;
+}
+
+}  // namespace dynremesh::service

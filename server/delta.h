@@ -1,0 +1,48 @@
+#pragma once
+// Delta encoding of the service (see proto/dynremesh/v1/remesh.proto for the wire format).
+// MeshState is an immutable, quantized picture of M by stable id, taken after each step;
+// SubscriberView is what one subscriber has received. make_patch() brings a view up to a state and
+// writes the difference, so each subscriber's delta is against what *it* last received.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "codec/codec.h"
+#include "core/mesh.h"
+#include "dynremesh/v1/remesh.pb.h"
+
+namespace dynremesh::service {
+
+inline constexpr std::int32_t kNoFace = -1;
+using FaceCorners = std::array<std::int32_t, 3>;  // canonical vertex ids; [0] == kNoFace: none
+
+struct MeshState {
+  std::vector<wire::QPos> q;         // by vertex id (valid where alive)
+  std::vector<std::uint8_t> alive;   // by vertex id
+  std::vector<FaceCorners> faces;    // by face id
+  std::size_t num_vertices = 0, num_faces = 0;
+};
+
+// The quantized picture of `mesh` (deleted elements skipped; ids are handle indices).
+MeshState capture(const Mesh& mesh, const wire::Quantization& quant);
+
+struct SubscriberView {
+  std::vector<wire::QPos> q;
+  std::vector<std::uint8_t> has;
+  std::vector<FaceCorners> faces;
+  std::size_t num_vertices = 0, num_faces = 0;
+};
+
+struct PatchStats {
+  std::size_t faces_upserted = 0, faces_removed = 0, vertices_sent = 0, vertices_moved = 0,
+              vertices_removed = 0;
+  bool empty() const {
+    return faces_upserted + faces_removed + vertices_sent + vertices_moved + vertices_removed == 0;
+  }
+};
+
+// Writes into `patch` what turns `view` into `now` and updates `view` accordingly.
+PatchStats make_patch(const MeshState& now, SubscriberView& view, const wire::Quantization& quant,
+                      v1::MeshPatch* patch);
+
+}  // namespace dynremesh::service

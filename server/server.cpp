@@ -1,0 +1,44 @@
+#include "server/server.h"
+
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/health_check_service_interface.h>
+
+#include <chrono>
+#include <stdexcept>
+
+namespace dynremesh::service {
+
+Server::Server(const std::string& address, const ServiceOptions& options)
+    : service_(std::make_unique<RemeshService>(options)) {
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  builder.AddListeningPort(address, grpc::InsecureServerCredentials(), &port_);
+  builder.RegisterService(service_.get());
+  // Uploads come in chunks; a chunk may be up to 16 MB.
+  builder.SetMaxReceiveMessageSize(16 << 20);
+  builder.SetMaxSendMessageSize(256 << 20);
+  server_ = builder.BuildAndStart();
+  if (!server_ || port_ == 0) {
+    service_->stop();
+    throw std::runtime_error("cannot listen on " + address);
+  }
+  const auto colon = address.rfind(':');
+  address_ = address.substr(0, colon) + ":" + std::to_string(port_);
+  server_->GetHealthCheckService()->SetServingStatus(true);
+}
+
+Server::~Server() { shutdown(); }
+
+void Server::wait() { server_->Wait(); }
+
+void Server::shutdown(double grace_seconds) {
+  if (shut_down_) return;
+  shut_down_ = true;
+  server_->Shutdown(std::chrono::system_clock::now() +
+                    std::chrono::milliseconds(static_cast<long>(grace_seconds * 1000)));
+  service_->stop();
+}
+
+}  // namespace dynremesh::service

@@ -1,0 +1,931 @@
+#include "server/service.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <random>
+#include <sstream>
+
+#include "codec/codec.h"
+#include "core/errors.h"
+#include "core/io.h"
+#include "core/polygon_soup.h"
+#include "core/quality.h"
+#include "core/remesher.h"
+#include "core/validation.h"
+#include "server/delta.h"
+#include "server/worker_pool.h"
+
+namespace dynremesh::service {
+
+using Clock = std::chrono::steady_clock;
+using grpc::Status;
+using grpc::StatusCode;
+
+// ---------------------------------------------------------------------------------------------
+// Session state
+
+struct Published {
+  std::uint64_t version = 0;
+  std::shared_ptr<const MeshState> mesh;
+  v1::Frame header;  // every field but kind, frame_number, quantization and patch
+};
+
+class Subscriber;
+
+class Session {
+ public:
+  std::string id, token;
+  wire::Quantization quant;
+  std::uint32_t cap = 0;
+  double mean_edge = 0, area = 0;
+
+  std::mutex engine_m;  // held while the engine is used
+  std::unique_ptr<Remesher> engine;
+
+  std::mutex m;  // guards everything below
+  v1::SessionState state = v1::SESSION_STATE_PAUSED;
+  std::uint32_t pending_steps = 0;
+  bool run_to_cap = false;
+  std::uint64_t last_seq = 0;  // last accepted edit
+  v1::EditResponse last_response;
+  std::uint64_t seq_to_apply = 0;  // last accepted edit not yet seen by the engine
+  std::optional<EdgeTargets> pending_targets;
+  bool scheduled = false;  // a worker task is queued or running
+  bool closed = false;
+  std::shared_ptr<const Published> published;
+  std::vector<std::weak_ptr<Subscriber>> subscribers;
+  Clock::time_point last_activity = Clock::now();
+
+  std::shared_ptr<const Published> current() {
+    std::lock_guard lock(m);
+    return published;
+  }
+  // Publishes a new version: the previous header changed by `edit`, and `mesh` if given.
+  template <class F>
+  void publish_locked(F&& edit, std::shared_ptr<const MeshState> mesh = nullptr) {
+    auto p = std::make_shared<Published>();
+    if (published) *p = *published;
+    p->version = published ? published->version + 1 : 1;
+    if (mesh) p->mesh = std::move(mesh);
+    edit(p->header);
+    published = std::move(p);
+  }
+  void notify();
+  bool has_live_subscribers();
+};
+
+// ---------------------------------------------------------------------------------------------
+// Attach streams
+
+class AttachReactor;
+
+class Subscriber : public std::enable_shared_from_this<Subscriber> {
+ public:
+  Subscriber(std::shared_ptr<Session> s, WorkerPool& pool, double heartbeat_seconds)
+      : session_(std::move(s)), pool_(pool), heartbeat_(heartbeat_seconds) {}
+
+  void set_reactor(grpc::ServerWriteReactor<v1::Frame>* r) {
+    std::lock_guard lock(m_);
+    reactor_ = r;
+  }
+  bool live() {
+    std::lock_guard lock(m_);
+    return !finished_;
+  }
+
+  // Sends what is due, if nothing is in flight: a newer version, the end, or a heartbeat.
+  void kick() {
+    std::lock_guard lock(m_);
+    if (finished_ || in_flight_ || scheduled_ || !reactor_) return;
+    auto pub = session_->current();
+    const bool newer = pub->version > sent_version_;
+    if (!newer && pub->header.state() == v1::SESSION_STATE_CLOSED) {
+      finished_ = true;
+      reactor_->Finish(Status::OK);
+      return;
+    }
+    const bool heartbeat =
+        std::chrono::duration<double>(Clock::now() - last_write_).count() >= heartbeat_;
+    if (!newer && !heartbeat) return;
+    scheduled_ = true;
+    pool_.post([self = shared_from_this()] { self->produce(); });
+  }
+
+  void write_done(bool ok) {
+    {
+      std::lock_guard lock(m_);
+      in_flight_ = false;
+      if (!ok || cancelled_) {
+        if (!finished_ && reactor_) {
+          finished_ = true;
+          reactor_->Finish(Status(StatusCode::CANCELLED, "stream cancelled"));
+        }
+        return;
+      }
+    }
+    kick();
+  }
+  void cancelled() {
+    std::lock_guard lock(m_);
+    cancelled_ = true;
+    if (!in_flight_ && !finished_ && reactor_) {
+      finished_ = true;
+      reactor_->Finish(Status(StatusCode::CANCELLED, "stream cancelled"));
+    }
+  }
+  void done() {
+    std::lock_guard lock(m_);
+    reactor_ = nullptr;
+    finished_ = true;
+  }
+
+ private:
+  // On the pool: builds the next frame against what this subscriber has, and writes it.
+  void produce() {
+    auto pub = session_->current();
+    {
+      std::lock_guard lock(m_);
+      if (finished_ || !reactor_) {
+        scheduled_ = false;
+        return;
+      }
+    }
+    frame_ = pub->header;
+    const bool keyframe = frame_number_ == 0;
+    frame_.set_kind(keyframe                        ? v1::Frame::KIND_KEYFRAME
+                    : pub->version > sent_version_ ? v1::Frame::KIND_DELTA
+                                                    : v1::Frame::KIND_HEARTBEAT);
+    frame_.set_frame_number(frame_number_);
+    const auto& q = session_->quant;
+    if (keyframe) {
+      auto* qz = frame_.mutable_quantization();
+      qz->set_origin_x(q.origin[0]);
+      qz->set_origin_y(q.origin[1]);
+      qz->set_origin_z(q.origin[2]);
+      qz->set_range(q.range);
+      qz->set_bits(q.bits);
+    }
+    std::optional<Status> failure;
+    if (pub->mesh && pub->mesh != sent_mesh_) {
+      try {
+        make_patch(*pub->mesh, view_, q, frame_.mutable_patch());
+        sent_mesh_ = pub->mesh;
+      } catch (const std::exception& e) {
+        failure = Status(StatusCode::INTERNAL, std::string("delta encoding: ") + e.what());
+      }
+    }
+    std::lock_guard lock(m_);
+    scheduled_ = false;
+    if (finished_ || !reactor_) return;
+    if (failure) {
+      finished_ = true;
+      reactor_->Finish(*failure);
+      return;
+    }
+    ++frame_number_;
+    in_flight_ = true;
+    sent_version_ = pub->version;
+    last_write_ = Clock::now();
+    reactor_->StartWrite(&frame_);
+  }
+
+  std::shared_ptr<Session> session_;
+  WorkerPool& pool_;
+  const double heartbeat_;
+  std::recursive_mutex m_;  // recursive: a reaction might run inline from StartWrite/Finish
+  grpc::ServerWriteReactor<v1::Frame>* reactor_ = nullptr;
+  bool in_flight_ = false, scheduled_ = false, finished_ = false, cancelled_ = false;
+  std::uint64_t sent_version_ = 0, frame_number_ = 0;
+  std::shared_ptr<const MeshState> sent_mesh_;
+  SubscriberView view_;
+  v1::Frame frame_;  // the write in flight (one at a time)
+  Clock::time_point last_write_ = Clock::now();
+};
+
+class AttachReactor : public grpc::ServerWriteReactor<v1::Frame> {
+ public:
+  explicit AttachReactor(std::shared_ptr<Subscriber> s) : sub_(std::move(s)) {
+    sub_->set_reactor(this);
+  }
+  void OnWriteDone(bool ok) override { sub_->write_done(ok); }
+  void OnCancel() override { sub_->cancelled(); }
+  void OnDone() override {
+    sub_->done();
+    delete this;
+  }
+
+ private:
+  std::shared_ptr<Subscriber> sub_;
+};
+
+class FailedWriteReactor : public grpc::ServerWriteReactor<v1::Frame> {
+ public:
+  explicit FailedWriteReactor(const Status& s) { Finish(s); }
+  void OnDone() override { delete this; }
+};
+
+void Session::notify() {
+  std::vector<std::shared_ptr<Subscriber>> subs;
+  {
+    std::lock_guard lock(m);
+    for (auto& w : subscribers)
+      if (auto s = w.lock()) subs.push_back(std::move(s));
+  }
+  for (auto& s : subs) s->kick();
+}
+
+bool Session::has_live_subscribers() {
+  std::vector<std::shared_ptr<Subscriber>> subs;
+  {
+    std::lock_guard lock(m);
+    std::erase_if(subscribers, [](const auto& w) { return w.expired(); });
+    for (auto& w : subscribers)
+      if (auto s = w.lock()) subs.push_back(std::move(s));
+  }
+  return std::any_of(subs.begin(), subs.end(), [](auto& s) { return s->live(); });
+}
+
+// ---------------------------------------------------------------------------------------------
+// Helpers
+
+namespace {
+
+std::string random_hex(std::size_t bytes) {
+  static thread_local std::random_device rd;
+  static const char* digits = "0123456789abcdef";
+  std::string out;
+  for (std::size_t i = 0; i < bytes; ++i) {
+    const unsigned b = rd() & 0xffu;
+    out += digits[b >> 4];
+    out += digits[b & 15];
+  }
+  return out;
+}
+
+bool equal_constant_time(const std::string& a, const std::string& b) {
+  if (a.size() != b.size()) return false;
+  unsigned char d = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) d |= static_cast<unsigned char>(a[i] ^ b[i]);
+  return d == 0;
+}
+
+Status to_edge_targets(const v1::Targets& t, double mean_edge, EdgeTargets* out) {
+  try {
+    switch (t.choice_case()) {
+      case v1::Targets::kTargetEdge:
+        *out = EdgeTargets::from_length(t.target_edge());
+        break;
+      case v1::Targets::kTargetEdgeRel:
+        if (!(t.target_edge_rel() > 0) || !std::isfinite(t.target_edge_rel()))
+          return Status(StatusCode::INVALID_ARGUMENT, "target_edge_rel must be positive");
+        *out = EdgeTargets::from_length(t.target_edge_rel() * mean_edge);
+        break;
+      case v1::Targets::kBand:
+        *out = EdgeTargets::from_band(t.band().eps_min(), t.band().eps_max());
+        break;
+      default:
+        return Status(StatusCode::INVALID_ARGUMENT,
+                      "targets: give one of target_edge, target_edge_rel or band");
+    }
+    out->validate();
+  } catch (const InputError& e) {
+    return Status(StatusCode::INVALID_ARGUMENT, e.what());
+  }
+  return Status::OK;
+}
+
+// About how many faces a surface of `area` gets at edge length L (equilateral triangles).
+double expected_faces(double area, double target) {
+  return area / (std::sqrt(3.0) / 4.0 * target * target);
+}
+
+Status check_face_estimate(double area, const EdgeTargets& t, std::size_t max_faces) {
+  const double est = expected_faces(area, t.target());
+  if (est > static_cast<double>(max_faces)) {
+    std::ostringstream msg;
+    msg << "max-faces: target edge " << t.target() << " would give about "
+        << static_cast<long long>(est) << " faces, more than the server's --max-faces "
+        << max_faces;
+    return Status(StatusCode::RESOURCE_EXHAUSTED, msg.str());
+  }
+  return Status::OK;
+}
+
+LoadedMesh load_draco(std::string_view bytes, const std::string& name, const LoadOptions& opt) {
+  wire::Geometry g;
+  try {
+    g = wire::decode(bytes, false);
+  } catch (const wire::CodecError& e) {
+    throw InputError(name + ": " + e.what());
+  }
+  if (g.faces.empty()) throw InputError(name + ": Draco file holds a point cloud, not a mesh");
+  PolygonSoup soup;
+  soup.name = name;
+  soup.format = "draco";
+  for (const auto& p : g.positions) soup.add_point(Vec3(p[0], p[1], p[2]));
+  for (const auto& f : g.faces) {
+    for (auto c : f) soup.corners.push_back(c);
+    soup.close_polygon();
+  }
+  return build_mesh(soup, opt);
+}
+
+double mean_edge_length(const Mesh& m) {
+  double sum = 0;
+  std::size_t n = 0;
+  for (auto e : m.edges()) {
+    sum += m.calc_edge_length(e);
+    ++n;
+  }
+  return n ? sum / static_cast<double>(n) : 0;
+}
+
+double surface_area(const Mesh& m) {
+  double a = 0;
+  for (auto f : m.faces()) {
+    auto it = m.cfv_iter(f);
+    const Vec3 p0 = m.point(*it++), p1 = m.point(*it++), p2 = m.point(*it);
+    a += 0.5 * OpenMesh::cross(p1 - p0, p2 - p0).norm();
+  }
+  return a;
+}
+
+void fill_quality(v1::Frame& h, const Mesh& mesh, double target) {
+  const ElementQuality q = element_quality(mesh, target);
+  auto* sq = h.mutable_quality();
+  sq->set_min_angle(q.min_angle);
+  sq->set_mean_quality(q.mean_triangle_quality);
+  sq->set_percent_valence_6(q.percent_interior_valence_6);
+  sq->set_mean_edge_length(q.mean_edge_length);
+  h.set_num_vertices(static_cast<std::uint32_t>(q.vertices));
+  h.set_num_faces(static_cast<std::uint32_t>(q.faces));
+}
+
+std::string state_name(v1::SessionState s) { return v1::SessionState_Name(s); }
+
+// One round of a session on the pool: apply pending edits, maybe run one iteration, publish.
+void run_session(std::shared_ptr<Session> s, const ServiceOptions& opt, WorkerPool& pool) {
+  std::unique_lock elock(s->engine_m);
+  std::optional<EdgeTargets> targets;
+  std::uint64_t seq = 0;
+  bool do_step = false;
+  {
+    std::lock_guard lock(s->m);
+    if (s->closed) {
+      s->scheduled = false;
+      return;
+    }
+    targets = std::exchange(s->pending_targets, std::nullopt);
+    seq = s->seq_to_apply;
+    do_step = s->state == v1::SESSION_STATE_RUNNING &&
+              (s->pending_steps > 0 || s->run_to_cap) &&
+              static_cast<std::uint32_t>(s->engine->iteration()) < s->cap;
+  }
+  std::string failure;
+  if (targets) {
+    try {
+      s->engine->set_targets(*targets);
+    } catch (const std::exception& e) {
+      failure = e.what();
+    }
+  }
+  ChangeSet cs;
+  bool stepped = false;
+  if (do_step && failure.empty()) {
+    try {
+      cs = s->engine->step();
+      stepped = true;
+    } catch (const std::exception& e) {
+      failure = std::string("iteration failed: ") + e.what();
+    }
+  }
+  std::shared_ptr<const MeshState> mesh;
+  v1::Frame fig;
+  if (stepped) {
+    mesh = std::make_shared<MeshState>(capture(s->engine->mesh(), s->quant));
+    fill_quality(fig, s->engine->mesh(), s->engine->params().targets.target());
+    if (cs.num_faces > opt.max_faces)
+      failure = "max-faces: the mesh has " + std::to_string(cs.num_faces) +
+                " faces, more than the server's --max-faces " + std::to_string(opt.max_faces);
+  }
+  const auto iteration = static_cast<std::uint32_t>(s->engine->iteration());
+  const bool converged = s->engine->converged();
+  const EdgeTargets band = s->engine->params().targets;
+  elock.unlock();
+
+  bool again = false;
+  {
+    std::lock_guard lock(s->m);
+    if (s->closed) {
+      s->scheduled = false;
+      return;
+    }
+    if (stepped && s->pending_steps > 0) --s->pending_steps;
+    if (!failure.empty()) {
+      s->state = v1::SESSION_STATE_FAILED;
+      s->pending_steps = 0;
+      s->run_to_cap = false;
+    } else if (s->state == v1::SESSION_STATE_RUNNING) {
+      if (iteration >= s->cap)
+        s->state = v1::SESSION_STATE_FINISHED;
+      else if (s->run_to_cap && converged && s->pending_steps == 0)
+        s->state = v1::SESSION_STATE_FINISHED;
+      else if (!s->run_to_cap && s->pending_steps == 0)
+        s->state = v1::SESSION_STATE_PAUSED;
+    }
+    const auto state = s->state;
+    s->publish_locked(
+        [&](v1::Frame& h) {
+          h.set_iteration(iteration);
+          h.set_last_applied_seq(seq);
+          h.set_state(state);
+          h.set_converged(converged);
+          h.set_eps_min(band.eps_min);
+          h.set_eps_max(band.eps_max);
+          if (!failure.empty()) h.set_message(failure);
+          if (stepped) {
+            *h.mutable_quality() = fig.quality();
+            h.set_num_vertices(fig.num_vertices());
+            h.set_num_faces(fig.num_faces());
+            auto* c = h.mutable_counts();
+            c->set_splits(static_cast<std::uint32_t>(cs.counts.splits));
+            c->set_collapses(static_cast<std::uint32_t>(cs.counts.collapses));
+            c->set_flips(static_cast<std::uint32_t>(cs.counts.flips));
+            c->set_moves(static_cast<std::uint32_t>(cs.counts.moves));
+          }
+        },
+        mesh);
+    again = s->state == v1::SESSION_STATE_RUNNING || s->pending_targets.has_value() ||
+            s->seq_to_apply != seq;
+    s->scheduled = again;
+  }
+  if (!failure.empty()) spdlog::warn("session {}: {}", s->id, failure);
+  s->notify();
+  if (again) pool.post([s, &opt, &pool] { run_session(s, opt, pool); });
+}
+
+// Starts a round unless one is queued or running. Call with s->m held.
+void schedule_locked(const std::shared_ptr<Session>& s, const ServiceOptions& opt,
+                     WorkerPool& pool) {
+  if (s->scheduled) return;
+  s->scheduled = true;
+  pool.post([s, &opt, &pool] { run_session(s, opt, pool); });
+}
+
+// CreateSession: collects the chunks, then builds the session on the pool.
+class CreateReactor : public grpc::ServerReadReactor<v1::CreateSessionChunk> {
+ public:
+  CreateReactor(RemeshService* svc, v1::CreateSessionResponse* response)
+      : svc_(svc), response_(response) {
+    StartRead(&chunk_);
+  }
+  void OnReadDone(bool ok) override {
+    if (!ok) {  // the client finished writing
+      if (!have_params_) {
+        Finish(Status(StatusCode::INVALID_ARGUMENT, "CreateSession: no parameters were sent"));
+        return;
+      }
+      svc_->pool().post([this] {
+        Finish(svc_->create_session(params_, std::move(bytes_), response_));
+      });
+      return;
+    }
+    if (!have_params_) {
+      if (!chunk_.has_params()) {
+        Finish(Status(StatusCode::INVALID_ARGUMENT,
+                      "CreateSession: the first message must carry the parameters"));
+        return;
+      }
+      params_ = chunk_.params();
+      have_params_ = true;
+      if (svc_->num_sessions() >= svc_->options().max_sessions) {
+        Finish(Status(StatusCode::RESOURCE_EXHAUSTED,
+                      "max-sessions: the server already holds " +
+                          std::to_string(svc_->options().max_sessions) + " sessions"));
+        return;
+      }
+    } else if (chunk_.has_params()) {
+      Finish(Status(StatusCode::INVALID_ARGUMENT,
+                    "CreateSession: parameters are allowed in the first message only"));
+      return;
+    }
+    if (bytes_.size() + chunk_.data().size() > svc_->options().max_upload_bytes) {
+      Finish(Status(StatusCode::RESOURCE_EXHAUSTED,
+                    "max-upload-bytes: the upload exceeds the server's limit of " +
+                        std::to_string(svc_->options().max_upload_bytes) + " bytes"));
+      return;
+    }
+    bytes_ += chunk_.data();
+    StartRead(&chunk_);
+  }
+  void OnDone() override { delete this; }
+
+ private:
+  RemeshService* svc_;
+  v1::CreateSessionResponse* response_;
+  v1::CreateSessionChunk chunk_;
+  v1::SessionParams params_;
+  bool have_params_ = false;
+  std::string bytes_;
+};
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// RemeshService
+
+RemeshService::RemeshService(ServiceOptions options)
+    : options_(options), pool_(std::make_unique<WorkerPool>(options.workers)) {
+  options_.heartbeat_seconds = std::clamp(options_.heartbeat_seconds, 0.05, 10.0);
+  ticker_ = std::thread([this] { ticker(); });
+}
+
+RemeshService::~RemeshService() { stop(); }
+
+void RemeshService::stop() {
+  {
+    std::lock_guard lock(tick_m_);
+    if (stopping_) return;
+    stopping_ = true;
+  }
+  tick_cv_.notify_all();
+  if (ticker_.joinable()) ticker_.join();
+  pool_->stop();
+  std::lock_guard lock(sessions_m_);
+  sessions_.clear();
+}
+
+std::size_t RemeshService::num_sessions() const {
+  std::lock_guard lock(sessions_m_);
+  return sessions_.size();
+}
+
+void RemeshService::ticker() {
+  const auto period = std::chrono::duration<double>(
+      std::min(0.5, std::max(0.01, options_.heartbeat_seconds / 4)));
+  std::unique_lock lock(tick_m_);
+  while (!tick_cv_.wait_for(lock, period, [&] { return stopping_; })) {
+    lock.unlock();
+    std::vector<std::shared_ptr<Session>> all;
+    {
+      std::lock_guard sl(sessions_m_);
+      for (auto& [id, s] : sessions_) all.push_back(s);
+    }
+    for (auto& s : all) {
+      s->notify();  // heartbeats
+      const bool attached = s->has_live_subscribers();
+      bool expire = false;
+      {
+        std::lock_guard sl(s->m);
+        if (attached) s->last_activity = Clock::now();
+        expire = s->state != v1::SESSION_STATE_RUNNING &&
+                 std::chrono::duration<double>(Clock::now() - s->last_activity).count() >
+                     options_.idle_timeout_seconds;
+        if (expire) {
+          s->closed = true;
+          s->state = v1::SESSION_STATE_CLOSED;
+          s->publish_locked([](v1::Frame& h) {
+            h.set_state(v1::SESSION_STATE_CLOSED);
+            h.set_message("closed after the idle timeout");
+          });
+        }
+      }
+      if (expire) {
+        spdlog::info("session {}: idle timeout, closed", s->id);
+        std::lock_guard sl(sessions_m_);
+        sessions_.erase(s->id);
+      }
+    }
+    lock.lock();
+  }
+}
+
+Status RemeshService::find(const v1::SessionRef& ref, std::shared_ptr<Session>* out) const {
+  if (ref.session_id().empty())
+    return Status(StatusCode::INVALID_ARGUMENT, "session id missing");
+  std::shared_ptr<Session> s;
+  {
+    std::lock_guard lock(sessions_m_);
+    auto it = sessions_.find(ref.session_id());
+    if (it != sessions_.end()) s = it->second;
+  }
+  if (!s) return Status(StatusCode::NOT_FOUND, "session " + ref.session_id() + " not found");
+  if (!equal_constant_time(ref.token(), s->token))
+    return Status(StatusCode::PERMISSION_DENIED,
+                  "wrong token for session " + ref.session_id());
+  {
+    std::lock_guard lock(s->m);
+    s->last_activity = Clock::now();
+  }
+  *out = std::move(s);
+  return Status::OK;
+}
+
+bool RemeshService::inspect(const std::string& session_id,
+                            const std::function<void(const Remesher&)>& fn) {
+  std::shared_ptr<Session> s;
+  {
+    std::lock_guard lock(sessions_m_);
+    auto it = sessions_.find(session_id);
+    if (it == sessions_.end()) return false;
+    s = it->second;
+  }
+  std::lock_guard elock(s->engine_m);
+  fn(*s->engine);
+  return true;
+}
+
+Status RemeshService::create_session(const v1::SessionParams& params, std::string bytes,
+                                     v1::CreateSessionResponse* response) {
+  static const std::vector<std::string> formats{"obj", "off", "ply", "stl", "draco"};
+  const std::string format = params.format();
+  if (std::find(formats.begin(), formats.end(), format) == formats.end())
+    return Status(StatusCode::INVALID_ARGUMENT,
+                  "format must be one of obj, off, ply, stl, draco (got \"" + format + "\")");
+  if (params.iterations() > options_.max_iterations)
+    return Status(StatusCode::INVALID_ARGUMENT,
+                  "iterations: " + std::to_string(params.iterations()) +
+                      " exceeds the server's maximum of " +
+                      std::to_string(options_.max_iterations));
+  const std::string name = params.name().empty() ? "upload." + format : params.name();
+  LoadOptions load;
+  load.repair = params.repair();
+  load.max_faces = options_.max_faces;
+  auto s = std::make_shared<Session>();
+  try {
+    LoadedMesh loaded = format == "draco" ? load_draco(bytes, name, load)
+                                          : load_mesh_from_memory(bytes, format, name, load);
+    bytes.clear();
+    bytes.shrink_to_fit();
+    s->mean_edge = mean_edge_length(loaded.mesh);
+    s->area = surface_area(loaded.mesh);
+    EdgeTargets targets;
+    if (Status st = to_edge_targets(params.targets(), s->mean_edge, &targets); !st.ok()) return st;
+    if (Status st = check_face_estimate(s->area, targets, options_.max_faces); !st.ok()) return st;
+    const auto& r = loaded.report;
+    s->quant = wire::Quantization::for_box({r.bbox_min[0], r.bbox_min[1], r.bbox_min[2]},
+                                           {r.bbox_max[0], r.bbox_max[1], r.bbox_max[2]});
+    RemeshParams rp;
+    rp.targets = targets;
+    s->engine = std::make_unique<Remesher>(std::move(loaded.mesh), rp);
+  } catch (const LimitError& e) {
+    return Status(StatusCode::RESOURCE_EXHAUSTED, std::string("max-faces: ") + e.what());
+  } catch (const InputError& e) {
+    return Status(StatusCode::INVALID_ARGUMENT, e.what());
+  } catch (const std::exception& e) {
+    return Status(StatusCode::INTERNAL, e.what());
+  }
+  s->cap = params.iterations() ? params.iterations() : options_.default_iterations;
+  s->id = random_hex(12);
+  s->token = random_hex(24);
+  {
+    auto mesh = std::make_shared<MeshState>(capture(s->engine->mesh(), s->quant));
+    const EdgeTargets band = s->engine->params().targets;
+    v1::Frame fig;
+    fill_quality(fig, s->engine->mesh(), band.target());
+    std::lock_guard lock(s->m);
+    s->publish_locked(
+        [&](v1::Frame& h) {
+          h = fig;
+          h.set_state(v1::SESSION_STATE_PAUSED);
+          h.set_eps_min(band.eps_min);
+          h.set_eps_max(band.eps_max);
+          h.set_iterations_cap(s->cap);
+        },
+        mesh);
+    response->set_num_vertices(fig.num_vertices());
+    response->set_num_faces(fig.num_faces());
+    response->set_eps_min(band.eps_min);
+    response->set_eps_max(band.eps_max);
+  }
+  {
+    std::lock_guard lock(sessions_m_);
+    if (sessions_.size() >= options_.max_sessions)
+      return Status(StatusCode::RESOURCE_EXHAUSTED,
+                    "max-sessions: the server already holds " +
+                        std::to_string(options_.max_sessions) + " sessions");
+    sessions_[s->id] = s;
+  }
+  response->set_session_id(s->id);
+  response->set_token(s->token);
+  response->set_iterations(s->cap);
+  spdlog::info("session {}: {} vertices, {} faces, target edge {}", s->id,
+               response->num_vertices(), response->num_faces(),
+               s->engine->params().targets.target());
+  return Status::OK;
+}
+
+grpc::ServerReadReactor<v1::CreateSessionChunk>* RemeshService::CreateSession(
+    grpc::CallbackServerContext*, v1::CreateSessionResponse* response) {
+  return new CreateReactor(this, response);
+}
+
+grpc::ServerWriteReactor<v1::Frame>* RemeshService::Attach(grpc::CallbackServerContext*,
+                                                           const v1::AttachRequest* request) {
+  std::shared_ptr<Session> s;
+  if (Status st = find(request->session(), &s); !st.ok()) return new FailedWriteReactor(st);
+  auto sub = std::make_shared<Subscriber>(s, *pool_, options_.heartbeat_seconds);
+  auto* reactor = new AttachReactor(sub);
+  {
+    std::lock_guard lock(s->m);
+    s->subscribers.push_back(sub);
+  }
+  sub->kick();
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* RemeshService::edit(grpc::CallbackServerContext* ctx,
+                                              const v1::SessionRef& ref, std::uint64_t seq,
+                                              EditKind kind, std::uint32_t count,
+                                              const v1::Targets* targets,
+                                              v1::EditResponse* response) {
+  auto* reactor = ctx->DefaultReactor();
+  std::shared_ptr<Session> s;
+  if (Status st = find(ref, &s); !st.ok()) {
+    reactor->Finish(st);
+    return reactor;
+  }
+  auto fail = [&](StatusCode code, const std::string& msg) {
+    reactor->Finish(Status(code, msg));
+    return reactor;
+  };
+  if (seq == 0) return fail(StatusCode::INVALID_ARGUMENT, "seq must be > 0");
+  std::optional<EdgeTargets> new_targets;
+  if (kind == EditKind::SetTargets) {
+    EdgeTargets t;
+    if (Status st = to_edge_targets(*targets, s->mean_edge, &t); !st.ok()) {
+      reactor->Finish(st);
+      return reactor;
+    }
+    if (Status st = check_face_estimate(s->area, t, options_.max_faces); !st.ok()) {
+      reactor->Finish(st);
+      return reactor;
+    }
+    new_targets = t;
+  }
+  if (kind == EditKind::Step && count == 0)
+    return fail(StatusCode::INVALID_ARGUMENT, "Step: count must be >= 1");
+  bool closed_now = false;
+  {
+    std::lock_guard lock(s->m);
+    if (seq == s->last_seq) {  // a retry: acknowledged again, not re-applied
+      *response = s->last_response;
+      reactor->Finish(Status::OK);
+      return reactor;
+    }
+    if (seq < s->last_seq)
+      return fail(StatusCode::FAILED_PRECONDITION,
+                  "seq " + std::to_string(seq) + " is not greater than the last accepted " +
+                      std::to_string(s->last_seq));
+    const auto state = s->state;
+    const bool terminal =
+        state == v1::SESSION_STATE_CANCELLED || state == v1::SESSION_STATE_FAILED;
+    const std::uint32_t iteration = s->published->header.iteration();
+    switch (kind) {
+      case EditKind::Pause:
+        if (state == v1::SESSION_STATE_RUNNING) s->state = v1::SESSION_STATE_PAUSED;
+        s->pending_steps = 0;
+        s->run_to_cap = false;
+        break;
+      case EditKind::Resume:
+      case EditKind::Step:
+        if (terminal)
+          return fail(StatusCode::FAILED_PRECONDITION,
+                      std::string("session is ") + state_name(state));
+        if (iteration >= s->cap)
+          return fail(StatusCode::FAILED_PRECONDITION,
+                      "iteration cap " + std::to_string(s->cap) + " reached");
+        s->state = v1::SESSION_STATE_RUNNING;
+        if (kind == EditKind::Resume)
+          s->run_to_cap = true;
+        else
+          s->pending_steps += count;
+        break;
+      case EditKind::Cancel:
+        if (state != v1::SESSION_STATE_FAILED) s->state = v1::SESSION_STATE_CANCELLED;
+        s->pending_steps = 0;
+        s->run_to_cap = false;
+        break;
+      case EditKind::SetTargets:
+        if (terminal)
+          return fail(StatusCode::FAILED_PRECONDITION,
+                      std::string("session is ") + state_name(state));
+        s->pending_targets = new_targets;
+        break;
+      case EditKind::Close:
+        s->closed = true;
+        s->state = v1::SESSION_STATE_CLOSED;
+        s->publish_locked([seq](v1::Frame& h) {
+          h.set_state(v1::SESSION_STATE_CLOSED);
+          h.set_last_applied_seq(seq);
+        });
+        closed_now = true;
+        break;
+    }
+    s->last_seq = seq;
+    s->seq_to_apply = seq;
+    response->set_seq(seq);
+    response->set_state(s->state);
+    response->set_iteration(iteration);
+    s->last_response = *response;
+    if (!closed_now) schedule_locked(s, options_, *pool_);
+  }
+  if (closed_now) {
+    std::lock_guard lock(sessions_m_);
+    sessions_.erase(s->id);
+  }
+  s->notify();
+  reactor->Finish(Status::OK);
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* RemeshService::SetTargets(grpc::CallbackServerContext* ctx,
+                                                    const v1::SetTargetsRequest* r,
+                                                    v1::EditResponse* response) {
+  return edit(ctx, r->session(), r->seq(), EditKind::SetTargets, 0, &r->targets(), response);
+}
+grpc::ServerUnaryReactor* RemeshService::Pause(grpc::CallbackServerContext* ctx,
+                                               const v1::EditRequest* r,
+                                               v1::EditResponse* response) {
+  return edit(ctx, r->session(), r->seq(), EditKind::Pause, 0, nullptr, response);
+}
+grpc::ServerUnaryReactor* RemeshService::Resume(grpc::CallbackServerContext* ctx,
+                                                const v1::EditRequest* r,
+                                                v1::EditResponse* response) {
+  return edit(ctx, r->session(), r->seq(), EditKind::Resume, 0, nullptr, response);
+}
+grpc::ServerUnaryReactor* RemeshService::Step(grpc::CallbackServerContext* ctx,
+                                              const v1::StepRequest* r,
+                                              v1::EditResponse* response) {
+  return edit(ctx, r->session(), r->seq(), EditKind::Step, r->count(), nullptr, response);
+}
+grpc::ServerUnaryReactor* RemeshService::Cancel(grpc::CallbackServerContext* ctx,
+                                                const v1::EditRequest* r,
+                                                v1::EditResponse* response) {
+  return edit(ctx, r->session(), r->seq(), EditKind::Cancel, 0, nullptr, response);
+}
+grpc::ServerUnaryReactor* RemeshService::CloseSession(grpc::CallbackServerContext* ctx,
+                                                      const v1::EditRequest* r,
+                                                      v1::EditResponse* response) {
+  return edit(ctx, r->session(), r->seq(), EditKind::Close, 0, nullptr, response);
+}
+
+grpc::ServerUnaryReactor* RemeshService::GetSnapshot(grpc::CallbackServerContext* ctx,
+                                                     const v1::SnapshotRequest* request,
+                                                     v1::SnapshotResponse* response) {
+  auto* reactor = ctx->DefaultReactor();
+  std::shared_ptr<Session> s;
+  if (Status st = find(request->session(), &s); !st.ok()) {
+    reactor->Finish(st);
+    return reactor;
+  }
+  const auto format = request->format();
+  pool_->post([s, format, response, reactor] {
+    try {
+      Mesh result;
+      int iteration = 0;
+      {
+        std::lock_guard elock(s->engine_m);
+        result = s->engine->result();
+        iteration = s->engine->iteration();
+      }
+      std::string data;
+      if (format == v1::SNAPSHOT_FORMAT_OBJ) {
+        data = write_mesh_to_memory(result, "obj");
+      } else if (format == v1::SNAPSHOT_FORMAT_PLY) {
+        WriteOptions w;
+        w.binary = true;
+        data = write_mesh_to_memory(result, "ply", w);
+      } else if (format == v1::SNAPSHOT_FORMAT_DRACO) {
+        wire::Geometry g;
+        for (auto v : result.vertices()) {
+          const auto& p = result.point(v);
+          g.positions.push_back(s->quant.dequantize(s->quant.quantize(p[0], p[1], p[2])));
+        }
+        for (auto f : result.faces()) {
+          wire::Tri t{};
+          int k = 0;
+          for (auto v : result.fv_range(f)) t[k++] = static_cast<std::uint32_t>(v.idx());
+          g.faces.push_back(t);
+        }
+        data = wire::encode(g, s->quant);
+      } else {
+        reactor->Finish(Status(StatusCode::INVALID_ARGUMENT, "unknown snapshot format"));
+        return;
+      }
+      response->set_data(std::move(data));
+      response->set_iteration(static_cast<std::uint32_t>(iteration));
+      response->set_num_vertices(static_cast<std::uint32_t>(result.n_vertices()));
+      response->set_num_faces(static_cast<std::uint32_t>(result.n_faces()));
+      reactor->Finish(Status::OK);
+    } catch (const std::exception& e) {
+      reactor->Finish(Status(StatusCode::INTERNAL, e.what()));
+    }
+  });
+  return reactor;
+}
+
+}  // namespace dynremesh::service

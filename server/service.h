@@ -1,0 +1,101 @@
+#pragma once
+// The dynremesh.v1.Remesh service (gRPC callback API). Sessions hold a Remesher; iterations,
+// uploads, snapshots and frame encoding run on a small worker pool, never on gRPC threads. Every
+// Attach stream is a subscriber with its own view (delta.h) and at most one write in flight.
+#include <chrono>
+#include <condition_variable>
+#include <cstddef>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "dynremesh/v1/remesh.grpc.pb.h"
+
+namespace dynremesh {
+class Remesher;
+}
+
+namespace dynremesh::service {
+
+struct ServiceOptions {
+  std::size_t max_sessions = 16;
+  std::size_t max_faces = 2'000'000;          // input faces, and faces during remeshing
+  std::size_t max_upload_bytes = 256u << 20;  // per CreateSession
+  double idle_timeout_seconds = 600;          // unattached and untouched sessions are closed
+  int workers = 2;
+  double heartbeat_seconds = 5;  // idle Attach streams get a heartbeat this often (<= 10)
+  std::uint32_t default_iterations = 20;
+  std::uint32_t max_iterations = 100'000;
+};
+
+class Session;
+class WorkerPool;
+
+class RemeshService final : public v1::Remesh::CallbackService {
+ public:
+  explicit RemeshService(ServiceOptions options);
+  ~RemeshService() override;
+
+  // Stops the background threads (call after grpc::Server::Shutdown()).
+  void stop();
+
+  // For tests and tools: runs `fn` on the session's engine while no iteration runs. False when
+  // the session does not exist.
+  bool inspect(const std::string& session_id, const std::function<void(const Remesher&)>& fn);
+  std::size_t num_sessions() const;
+  const ServiceOptions& options() const { return options_; }
+
+  grpc::ServerReadReactor<v1::CreateSessionChunk>* CreateSession(
+      grpc::CallbackServerContext* ctx, v1::CreateSessionResponse* response) override;
+  grpc::ServerWriteReactor<v1::Frame>* Attach(grpc::CallbackServerContext* ctx,
+                                              const v1::AttachRequest* request) override;
+  grpc::ServerUnaryReactor* SetTargets(grpc::CallbackServerContext* ctx,
+                                       const v1::SetTargetsRequest* request,
+                                       v1::EditResponse* response) override;
+  grpc::ServerUnaryReactor* Pause(grpc::CallbackServerContext* ctx,
+                                  const v1::EditRequest* request,
+                                  v1::EditResponse* response) override;
+  grpc::ServerUnaryReactor* Resume(grpc::CallbackServerContext* ctx,
+                                   const v1::EditRequest* request,
+                                   v1::EditResponse* response) override;
+  grpc::ServerUnaryReactor* Step(grpc::CallbackServerContext* ctx,
+                                 const v1::StepRequest* request,
+                                 v1::EditResponse* response) override;
+  grpc::ServerUnaryReactor* Cancel(grpc::CallbackServerContext* ctx,
+                                   const v1::EditRequest* request,
+                                   v1::EditResponse* response) override;
+  grpc::ServerUnaryReactor* GetSnapshot(grpc::CallbackServerContext* ctx,
+                                        const v1::SnapshotRequest* request,
+                                        v1::SnapshotResponse* response) override;
+  grpc::ServerUnaryReactor* CloseSession(grpc::CallbackServerContext* ctx,
+                                         const v1::EditRequest* request,
+                                         v1::EditResponse* response) override;
+
+  // Internal (used by the reactors).
+  grpc::Status create_session(const v1::SessionParams& params, std::string bytes,
+                              v1::CreateSessionResponse* response);
+  grpc::Status find(const v1::SessionRef& ref, std::shared_ptr<Session>* out) const;
+  WorkerPool& pool() { return *pool_; }
+
+ private:
+  enum class EditKind { Pause, Resume, Step, Cancel, Close, SetTargets };
+  grpc::ServerUnaryReactor* edit(grpc::CallbackServerContext* ctx, const v1::SessionRef& ref,
+                                 std::uint64_t seq, EditKind kind, std::uint32_t count,
+                                 const v1::Targets* targets, v1::EditResponse* response);
+  void ticker();
+
+  ServiceOptions options_;
+  std::unique_ptr<WorkerPool> pool_;
+  mutable std::mutex sessions_m_;
+  std::map<std::string, std::shared_ptr<Session>> sessions_;
+  std::size_t reserved_ = 0;  // sessions being created
+  std::mutex tick_m_;
+  std::condition_variable tick_cv_;
+  bool stopping_ = false;
+  std::thread ticker_;
+};
+
+}  // namespace dynremesh::service

@@ -1,0 +1,182 @@
+// Delta encoding without gRPC: the Draco codec keeps ids and orientation, and a replica fed
+// make_patch() frames follows the remesher exactly (connectivity) and within half a quantization
+// step (positions), whether it takes every step or only some.
+#ifdef DYNREMESH_HAVE_SERVICE
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "client/replica.h"
+#include "codec/codec.h"
+#include "core/remesher.h"
+#include "server/delta.h"
+
+namespace dynremesh {
+namespace {
+
+// A (nx x ny) grid on a gently curved sheet, triangulated.
+Mesh sheet(int nx, int ny) {
+  Mesh m;
+  std::vector<VertexHandle> v;
+  for (int j = 0; j <= ny; ++j)
+    for (int i = 0; i <= nx; ++i) {
+      const double x = i / double(nx), y = j / double(ny);
+      v.push_back(m.add_vertex(Vec3(x, y, 0.2 * std::sin(3 * x) * std::cos(2 * y))));
+    }
+  auto at = [&](int i, int j) { return v[j * (nx + 1) + i]; };
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      m.add_face(at(i, j), at(i + 1, j), at(i + 1, j + 1));
+      m.add_face(at(i, j), at(i + 1, j + 1), at(i, j + 1));
+    }
+  return m;
+}
+
+wire::Quantization quant_of(const Mesh& m) {
+  std::array<double, 3> lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  for (auto v : m.vertices())
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], m.point(v)[k]);
+      hi[k] = std::max(hi[k], m.point(v)[k]);
+    }
+  return wire::Quantization::for_box(lo, hi);
+}
+
+v1::Frame frame_for(const service::MeshState& s, service::SubscriberView& view,
+                    const wire::Quantization& q, bool keyframe) {
+  v1::Frame f;
+  f.set_kind(keyframe ? v1::Frame::KIND_KEYFRAME : v1::Frame::KIND_DELTA);
+  if (keyframe) {
+    auto* qz = f.mutable_quantization();
+    qz->set_origin_x(q.origin[0]);
+    qz->set_origin_y(q.origin[1]);
+    qz->set_origin_z(q.origin[2]);
+    qz->set_range(q.range);
+    qz->set_bits(q.bits);
+  }
+  service::make_patch(s, view, q, f.mutable_patch());
+  f.set_num_vertices(static_cast<std::uint32_t>(s.num_vertices));
+  f.set_num_faces(static_cast<std::uint32_t>(s.num_faces));
+  return f;
+}
+
+// The replica has exactly M's live elements by id, corners equal, positions within half a step.
+void expect_same(const client::Replica& r, const Mesh& m, const wire::Quantization& q) {
+  std::size_t nv = 0, nf = 0;
+  const float tol = q.step() * 0.5f * 1.001f + 1e-6f * q.range;
+  for (auto v : m.vertices()) {
+    ++nv;
+    ASSERT_TRUE(r.has_vertex(v.idx())) << "vertex " << v.idx();
+    const auto& p = r.position(v.idx());
+    for (int k = 0; k < 3; ++k)
+      ASSERT_LE(std::abs(p[k] - m.point(v)[k]), tol) << "vertex " << v.idx() << " axis " << k;
+  }
+  for (auto f : m.faces()) {
+    ++nf;
+    ASSERT_TRUE(r.has_face(f.idx())) << "face " << f.idx();
+    wire::Tri t{};
+    int k = 0;
+    for (auto v : m.fv_range(f)) t[k++] = v.idx();
+    ASSERT_EQ(r.face(f.idx()), wire::canonical(t)) << "face " << f.idx();
+  }
+  EXPECT_EQ(r.num_vertices(), nv);
+  EXPECT_EQ(r.num_faces(), nf);
+}
+
+TEST(DeltaCodec, KeepsIdsAndOrientation) {
+  const Mesh m = sheet(6, 5);
+  const auto q = quant_of(m);
+  wire::Geometry g;
+  for (auto v : m.vertices()) {
+    const auto& p = m.point(v);
+    g.positions.push_back(q.dequantize(q.quantize(p[0], p[1], p[2])));
+    g.ids.push_back(1000 + 7 * v.idx());  // ids unrelated to the point order
+  }
+  std::set<wire::Tri> expected;
+  for (auto f : m.faces()) {
+    wire::Tri t{};
+    int k = 0;
+    for (auto v : m.fv_range(f)) t[k++] = v.idx();
+    g.faces.push_back(t);
+    expected.insert(wire::canonical({g.ids[t[0]], g.ids[t[1]], g.ids[t[2]]}));
+  }
+  const std::string bytes = wire::encode(g, q);
+  const wire::Geometry d = wire::decode(bytes, true);
+  ASSERT_EQ(d.faces.size(), g.faces.size());
+  std::set<wire::Tri> got;
+  for (const auto& t : d.faces) got.insert(wire::canonical({d.ids[t[0]], d.ids[t[1]], d.ids[t[2]]}));
+  EXPECT_EQ(got, expected);  // same oriented faces by id
+  for (std::size_t i = 0; i < d.positions.size(); ++i) {
+    const std::uint32_t v = (d.ids[i] - 1000) / 7;
+    // Draco's own dequantization may differ from ours in the last float bits.
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(d.positions[i][k], g.positions[v][k], 0.01f * q.step());
+  }
+}
+
+TEST(DeltaCodec, PointCloudWithIds) {
+  wire::Quantization q = wire::Quantization::for_box({0, 0, 0}, {1, 2, 3});
+  wire::Geometry g;
+  for (std::uint32_t i = 0; i < 50; ++i) {
+    g.positions.push_back(q.dequantize(q.quantize(i / 50.0, (i % 7) / 3.5, (i % 5) * 0.6)));
+    g.ids.push_back(i * i);
+  }
+  const wire::Geometry d = wire::decode(wire::encode(g, q), true);
+  ASSERT_EQ(d.positions.size(), g.positions.size());
+  EXPECT_TRUE(d.faces.empty());
+  std::map<std::uint32_t, wire::Float3> by_id;
+  for (std::size_t i = 0; i < d.ids.size(); ++i) by_id[d.ids[i]] = d.positions[i];
+  for (std::size_t i = 0; i < g.ids.size(); ++i) {
+    ASSERT_TRUE(by_id.count(g.ids[i]));
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(by_id[g.ids[i]][k], g.positions[i][k], 0.01f * q.step());
+  }
+}
+
+TEST(DeltaCodec, GarbageIsACodecError) {
+  EXPECT_THROW(wire::decode("not draco at all", true), wire::CodecError);
+}
+
+TEST(Delta, ReplicaFollowsEveryStepAndSkippedSteps) {
+  Mesh domain = sheet(12, 10);
+  const auto q = quant_of(domain);
+  RemeshParams params;
+  params.targets = EdgeTargets::from_length(0.06);
+  Remesher remesher(std::move(domain), params);
+  service::SubscriberView fast_view, slow_view;
+  client::Replica fast, slow;
+  auto s0 = service::capture(remesher.mesh(), q);
+  fast.apply(frame_for(s0, fast_view, q, true));
+  slow.apply(frame_for(s0, slow_view, q, true));
+  expect_same(fast, remesher.mesh(), q);
+  for (int it = 1; it <= 8; ++it) {
+    remesher.step();
+    const auto s = service::capture(remesher.mesh(), q);
+    v1::Frame f = frame_for(s, fast_view, q, false);
+    fast.apply(f);
+    expect_same(fast, remesher.mesh(), q);
+    if (it % 3 == 0 || it == 8) {  // the slow one sees only some states
+      slow.apply(frame_for(s, slow_view, q, false));
+      expect_same(slow, remesher.mesh(), q);
+    }
+  }
+  // Nothing changed: the patch is empty.
+  v1::Frame again = frame_for(service::capture(remesher.mesh(), q), fast_view, q, false);
+  EXPECT_TRUE(again.patch().faces_draco().empty());
+  EXPECT_TRUE(again.patch().moved_draco().empty());
+  EXPECT_EQ(again.patch().removed_face_ids_size(), 0);
+}
+
+TEST(Delta, ReplicaRefusesAFrameThatDoesNotFit) {
+  client::Replica r;
+  v1::Frame f;
+  f.set_kind(v1::Frame::KIND_DELTA);
+  EXPECT_THROW(r.apply(f), client::ReplicaError);  // no keyframe first
+  f.set_kind(v1::Frame::KIND_KEYFRAME);
+  f.mutable_patch()->add_removed_face_ids(3);
+  EXPECT_THROW(r.apply(f), client::ReplicaError);  // unknown id
+}
+
+}  // namespace
+}  // namespace dynremesh
+#endif

@@ -1,0 +1,346 @@
+// The gRPC service end to end on loopback: an in-process server on 127.0.0.1:<free port>, the
+// blocking client and the replica. Behaviour only, never timing (deadlines merely guard hangs).
+#ifdef DYNREMESH_HAVE_SERVICE
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <thread>
+
+#include "client/client.h"
+#include "core/io.h"
+#include "core/remesher.h"
+#include "server/server.h"
+
+namespace dynremesh {
+namespace {
+
+using client::RemeshClient;
+using client::Replica;
+using client::RpcError;
+
+constexpr double kStreamDeadline = 300;  // seconds; a guard against hangs, not a timing test
+
+std::string kitten_bytes() {
+  std::ifstream in(DYNREMESH_MESH_DIR "/kitten.off", std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+v1::SessionParams params_rel(double rel, std::uint32_t iterations) {
+  v1::SessionParams p;
+  p.set_format("off");
+  p.set_name("kitten.off");
+  p.set_iterations(iterations);
+  p.mutable_targets()->set_target_edge_rel(rel);
+  return p;
+}
+
+struct ServerFixture : public ::testing::Test {
+  void SetUp() override {
+    service::ServiceOptions o;
+    o.workers = 2;
+    o.heartbeat_seconds = 0.5;
+    configure(o);
+    server = std::make_unique<service::Server>("127.0.0.1:0", o);
+    bytes = kitten_bytes();
+    ASSERT_FALSE(bytes.empty()) << "missing " DYNREMESH_MESH_DIR "/kitten.off";
+  }
+  void TearDown() override { server.reset(); }
+  virtual void configure(service::ServiceOptions&) {}
+  RemeshClient make_client() { return RemeshClient(RemeshClient::connect(server->address())); }
+
+  // Reads and applies frames until `done` holds for one; fails if the stream ends first.
+  static v1::Frame read_until(RemeshClient::Stream& s, Replica& r,
+                              const std::function<bool(const v1::Frame&)>& done,
+                              std::size_t* frames = nullptr,
+                              std::chrono::milliseconds pause = std::chrono::milliseconds(0)) {
+    v1::Frame f;
+    while (s.read(&f)) {
+      r.apply(f);
+      if (frames) ++*frames;
+      if (done(f)) return f;
+      if (pause.count()) std::this_thread::sleep_for(pause);
+    }
+    ADD_FAILURE() << "stream ended: " << s.finish().error_message();
+    return f;
+  }
+  static bool settled(const v1::Frame& f, std::uint64_t seq) {
+    return f.last_applied_seq() >= seq && f.state() != v1::SESSION_STATE_RUNNING;
+  }
+
+  // The replica equals the server's engine state: same ids and corners, positions within half a
+  // quantization step.
+  void expect_matches_server(const Replica& r, const std::string& session) {
+    const auto& q = r.quantization();
+    const float tol = q.step() * 0.5f * 1.001f + 1e-6f * q.range;
+    const bool found = server->service().inspect(session, [&](const Remesher& rm) {
+      const Mesh& m = rm.mesh();
+      std::size_t nv = 0, nf = 0;
+      for (auto v : m.vertices()) {
+        ++nv;
+        ASSERT_TRUE(r.has_vertex(v.idx())) << "vertex " << v.idx();
+        for (int k = 0; k < 3; ++k)
+          ASSERT_LE(std::abs(r.position(v.idx())[k] - m.point(v)[k]), tol) << "vertex " << v.idx();
+      }
+      for (auto f : m.faces()) {
+        ++nf;
+        ASSERT_TRUE(r.has_face(f.idx())) << "face " << f.idx();
+        wire::Tri t{};
+        int k = 0;
+        for (auto v : m.fv_range(f)) t[k++] = v.idx();
+        ASSERT_EQ(r.face(f.idx()), wire::canonical(t)) << "face " << f.idx();
+      }
+      EXPECT_EQ(r.num_vertices(), nv);
+      EXPECT_EQ(r.num_faces(), nf);
+    });
+    EXPECT_TRUE(found);
+  }
+
+  std::unique_ptr<service::Server> server;
+  std::string bytes;
+};
+
+TEST_F(ServerFixture, ClientMeshEqualsServerMeshAfterIterations) {
+  RemeshClient c = make_client();
+  const auto created = c.create_session(bytes, params_rel(1.5, 6));
+  EXPECT_EQ(created.num_faces(), 5000u);
+  EXPECT_EQ(created.iterations(), 6u);
+  auto stream = c.attach(kStreamDeadline);
+  Replica r;
+  v1::Frame first;
+  ASSERT_TRUE(stream->read(&first));
+  EXPECT_EQ(first.kind(), v1::Frame::KIND_KEYFRAME);
+  r.apply(first);
+  EXPECT_EQ(r.num_faces(), 5000u);
+  const auto step = c.step(6);
+  const v1::Frame last = read_until(*stream, r, [&](const v1::Frame& f) {
+    return settled(f, step.seq()) && f.iteration() == 6;
+  });
+  EXPECT_EQ(last.state(), v1::SESSION_STATE_FINISHED);
+  EXPECT_GT(last.quality().min_angle(), 0.0);
+  EXPECT_GT(last.quality().mean_quality(), 0.5);
+  expect_matches_server(r, created.session_id());
+  EXPECT_NE(r.num_faces(), 5000u);  // it did remesh
+
+  // The cap is reached: more steps are refused, the snapshot shows the final mesh.
+  try {
+    c.step(1);
+    ADD_FAILURE() << "step past the cap accepted";
+  } catch (const RpcError& e) {
+    EXPECT_EQ(e.code(), grpc::StatusCode::FAILED_PRECONDITION);
+  }
+  const auto snap = c.snapshot(v1::SNAPSHOT_FORMAT_OBJ);
+  EXPECT_EQ(snap.iteration(), 6u);
+  // Count the OBJ's lines (whether the engine's mesh is a valid input file is not this test's
+  // business).
+  std::size_t v_lines = 0, f_lines = 0;
+  std::istringstream obj(snap.data());
+  for (std::string line; std::getline(obj, line);) {
+    v_lines += line.rfind("v ", 0) == 0;
+    f_lines += line.rfind("f ", 0) == 0;
+  }
+  EXPECT_EQ(v_lines, r.num_vertices());
+  EXPECT_EQ(f_lines, r.num_faces());
+  EXPECT_EQ(snap.num_faces(), r.num_faces());
+  const auto drc = c.snapshot(v1::SNAPSHOT_FORMAT_DRACO);
+  EXPECT_EQ(drc.num_faces(), r.num_faces());
+  EXPECT_FALSE(drc.data().empty());
+
+  c.close();
+  v1::Frame f;
+  while (stream->read(&f)) r.apply(f);  // the stream ends after the CLOSED frame
+  EXPECT_EQ(f.state(), v1::SESSION_STATE_CLOSED);
+  EXPECT_TRUE(stream->finish().ok());
+  EXPECT_EQ(server->service().num_sessions(), 0u);
+}
+
+TEST_F(ServerFixture, SetTargetsIsReflectedWithItsSequenceNumber) {
+  RemeshClient c = make_client();
+  c.create_session(bytes, params_rel(1.0, 50));
+  auto stream = c.attach(kStreamDeadline);
+  Replica r;
+  c.set_next_seq(41);
+  const auto e = c.set_targets([] {
+    v1::Targets t;
+    t.set_target_edge(2.0);
+    return t;
+  }());
+  EXPECT_EQ(e.seq(), 41u);
+  const v1::Frame f = read_until(*stream, r, [&](const v1::Frame& f) {
+    return f.last_applied_seq() == 41;
+  });
+  EXPECT_NEAR(f.eps_max(), 4.0 / 3.0 * 2.0, 1e-12);
+  EXPECT_NEAR(f.eps_min(), 0.8 * 2.0, 1e-12);
+  const auto st = c.step(2);
+  EXPECT_EQ(st.seq(), 42u);
+  const v1::Frame g = read_until(*stream, r, [&](const v1::Frame& f) { return settled(f, 42); });
+  EXPECT_EQ(g.iteration(), 2u);
+  EXPECT_EQ(g.last_applied_seq(), 42u);
+  expect_matches_server(r, c.session().session_id());
+
+  // A retry of the last edit is acknowledged, an older seq refused.
+  c.set_next_seq(42);
+  EXPECT_EQ(c.step(1).seq(), 42u);
+  c.set_next_seq(7);
+  try {
+    c.pause();
+    ADD_FAILURE() << "old seq accepted";
+  } catch (const RpcError& err) {
+    EXPECT_EQ(err.code(), grpc::StatusCode::FAILED_PRECONDITION);
+  }
+  // Invalid targets are refused and name the problem.
+  c.set_next_seq(50);
+  try {
+    v1::Targets t;
+    t.mutable_band()->set_eps_min(1.0);
+    t.mutable_band()->set_eps_max(1.5);
+    c.set_targets(t);
+    ADD_FAILURE() << "bad band accepted";
+  } catch (const RpcError& err) {
+    EXPECT_EQ(err.code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_NE(std::string(err.what()).find("eps_max"), std::string::npos) << err.what();
+  }
+}
+
+TEST_F(ServerFixture, MalformedUploadIsInvalidArgumentAndServerKeepsServing) {
+  RemeshClient c = make_client();
+  v1::SessionParams p = params_rel(1.0, 3);
+  try {
+    c.create_session("OFF\n3 1 0\n0 0 0\n1 0 0\n", p);
+    ADD_FAILURE() << "malformed upload accepted";
+  } catch (const RpcError& e) {
+    EXPECT_EQ(e.code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_NE(std::string(e.what()).find("kitten.off"), std::string::npos) << e.what();
+  }
+  p.set_format("xyz");
+  try {
+    c.create_session(bytes, p);
+    ADD_FAILURE() << "unknown format accepted";
+  } catch (const RpcError& e) {
+    EXPECT_EQ(e.code(), grpc::StatusCode::INVALID_ARGUMENT);
+  }
+  p.set_format("draco");
+  try {
+    c.create_session("DRACO-not-really", p);
+    ADD_FAILURE() << "bad draco accepted";
+  } catch (const RpcError& e) {
+    EXPECT_EQ(e.code(), grpc::StatusCode::INVALID_ARGUMENT);
+  }
+  // Still serving.
+  const auto ok = c.create_session(bytes, params_rel(1.0, 3));
+  EXPECT_FALSE(ok.session_id().empty());
+  EXPECT_EQ(server->service().num_sessions(), 1u);
+}
+
+TEST_F(ServerFixture, DracoUploadRoundTrip) {
+  RemeshClient c = make_client();
+  c.create_session(bytes, params_rel(1.0, 3));
+  const auto drc = c.snapshot(v1::SNAPSHOT_FORMAT_DRACO);
+  v1::SessionParams p = params_rel(1.0, 3);
+  p.set_format("draco");
+  const auto created = c.create_session(drc.data(), p);
+  EXPECT_EQ(created.num_faces(), 5000u);
+}
+
+TEST_F(ServerFixture, UnknownSessionIsNotFoundAndWrongTokenIsPermissionDenied) {
+  RemeshClient c = make_client();
+  const auto created = c.create_session(bytes, params_rel(1.0, 3));
+  RemeshClient other = make_client();
+  other.use("no-such-session", created.token());
+  try {
+    other.step(1);
+    ADD_FAILURE() << "unknown session accepted";
+  } catch (const RpcError& e) {
+    EXPECT_EQ(e.code(), grpc::StatusCode::NOT_FOUND);
+  }
+  {
+    auto s = other.attach(kStreamDeadline);
+    v1::Frame f;
+    EXPECT_FALSE(s->read(&f));
+    EXPECT_EQ(s->finish().error_code(), grpc::StatusCode::NOT_FOUND);
+  }
+  other.use(created.session_id(), "wrong-token");
+  try {
+    other.snapshot(v1::SNAPSHOT_FORMAT_OBJ);
+    ADD_FAILURE() << "wrong token accepted";
+  } catch (const RpcError& e) {
+    EXPECT_EQ(e.code(), grpc::StatusCode::PERMISSION_DENIED);
+  }
+  {
+    auto s = other.attach(kStreamDeadline);
+    v1::Frame f;
+    EXPECT_FALSE(s->read(&f));
+    EXPECT_EQ(s->finish().error_code(), grpc::StatusCode::PERMISSION_DENIED);
+  }
+  // The real owner is unaffected.
+  EXPECT_EQ(c.step(1).seq(), 1u);
+}
+
+TEST_F(ServerFixture, SlowSubscriberConvergesToTheSameMesh) {
+  RemeshClient c = make_client();
+  const auto created = c.create_session(bytes, params_rel(1.3, 10));
+  auto fast_stream = c.attach(kStreamDeadline);
+  auto slow_stream = c.attach(kStreamDeadline);
+  const auto step = c.step(10);
+  Replica slow;
+  std::size_t slow_frames = 0;
+  std::thread slow_reader([&] {
+    read_until(
+        *slow_stream, slow,
+        [&](const v1::Frame& f) { return settled(f, step.seq()) && f.iteration() == 10; },
+        &slow_frames, std::chrono::milliseconds(150));
+  });
+  Replica fast;
+  std::size_t fast_frames = 0;
+  read_until(
+      *fast_stream, fast,
+      [&](const v1::Frame& f) { return settled(f, step.seq()) && f.iteration() == 10; },
+      &fast_frames);
+  slow_reader.join();
+  expect_matches_server(fast, created.session_id());
+  expect_matches_server(slow, created.session_id());
+  EXPECT_GE(slow_frames, 2u);  // at least the keyframe and one delta
+}
+
+struct LimitedServer : ServerFixture {
+  void configure(service::ServiceOptions& o) override {
+    o.max_sessions = 1;
+    o.max_upload_bytes = 200'000;  // kitten.off is ~ 150 kB
+    o.max_faces = 20'000;
+  }
+};
+
+TEST_F(LimitedServer, LimitsAreResourceExhaustedAndNamed) {
+  RemeshClient c = make_client();
+  try {
+    c.create_session(bytes + std::string(60'000, ' '), params_rel(1.0, 3), 4096);
+    ADD_FAILURE() << "oversized upload accepted";
+  } catch (const RpcError& e) {
+    EXPECT_EQ(e.code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+    EXPECT_NE(std::string(e.what()).find("max-upload-bytes"), std::string::npos) << e.what();
+  }
+  try {
+    c.create_session(bytes, params_rel(0.1, 3));  // ~100x the faces
+    ADD_FAILURE() << "too fine a target accepted";
+  } catch (const RpcError& e) {
+    EXPECT_EQ(e.code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+    EXPECT_NE(std::string(e.what()).find("max-faces"), std::string::npos) << e.what();
+  }
+  c.create_session(bytes, params_rel(1.0, 3));
+  try {
+    c.create_session(bytes, params_rel(1.0, 3));
+    ADD_FAILURE() << "second session accepted";
+  } catch (const RpcError& e) {
+    EXPECT_EQ(e.code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+    EXPECT_NE(std::string(e.what()).find("max-sessions"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace dynremesh
+#endif
