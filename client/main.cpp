@@ -37,14 +37,15 @@ std::string lower_ext(const std::string& path) {
 
 void print_frame(const v1::Frame& f, std::size_t bytes) {
   std::printf("frame %llu %-9s it %3u seq %llu  %6u V %6u F  minangle %5.1f  Q %.3f  val6 %5.1f%%"
-              "  %zu bytes  %s\n",
+              "  %zu bytes (mesh %zu: %d faces, moved %zu: %u)  %s\n",
               static_cast<unsigned long long>(f.frame_number()),
               f.kind() == v1::Frame::KIND_KEYFRAME  ? "keyframe"
               : f.kind() == v1::Frame::KIND_DELTA ? "delta"
                                                   : "heartbeat",
               f.iteration(), static_cast<unsigned long long>(f.last_applied_seq()),
               f.num_vertices(), f.num_faces(), f.quality().min_angle(), f.quality().mean_quality(),
-              f.quality().percent_valence_6(), bytes,
+              f.quality().percent_valence_6(), bytes, f.patch().faces_draco().size(),
+              f.patch().face_ids_size(), f.patch().moved_draco().size(), f.patch().num_moved(),
               v1::SessionState_Name(f.state()).c_str() + std::strlen("SESSION_STATE_"));
   std::fflush(stdout);
 }

@@ -9,11 +9,11 @@ namespace dynremesh::client {
 void Replica::upsert_vertex(std::uint32_t id, const wire::Float3& p) {
   if (id >= has_.size()) {
     has_.resize(id + 1, 0);
-    pos_.resize(id + 1);
+    q_.resize(id + 1);
   }
   if (!has_[id]) ++num_vertices_;
   has_[id] = 1;
-  pos_[id] = p;
+  q_[id] = quant_.quantize(p[0], p[1], p[2]);  // exact: p is on the grid
 }
 
 void Replica::apply(const v1::Frame& frame) {
@@ -60,13 +60,21 @@ void Replica::apply(const v1::Frame& frame) {
       throw ReplicaError("face ids without faces");
     }
     if (!p.moved_draco().empty()) {
-      const wire::Geometry g = wire::decode(p.moved_draco(), true);
-      if (g.positions.size() != p.num_moved())
-        throw ReplicaError("moved point count disagrees");
-      for (std::size_t i = 0; i < g.positions.size(); ++i) {
-        if (!has_vertex(g.ids[i]))
-          throw ReplicaError("moved vertex " + std::to_string(g.ids[i]) + " is unknown");
-        pos_[g.ids[i]] = g.positions[i];
+      std::vector<std::uint32_t> ids;
+      std::vector<wire::Displacement> d;
+      wire::decode_displacements(p.moved_draco(), &ids, &d);
+      if (ids.size() != p.num_moved()) throw ReplicaError("moved point count disagrees");
+      const std::int32_t max_q = static_cast<std::int32_t>((1u << quant_.bits) - 1u);
+      for (std::size_t i = 0; i < ids.size(); ++i) {
+        if (!has_vertex(ids[i]))
+          throw ReplicaError("moved vertex " + std::to_string(ids[i]) + " is unknown");
+        auto& q = q_[ids[i]];
+        for (int k = 0; k < 3; ++k) {
+          const std::int32_t v = static_cast<std::int32_t>(q[k]) + d[i][k];
+          if (v < 0 || v > max_q)
+            throw ReplicaError("moved vertex " + std::to_string(ids[i]) + " leaves the box");
+          q[k] = static_cast<std::uint16_t>(v);
+        }
       }
     }
   } catch (const wire::CodecError& e) {
@@ -87,7 +95,10 @@ Mesh Replica::to_mesh() const {
   Mesh m;
   std::vector<VertexHandle> handle(has_.size());
   for (std::size_t v = 0; v < has_.size(); ++v)
-    if (has_[v]) handle[v] = m.add_vertex(Vec3(pos_[v][0], pos_[v][1], pos_[v][2]));
+    if (has_[v]) {
+      const wire::Float3 p = quant_.dequantize(q_[v]);
+      handle[v] = m.add_vertex(Vec3(p[0], p[1], p[2]));
+    }
   for (const auto& f : faces_)
     if (f[0] != kNone) m.add_face(handle[f[0]], handle[f[1]], handle[f[2]]);
   return m;

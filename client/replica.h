@@ -26,7 +26,8 @@ class Replica {
 
   bool has_vertex(std::uint32_t id) const { return id < has_.size() && has_[id]; }
   bool has_face(std::uint32_t id) const { return id < faces_.size() && faces_[id][0] != kNone; }
-  const wire::Float3& position(std::uint32_t id) const { return pos_.at(id); }
+  wire::Float3 position(std::uint32_t id) const { return quant_.dequantize(q_.at(id)); }
+  const wire::QPos& quantized(std::uint32_t id) const { return q_.at(id); }
   // Canonical corner ids (smallest first, orientation kept).
   const wire::Tri& face(std::uint32_t id) const { return faces_.at(id); }
   std::size_t vertex_id_bound() const { return has_.size(); }
@@ -42,7 +43,7 @@ class Replica {
  private:
   static constexpr std::uint32_t kNone = 0xffffffffu;
   void upsert_vertex(std::uint32_t id, const wire::Float3& p);
-  std::vector<wire::Float3> pos_;
+  std::vector<wire::QPos> q_;  // positions on the session's grid
   std::vector<std::uint8_t> has_;
   std::vector<wire::Tri> faces_;
   std::size_t num_vertices_ = 0, num_faces_ = 0;

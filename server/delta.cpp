@@ -95,18 +95,20 @@ PatchStats make_patch(const MeshState& now, SubscriberView& view, const wire::Qu
   }
 
   // Moved vertices: the subscriber has them, they are not in the patch mesh, and their quantized
-  // position changed.
-  wire::Geometry moved;
+  // position changed. Sent as displacements on the grid, ids ascending.
+  std::vector<std::uint32_t> moved_ids;
+  std::vector<wire::Displacement> moved;
   for (std::size_t v = 0; v < nv; ++v) {
     if (!now.alive[v] || in_mesh[v] || !view.has[v] || view.q[v] == now.q[v]) continue;
-    moved.positions.push_back(quant.dequantize(now.q[v]));
-    moved.ids.push_back(static_cast<std::uint32_t>(v));
+    moved_ids.push_back(static_cast<std::uint32_t>(v));
+    moved.push_back({now.q[v][0] - view.q[v][0], now.q[v][1] - view.q[v][1],
+                     now.q[v][2] - view.q[v][2]});
     view.q[v] = now.q[v];
   }
-  if (!moved.positions.empty()) {
-    patch->set_moved_draco(wire::encode(moved, quant));
-    patch->set_num_moved(static_cast<std::uint32_t>(moved.positions.size()));
-    st.vertices_moved = moved.positions.size();
+  if (!moved.empty()) {
+    patch->set_moved_draco(wire::encode_displacements(moved_ids, moved));
+    patch->set_num_moved(static_cast<std::uint32_t>(moved.size()));
+    st.vertices_moved = moved.size();
   }
   view.num_vertices = now.num_vertices;
   view.num_faces = now.num_faces;

@@ -133,6 +133,20 @@ TEST(DeltaCodec, PointCloudWithIds) {
   }
 }
 
+TEST(DeltaCodec, DisplacementsKeepOrderAndValues) {
+  std::vector<std::uint32_t> ids;
+  std::vector<wire::Displacement> d;
+  for (std::int32_t i = 0; i < 300; ++i) {
+    ids.push_back(static_cast<std::uint32_t>(3 * i + (i % 2)));
+    d.push_back({i % 17 - 8, -(i % 5), 65535 * (i == 7) - 65535 * (i == 9)});
+  }
+  std::vector<std::uint32_t> ids2;
+  std::vector<wire::Displacement> d2;
+  wire::decode_displacements(wire::encode_displacements(ids, d), &ids2, &d2);
+  EXPECT_EQ(ids2, ids);
+  EXPECT_EQ(d2, d);
+}
+
 TEST(DeltaCodec, GarbageIsACodecError) {
   EXPECT_THROW(wire::decode("not draco at all", true), wire::CodecError);
 }

@@ -106,6 +106,59 @@ std::string encode(const Geometry& g, const Quantization& q) {
   return std::string(buffer.data(), buffer.size());
 }
 
+std::string encode_displacements(const std::vector<std::uint32_t>& ids,
+                                 const std::vector<Displacement>& d) {
+  if (ids.empty() || ids.size() != d.size()) throw CodecError("encode: bad displacement list");
+  const auto n = static_cast<draco::PointIndex::ValueType>(ids.size());
+  draco::PointCloud pc;
+  pc.set_num_points(n);
+  draco::GeometryAttribute disp;
+  disp.Init(draco::GeometryAttribute::GENERIC, nullptr, 3, draco::DT_INT32, false,
+            sizeof(std::int32_t) * 3, 0);
+  const int disp_id = pc.AddAttribute(disp, true, n);
+  draco::GeometryAttribute id;
+  id.Init(draco::GeometryAttribute::GENERIC, nullptr, 1, draco::DT_UINT32, false,
+          sizeof(std::uint32_t), 0);
+  const int id_id = pc.AddAttribute(id, true, n);
+  for (draco::PointIndex::ValueType i = 0; i < n; ++i) {
+    pc.attribute(disp_id)->SetAttributeValue(draco::AttributeValueIndex(i), d[i].data());
+    pc.attribute(id_id)->SetAttributeValue(draco::AttributeValueIndex(i), &ids[i]);
+  }
+  draco::Encoder encoder;
+  encoder.SetEncodingMethod(draco::POINT_CLOUD_SEQUENTIAL_ENCODING);
+  encoder.SetSpeedOptions(5, 5);
+  draco::EncoderBuffer buffer;
+  const draco::Status status = encoder.EncodePointCloudToBuffer(pc, &buffer);
+  if (!status.ok()) throw CodecError("Draco encoder: " + status.error_msg_string());
+  return std::string(buffer.data(), buffer.size());
+}
+
+void decode_displacements(std::string_view bytes, std::vector<std::uint32_t>* ids,
+                          std::vector<Displacement>* d) {
+  draco::DecoderBuffer buffer;
+  buffer.Init(bytes.data(), bytes.size());
+  draco::Decoder decoder;
+  auto r = decoder.DecodePointCloudFromBuffer(&buffer);
+  if (!r.ok()) throw CodecError("Draco decoder: " + r.status().error_msg_string());
+  std::unique_ptr<draco::PointCloud> pc = std::move(r).value();
+  const draco::PointAttribute *disp = nullptr, *id = nullptr;
+  for (int i = 0; i < pc->num_attributes(); ++i) {
+    const draco::PointAttribute* a = pc->attribute(i);
+    if (a->attribute_type() != draco::GeometryAttribute::GENERIC) continue;
+    if (a->num_components() == 3 && a->data_type() == draco::DT_INT32) disp = a;
+    if (a->num_components() == 1 && a->data_type() == draco::DT_UINT32) id = a;
+  }
+  if (!disp || !id) throw CodecError("Draco displacement payload lacks its attributes");
+  const std::uint32_t n = pc->num_points();
+  ids->resize(n);
+  d->resize(n);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const draco::PointIndex p(i);
+    id->GetMappedValue(p, &(*ids)[i]);
+    disp->GetMappedValue(p, (*d)[i].data());
+  }
+}
+
 Geometry decode(std::string_view bytes, bool require_ids) {
   draco::DecoderBuffer buffer;
   buffer.Init(bytes.data(), bytes.size());

@@ -54,6 +54,15 @@ struct Geometry {
 // Throws CodecError if Draco refuses.
 std::string encode(const Geometry& g, const Quantization& q);
 
+// Moved vertices as displacements on the quantization grid: a Draco point cloud, sequentially
+// encoded (point order kept), with a GENERIC INT32x3 attribute (the displacement in steps) and the
+// GENERIC UINT32 id attribute; ids ascending. Throws CodecError.
+using Displacement = std::array<std::int32_t, 3>;
+std::string encode_displacements(const std::vector<std::uint32_t>& ids,
+                                 const std::vector<Displacement>& d);
+void decode_displacements(std::string_view bytes, std::vector<std::uint32_t>* ids,
+                          std::vector<Displacement>* d);
+
 // Decodes a Draco mesh or point cloud. With `require_ids`, a UINT32 generic attribute with one
 // component per point must be present. Throws CodecError.
 Geometry decode(std::string_view bytes, bool require_ids);
