@@ -14,7 +14,7 @@ void ChangeRecorder::begin() {
   f_removed_.clear();
 }
 
-void ChangeRecorder::face_changed(FaceHandle f) { f_changed_.insert(f.idx()); }
+void ChangeRecorder::face_changed(FaceHandle f) { f_changed_.push_back(f.idx()); }
 
 void ChangeRecorder::faces_around(VertexHandle v) {
   for (auto f : mesh_.vf_range(v)) face_changed(f);
@@ -27,28 +27,36 @@ void ChangeRecorder::post_flip(const OpData& d) {
 }
 
 void ChangeRecorder::post_split(const OpData& d) {
-  v_new_.insert(d.new_vertex.idx());
+  v_new_.push_back(d.new_vertex.idx());
   faces_around(d.new_vertex);
 }
 
 void ChangeRecorder::post_collapse(const OpData& d) {
-  v_removed_.insert(d.vertex.idx());
+  v_removed_.push_back(d.vertex.idx());
   for (auto f : d.removed_faces)
-    if (f.is_valid()) f_removed_.insert(f.idx());
+    if (f.is_valid()) f_removed_.push_back(f.idx());
   faces_around(d.quad[1]);
 }
 
 void ChangeRecorder::post_face_split(const OpData& d) {
-  v_new_.insert(d.new_vertex.idx());
+  v_new_.push_back(d.new_vertex.idx());
   faces_around(d.new_vertex);
 }
 
 void ChangeRecorder::post_move(const OpData& d) {
   // Only the vertex: the faces around it keep their ids and corners.
-  v_moved_.insert(d.vertex.idx());
+  v_moved_.push_back(d.vertex.idx());
 }
 
+namespace {
+void sort_unique(std::vector<int>& ids) {
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+}
+}  // namespace
+
 ChangeSet ChangeRecorder::finish() {
+  for (auto* ids : {&v_new_, &v_removed_, &v_moved_, &f_changed_, &f_removed_}) sort_unique(*ids);
   ChangeSet cs;
   const auto existed_v = [&](int i) { return static_cast<std::size_t>(i) < vertices_before_; };
   const auto existed_f = [&](int i) { return static_cast<std::size_t>(i) < faces_before_; };
@@ -62,7 +70,8 @@ ChangeSet ChangeRecorder::finish() {
     if (existed_f(f)) cs.faces_removed.push_back(f);
   for (int f : f_changed_) {
     if (mesh_.status(FaceHandle(f)).deleted()) {
-      if (existed_f(f) && !f_removed_.count(f)) cs.faces_removed.push_back(f);
+      if (existed_f(f) && !std::binary_search(f_removed_.begin(), f_removed_.end(), f))
+        cs.faces_removed.push_back(f);
       continue;
     }
     cs.faces_added.push_back(f);

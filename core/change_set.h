@@ -3,7 +3,6 @@
 // Element ids are M's handle indices, stable during a session because M is only garbage collected
 // by an explicit compact().
 #include <cstdint>
-#include <set>
 #include <vector>
 
 #include "core/dynamic.h"
@@ -47,7 +46,8 @@ class ChangeRecorder : public InfoBase {
   void faces_around(VertexHandle v);
   const Mesh& mesh_;
   std::size_t vertices_before_ = 0, faces_before_ = 0;
-  std::set<int> v_new_, v_removed_, v_moved_, f_changed_, f_removed_;
+  // Appended during the step (cheap on the hot path), sorted and deduplicated in finish().
+  std::vector<int> v_new_, v_removed_, v_moved_, f_changed_, f_removed_;
 };
 
 }  // namespace dynremesh

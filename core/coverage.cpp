@@ -23,6 +23,20 @@ bool bbox_overlap(const Vec2 (&a)[3], const Vec2 (&b)[3]) {
   }
   return true;
 }
+bool inside(const Vec2& p, const Vec2 (&tri)[3]) {
+  return orient2d(tri[0], tri[1], p) >= 0 && orient2d(tri[1], tri[2], p) >= 0 &&
+         orient2d(tri[2], tri[0], p) >= 0;
+}
+
+// Area of (domain triangle t) ∩ (M triangle tri), with the two cheap cases first: a domain
+// triangle inside tri counts whole, tri inside a domain triangle counts whole.
+double overlap_area(const Vec2 (&t)[3], const Vec2 (&tri)[3]) {
+  if (inside(t[0], tri) && inside(t[1], tri) && inside(t[2], tri))
+    return 0.5 * orient2d(t[0], t[1], t[2]);
+  if (inside(tri[0], t) && inside(tri[1], t) && inside(tri[2], t))
+    return 0.5 * orient2d(tri[0], tri[1], tri[2]);
+  return clipped_area(t, tri);
+}
 }  // namespace
 
 double measure_coverage(const Domain& d, const LocalParam& param, const Vec2 (&tri)[3],
@@ -36,7 +50,7 @@ double measure_coverage(const Domain& d, const LocalParam& param, const Vec2 (&t
     Vec2 t[3];
     param.triangle(i, t);
     if (!bbox_overlap(tri, t)) continue;
-    const double a = clipped_area(t, tri);
+    const double a = overlap_area(t, tri);
     if (a <= 0) continue;
     const double face_area_2d = 0.5 * orient2d(t[0], t[1], t[2]);
     out.faces.push_back(param.domain_face(i));

@@ -7,6 +7,7 @@
 // Beyond the thesis: A(Delta) is the area of D actually under Delta (domain triangles clipped to
 // Delta in the parameter plane), not the whole area of every touched domain triangle, so the
 // weights do not jump when a corner of Delta crosses a domain edge.
+#include <boost/container/small_vector.hpp>
 #include <vector>
 
 #include "core/dynamic.h"
@@ -15,7 +16,9 @@
 namespace dynremesh {
 
 struct Coverage {
-  std::vector<int> faces;  // C(Delta): D faces, sorted
+  // C(Delta): D faces, sorted. Inline storage: at the usual resolution a triangle of M covers a
+  // handful of domain triangles, and this set is rebuilt on every move.
+  boost::container::small_vector<int, 8> faces;
   double area = 0;         // 3D area of D covered by Delta
 };
 

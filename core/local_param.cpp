@@ -287,6 +287,7 @@ LocalParamResult build_local_param(const Domain& d, const Vec3& center, std::spa
 
   std::vector<int> faces;
   LocalParamBuilder builder(d, opt);
+
   int extra = 0;
   bool tried_last = false;
   while (!front.empty()) {
@@ -307,6 +308,7 @@ LocalParamResult build_local_param(const Domain& d, const Vec3& center, std::spa
       return {nullptr, LocalParamStatus::TooLarge};
     tried_last = false;
     if (missing > 0) continue;
+
     // All requirements are met: accept the first disk. Growing a little further closes holes
     // and removes pinches, so try again every few faces before giving up.
     if (extra % 4 == 0) {

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <chrono>
 #include <sstream>
 
 #include "core/dcm.h"
@@ -138,11 +139,20 @@ ChangeSet Remesher::step() {
   recorder_.begin();
   cache_->reset_stats();
   RemeshContext ctx = context();
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
   split_long_edges(ctx);
+  const auto t1 = Clock::now();
   collapse_short_edges(ctx);
+  const auto t2 = Clock::now();
   flip_edges(ctx);
+  const auto t3 = Clock::now();
   for (std::size_t i = 0; i < mesh_.n_vertices(); ++i) relax_vertex(ctx, VertexHandle(int(i)));
   dynamic_.end(Op::Move);
+  const auto t4 = Clock::now();
+  auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+  spdlog::debug("iteration {} timing: split {:.0f} ms, collapse {:.0f} ms, flip {:.0f} ms, relax {:.0f} ms",
+                iteration_ + 1, ms(t0, t1), ms(t1, t2), ms(t2, t3), ms(t3, t4));
 
   ChangeSet cs = recorder_.finish();
   cs.iteration = ++iteration_;
