@@ -24,7 +24,7 @@ struct RemeshOptions {
   bool until_converged = false;
   bool progress = false;
   bool repair = false;
-  bool uniform_weights = false;
+  std::string weights = "area-ratio";
   double lambda = RemeshParams{}.lambda;
 };
 
@@ -58,7 +58,9 @@ void run_remesh(const RemeshOptions& o) {
   RemeshParams params;
   params.targets = targets_from(o, probe);
   params.lambda = o.lambda;
-  params.uniform_weights = o.uniform_weights;
+  params.weights = o.weights == "uniform"        ? RelaxationWeights::Uniform
+                   : o.weights == "covered-area" ? RelaxationWeights::CoveredArea
+                                                 : RelaxationWeights::AreaRatio;
   if (!(params.lambda > 0 && params.lambda <= 1)) throw InputError("--lambda must be in (0, 1]");
 
   const auto t0 = std::chrono::steady_clock::now();
@@ -120,8 +122,11 @@ void setup_remesh(CLI::App& app) {
   sub->add_flag("--progress", o->progress, "Show progress on stderr");
   sub->add_flag("--repair", o->repair, "Repair input defects instead of refusing the file");
   sub->add_option("--lambda", o->lambda, "Relaxation step (0, 1]")->capture_default_str();
-  sub->add_flag("--uniform-weights", o->uniform_weights,
-                "Uniform umbrella weights instead of covered-area weights");
+  sub->add_option("--weights", o->weights,
+                  "Umbrella weights: area-ratio (covered D area / M area, >= 1), covered-area "
+                  "(the thesis), uniform")
+      ->check(CLI::IsMember({"area-ratio", "covered-area", "uniform"}))
+      ->capture_default_str();
   sub->callback([o] { run_remesh(*o); });
 }
 

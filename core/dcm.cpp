@@ -1,5 +1,9 @@
 #include "core/dcm.h"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
 #include "core/relaxation.h"
 
 namespace dynremesh {
@@ -37,6 +41,42 @@ bool flip_improves_valence(const RemeshContext& ctx, EdgeHandle e) {
   return after < before;
 }
 
+namespace {
+double min_angle(const Vec3& a, const Vec3& b, const Vec3& c) {
+  auto angle = [](const Vec3& p, const Vec3& q, const Vec3& r) {
+    const Vec3 u = q - p, w = r - p;
+    const double d = u.norm() * w.norm();
+    return d > 0 ? std::acos(std::clamp(OpenMesh::dot(u, w) / d, -1.0, 1.0)) : 0.0;
+  };
+  return std::min({angle(a, b, c), angle(b, c, a), angle(c, a, b)});
+}
+
+int valence_excess_change(const RemeshContext& ctx, EdgeHandle e) {
+  const auto h = ctx.mesh.halfedge_handle(e, 0);
+  const VertexHandle a = ctx.mesh.from_vertex_handle(h), b = ctx.mesh.to_vertex_handle(h);
+  const VertexHandle c = ctx.mesh.to_vertex_handle(ctx.mesh.next_halfedge_handle(h));
+  const VertexHandle d = ctx.mesh.to_vertex_handle(
+      ctx.mesh.next_halfedge_handle(ctx.mesh.opposite_halfedge_handle(h)));
+  auto excess = [&](VertexHandle v, int delta) {
+    return sqr(ctx.valence.valence(v) + delta - ctx.valence.target(v));
+  };
+  return excess(a, -1) + excess(b, -1) + excess(c, 1) + excess(d, 1) -
+         (excess(a, 0) + excess(b, 0) + excess(c, 0) + excess(d, 0));
+}
+}  // namespace
+
+bool flip_improves_angles(const RemeshContext& ctx, EdgeHandle e) {
+  const auto h = ctx.mesh.halfedge_handle(e, 0);
+  const Vec3& pa = ctx.mesh.point(ctx.mesh.from_vertex_handle(h));
+  const Vec3& pb = ctx.mesh.point(ctx.mesh.to_vertex_handle(h));
+  const Vec3& pc = ctx.mesh.point(ctx.mesh.to_vertex_handle(ctx.mesh.next_halfedge_handle(h)));
+  const Vec3& pd = ctx.mesh.point(ctx.mesh.to_vertex_handle(
+      ctx.mesh.next_halfedge_handle(ctx.mesh.opposite_halfedge_handle(h))));
+  const double before = std::min(min_angle(pa, pb, pc), min_angle(pb, pa, pd));
+  const double after = std::min(min_angle(pc, pa, pd), min_angle(pc, pd, pb));
+  return after > before + 1e-9;
+}
+
 bool flip_keeps_geometry(const RemeshContext& ctx, EdgeHandle e) {
   const auto h = ctx.mesh.halfedge_handle(e, 0);
   const VertexHandle a = ctx.mesh.from_vertex_handle(h), b = ctx.mesh.to_vertex_handle(h);
@@ -55,7 +95,12 @@ bool flip_keeps_geometry(const RemeshContext& ctx, EdgeHandle e) {
 
 bool try_flip(RemeshContext& ctx, EdgeHandle e) {
   if (ctx.mesh.is_boundary(e) || !ctx.mesh.is_flip_ok(e)) return false;
-  if (!flip_improves_valence(ctx, e) || !flip_keeps_geometry(ctx, e)) return false;
+  // The thesis' criterion is the valence excess; beyond it, a flip that leaves the excess
+  // unchanged but raises the smaller minimum angle of the pair is taken too (a Delaunay-like
+  // tie-break that removes slivers the valence test cannot see).
+  const int change = valence_excess_change(ctx, e);
+  if (change > 0 || (change == 0 && !flip_improves_angles(ctx, e))) return false;
+  if (!flip_keeps_geometry(ctx, e)) return false;
   if (!ctx.dynamic.flip(e)) return false;
   ++ctx.counts.flips;
   return true;
@@ -142,11 +187,70 @@ void collapse_short_edges(RemeshContext& ctx) {
 }
 
 void flip_edges(RemeshContext& ctx) {
-  for (std::size_t i = 0; i < ctx.mesh.n_edges(); ++i) {
-    const EdgeHandle e(static_cast<int>(i));
-    if (!ctx.mesh.status(e).deleted()) try_flip(ctx, e);
+  // Repeat the pass while it still flips (bounded): one flip can enable its neighbour's.
+  for (int pass = 0; pass < 4; ++pass) {
+    const std::size_t before = ctx.counts.flips;
+    for (std::size_t i = 0; i < ctx.mesh.n_edges(); ++i) {
+      const EdgeHandle e(static_cast<int>(i));
+      if (!ctx.mesh.status(e).deleted()) try_flip(ctx, e);
+    }
+    if (ctx.counts.flips == before) break;
   }
   ctx.dynamic.end(Op::Flip);
+}
+
+}  // namespace dynremesh
+
+namespace dynremesh {
+
+namespace {
+// The halfedge of f opposite its largest angle (the longest edge) and the one of its shortest
+// edge.
+std::pair<HalfedgeHandle, HalfedgeHandle> longest_and_shortest(const Mesh& m, FaceHandle f) {
+  HalfedgeHandle longest, shortest;
+  double lmax = -1, lmin = std::numeric_limits<double>::max();
+  for (auto h : m.fh_range(f)) {
+    const double len = m.calc_edge_length(h);
+    if (len > lmax) lmax = len, longest = h;
+    if (len < lmin) lmin = len, shortest = h;
+  }
+  return {longest, shortest};
+}
+
+double face_min_angle(const Mesh& m, FaceHandle f) {
+  std::array<Vec3, 3> p;
+  int k = 0;
+  for (auto v : m.fv_range(f)) p[k++] = m.point(v);
+  return min_angle(p[0], p[1], p[2]);
+}
+}  // namespace
+
+void remove_slivers(RemeshContext& ctx, double min_angle_degrees) {
+  const double threshold = min_angle_degrees * M_PI / 180.0;
+  const std::size_t faces_before = ctx.mesh.n_faces();
+  for (std::size_t i = 0; i < faces_before; ++i) {
+    const FaceHandle f(static_cast<int>(i));
+    if (ctx.mesh.status(f).deleted() || face_min_angle(ctx.mesh, f) >= threshold) continue;
+    const auto [longest, shortest] = longest_and_shortest(ctx.mesh, f);
+    // A flat sliver (one angle near 180 degrees): flip its longest edge when that helps.
+    const EdgeHandle e = ctx.mesh.edge_handle(longest);
+    if (!ctx.mesh.is_boundary(e) && ctx.mesh.is_flip_ok(e) && flip_improves_angles(ctx, e) &&
+        flip_keeps_geometry(ctx, e) && ctx.dynamic.flip(e)) {
+      ++ctx.counts.flips;
+      for (auto v : {ctx.dynamic.data().quad[2], ctx.dynamic.data().quad[3]}) relax_vertex(ctx, v);
+      continue;
+    }
+    // A needle (one short edge): collapse it.
+    for (auto h : {shortest, ctx.mesh.opposite_halfedge_handle(shortest)}) {
+      if (!collapse_allowed(ctx, h)) continue;
+      const VertexHandle kept = ctx.mesh.to_vertex_handle(h);
+      if (!ctx.dynamic.collapse(h)) continue;
+      ++ctx.counts.collapses;
+      settle(ctx, kept);
+      break;
+    }
+  }
+  ctx.dynamic.end(Op::Collapse);
 }
 
 }  // namespace dynremesh

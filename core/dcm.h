@@ -15,11 +15,17 @@ void split_long_edges(RemeshContext& ctx);
 // Collapses every edge shorter than eps_min when the result stays 2-manifold, keeps D's boundary,
 // folds nothing over, and makes no edge longer than eps_max.
 void collapse_short_edges(RemeshContext& ctx);
-// One pass of valence-balancing flips over all edges.
+// Passes of valence-balancing flips over all edges (until none flips, at most four).
 void flip_edges(RemeshContext& ctx);
+
+// Beyond the thesis: triangles whose smallest angle is below the threshold are mended after the
+// relaxation sweep, a flat one by flipping its longest edge (when that raises the minimum angle),
+// a needle by collapsing its shortest edge (when the collapse is allowed).
+void remove_slivers(RemeshContext& ctx, double min_angle_degrees);
 
 // The single-edge tests, exposed for the tests and for other strategies (features, regions).
 bool flip_improves_valence(const RemeshContext& ctx, EdgeHandle e);
+bool flip_improves_angles(const RemeshContext& ctx, EdgeHandle e);
 bool flip_keeps_geometry(const RemeshContext& ctx, EdgeHandle e);
 bool collapse_allowed(RemeshContext& ctx, HalfedgeHandle h);
 bool try_flip(RemeshContext& ctx, EdgeHandle e);

@@ -5,12 +5,19 @@
 
 namespace dynremesh {
 
+bool faces_like_domain(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& na, const Vec3& nb,
+                       const Vec3& nc) {
+  const Vec3 n = triangle_normal_unnormalized(a, b, c);
+  if (!(n.norm() > 1e-14 * (a - b).sqrnorm())) return false;
+  // Against each corner's domain normal, not just their mean: a triangle that opposes D anywhere
+  // under its corners is what the quality report counts as a fold-over.
+  return OpenMesh::dot(n, na) > 0 && OpenMesh::dot(n, nb) > 0 && OpenMesh::dot(n, nc) > 0;
+}
+
 bool faces_like_domain(const RemeshContext& ctx, const Vec3& a, const Vec3& b, const Vec3& c,
                        VertexHandle va, VertexHandle vb, VertexHandle vc) {
-  const Vec3 n = triangle_normal_unnormalized(a, b, c);
-  const Vec3 ref = ctx.domain_normal(va) + ctx.domain_normal(vb) + ctx.domain_normal(vc);
-  const double len = n.norm();
-  return len > 1e-14 * (a - b).sqrnorm() && OpenMesh::dot(n, ref) > 0;
+  return faces_like_domain(a, b, c, ctx.domain_normal(va), ctx.domain_normal(vb),
+                           ctx.domain_normal(vc));
 }
 
 namespace {
@@ -62,6 +69,37 @@ std::vector<int> required_faces(const RemeshContext& ctx, VertexHandle v,
   return req;
 }
 
+double ring_area_of_m(const Mesh& m, VertexHandle v) {
+  double sum = 0;
+  for (auto h : m.voh_range(v)) {
+    if (m.is_boundary(h)) continue;
+    const Vec3& a = m.point(v);
+    const Vec3& b = m.point(m.to_vertex_handle(h));
+    const Vec3& c = m.point(m.to_vertex_handle(m.next_halfedge_handle(h)));
+    sum += triangle_area(a, b, c);
+  }
+  return sum;
+}
+
+// The weight of neighbour n (thesis 3.1, Fig. 3.3): the 3D area of D covered by n's 1-ring.
+// AreaRatio divides it by the area of n's 1-ring in M: 1 where M samples D faithfully (so the
+// umbrella is uniform there and shapes triangles best), above 1 where M's triangles skip over a
+// feature of D, pulling vertices towards the surface they miss.
+double neighbor_weight(const RemeshContext& ctx, VertexHandle n) {
+  switch (ctx.params.weights) {
+    case RelaxationWeights::Uniform:
+      return 1.0;
+    case RelaxationWeights::CoveredArea:
+      return ctx.coverage.ring_area(n);
+    case RelaxationWeights::AreaRatio: {
+      const double m_area = ring_area_of_m(ctx.mesh, n);
+      const double d_area = ctx.coverage.ring_area(n);
+      return m_area > 0 && d_area > 0 ? std::max(1.0, d_area / m_area) : 1.0;
+    }
+  }
+  return 1.0;
+}
+
 // The umbrella vector U(p) (thesis 3.1) over the given neighbours.
 Vec2 umbrella(const RemeshContext& ctx, const RingInParam& r,
               const std::vector<std::size_t>& which) {
@@ -69,7 +107,7 @@ Vec2 umbrella(const RemeshContext& ctx, const RingInParam& r,
   double total = 0;
   for (std::size_t i : which) {
     const auto n = r.neighbors[i];
-    double w = ctx.params.uniform_weights ? 1.0 : ctx.coverage.ring_area(n);
+    double w = neighbor_weight(ctx, n);
     if (ctx.params.density) w *= ctx.params.density(ctx.link_of(n));
     sum += (r.neighbor_uv[i] - r.p) * w;
     total += w;
@@ -92,11 +130,12 @@ bool keeps_kernel(const RingInParam& r, const Vec2& q) {
 }
 
 bool keeps_orientation_3d(const RemeshContext& ctx, VertexHandle v, const Vec3& pos,
-                          const RingInParam& r) {
+                          const Vec3& normal_at_pos, const RingInParam& r) {
   for (const auto& f : r.faces) {
     const Vec3& a = ctx.mesh.point(f.a);
     const Vec3& b = ctx.mesh.point(f.b);
-    if (!faces_like_domain(ctx, pos, a, b, v, f.a, f.b)) {
+    if (!faces_like_domain(pos, a, b, normal_at_pos, ctx.domain_normal(f.a),
+                           ctx.domain_normal(f.b))) {
       // Tolerate a face that was already bad (e.g. degenerate because a split vertex still sits on
       // its parent) as long as the move does not make it worse: otherwise one stuck neighbour
       // would freeze its whole 1-ring.
@@ -149,7 +188,7 @@ std::optional<Candidate> find_move(RemeshContext& ctx, const LocalParam& param, 
     auto lp = param.locate(ctx.domain, q);
     if (!lp) continue;
     const Vec3 pos = lift(ctx.domain, *lp);
-    if (!keeps_orientation_3d(ctx, v, pos, r)) continue;
+    if (!keeps_orientation_3d(ctx, v, pos, ctx.domain.normal(lp->face), r)) continue;
     return Candidate{*lp, pos, q};
   }
   return std::nullopt;

@@ -31,6 +31,8 @@ struct RemeshContext {
 // True when the 3D triangle (a, b, c) of M faces the same way as D under its corners: the normal
 // check that vetoes fold-overs (our addition to the thesis; the peers' fold-overs come from the
 // lack of it). A degenerate triangle does not pass.
+bool faces_like_domain(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& na, const Vec3& nb,
+                       const Vec3& nc);
 bool faces_like_domain(const RemeshContext& ctx, const Vec3& a, const Vec3& b, const Vec3& c,
                        VertexHandle va, VertexHandle vb, VertexHandle vc);
 

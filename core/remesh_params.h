@@ -25,12 +25,21 @@ struct EdgeTargets {
   void validate() const;
 };
 
+// Weights of the umbrella operator. CoveredArea is the thesis' choice (weights proportional to
+// the area of D covered by each neighbour's 1-ring); AreaRatio (default) is that area over the
+// neighbour's 1-ring area in M, which keeps the thesis' pull towards surface M would miss but is
+// uniform where M already covers D faithfully, giving better-shaped triangles; Uniform is
+// omega = 1.
+enum class RelaxationWeights { AreaRatio, CoveredArea, Uniform };
+
 struct RemeshParams {
   EdgeTargets targets;
-  double lambda = 1.0;           // umbrella step p <- p + lambda U(p), 0 < lambda <= 1
-  bool uniform_weights = false;  // thesis default: area weights (Fig. 3.3)
-  int max_step_halvings = 5;     // fold veto: halve a move up to this often, then keep the vertex
+  double lambda = 1.0;  // umbrella step p <- p + lambda U(p), 0 < lambda <= 1
+  RelaxationWeights weights = RelaxationWeights::AreaRatio;
+  int max_step_halvings = 5;  // fold veto: halve a move up to this often, then keep the vertex
   LocalParamOptions local_param;
+  // Triangles with a smaller angle (degrees) are mended after each sweep; 0 turns it off.
+  double sliver_angle = 30.0;
   // Converged when a step changes no connectivity and no vertex moves farther than this fraction
   // of the target edge length.
   double convergence_tolerance = 2e-3;

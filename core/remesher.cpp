@@ -149,10 +149,12 @@ ChangeSet Remesher::step() {
   const auto t3 = Clock::now();
   for (std::size_t i = 0; i < mesh_.n_vertices(); ++i) relax_vertex(ctx, VertexHandle(int(i)));
   dynamic_.end(Op::Move);
+  if (params_.sliver_angle > 0) remove_slivers(ctx, params_.sliver_angle);
   const auto t4 = Clock::now();
   auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
-  spdlog::debug("iteration {} timing: split {:.0f} ms, collapse {:.0f} ms, flip {:.0f} ms, relax {:.0f} ms",
-                iteration_ + 1, ms(t0, t1), ms(t1, t2), ms(t2, t3), ms(t3, t4));
+  spdlog::debug(
+      "iteration {} timing: split {:.0f} ms, collapse {:.0f} ms, flip {:.0f} ms, relax {:.0f} ms",
+      iteration_ + 1, ms(t0, t1), ms(t1, t2), ms(t2, t3), ms(t3, t4));
 
   ChangeSet cs = recorder_.finish();
   cs.iteration = ++iteration_;

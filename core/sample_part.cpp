@@ -7,15 +7,16 @@ namespace dynremesh {
 
 Mesh make_bracket(int side_segments) {
   // The L profile, counter-clockwise seen from +z.
-  const std::vector<std::array<double, 2>> profile = {{0, 0},   {4, 0}, {4, 1},
-                                                      {1, 1},   {1, 3}, {0, 3}};
+  const std::vector<std::array<double, 2>> profile = {{0, 0}, {4, 0}, {4, 1},
+                                                      {1, 1}, {1, 3}, {0, 3}};
   const double depth = 2.0;
   const int n = static_cast<int>(profile.size());
   const int layers = std::max(1, side_segments);
   Mesh m;
   std::vector<std::vector<VertexHandle>> ring(layers + 1);
   for (int l = 0; l <= layers; ++l)
-    for (const auto& p : profile) ring[l].push_back(m.add_vertex(Vec3(p[0], p[1], depth * l / layers)));
+    for (const auto& p : profile)
+      ring[l].push_back(m.add_vertex(Vec3(p[0], p[1], depth * l / layers)));
   // Sides: quads between consecutive layers, outward normals.
   for (int l = 0; l < layers; ++l)
     for (int i = 0; i < n; ++i) {
