@@ -59,6 +59,8 @@ struct LocalParamOptions {
   // Map the boundary of D_L to a circle instead of projecting it to a plane: always valid (Tutte),
   // used after repeated failures (thesis 3.1).
   bool circle_boundary = false;
+  // When the map folds, retry with the circle at once instead of after repeated failures.
+  bool circle_on_first_fold = true;
 };
 
 enum class LocalParamStatus { Ok, NotDisk, TooLarge, Folded };

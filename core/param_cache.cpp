@@ -45,6 +45,15 @@ const LocalParam* LocalParamCache::get(VertexHandle v, const Vec3& center,
     }
   }
   auto result = build_local_param(domain_, center, start, needed, points, opt);
+  if (!result.param && result.status == LocalParamStatus::Folded && !opt.circle_boundary &&
+      options_.circle_on_first_fold) {
+    // Beyond the thesis, which waits for repeated failures: map the boundary to a circle at
+    // once. It is always one-to-one, and a vertex left standing while its neighbours move is a
+    // sliver in the making.
+    opt.circle_boundary = true;
+    result = build_local_param(domain_, center, start, needed, points, opt);
+    ++stats_.circle_fallbacks;
+  }
   if (!result.param) {
     spdlog::trace("local parameterization of vertex {} failed: status {}, {} required faces",
                   v.idx(), static_cast<int>(result.status), needed.size());

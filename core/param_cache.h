@@ -11,7 +11,7 @@
 namespace dynremesh {
 
 struct ParamCacheStats {
-  std::size_t hits = 0, misses = 0, failures = 0;
+  std::size_t hits = 0, misses = 0, failures = 0, circle_fallbacks = 0;
 };
 
 class LocalParamCache : public InfoBase {
