@@ -1,5 +1,7 @@
 #include "core/dcm.h"
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -130,7 +132,7 @@ void split_long_edges(RemeshContext& ctx) {
   ctx.dynamic.end(Op::Split);
 }
 
-bool collapse_allowed(RemeshContext& ctx, HalfedgeHandle h) {
+bool collapse_allowed(RemeshContext& ctx, HalfedgeHandle h, double max_edge_factor) {
   Mesh& m = ctx.mesh;  // is_collapse_ok is not const in OpenMesh
   const VertexHandle from = m.from_vertex_handle(h), to = m.to_vertex_handle(h);
   // D's boundary is kept: a boundary vertex may only slide into a boundary neighbour along the
@@ -138,7 +140,7 @@ bool collapse_allowed(RemeshContext& ctx, HalfedgeHandle h) {
   if (m.is_boundary(from) && !m.is_boundary(m.edge_handle(h))) return false;
   if (!m.is_collapse_ok(h)) return false;
   const Vec3& pt = m.point(to);
-  const double eps_max = ctx.params.targets.eps_max;
+  const double eps_max = ctx.params.targets.eps_max * max_edge_factor;
   // No edge may become longer than eps_max, unless it was already that long (a vertex that sits
   // on its parent after a split collapses back without changing any length).
   const Vec3& pf = m.point(from);
@@ -225,13 +227,18 @@ double face_min_angle(const Mesh& m, FaceHandle f) {
 }
 }  // namespace
 
+constexpr double kSliverEdgeFactor = 1.5;
+
 void remove_slivers(RemeshContext& ctx, double min_angle_degrees) {
   const double threshold = min_angle_degrees * M_PI / 180.0;
+  std::size_t stuck = 0;
   const std::size_t faces_before = ctx.mesh.n_faces();
   for (std::size_t i = 0; i < faces_before; ++i) {
     const FaceHandle f(static_cast<int>(i));
     if (ctx.mesh.status(f).deleted() || face_min_angle(ctx.mesh, f) >= threshold) continue;
     const auto [longest, shortest] = longest_and_shortest(ctx.mesh, f);
+    bool mended = false;
+    ctx.strict_fold_test = false;
     // A flat sliver (one angle near 180 degrees): flip its longest edge when that helps.
     const EdgeHandle e = ctx.mesh.edge_handle(longest);
     if (!ctx.mesh.is_boundary(e) && ctx.mesh.is_flip_ok(e) && flip_improves_angles(ctx, e) &&
@@ -240,16 +247,22 @@ void remove_slivers(RemeshContext& ctx, double min_angle_degrees) {
       for (auto v : {ctx.dynamic.data().quad[2], ctx.dynamic.data().quad[3]}) relax_vertex(ctx, v);
       continue;
     }
-    // A needle (one short edge): collapse it.
+    ctx.strict_fold_test = true;  // collapses move a vertex: keep the full fold test
+    // A needle (one short edge): collapse it. A sliver is worse than an edge somewhat longer
+    // than eps_max (the next split pass shortens that), so the length limit is looser here.
     for (auto h : {shortest, ctx.mesh.opposite_halfedge_handle(shortest)}) {
-      if (!collapse_allowed(ctx, h)) continue;
+      if (!collapse_allowed(ctx, h, kSliverEdgeFactor)) continue;
       const VertexHandle kept = ctx.mesh.to_vertex_handle(h);
       if (!ctx.dynamic.collapse(h)) continue;
       ++ctx.counts.collapses;
       settle(ctx, kept);
+      mended = true;
       break;
     }
+    if (!mended) ++stuck;
   }
+  ctx.strict_fold_test = true;
+  if (stuck) spdlog::debug("{} slivers could not be mended", stuck);
   ctx.dynamic.end(Op::Collapse);
 }
 

@@ -27,7 +27,8 @@ void remove_slivers(RemeshContext& ctx, double min_angle_degrees);
 bool flip_improves_valence(const RemeshContext& ctx, EdgeHandle e);
 bool flip_improves_angles(const RemeshContext& ctx, EdgeHandle e);
 bool flip_keeps_geometry(const RemeshContext& ctx, EdgeHandle e);
-bool collapse_allowed(RemeshContext& ctx, HalfedgeHandle h);
+// max_edge_factor scales the eps_max limit on the edges the collapse creates.
+bool collapse_allowed(RemeshContext& ctx, HalfedgeHandle h, double max_edge_factor = 1.0);
 bool try_flip(RemeshContext& ctx, EdgeHandle e);
 
 }  // namespace dynremesh

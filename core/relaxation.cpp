@@ -16,6 +16,10 @@ bool faces_like_domain(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& 
 
 bool faces_like_domain(const RemeshContext& ctx, const Vec3& a, const Vec3& b, const Vec3& c,
                        VertexHandle va, VertexHandle vb, VertexHandle vc) {
+  if (!ctx.strict_fold_test) {
+    const Vec3 mean = ctx.domain_normal(va) + ctx.domain_normal(vb) + ctx.domain_normal(vc);
+    return faces_like_domain(a, b, c, mean, mean, mean);
+  }
   return faces_like_domain(a, b, c, ctx.domain_normal(va), ctx.domain_normal(vb),
                            ctx.domain_normal(vc));
 }

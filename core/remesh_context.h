@@ -22,6 +22,9 @@ struct RemeshContext {
   const RemeshParams& params;
   StepCounts counts;
   double max_relaxation = 0;
+  // Per-corner fold test (default) or against the corners' mean normal (the sliver mending, where
+  // noisy domain normals under a sliver would otherwise block every repair).
+  bool strict_fold_test = true;
 
   const LinkPoint& link_of(VertexHandle v) const { return mesh.property(link, v); }
   // The unit normal of D under a link point (the face normal of its D triangle).
