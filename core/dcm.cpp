@@ -27,23 +27,18 @@ void settle(RemeshContext& ctx, VertexHandle v, bool relax = true) {
     if (!ctx.mesh.status(e).deleted()) try_flip(ctx, e);
 }
 
-}  // namespace
+// The two triangles (a, b, c) and (b, a, d) at the interior edge a-b.
+struct EdgeQuad {
+  VertexHandle a, b, c, d;
+};
 
-bool flip_improves_valence(const RemeshContext& ctx, EdgeHandle e) {
-  const auto h = ctx.mesh.halfedge_handle(e, 0);
-  const VertexHandle a = ctx.mesh.from_vertex_handle(h), b = ctx.mesh.to_vertex_handle(h);
-  const VertexHandle c = ctx.mesh.to_vertex_handle(ctx.mesh.next_halfedge_handle(h));
-  const VertexHandle d = ctx.mesh.to_vertex_handle(
-      ctx.mesh.next_halfedge_handle(ctx.mesh.opposite_halfedge_handle(h)));
-  auto excess = [&](VertexHandle v, int delta) {
-    return sqr(ctx.valence.valence(v) + delta - ctx.valence.target(v));
-  };
-  const int before = excess(a, 0) + excess(b, 0) + excess(c, 0) + excess(d, 0);
-  const int after = excess(a, -1) + excess(b, -1) + excess(c, 1) + excess(d, 1);
-  return after < before;
+EdgeQuad edge_quad(const Mesh& m, EdgeHandle e) {
+  const auto h = m.halfedge_handle(e, 0);
+  return {m.from_vertex_handle(h), m.to_vertex_handle(h),
+          m.to_vertex_handle(m.next_halfedge_handle(h)),
+          m.to_vertex_handle(m.next_halfedge_handle(m.opposite_halfedge_handle(h)))};
 }
 
-namespace {
 double min_angle(const Vec3& a, const Vec3& b, const Vec3& c) {
   auto angle = [](const Vec3& p, const Vec3& q, const Vec3& r) {
     const Vec3 u = q - p, w = r - p;
@@ -54,42 +49,36 @@ double min_angle(const Vec3& a, const Vec3& b, const Vec3& c) {
 }
 
 int valence_excess_change(const RemeshContext& ctx, EdgeHandle e) {
-  const auto h = ctx.mesh.halfedge_handle(e, 0);
-  const VertexHandle a = ctx.mesh.from_vertex_handle(h), b = ctx.mesh.to_vertex_handle(h);
-  const VertexHandle c = ctx.mesh.to_vertex_handle(ctx.mesh.next_halfedge_handle(h));
-  const VertexHandle d = ctx.mesh.to_vertex_handle(
-      ctx.mesh.next_halfedge_handle(ctx.mesh.opposite_halfedge_handle(h)));
+  // Flipping a-b to c-d: a and b lose a neighbour, c and d gain one.
+  const EdgeQuad q = edge_quad(ctx.mesh, e);
   auto excess = [&](VertexHandle v, int delta) {
     return sqr(ctx.valence.valence(v) + delta - ctx.valence.target(v));
   };
-  return excess(a, -1) + excess(b, -1) + excess(c, 1) + excess(d, 1) -
-         (excess(a, 0) + excess(b, 0) + excess(c, 0) + excess(d, 0));
+  return excess(q.a, -1) + excess(q.b, -1) + excess(q.c, 1) + excess(q.d, 1) -
+         (excess(q.a, 0) + excess(q.b, 0) + excess(q.c, 0) + excess(q.d, 0));
 }
 }  // namespace
 
+bool flip_improves_valence(const RemeshContext& ctx, EdgeHandle e) {
+  return valence_excess_change(ctx, e) < 0;
+}
+
 bool flip_improves_angles(const RemeshContext& ctx, EdgeHandle e) {
-  const auto h = ctx.mesh.halfedge_handle(e, 0);
-  const Vec3& pa = ctx.mesh.point(ctx.mesh.from_vertex_handle(h));
-  const Vec3& pb = ctx.mesh.point(ctx.mesh.to_vertex_handle(h));
-  const Vec3& pc = ctx.mesh.point(ctx.mesh.to_vertex_handle(ctx.mesh.next_halfedge_handle(h)));
-  const Vec3& pd = ctx.mesh.point(ctx.mesh.to_vertex_handle(
-      ctx.mesh.next_halfedge_handle(ctx.mesh.opposite_halfedge_handle(h))));
+  const EdgeQuad q = edge_quad(ctx.mesh, e);
+  const Vec3 &pa = ctx.mesh.point(q.a), &pb = ctx.mesh.point(q.b), &pc = ctx.mesh.point(q.c),
+             &pd = ctx.mesh.point(q.d);
   const double before = std::min(min_angle(pa, pb, pc), min_angle(pb, pa, pd));
   const double after = std::min(min_angle(pc, pa, pd), min_angle(pc, pd, pb));
   return after > before + 1e-9;
 }
 
 bool flip_keeps_geometry(const RemeshContext& ctx, EdgeHandle e) {
-  const auto h = ctx.mesh.halfedge_handle(e, 0);
-  const VertexHandle a = ctx.mesh.from_vertex_handle(h), b = ctx.mesh.to_vertex_handle(h);
-  const VertexHandle c = ctx.mesh.to_vertex_handle(ctx.mesh.next_halfedge_handle(h));
-  const VertexHandle d = ctx.mesh.to_vertex_handle(
-      ctx.mesh.next_halfedge_handle(ctx.mesh.opposite_halfedge_handle(h)));
-  const Vec3 &pa = ctx.mesh.point(a), &pb = ctx.mesh.point(b), &pc = ctx.mesh.point(c),
-             &pd = ctx.mesh.point(d);
+  const EdgeQuad q = edge_quad(ctx.mesh, e);
+  const Vec3 &pa = ctx.mesh.point(q.a), &pb = ctx.mesh.point(q.b), &pc = ctx.mesh.point(q.c),
+             &pd = ctx.mesh.point(q.d);
   // (a, b, c) and (b, a, d) become (c, a, d) and (c, d, b).
-  if (!faces_like_domain(ctx, pc, pa, pd, c, a, d)) return false;
-  if (!faces_like_domain(ctx, pc, pd, pb, c, d, b)) return false;
+  if (!faces_like_domain(ctx, pc, pa, pd, q.c, q.a, q.d)) return false;
+  if (!faces_like_domain(ctx, pc, pd, pb, q.c, q.d, q.b)) return false;
   const Vec3 n1 = triangle_normal_unnormalized(pc, pa, pd);
   const Vec3 n2 = triangle_normal_unnormalized(pc, pd, pb);
   return OpenMesh::dot(n1, n2) > 0;
@@ -200,10 +189,6 @@ void flip_edges(RemeshContext& ctx) {
   }
   ctx.dynamic.end(Op::Flip);
 }
-
-}  // namespace dynremesh
-
-namespace dynremesh {
 
 namespace {
 // The halfedge of f opposite its largest angle (the longest edge) and the one of its shortest
