@@ -5,6 +5,21 @@
 
 namespace dynremesh::client {
 
+grpc::health::v1::HealthCheckResponse::ServingStatus check_health(
+    const std::shared_ptr<grpc::Channel>& channel, const std::string& service,
+    double deadline_seconds) {
+  auto stub = grpc::health::v1::Health::NewStub(channel);
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() +
+                   std::chrono::milliseconds(static_cast<long>(deadline_seconds * 1000)));
+  grpc::health::v1::HealthCheckRequest req;
+  req.set_service(service);
+  grpc::health::v1::HealthCheckResponse resp;
+  grpc::Status st = stub->Check(&ctx, req, &resp);
+  if (!st.ok()) throw RpcError("Health.Check", st);
+  return resp.status();
+}
+
 RemeshClient::RemeshClient(std::shared_ptr<grpc::Channel> channel)
     : stub_(v1::Remesh::NewStub(std::move(channel))) {}
 
@@ -17,9 +32,22 @@ std::shared_ptr<grpc::Channel> RemeshClient::connect(const std::string& address)
 v1::CreateSessionResponse RemeshClient::create_session(const std::string& bytes,
                                                        const v1::SessionParams& params,
                                                        std::size_t chunk_bytes) {
+  return upload(false, bytes, params, chunk_bytes);
+}
+
+v1::CreateSessionResponse RemeshClient::submit_job(const std::string& bytes,
+                                                   const v1::SessionParams& params,
+                                                   std::size_t chunk_bytes) {
+  return upload(true, bytes, params, chunk_bytes);
+}
+
+v1::CreateSessionResponse RemeshClient::upload(bool job, const std::string& bytes,
+                                               const v1::SessionParams& params,
+                                               std::size_t chunk_bytes) {
   grpc::ClientContext ctx;
   v1::CreateSessionResponse response;
-  auto writer = stub_->CreateSession(&ctx, &response);
+  auto writer =
+      job ? stub_->SubmitJob(&ctx, &response) : stub_->CreateSession(&ctx, &response);
   chunk_bytes = std::max<std::size_t>(chunk_bytes, 1);
   std::size_t offset = 0;
   bool first = true;
@@ -34,7 +62,7 @@ v1::CreateSessionResponse RemeshClient::create_session(const std::string& bytes,
   }
   writer->WritesDone();
   grpc::Status st = writer->Finish();
-  if (!st.ok()) throw RpcError("CreateSession", st);
+  if (!st.ok()) throw RpcError(job ? "SubmitJob" : "CreateSession", st);
   use(response.session_id(), response.token());
   return response;
 }
@@ -96,14 +124,33 @@ v1::SnapshotResponse RemeshClient::snapshot(v1::SnapshotFormat format) {
   return response;
 }
 
+v1::SnapshotResponse RemeshClient::result(v1::SnapshotFormat format) {
+  grpc::ClientContext ctx;
+  v1::SnapshotRequest r;
+  *r.mutable_session() = ref_;
+  r.set_format(format);
+  v1::SnapshotResponse response;
+  grpc::Status st = stub_->GetResult(&ctx, r, &response);
+  if (!st.ok()) throw RpcError("GetResult", st);
+  return response;
+}
+
 std::unique_ptr<RemeshClient::Stream> RemeshClient::attach(double deadline_seconds) {
+  return stream(true, deadline_seconds);
+}
+
+std::unique_ptr<RemeshClient::Stream> RemeshClient::watch_job(double deadline_seconds) {
+  return stream(false, deadline_seconds);
+}
+
+std::unique_ptr<RemeshClient::Stream> RemeshClient::stream(bool geometry, double deadline_seconds) {
   auto s = std::make_unique<Stream>();
   if (deadline_seconds > 0)
     s->ctx_.set_deadline(std::chrono::system_clock::now() +
                          std::chrono::milliseconds(static_cast<long>(deadline_seconds * 1000)));
   v1::AttachRequest r;
   *r.mutable_session() = ref_;
-  s->reader_ = stub_->Attach(&s->ctx_, r);
+  s->reader_ = geometry ? stub_->Attach(&s->ctx_, r) : stub_->WatchJob(&s->ctx_, r);
   return s;
 }
 

@@ -9,6 +9,7 @@
 
 #include "client/replica.h"
 #include "dynremesh/v1/remesh.grpc.pb.h"
+#include "grpc/health/v1/health.grpc.pb.h"
 
 namespace dynremesh::client {
 
@@ -24,6 +25,11 @@ class RpcError : public std::runtime_error {
   grpc::Status status_;
 };
 
+// grpc.health.v1 Check of `service` ("" = the whole server). Throws RpcError.
+grpc::health::v1::HealthCheckResponse::ServingStatus check_health(
+    const std::shared_ptr<grpc::Channel>& channel, const std::string& service = "",
+    double deadline_seconds = 5);
+
 class RemeshClient {
  public:
   explicit RemeshClient(std::shared_ptr<grpc::Channel> channel);
@@ -33,6 +39,12 @@ class RemeshClient {
   v1::CreateSessionResponse create_session(const std::string& bytes,
                                            const v1::SessionParams& params,
                                            std::size_t chunk_bytes = 1 << 20);
+  // Batch: uploads and starts a job (a session that runs to its cap at once). Throws RpcError.
+  v1::CreateSessionResponse submit_job(const std::string& bytes, const v1::SessionParams& params,
+                                       std::size_t chunk_bytes = 1 << 20);
+  // The job's result; throws RpcError (FAILED_PRECONDITION while it runs).
+  v1::SnapshotResponse result(v1::SnapshotFormat format);
+
   // Uses this session for the calls below.
   void use(const std::string& session_id, const std::string& token);
   const v1::SessionRef& session() const { return ref_; }
@@ -62,10 +74,15 @@ class RemeshClient {
   };
   // `deadline_seconds` > 0 bounds the whole stream (a guard against hangs).
   std::unique_ptr<Stream> attach(double deadline_seconds = 0);
+  // A WatchJob stream (frames without geometry; ends at a final state).
+  std::unique_ptr<Stream> watch_job(double deadline_seconds = 0);
 
   v1::Remesh::Stub& stub() { return *stub_; }
 
  private:
+  v1::CreateSessionResponse upload(bool job, const std::string& bytes,
+                                   const v1::SessionParams& params, std::size_t chunk_bytes);
+  std::unique_ptr<Stream> stream(bool geometry, double deadline_seconds);
   template <class Req>
   v1::EditResponse call(const char* what,
                         grpc::Status (v1::Remesh::Stub::*method)(grpc::ClientContext*, const Req&,

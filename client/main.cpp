@@ -45,7 +45,7 @@ void print_frame(const v1::Frame& f, std::size_t bytes) {
               f.iteration(), static_cast<unsigned long long>(f.last_applied_seq()),
               f.num_vertices(), f.num_faces(), f.quality().min_angle(), f.quality().mean_quality(),
               f.quality().percent_valence_6(), bytes, f.patch().faces_draco().size(),
-              f.patch().face_ids_size(), f.patch().moved_draco().size(), f.patch().num_moved(),
+              f.patch().face_id_deltas_size(), f.patch().moved_draco().size(), f.patch().num_moved(),
               v1::SessionState_Name(f.state()).c_str() + std::strlen("SESSION_STATE_"));
   std::fflush(stdout);
 }
@@ -111,6 +111,49 @@ int run_remesh(const std::string& server, const std::string& in, const std::stri
   return 0;
 }
 
+// Batch: SubmitJob, follow WatchJob, GetResult.
+int run_job(const std::string& server, const std::string& in, const std::string& out,
+            std::optional<double> target_edge, std::optional<double> target_edge_rel,
+            std::uint32_t iterations, bool quiet) {
+  if (target_edge.has_value() == target_edge_rel.has_value())
+    throw InputError("give exactly one of --target-edge L or --target-edge-rel F");
+  const std::string out_format = format_from_path(out);
+  v1::SnapshotFormat format = v1::SNAPSHOT_FORMAT_OBJ;
+  if (out_format == "ply")
+    format = v1::SNAPSHOT_FORMAT_PLY;
+  else if (out_format == "drc")
+    format = v1::SNAPSHOT_FORMAT_DRACO;
+  else if (out_format != "obj")
+    throw InputError(out + ": output format must be .obj, .ply or .drc");
+  v1::SessionParams params;
+  params.set_format(lower_ext(in));
+  params.set_name(in);
+  params.set_iterations(iterations);
+  if (target_edge)
+    params.mutable_targets()->set_target_edge(*target_edge);
+  else
+    params.mutable_targets()->set_target_edge_rel(*target_edge_rel);
+  RemeshClient client(RemeshClient::connect(server));
+  const auto job = client.submit_job(read_file(in), params);
+  if (!quiet) std::printf("job %s token %s\n", job.session_id().c_str(), job.token().c_str());
+  auto watch = client.watch_job();
+  v1::Frame f;
+  while (watch->read(&f))
+    if (!quiet && f.kind() != v1::Frame::KIND_HEARTBEAT) print_frame(f, f.ByteSizeLong());
+  grpc::Status st = watch->finish();
+  if (!st.ok()) throw RpcError("WatchJob", st);
+  if (f.state() == v1::SESSION_STATE_FAILED) throw std::runtime_error("job failed: " + f.message());
+  const auto result = client.result(format);
+  std::ofstream o(out, std::ios::binary);
+  if (!o) throw InputError(out + ": cannot write");
+  o << result.data();
+  client.close();
+  if (!quiet)
+    std::printf("wrote %s: %u vertices, %u faces after %u iterations\n", out.c_str(),
+                result.num_vertices(), result.num_faces(), result.iteration());
+  return 0;
+}
+
 int run_watch(const std::string& server, const std::string& session, const std::string& token,
               const std::string& out) {
   RemeshClient client(RemeshClient::connect(server));
@@ -159,6 +202,25 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   remesh->add_flag("--quiet", quiet, "Print nothing but errors");
 
+  auto* job = app.add_subcommand("job", "Batch: submit IN as a job, wait, save the result OUT");
+  job->add_option("--server", server, "Server address host:port");
+  job->add_option("input", in, "Input mesh (obj, off, ply, stl, drc)")->required();
+  job->add_option("output", out, "Output mesh (obj, ply, drc)")->required();
+  job->add_option("--target-edge", target_edge, "Target edge length L")->check(CLI::PositiveNumber);
+  job->add_option("--target-edge-rel", target_edge_rel,
+                  "Target edge length as a multiple of the input's mean edge length")
+      ->check(CLI::PositiveNumber);
+  job->add_option("--iterations", iterations, "Iteration cap")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  job->add_flag("--quiet", quiet, "Print nothing but errors");
+
+  auto* health = app.add_subcommand("health", "grpc.health.v1 check; exit 0 when SERVING");
+  std::string health_service;
+  health->add_option("--server", server, "Server address host:port");
+  health->add_option("--service", health_service,
+                     "Service name (default: the whole server; e.g. dynremesh.v1.Remesh)");
+
   auto* watch = app.add_subcommand("watch", "Follow a session's frames");
   std::string session, token, watch_out;
   watch->add_option("--server", server, "Server address host:port");
@@ -170,6 +232,13 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
     if (remesh->parsed())
       return run_remesh(server, in, out, target_edge, target_edge_rel, iterations, quiet);
+    if (health->parsed()) {
+      const auto status = check_health(RemeshClient::connect(server), health_service);
+      std::printf("%s\n", grpc::health::v1::HealthCheckResponse::ServingStatus_Name(status).c_str());
+      return status == grpc::health::v1::HealthCheckResponse::SERVING ? 0 : 1;
+    }
+    if (job->parsed())
+      return run_job(server, in, out, target_edge, target_edge_rel, iterations, quiet);
     return run_watch(server, session, token, watch_out);
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);

@@ -47,16 +47,19 @@ void Replica::apply(const v1::Frame& frame) {
       for (const auto& t : g.faces)
         tris.push_back(wire::canonical({g.ids[t[0]], g.ids[t[1]], g.ids[t[2]]}));
       std::sort(tris.begin(), tris.end());
-      if (tris.size() != static_cast<std::size_t>(p.face_ids_size()))
+      if (tris.size() != static_cast<std::size_t>(p.face_id_deltas_size()))
         throw ReplicaError("patch has " + std::to_string(tris.size()) + " faces but " +
-                           std::to_string(p.face_ids_size()) + " face ids");
+                           std::to_string(p.face_id_deltas_size()) + " face ids");
+      std::int64_t next = 0;
       for (std::size_t i = 0; i < tris.size(); ++i) {
-        const std::uint32_t id = p.face_ids(static_cast<int>(i));
+        next += p.face_id_deltas(static_cast<int>(i));
+        if (next < 0 || next >= (std::int64_t{1} << 31)) throw ReplicaError("face id out of range");
+        const auto id = static_cast<std::uint32_t>(next);
         if (id >= faces_.size()) faces_.resize(id + 1, wire::Tri{kNone, kNone, kNone});
         if (faces_[id][0] == kNone) ++num_faces_;
         faces_[id] = tris[i];
       }
-    } else if (p.face_ids_size() > 0) {
+    } else if (p.face_id_deltas_size() > 0) {
       throw ReplicaError("face ids without faces");
     }
     if (!p.moved_draco().empty()) {

@@ -71,6 +71,7 @@ PatchStats make_patch(const MeshState& now, SubscriberView& view, const wire::Qu
   if (!upserts.empty()) {
     wire::Geometry g;
     g.faces.reserve(upserts.size());
+    std::int64_t prev_id = 0;
     for (std::uint32_t f : upserts) {
       wire::Tri t{};
       for (int k = 0; k < 3; ++k) {
@@ -86,7 +87,8 @@ PatchStats make_patch(const MeshState& now, SubscriberView& view, const wire::Qu
         t[k] = static_cast<std::uint32_t>(local[v]);
       }
       g.faces.push_back(t);
-      patch->add_face_ids(f);
+      patch->add_face_id_deltas(static_cast<std::int32_t>(static_cast<std::int64_t>(f) - prev_id));
+      prev_id = f;
       view.faces[f] = now.faces[f];
     }
     patch->set_faces_draco(wire::encode(g, quant));

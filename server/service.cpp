@@ -84,8 +84,9 @@ class AttachReactor;
 
 class Subscriber : public std::enable_shared_from_this<Subscriber> {
  public:
-  Subscriber(std::shared_ptr<Session> s, WorkerPool& pool, double heartbeat_seconds)
-      : session_(std::move(s)), pool_(pool), heartbeat_(heartbeat_seconds) {}
+  // Without `geometry` (WatchJob) frames carry no patch and the stream ends at a final state.
+  Subscriber(std::shared_ptr<Session> s, WorkerPool& pool, double heartbeat_seconds, bool geometry)
+      : session_(std::move(s)), pool_(pool), heartbeat_(heartbeat_seconds), geometry_(geometry) {}
 
   void set_reactor(grpc::ServerWriteReactor<v1::Frame>* r) {
     std::lock_guard lock(m_);
@@ -102,7 +103,12 @@ class Subscriber : public std::enable_shared_from_this<Subscriber> {
     if (finished_ || in_flight_ || scheduled_ || !reactor_) return;
     auto pub = session_->current();
     const bool newer = pub->version > sent_version_;
-    if (!newer && pub->header.state() == v1::SESSION_STATE_CLOSED) {
+    const auto state = pub->header.state();
+    const bool final_state = state == v1::SESSION_STATE_CLOSED ||
+                             (!geometry_ && (state == v1::SESSION_STATE_FINISHED ||
+                                             state == v1::SESSION_STATE_CANCELLED ||
+                                             state == v1::SESSION_STATE_FAILED));
+    if (!newer && final_state && frame_number_ > 0) {
       finished_ = true;
       reactor_->Finish(Status::OK);
       return;
@@ -160,7 +166,7 @@ class Subscriber : public std::enable_shared_from_this<Subscriber> {
                                                     : v1::Frame::KIND_HEARTBEAT);
     frame_.set_frame_number(frame_number_);
     const auto& q = session_->quant;
-    if (keyframe) {
+    if (keyframe && geometry_) {
       auto* qz = frame_.mutable_quantization();
       qz->set_origin_x(q.origin[0]);
       qz->set_origin_y(q.origin[1]);
@@ -169,7 +175,7 @@ class Subscriber : public std::enable_shared_from_this<Subscriber> {
       qz->set_bits(q.bits);
     }
     std::optional<Status> failure;
-    if (pub->mesh && pub->mesh != sent_mesh_) {
+    if (geometry_ && pub->mesh && pub->mesh != sent_mesh_) {
       try {
         make_patch(*pub->mesh, view_, q, frame_.mutable_patch());
         sent_mesh_ = pub->mesh;
@@ -195,6 +201,7 @@ class Subscriber : public std::enable_shared_from_this<Subscriber> {
   std::shared_ptr<Session> session_;
   WorkerPool& pool_;
   const double heartbeat_;
+  const bool geometry_;
   std::recursive_mutex m_;  // recursive: a reaction might run inline from StartWrite/Finish
   grpc::ServerWriteReactor<v1::Frame>* reactor_ = nullptr;
   bool in_flight_ = false, scheduled_ = false, finished_ = false, cancelled_ = false;
@@ -478,8 +485,8 @@ void schedule_locked(const std::shared_ptr<Session>& s, const ServiceOptions& op
 // CreateSession: collects the chunks, then builds the session on the pool.
 class CreateReactor : public grpc::ServerReadReactor<v1::CreateSessionChunk> {
  public:
-  CreateReactor(RemeshService* svc, v1::CreateSessionResponse* response)
-      : svc_(svc), response_(response) {
+  CreateReactor(RemeshService* svc, v1::CreateSessionResponse* response, bool job)
+      : svc_(svc), response_(response), job_(job) {
     StartRead(&chunk_);
   }
   void OnReadDone(bool ok) override {
@@ -489,7 +496,7 @@ class CreateReactor : public grpc::ServerReadReactor<v1::CreateSessionChunk> {
         return;
       }
       svc_->pool().post([this] {
-        Finish(svc_->create_session(params_, std::move(bytes_), response_));
+        Finish(svc_->create_session(params_, std::move(bytes_), job_, response_));
       });
       return;
     }
@@ -526,6 +533,7 @@ class CreateReactor : public grpc::ServerReadReactor<v1::CreateSessionChunk> {
  private:
   RemeshService* svc_;
   v1::CreateSessionResponse* response_;
+  const bool job_;
   v1::CreateSessionChunk chunk_;
   v1::SessionParams params_;
   bool have_params_ = false;
@@ -639,7 +647,7 @@ bool RemeshService::inspect(const std::string& session_id,
 }
 
 Status RemeshService::create_session(const v1::SessionParams& params, std::string bytes,
-                                     v1::CreateSessionResponse* response) {
+                                     bool start, v1::CreateSessionResponse* response) {
   static const std::vector<std::string> formats{"obj", "off", "ply", "stl", "draco"};
   const std::string format = params.format();
   if (std::find(formats.begin(), formats.end(), format) == formats.end())
@@ -709,6 +717,12 @@ Status RemeshService::create_session(const v1::SessionParams& params, std::strin
                         std::to_string(options_.max_sessions) + " sessions");
     sessions_[s->id] = s;
   }
+  if (start) {
+    std::lock_guard lock(s->m);
+    s->state = v1::SESSION_STATE_RUNNING;
+    s->run_to_cap = true;
+    schedule_locked(s, options_, *pool_);
+  }
   response->set_session_id(s->id);
   response->set_token(s->token);
   response->set_iterations(s->cap);
@@ -720,14 +734,29 @@ Status RemeshService::create_session(const v1::SessionParams& params, std::strin
 
 grpc::ServerReadReactor<v1::CreateSessionChunk>* RemeshService::CreateSession(
     grpc::CallbackServerContext*, v1::CreateSessionResponse* response) {
-  return new CreateReactor(this, response);
+  return new CreateReactor(this, response, false);
+}
+
+grpc::ServerReadReactor<v1::CreateSessionChunk>* RemeshService::SubmitJob(
+    grpc::CallbackServerContext*, v1::CreateSessionResponse* response) {
+  return new CreateReactor(this, response, true);
 }
 
 grpc::ServerWriteReactor<v1::Frame>* RemeshService::Attach(grpc::CallbackServerContext*,
                                                            const v1::AttachRequest* request) {
+  return subscribe(request, true);
+}
+
+grpc::ServerWriteReactor<v1::Frame>* RemeshService::WatchJob(grpc::CallbackServerContext*,
+                                                             const v1::AttachRequest* request) {
+  return subscribe(request, false);
+}
+
+grpc::ServerWriteReactor<v1::Frame>* RemeshService::subscribe(const v1::AttachRequest* request,
+                                                              bool geometry) {
   std::shared_ptr<Session> s;
   if (Status st = find(request->session(), &s); !st.ok()) return new FailedWriteReactor(st);
-  auto sub = std::make_shared<Subscriber>(s, *pool_, options_.heartbeat_seconds);
+  auto sub = std::make_shared<Subscriber>(s, *pool_, options_.heartbeat_seconds, geometry);
   auto* reactor = new AttachReactor(sub);
   {
     std::lock_guard lock(s->m);
@@ -876,11 +905,34 @@ grpc::ServerUnaryReactor* RemeshService::CloseSession(grpc::CallbackServerContex
 grpc::ServerUnaryReactor* RemeshService::GetSnapshot(grpc::CallbackServerContext* ctx,
                                                      const v1::SnapshotRequest* request,
                                                      v1::SnapshotResponse* response) {
+  return snapshot(ctx, request, response, false);
+}
+
+grpc::ServerUnaryReactor* RemeshService::GetResult(grpc::CallbackServerContext* ctx,
+                                                   const v1::SnapshotRequest* request,
+                                                   v1::SnapshotResponse* response) {
+  return snapshot(ctx, request, response, true);
+}
+
+grpc::ServerUnaryReactor* RemeshService::snapshot(grpc::CallbackServerContext* ctx,
+                                                  const v1::SnapshotRequest* request,
+                                                  v1::SnapshotResponse* response,
+                                                  bool require_done) {
   auto* reactor = ctx->DefaultReactor();
   std::shared_ptr<Session> s;
   if (Status st = find(request->session(), &s); !st.ok()) {
     reactor->Finish(st);
     return reactor;
+  }
+  if (require_done) {
+    std::lock_guard lock(s->m);
+    if (s->state == v1::SESSION_STATE_RUNNING || s->state == v1::SESSION_STATE_PAUSED) {
+      reactor->Finish(Status(StatusCode::FAILED_PRECONDITION,
+                             "job is " + state_name(s->state) + " at iteration " +
+                                 std::to_string(s->published->header.iteration()) + " of " +
+                                 std::to_string(s->cap)));
+      return reactor;
+    }
   }
   const auto format = request->format();
   pool_->post([s, format, response, reactor] {

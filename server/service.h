@@ -74,8 +74,16 @@ class RemeshService final : public v1::Remesh::CallbackService {
                                          const v1::EditRequest* request,
                                          v1::EditResponse* response) override;
 
-  // Internal (used by the reactors).
-  grpc::Status create_session(const v1::SessionParams& params, std::string bytes,
+  grpc::ServerReadReactor<v1::CreateSessionChunk>* SubmitJob(
+      grpc::CallbackServerContext* ctx, v1::CreateSessionResponse* response) override;
+  grpc::ServerWriteReactor<v1::Frame>* WatchJob(grpc::CallbackServerContext* ctx,
+                                                const v1::AttachRequest* request) override;
+  grpc::ServerUnaryReactor* GetResult(grpc::CallbackServerContext* ctx,
+                                      const v1::SnapshotRequest* request,
+                                      v1::SnapshotResponse* response) override;
+
+  // Internal (used by the reactors). With `start`, the session runs to its cap at once (a job).
+  grpc::Status create_session(const v1::SessionParams& params, std::string bytes, bool start,
                               v1::CreateSessionResponse* response);
   grpc::Status find(const v1::SessionRef& ref, std::shared_ptr<Session>* out) const;
   WorkerPool& pool() { return *pool_; }
@@ -86,6 +94,10 @@ class RemeshService final : public v1::Remesh::CallbackService {
                                  std::uint64_t seq, EditKind kind, std::uint32_t count,
                                  const v1::Targets* targets, v1::EditResponse* response);
   void ticker();
+  grpc::ServerWriteReactor<v1::Frame>* subscribe(const v1::AttachRequest* request, bool geometry);
+  grpc::ServerUnaryReactor* snapshot(grpc::CallbackServerContext* ctx,
+                                     const v1::SnapshotRequest* request,
+                                     v1::SnapshotResponse* response, bool require_done);
 
   ServiceOptions options_;
   std::unique_ptr<WorkerPool> pool_;

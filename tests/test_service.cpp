@@ -8,6 +8,7 @@
 #include <fstream>
 #include <functional>
 #include <sstream>
+#include <stdexcept>
 #include <thread>
 
 #include "client/client.h"
@@ -66,8 +67,8 @@ struct ServerFixture : public ::testing::Test {
       if (done(f)) return f;
       if (pause.count()) std::this_thread::sleep_for(pause);
     }
-    ADD_FAILURE() << "stream ended: " << s.finish().error_message();
-    return f;
+    // Finish() may be called once only; throwing ends the test (or the reader thread) here.
+    throw std::runtime_error("stream ended: " + s.finish().error_message());
   }
   static bool settled(const v1::Frame& f, std::uint64_t seq) {
     return f.last_applied_seq() >= seq && f.state() != v1::SESSION_STATE_RUNNING;
@@ -290,10 +291,14 @@ TEST_F(ServerFixture, SlowSubscriberConvergesToTheSameMesh) {
   Replica slow;
   std::size_t slow_frames = 0;
   std::thread slow_reader([&] {
-    read_until(
-        *slow_stream, slow,
-        [&](const v1::Frame& f) { return settled(f, step.seq()) && f.iteration() == 10; },
-        &slow_frames, std::chrono::milliseconds(150));
+    try {
+      read_until(
+          *slow_stream, slow,
+          [&](const v1::Frame& f) { return settled(f, step.seq()) && f.iteration() == 10; },
+          &slow_frames, std::chrono::milliseconds(150));
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "slow subscriber: " << e.what();
+    }
   });
   Replica fast;
   std::size_t fast_frames = 0;
@@ -305,6 +310,55 @@ TEST_F(ServerFixture, SlowSubscriberConvergesToTheSameMesh) {
   expect_matches_server(fast, created.session_id());
   expect_matches_server(slow, created.session_id());
   EXPECT_GE(slow_frames, 2u);  // at least the keyframe and one delta
+}
+
+TEST_F(ServerFixture, BatchJobRunsToTheCapAndGivesItsResult) {
+  RemeshClient c = make_client();
+  const auto job = c.submit_job(bytes, params_rel(1.3, 4));
+  auto watch = c.watch_job(kStreamDeadline);
+  v1::Frame f;
+  std::size_t frames = 0;
+  while (watch->read(&f)) {
+    ++frames;
+    EXPECT_FALSE(f.has_patch());  // no geometry on WatchJob
+  }
+  EXPECT_TRUE(watch->finish().ok());
+  EXPECT_GE(frames, 1u);
+  EXPECT_EQ(f.state(), v1::SESSION_STATE_FINISHED);
+  EXPECT_EQ(f.iteration(), 4u);
+  const auto result = c.result(v1::SNAPSHOT_FORMAT_PLY);
+  EXPECT_EQ(result.iteration(), 4u);
+  EXPECT_EQ(result.num_faces(), f.num_faces());
+  EXPECT_FALSE(result.data().empty());
+
+  // A session that is paused has no result yet.
+  RemeshClient d = make_client();
+  d.create_session(bytes, params_rel(1.3, 4));
+  try {
+    d.result(v1::SNAPSHOT_FORMAT_OBJ);
+    ADD_FAILURE() << "result of a paused session";
+  } catch (const RpcError& e) {
+    EXPECT_EQ(e.code(), grpc::StatusCode::FAILED_PRECONDITION);
+  }
+}
+
+TEST_F(ServerFixture, HealthServiceSaysServing) {
+  const auto channel = RemeshClient::connect(server->address());
+  EXPECT_EQ(client::check_health(channel), grpc::health::v1::HealthCheckResponse::SERVING);
+}
+
+TEST_F(ServerFixture, IdleStreamsGetHeartbeats) {
+  RemeshClient c = make_client();
+  c.create_session(bytes, params_rel(1.0, 3));
+  auto stream = c.attach(kStreamDeadline);
+  Replica r;
+  const v1::Frame f = read_until(*stream, r, [](const v1::Frame& f) {
+    return f.kind() == v1::Frame::KIND_HEARTBEAT;
+  });
+  EXPECT_EQ(f.kind(), v1::Frame::KIND_HEARTBEAT);
+  EXPECT_FALSE(f.has_patch());
+  EXPECT_EQ(f.iteration(), 0u);
+  EXPECT_EQ(r.num_faces(), 5000u);  // the keyframe came first and heartbeats change nothing
 }
 
 struct LimitedServer : ServerFixture {
