@@ -177,7 +177,14 @@ class Subscriber : public std::enable_shared_from_this<Subscriber> {
     std::optional<Status> failure;
     if (geometry_ && pub->mesh && pub->mesh != sent_mesh_) {
       try {
-        make_patch(*pub->mesh, view_, q, frame_.mutable_patch());
+        const auto t0 = Clock::now();
+        const PatchStats st = make_patch(*pub->mesh, view_, q, frame_.mutable_patch());
+        spdlog::debug(
+            "session {}: frame {} (iteration {}): {} faces, {} vertices, {} moved, {} + {} "
+            "removed; {} bytes, encoded in {:.2f} ms",
+            session_->id, frame_number_, frame_.iteration(), st.faces_upserted, st.vertices_sent,
+            st.vertices_moved, st.faces_removed, st.vertices_removed, frame_.ByteSizeLong(),
+            std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
         sent_mesh_ = pub->mesh;
       } catch (const std::exception& e) {
         failure = Status(StatusCode::INTERNAL, std::string("delta encoding: ") + e.what());

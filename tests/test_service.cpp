@@ -3,7 +3,11 @@
 #ifdef DYNREMESH_HAVE_SERVICE
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -359,6 +363,53 @@ TEST_F(ServerFixture, IdleStreamsGetHeartbeats) {
   EXPECT_FALSE(f.has_patch());
   EXPECT_EQ(f.iteration(), 0u);
   EXPECT_EQ(r.num_faces(), 5000u);  // the keyframe came first and heartbeats change nothing
+}
+
+// The dynremesh-client binary against the in-process server: exit codes and the saved mesh.
+int run_client(const std::string& args) {
+  const std::string cmd = std::string(DYNREMESH_CLIENT_CLI) + " " + args + " > /dev/null 2>&1";
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+TEST_F(ServerFixture, ClientCommandRemeshesAndReportsErrors) {
+  const std::string out = ::testing::TempDir() + "dynremesh_client_out.obj";
+  std::remove(out.c_str());
+  const std::string server_arg = "--server " + server->address();
+  EXPECT_EQ(run_client("remesh " + server_arg + " " DYNREMESH_MESH_DIR "/kitten.off " + out +
+                       " --target-edge-rel 1.5 --iterations 3"),
+            0);
+  const LoadedMesh m = load_mesh(out, LoadOptions{.repair = true});
+  EXPECT_GT(m.mesh.n_faces(), 1000u);
+  EXPECT_EQ(server->service().num_sessions(), 0u);  // the command closes its session
+
+  const std::string bad = ::testing::TempDir() + "dynremesh_client_bad.off";
+  {
+    std::ofstream f(bad);
+    f << "OFF\n3 1 0\n0 0 0\n";
+  }
+  EXPECT_EQ(run_client("remesh " + server_arg + " " + bad + " " + out + " --target-edge 1"), 2);
+  EXPECT_EQ(run_client("watch " + server_arg + " --session nope --token x"), 2);
+  EXPECT_EQ(run_client("health " + server_arg), 0);
+}
+
+struct ShortIdleServer : ServerFixture {
+  void configure(service::ServiceOptions& o) override { o.idle_timeout_seconds = 0.2; }
+};
+
+TEST_F(ShortIdleServer, UnattachedIdleSessionsAreClosed) {
+  RemeshClient c = make_client();
+  c.create_session(bytes, params_rel(1.0, 3));
+  // Poll (bounded) until the session is gone; what is asserted is that it goes, not when.
+  for (int i = 0; i < 600 && server->service().num_sessions() > 0; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_EQ(server->service().num_sessions(), 0u);
+  try {
+    c.step(1);
+    ADD_FAILURE() << "closed session still answers";
+  } catch (const RpcError& e) {
+    EXPECT_EQ(e.code(), grpc::StatusCode::NOT_FOUND);
+  }
 }
 
 struct LimitedServer : ServerFixture {
