@@ -9,6 +9,10 @@
 // vertices and triangles, exactly as produced: no validation or repair on the way back) and its
 // figures as one JSON line to a pipe. The parent builds the quality report of both results
 // against the same original with the same target edge length L.
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/remesh.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/version.h>
 #include <fcntl.h>
 #include <spdlog/spdlog.h>
 #include <sys/resource.h>
@@ -16,10 +20,6 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Polygon_mesh_processing/remesh.h>
-#include <CGAL/Surface_mesh.h>
-#include <CGAL/version.h>
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cerrno>
@@ -50,10 +50,9 @@ using nlohmann::json;
 namespace dynremesh::bench {
 namespace {
 
-const std::vector<std::string> kMeshes = {"fandisk.obj",   "joint.off",     "block.obj",
-                                          "bunny.off",     "tweety.off",    "camelhead.off",
-                                          "beetle.off",    "fertility.off", "kitten.off",
-                                          "igea.obj"};
+const std::vector<std::string> kMeshes = {
+    "fandisk.obj",   "joint.off",  "block.obj",     "bunny.off",  "tweety.off",
+    "camelhead.off", "beetle.off", "fertility.off", "kitten.off", "igea.obj"};
 
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using SurfaceMesh = CGAL::Surface_mesh<Kernel::Point_3>;
@@ -292,8 +291,8 @@ std::string hexfloat(double x) {
   return buf;
 }
 
-SideResult run_side(const std::string& side, const std::string& mesh_path, double L,
-                    int iterations, int timeout, const Mesh& original) {
+SideResult run_side(const std::string& side, const std::string& mesh_path, double L, int iterations,
+                    int timeout, const Mesh& original) {
   SideResult r;
   r.side = side;
   char tmpl[] = "/tmp/dynremesh_bench_XXXXXX";
@@ -326,10 +325,10 @@ SideResult run_side(const std::string& side, const std::string& mesh_path, doubl
     ::dup2(STDERR_FILENO, STDOUT_FILENO);  // keep the table on stdout clean
     const std::string fd = std::to_string(p[1]), it = std::to_string(iterations),
                       to = std::to_string(timeout), target = hexfloat(L);
-    const char* argv[] = {"dynremesh_bench", "--worker", side.c_str(), "--worker-mesh",
-                          mesh_path.c_str(), "--worker-out", out_path.c_str(),
-                          "--worker-target", target.c_str(), "--worker-fd", fd.c_str(),
-                          "--iterations", it.c_str(), "--timeout", to.c_str(), nullptr};
+    const char* argv[] = {"dynremesh_bench", "--worker",     side.c_str(),     "--worker-mesh",
+                          mesh_path.c_str(), "--worker-out", out_path.c_str(), "--worker-target",
+                          target.c_str(),    "--worker-fd",  fd.c_str(),       "--iterations",
+                          it.c_str(),        "--timeout",    to.c_str(),       nullptr};
     ::execv("/proc/self/exe", const_cast<char* const*>(argv));
     std::perror("execv /proc/self/exe");
     ::_exit(127);
@@ -400,19 +399,18 @@ void print_row(const std::string& mesh, const std::string& side, const SideResul
   const QualityReport& q = *r.report;
   const ElementQuality& e = q.result;
   const double d = q.bbox_diagonal > 0 ? q.bbox_diagonal : 1.0;
-  std::printf(
-      "%-14s %-6s %10zu %8.2f %9.1f %8.2f %8.2f %7.4f %7.4f %6.1f %11.4f %11.5f %6zu  %s\n",
-      mesh.c_str(), side.c_str(), e.faces, r.seconds, r.peak_mib, e.min_angle,
-      e.percent_min_angle_below_30, e.mean_triangle_quality, e.min_triangle_quality,
-      e.percent_interior_valence_6, 100.0 * q.hausdorff / d, 100.0 * q.rms / d, q.fold_overs,
-      q.topology_matches ? "yes" : "NO");
+  std::printf("%-14s %-6s %10zu %8.2f %9.1f %8.2f %8.2f %7.4f %7.4f %6.1f %11.4f %11.5f %6zu  %s\n",
+              mesh.c_str(), side.c_str(), e.faces, r.seconds, r.peak_mib, e.min_angle,
+              e.percent_min_angle_below_30, e.mean_triangle_quality, e.min_triangle_quality,
+              e.percent_interior_valence_6, 100.0 * q.hausdorff / d, 100.0 * q.rms / d,
+              q.fold_overs, q.topology_matches ? "yes" : "NO");
 }
 
 void print_input_row(const std::string& mesh, const ElementQuality& e, double L) {
   std::printf("%-14s %-6s %10zu %8s %9s %8.2f %8.2f %7.4f %7.4f %6.1f %11s %11s %6s  L=%.4g\n",
               mesh.c_str(), "input", e.faces, "", "", e.min_angle, e.percent_min_angle_below_30,
-              e.mean_triangle_quality, e.min_triangle_quality, e.percent_interior_valence_6, "",
-              "", "", L);
+              e.mean_triangle_quality, e.min_triangle_quality, e.percent_interior_valence_6, "", "",
+              "", L);
 }
 
 std::string ratio(double num, double den, int precision = 2) {
@@ -429,11 +427,11 @@ void print_ratio_row(const std::string& mesh, const SideResult& o, const SideRes
   }
   const QualityReport& qo = *o.report;
   const QualityReport& qc = *c.report;
-  std::printf("%-14s %-6s %10s %8s %9s %8s %8s %7s %7s %6s %11s %11s %6s\n", mesh.c_str(),
-              "ratio", ratio(double(qo.result.faces), double(qc.result.faces)).c_str(),
+  std::printf("%-14s %-6s %10s %8s %9s %8s %8s %7s %7s %6s %11s %11s %6s\n", mesh.c_str(), "ratio",
+              ratio(double(qo.result.faces), double(qc.result.faces)).c_str(),
               ratio(c.seconds, o.seconds).c_str(), ratio(o.peak_mib, c.peak_mib).c_str(), "", "",
-              "", "", "", ratio(qo.hausdorff, qc.hausdorff).c_str(),
-              ratio(qo.rms, qc.rms).c_str(), "");
+              "", "", "", ratio(qo.hausdorff, qc.hausdorff).c_str(), ratio(qo.rms, qc.rms).c_str(),
+              "");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -480,8 +478,7 @@ void print_summary(const std::vector<MeshOutcome>& all) {
     const SideResult& o = m.ours;
     const SideResult& c = m.cgal;
     auto fig = [](const SideResult& r, auto f) { return r.ok && f(*r.report); };
-    tally(t[0], m.name, o.ok, c.ok, meets_angle(o, m.has_boundary),
-          meets_angle(c, m.has_boundary));
+    tally(t[0], m.name, o.ok, c.ok, meets_angle(o, m.has_boundary), meets_angle(c, m.has_boundary));
     auto folds = [](const QualityReport& q) { return q.fold_overs == 0; };
     tally(t[1], m.name, o.ok, c.ok, fig(o, folds), fig(c, folds));
     auto meanq = [](const QualityReport& q) { return q.result.mean_triangle_quality >= 0.91; };
@@ -552,7 +549,8 @@ void write_json(const std::string& path, const json& j) {
 std::string default_mesh_dir() {
   std::vector<fs::path> candidates;
   const fs::path src = fs::path(__FILE__);
-  if (src.is_absolute()) candidates.push_back(src.parent_path().parent_path() / ".." / "shared" / "meshes");
+  if (src.is_absolute())
+    candidates.push_back(src.parent_path().parent_path() / ".." / "shared" / "meshes");
   std::error_code ec;
   fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) {
@@ -606,9 +604,10 @@ int bench_main(const std::string& mesh_dir, const std::vector<std::string>& only
     std::ifstream la("/proc/loadavg");
     std::string l1, l5, l15;
     if (la >> l1 >> l5 >> l15)
-      std::printf("load average at start: %s %s %s (%ld CPUs online); the sides run one after "
-                  "the other, single-threaded\n\n",
-                  l1.c_str(), l5.c_str(), l15.c_str(), sysconf(_SC_NPROCESSORS_ONLN));
+      std::printf(
+          "load average at start: %s %s %s (%ld CPUs online); the sides run one after "
+          "the other, single-threaded\n\n",
+          l1.c_str(), l5.c_str(), l15.c_str(), sysconf(_SC_NPROCESSORS_ONLN));
   }
   std::printf("%s\n", kHeader);
   print_rule();
@@ -641,7 +640,9 @@ int bench_main(const std::string& mesh_dir, const std::vector<std::string>& only
     }
     m.ours = run_side("ours", path, L, iterations, timeout, original);
     m.cgal = run_side("cgal", path, L, iterations, timeout, original);
-    const QualityReport* any = m.ours.report ? &*m.ours.report : m.cgal.report ? &*m.cgal.report : nullptr;
+    const QualityReport* any = m.ours.report   ? &*m.ours.report
+                               : m.cgal.report ? &*m.cgal.report
+                                               : nullptr;
     const ElementQuality inq = any ? any->original : element_quality(original, L);
     m.has_boundary = any ? any->original_topology.boundary_loops > 0
                          : topology_summary(original).boundary_loops > 0;
@@ -651,9 +652,10 @@ int bench_main(const std::string& mesh_dir, const std::vector<std::string>& only
     print_ratio_row(name, m.ours, m.cgal);
     for (const SideResult* r : {&m.ours, &m.cgal})
       if (r->ok && r->rejected_faces > 0)
-        std::printf("%-14s %-6s  note: %zu result faces could not be added to an OpenMesh mesh "
-                    "(non-manifold) and are missing from its figures\n",
-                    name.c_str(), r->side.c_str(), r->rejected_faces);
+        std::printf(
+            "%-14s %-6s  note: %zu result faces could not be added to an OpenMesh mesh "
+            "(non-manifold) and are missing from its figures\n",
+            name.c_str(), r->side.c_str(), r->rejected_faces);
     print_rule();
     std::fflush(stdout);
 
@@ -696,14 +698,16 @@ int main(int argc, char** argv) {
   int iterations = 5;
   int timeout = 3600;
   WorkerArgs w;
-  app.add_option("--meshes", mesh_dir, "Folder with the test meshes (default ../shared/meshes "
-                                       "next to the repository root)");
+  app.add_option("--meshes", mesh_dir,
+                 "Folder with the test meshes (default ../shared/meshes "
+                 "next to the repository root)");
   app.add_option("--only", only, "Run only these meshes (comma separated, e.g. bunny.off,kitten)")
       ->delimiter(',');
   app.add_option("--iterations", iterations, "Remeshing iterations on both sides")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  app.add_option("--timeout", timeout, "Seconds per side and mesh before the child is killed (0: none)")
+  app.add_option("--timeout", timeout,
+                 "Seconds per side and mesh before the child is killed (0: none)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_option("--json", json_path, "Also write all figures (full quality reports) to FILE");

@@ -19,7 +19,7 @@ struct Coverage {
   // C(Delta): D faces, sorted. Inline storage: at the usual resolution a triangle of M covers a
   // handful of domain triangles, and this set is rebuilt on every move.
   boost::container::small_vector<int, 8> faces;
-  double area = 0;         // 3D area of D covered by Delta
+  double area = 0;  // 3D area of D covered by Delta
 };
 
 // Measures the coverage of the parameter triangle `tri` in `param`. Returns the fraction of the
