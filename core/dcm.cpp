@@ -59,10 +59,6 @@ int valence_excess_change(const RemeshContext& ctx, EdgeHandle e) {
 }
 }  // namespace
 
-bool flip_improves_valence(const RemeshContext& ctx, EdgeHandle e) {
-  return valence_excess_change(ctx, e) < 0;
-}
-
 bool flip_improves_angles(const RemeshContext& ctx, EdgeHandle e) {
   const EdgeQuad q = edge_quad(ctx.mesh, e);
   const Vec3 &pa = ctx.mesh.point(q.a), &pb = ctx.mesh.point(q.b), &pc = ctx.mesh.point(q.c),

@@ -24,7 +24,6 @@ void flip_edges(RemeshContext& ctx);
 void remove_slivers(RemeshContext& ctx, double min_angle_degrees);
 
 // The single-edge tests, exposed for the tests and for other strategies (features, regions).
-bool flip_improves_valence(const RemeshContext& ctx, EdgeHandle e);
 bool flip_improves_angles(const RemeshContext& ctx, EdgeHandle e);
 bool flip_keeps_geometry(const RemeshContext& ctx, EdgeHandle e);
 // max_edge_factor scales the eps_max limit on the edges the collapse creates.
