@@ -212,6 +212,38 @@ TEST_F(ServerFixture, SetTargetsIsReflectedWithItsSequenceNumber) {
   }
 }
 
+TEST_F(ServerFixture, ResumePauseCancelAreAppliedInOrder) {
+  RemeshClient c = make_client();
+  const auto created = c.create_session(bytes, params_rel(1.3, 1000));
+  auto stream = c.attach(kStreamDeadline);
+  Replica r;
+  const auto resumed = c.resume();
+  read_until(*stream, r, [&](const v1::Frame& f) {
+    return f.last_applied_seq() >= resumed.seq() && f.iteration() >= 1;
+  });
+  const auto paused = c.pause();
+  const v1::Frame p = read_until(*stream, r, [&](const v1::Frame& f) {
+    return f.last_applied_seq() >= paused.seq();
+  });
+  EXPECT_EQ(p.state(), v1::SESSION_STATE_PAUSED);
+  EXPECT_LT(p.iteration(), 1000u);
+  expect_matches_server(r, created.session_id());  // paused: the frame shows the final state
+
+  const auto cancelled = c.cancel();
+  const v1::Frame q = read_until(*stream, r, [&](const v1::Frame& f) {
+    return f.last_applied_seq() >= cancelled.seq();
+  });
+  EXPECT_EQ(q.state(), v1::SESSION_STATE_CANCELLED);
+  EXPECT_EQ(q.iteration(), p.iteration());  // nothing ran after the pause
+  try {
+    c.step(1);
+    ADD_FAILURE() << "step of a cancelled session accepted";
+  } catch (const RpcError& e) {
+    EXPECT_EQ(e.code(), grpc::StatusCode::FAILED_PRECONDITION);
+  }
+  expect_matches_server(r, created.session_id());
+}
+
 TEST_F(ServerFixture, MalformedUploadIsInvalidArgumentAndServerKeepsServing) {
   RemeshClient c = make_client();
   v1::SessionParams p = params_rel(1.0, 3);
