@@ -46,8 +46,7 @@ v1::CreateSessionResponse RemeshClient::upload(bool job, const std::string& byte
                                                std::size_t chunk_bytes) {
   grpc::ClientContext ctx;
   v1::CreateSessionResponse response;
-  auto writer =
-      job ? stub_->SubmitJob(&ctx, &response) : stub_->CreateSession(&ctx, &response);
+  auto writer = job ? stub_->SubmitJob(&ctx, &response) : stub_->CreateSession(&ctx, &response);
   chunk_bytes = std::max<std::size_t>(chunk_bytes, 1);
   std::size_t offset = 0;
   bool first = true;
@@ -74,8 +73,9 @@ void RemeshClient::use(const std::string& session_id, const std::string& token) 
 
 template <class Req>
 v1::EditResponse RemeshClient::call(const char* what,
-                                    grpc::Status (v1::Remesh::Stub::*method)(
-                                        grpc::ClientContext*, const Req&, v1::EditResponse*),
+                                    grpc::Status (v1::Remesh::Stub::*method)(grpc::ClientContext*,
+                                                                             const Req&,
+                                                                             v1::EditResponse*),
                                     Req req) {
   grpc::ClientContext ctx;
   v1::EditResponse response;
@@ -100,12 +100,12 @@ v1::EditResponse RemeshClient::step(std::uint32_t count) {
   return call("Step", &v1::Remesh::Stub::Step, r);
 }
 
-#define DYNREMESH_PLAIN_EDIT(fn, Rpc)                          \
-  v1::EditResponse RemeshClient::fn() {                        \
-    v1::EditRequest r;                                         \
-    *r.mutable_session() = ref_;                               \
-    r.set_seq(++seq_);                                         \
-    return call(#Rpc, &v1::Remesh::Stub::Rpc, r);              \
+#define DYNREMESH_PLAIN_EDIT(fn, Rpc)             \
+  v1::EditResponse RemeshClient::fn() {           \
+    v1::EditRequest r;                            \
+    *r.mutable_session() = ref_;                  \
+    r.set_seq(++seq_);                            \
+    return call(#Rpc, &v1::Remesh::Stub::Rpc, r); \
   }
 DYNREMESH_PLAIN_EDIT(pause, Pause)
 DYNREMESH_PLAIN_EDIT(resume, Resume)

@@ -1,7 +1,6 @@
 // `dynremesh-client`: remesh a file on a dynremesh server, or watch a session.
 // Exit codes: 0 ok, 2 bad input or usage (INVALID_ARGUMENT etc.), 1 other failures.
 #include <CLI/CLI.hpp>
-
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -36,17 +35,18 @@ std::string lower_ext(const std::string& path) {
 }
 
 void print_frame(const v1::Frame& f, std::size_t bytes) {
-  std::printf("frame %llu %-9s it %3u seq %llu  %6u V %6u F  minangle %5.1f  Q %.3f  val6 %5.1f%%"
-              "  %zu bytes (mesh %zu: %d faces, moved %zu: %u)  %s\n",
-              static_cast<unsigned long long>(f.frame_number()),
-              f.kind() == v1::Frame::KIND_KEYFRAME  ? "keyframe"
-              : f.kind() == v1::Frame::KIND_DELTA ? "delta"
-                                                  : "heartbeat",
-              f.iteration(), static_cast<unsigned long long>(f.last_applied_seq()),
-              f.num_vertices(), f.num_faces(), f.quality().min_angle(), f.quality().mean_quality(),
-              f.quality().percent_valence_6(), bytes, f.patch().faces_draco().size(),
-              f.patch().face_id_deltas_size(), f.patch().moved_draco().size(), f.patch().num_moved(),
-              v1::SessionState_Name(f.state()).c_str() + std::strlen("SESSION_STATE_"));
+  std::printf(
+      "frame %llu %-9s it %3u seq %llu  %6u V %6u F  minangle %5.1f  Q %.3f  val6 %5.1f%%"
+      "  %zu bytes (mesh %zu: %d faces, moved %zu: %u)  %s\n",
+      static_cast<unsigned long long>(f.frame_number()),
+      f.kind() == v1::Frame::KIND_KEYFRAME ? "keyframe"
+      : f.kind() == v1::Frame::KIND_DELTA  ? "delta"
+                                           : "heartbeat",
+      f.iteration(), static_cast<unsigned long long>(f.last_applied_seq()), f.num_vertices(),
+      f.num_faces(), f.quality().min_angle(), f.quality().mean_quality(),
+      f.quality().percent_valence_6(), bytes, f.patch().faces_draco().size(),
+      f.patch().face_id_deltas_size(), f.patch().moved_draco().size(), f.patch().num_moved(),
+      v1::SessionState_Name(f.state()).c_str() + std::strlen("SESSION_STATE_"));
   std::fflush(stdout);
 }
 
@@ -93,9 +93,8 @@ int run_remesh(const std::string& server, const std::string& in, const std::stri
     if (!quiet && frame.kind() != v1::Frame::KIND_HEARTBEAT) print_frame(frame, n);
     if (frame.state() == v1::SESSION_STATE_FAILED)
       throw std::runtime_error("session failed: " + frame.message());
-    done = frame.last_applied_seq() >= step.seq() &&
-           (frame.iteration() >= created.iterations() ||
-            frame.state() != v1::SESSION_STATE_RUNNING);
+    done = frame.last_applied_seq() >= step.seq() && (frame.iteration() >= created.iterations() ||
+                                                      frame.state() != v1::SESSION_STATE_RUNNING);
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -104,10 +103,11 @@ int run_remesh(const std::string& server, const std::string& in, const std::stri
   stream->cancel();
   stream->finish();
   if (!quiet)
-    std::printf("wrote %s: %zu vertices, %zu faces after %u iterations; %zu frames, %zu bytes, "
-                "%.2f s\n",
-                out.c_str(), replica.num_vertices(), replica.num_faces(), frame.iteration(), frames,
-                bytes, seconds);
+    std::printf(
+        "wrote %s: %zu vertices, %zu faces after %u iterations; %zu frames, %zu bytes, "
+        "%.2f s\n",
+        out.c_str(), replica.num_vertices(), replica.num_faces(), frame.iteration(), frames, bytes,
+        seconds);
   return 0;
 }
 
@@ -194,8 +194,9 @@ int main(int argc, char** argv) {
   remesh->add_option("output", out, "Output mesh (obj, off, ply)")->required();
   remesh->add_option("--target-edge", target_edge, "Target edge length L")
       ->check(CLI::PositiveNumber);
-  remesh->add_option("--target-edge-rel", target_edge_rel,
-                     "Target edge length as a multiple of the input's mean edge length")
+  remesh
+      ->add_option("--target-edge-rel", target_edge_rel,
+                   "Target edge length as a multiple of the input's mean edge length")
       ->check(CLI::PositiveNumber);
   remesh->add_option("--iterations", iterations, "Iterations to run")
       ->check(CLI::PositiveNumber)
@@ -234,7 +235,8 @@ int main(int argc, char** argv) {
       return run_remesh(server, in, out, target_edge, target_edge_rel, iterations, quiet);
     if (health->parsed()) {
       const auto status = check_health(RemeshClient::connect(server), health_service);
-      std::printf("%s\n", grpc::health::v1::HealthCheckResponse::ServingStatus_Name(status).c_str());
+      std::printf("%s\n",
+                  grpc::health::v1::HealthCheckResponse::ServingStatus_Name(status).c_str());
       return status == grpc::health::v1::HealthCheckResponse::SERVING ? 0 : 1;
     }
     if (job->parsed())

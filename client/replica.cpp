@@ -86,9 +86,8 @@ void Replica::apply(const v1::Frame& frame) {
   }
   if (num_vertices_ != frame.num_vertices() || num_faces_ != frame.num_faces())
     throw ReplicaError("after frame " + std::to_string(frame.frame_number()) + ": " +
-                       std::to_string(num_vertices_) + " vertices / " +
-                       std::to_string(num_faces_) + " faces, the server says " +
-                       std::to_string(frame.num_vertices()) + " / " +
+                       std::to_string(num_vertices_) + " vertices / " + std::to_string(num_faces_) +
+                       " faces, the server says " + std::to_string(frame.num_vertices()) + " / " +
                        std::to_string(frame.num_faces()));
   last_ = frame;
   last_.clear_patch();

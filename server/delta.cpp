@@ -103,8 +103,8 @@ PatchStats make_patch(const MeshState& now, SubscriberView& view, const wire::Qu
   for (std::size_t v = 0; v < nv; ++v) {
     if (!now.alive[v] || in_mesh[v] || !view.has[v] || view.q[v] == now.q[v]) continue;
     moved_ids.push_back(static_cast<std::uint32_t>(v));
-    moved.push_back({now.q[v][0] - view.q[v][0], now.q[v][1] - view.q[v][1],
-                     now.q[v][2] - view.q[v][2]});
+    moved.push_back(
+        {now.q[v][0] - view.q[v][0], now.q[v][1] - view.q[v][1], now.q[v][2] - view.q[v][2]});
     view.q[v] = now.q[v];
   }
   if (!moved.empty()) {

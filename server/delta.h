@@ -17,9 +17,9 @@ inline constexpr std::int32_t kNoFace = -1;
 using FaceCorners = std::array<std::int32_t, 3>;  // canonical vertex ids; [0] == kNoFace: none
 
 struct MeshState {
-  std::vector<wire::QPos> q;         // by vertex id (valid where alive)
-  std::vector<std::uint8_t> alive;   // by vertex id
-  std::vector<FaceCorners> faces;    // by face id
+  std::vector<wire::QPos> q;        // by vertex id (valid where alive)
+  std::vector<std::uint8_t> alive;  // by vertex id
+  std::vector<FaceCorners> faces;   // by face id
   std::size_t num_vertices = 0, num_faces = 0;
 };
 

@@ -1,9 +1,9 @@
 // `dynremesh-server --listen ADDR`: the dynremesh.v1.Remesh gRPC service (plus grpc.health.v1 and
 // server reflection). Every limit flag falls back to an environment variable.
-#include <CLI/CLI.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <CLI/CLI.hpp>
 #include <csignal>
 #include <iostream>
 #include <thread>

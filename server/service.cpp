@@ -104,10 +104,10 @@ class Subscriber : public std::enable_shared_from_this<Subscriber> {
     auto pub = session_->current();
     const bool newer = pub->version > sent_version_;
     const auto state = pub->header.state();
-    const bool final_state = state == v1::SESSION_STATE_CLOSED ||
-                             (!geometry_ && (state == v1::SESSION_STATE_FINISHED ||
-                                             state == v1::SESSION_STATE_CANCELLED ||
-                                             state == v1::SESSION_STATE_FAILED));
+    const bool final_state =
+        state == v1::SESSION_STATE_CLOSED ||
+        (!geometry_ && (state == v1::SESSION_STATE_FINISHED ||
+                        state == v1::SESSION_STATE_CANCELLED || state == v1::SESSION_STATE_FAILED));
     if (!newer && final_state && frame_number_ > 0) {
       finished_ = true;
       reactor_->Finish(Status::OK);
@@ -161,9 +161,9 @@ class Subscriber : public std::enable_shared_from_this<Subscriber> {
     }
     frame_ = pub->header;
     const bool keyframe = frame_number_ == 0;
-    frame_.set_kind(keyframe                        ? v1::Frame::KIND_KEYFRAME
+    frame_.set_kind(keyframe                       ? v1::Frame::KIND_KEYFRAME
                     : pub->version > sent_version_ ? v1::Frame::KIND_DELTA
-                                                    : v1::Frame::KIND_HEARTBEAT);
+                                                   : v1::Frame::KIND_HEARTBEAT);
     frame_.set_frame_number(frame_number_);
     const auto& q = session_->quant;
     if (keyframe && geometry_) {
@@ -394,8 +394,7 @@ void run_session(std::shared_ptr<Session> s, const ServiceOptions& opt, WorkerPo
     }
     targets = std::exchange(s->pending_targets, std::nullopt);
     seq = s->seq_to_apply;
-    do_step = s->state == v1::SESSION_STATE_RUNNING &&
-              (s->pending_steps > 0 || s->run_to_cap) &&
+    do_step = s->state == v1::SESSION_STATE_RUNNING && (s->pending_steps > 0 || s->run_to_cap) &&
               static_cast<std::uint32_t>(s->engine->iteration()) < s->cap;
   }
   std::string failure;
@@ -502,9 +501,8 @@ class CreateReactor : public grpc::ServerReadReactor<v1::CreateSessionChunk> {
         Finish(Status(StatusCode::INVALID_ARGUMENT, "CreateSession: no parameters were sent"));
         return;
       }
-      svc_->pool().post([this] {
-        Finish(svc_->create_session(params_, std::move(bytes_), job_, response_));
-      });
+      svc_->pool().post(
+          [this] { Finish(svc_->create_session(params_, std::move(bytes_), job_, response_)); });
       return;
     }
     if (!have_params_) {
@@ -579,8 +577,8 @@ std::size_t RemeshService::num_sessions() const {
 }
 
 void RemeshService::ticker() {
-  const auto period = std::chrono::duration<double>(
-      std::min(0.5, std::max(0.01, options_.heartbeat_seconds / 4)));
+  const auto period =
+      std::chrono::duration<double>(std::min(0.5, std::max(0.01, options_.heartbeat_seconds / 4)));
   std::unique_lock lock(tick_m_);
   while (!tick_cv_.wait_for(lock, period, [&] { return stopping_; })) {
     lock.unlock();
@@ -619,8 +617,7 @@ void RemeshService::ticker() {
 }
 
 Status RemeshService::find(const v1::SessionRef& ref, std::shared_ptr<Session>* out) const {
-  if (ref.session_id().empty())
-    return Status(StatusCode::INVALID_ARGUMENT, "session id missing");
+  if (ref.session_id().empty()) return Status(StatusCode::INVALID_ARGUMENT, "session id missing");
   std::shared_ptr<Session> s;
   {
     std::lock_guard lock(sessions_m_);
@@ -629,8 +626,7 @@ Status RemeshService::find(const v1::SessionRef& ref, std::shared_ptr<Session>* 
   }
   if (!s) return Status(StatusCode::NOT_FOUND, "session " + ref.session_id() + " not found");
   if (!equal_constant_time(ref.token(), s->token))
-    return Status(StatusCode::PERMISSION_DENIED,
-                  "wrong token for session " + ref.session_id());
+    return Status(StatusCode::PERMISSION_DENIED, "wrong token for session " + ref.session_id());
   {
     std::lock_guard lock(s->m);
     s->last_activity = Clock::now();
@@ -653,8 +649,8 @@ bool RemeshService::inspect(const std::string& session_id,
   return true;
 }
 
-Status RemeshService::create_session(const v1::SessionParams& params, std::string bytes,
-                                     bool start, v1::CreateSessionResponse* response) {
+Status RemeshService::create_session(const v1::SessionParams& params, std::string bytes, bool start,
+                                     v1::CreateSessionResponse* response) {
   static const std::vector<std::string> formats{"obj", "off", "ply", "stl", "draco"};
   const std::string format = params.format();
   if (std::find(formats.begin(), formats.end(), format) == formats.end())
@@ -719,9 +715,9 @@ Status RemeshService::create_session(const v1::SessionParams& params, std::strin
   {
     std::lock_guard lock(sessions_m_);
     if (sessions_.size() >= options_.max_sessions)
-      return Status(StatusCode::RESOURCE_EXHAUSTED,
-                    "max-sessions: the server already holds " +
-                        std::to_string(options_.max_sessions) + " sessions");
+      return Status(StatusCode::RESOURCE_EXHAUSTED, "max-sessions: the server already holds " +
+                                                        std::to_string(options_.max_sessions) +
+                                                        " sessions");
     sessions_[s->id] = s;
   }
   if (start) {
@@ -733,9 +729,8 @@ Status RemeshService::create_session(const v1::SessionParams& params, std::strin
   response->set_session_id(s->id);
   response->set_token(s->token);
   response->set_iterations(s->cap);
-  spdlog::info("session {}: {} vertices, {} faces, target edge {}", s->id,
-               response->num_vertices(), response->num_faces(),
-               s->engine->params().targets.target());
+  spdlog::info("session {}: {} vertices, {} faces, target edge {}", s->id, response->num_vertices(),
+               response->num_faces(), s->engine->params().targets.target());
   return Status::OK;
 }
 
@@ -813,12 +808,11 @@ grpc::ServerUnaryReactor* RemeshService::edit(grpc::CallbackServerContext* ctx,
       return reactor;
     }
     if (seq < s->last_seq)
-      return fail(StatusCode::FAILED_PRECONDITION,
-                  "seq " + std::to_string(seq) + " is not greater than the last accepted " +
-                      std::to_string(s->last_seq));
+      return fail(StatusCode::FAILED_PRECONDITION, "seq " + std::to_string(seq) +
+                                                       " is not greater than the last accepted " +
+                                                       std::to_string(s->last_seq));
     const auto state = s->state;
-    const bool terminal =
-        state == v1::SESSION_STATE_CANCELLED || state == v1::SESSION_STATE_FAILED;
+    const bool terminal = state == v1::SESSION_STATE_CANCELLED || state == v1::SESSION_STATE_FAILED;
     const std::uint32_t iteration = s->published->header.iteration();
     switch (kind) {
       case EditKind::Pause:

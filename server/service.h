@@ -55,17 +55,13 @@ class RemeshService final : public v1::Remesh::CallbackService {
   grpc::ServerUnaryReactor* SetTargets(grpc::CallbackServerContext* ctx,
                                        const v1::SetTargetsRequest* request,
                                        v1::EditResponse* response) override;
-  grpc::ServerUnaryReactor* Pause(grpc::CallbackServerContext* ctx,
-                                  const v1::EditRequest* request,
+  grpc::ServerUnaryReactor* Pause(grpc::CallbackServerContext* ctx, const v1::EditRequest* request,
                                   v1::EditResponse* response) override;
-  grpc::ServerUnaryReactor* Resume(grpc::CallbackServerContext* ctx,
-                                   const v1::EditRequest* request,
+  grpc::ServerUnaryReactor* Resume(grpc::CallbackServerContext* ctx, const v1::EditRequest* request,
                                    v1::EditResponse* response) override;
-  grpc::ServerUnaryReactor* Step(grpc::CallbackServerContext* ctx,
-                                 const v1::StepRequest* request,
+  grpc::ServerUnaryReactor* Step(grpc::CallbackServerContext* ctx, const v1::StepRequest* request,
                                  v1::EditResponse* response) override;
-  grpc::ServerUnaryReactor* Cancel(grpc::CallbackServerContext* ctx,
-                                   const v1::EditRequest* request,
+  grpc::ServerUnaryReactor* Cancel(grpc::CallbackServerContext* ctx, const v1::EditRequest* request,
                                    v1::EditResponse* response) override;
   grpc::ServerUnaryReactor* GetSnapshot(grpc::CallbackServerContext* ctx,
                                         const v1::SnapshotRequest* request,

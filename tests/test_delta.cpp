@@ -106,7 +106,8 @@ TEST(DeltaCodec, KeepsIdsAndOrientation) {
   const wire::Geometry d = wire::decode(bytes, true);
   ASSERT_EQ(d.faces.size(), g.faces.size());
   std::set<wire::Tri> got;
-  for (const auto& t : d.faces) got.insert(wire::canonical({d.ids[t[0]], d.ids[t[1]], d.ids[t[2]]}));
+  for (const auto& t : d.faces)
+    got.insert(wire::canonical({d.ids[t[0]], d.ids[t[1]], d.ids[t[2]]}));
   EXPECT_EQ(got, expected);  // same oriented faces by id
   for (std::size_t i = 0; i < d.positions.size(); ++i) {
     const std::uint32_t v = (d.ids[i] - 1000) / 7;
@@ -129,7 +130,8 @@ TEST(DeltaCodec, PointCloudWithIds) {
   for (std::size_t i = 0; i < d.ids.size(); ++i) by_id[d.ids[i]] = d.positions[i];
   for (std::size_t i = 0; i < g.ids.size(); ++i) {
     ASSERT_TRUE(by_id.count(g.ids[i]));
-    for (int k = 0; k < 3; ++k) EXPECT_NEAR(by_id[g.ids[i]][k], g.positions[i][k], 0.01f * q.step());
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(by_id[g.ids[i]][k], g.positions[i][k], 0.01f * q.step());
   }
 }
 

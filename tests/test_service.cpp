@@ -2,13 +2,12 @@
 // blocking client and the replica. Behaviour only, never timing (deadlines merely guard hangs).
 #ifdef DYNREMESH_HAVE_SERVICE
 #include <gtest/gtest.h>
-
 #include <sys/wait.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <cmath>
 #include <fstream>
 #include <functional>
 #include <sstream>
@@ -123,9 +122,8 @@ TEST_F(ServerFixture, ClientMeshEqualsServerMeshAfterIterations) {
   r.apply(first);
   EXPECT_EQ(r.num_faces(), 5000u);
   const auto step = c.step(6);
-  const v1::Frame last = read_until(*stream, r, [&](const v1::Frame& f) {
-    return settled(f, step.seq()) && f.iteration() == 6;
-  });
+  const v1::Frame last = read_until(
+      *stream, r, [&](const v1::Frame& f) { return settled(f, step.seq()) && f.iteration() == 6; });
   EXPECT_EQ(last.state(), v1::SESSION_STATE_FINISHED);
   EXPECT_GT(last.quality().min_angle(), 0.0);
   EXPECT_GT(last.quality().mean_quality(), 0.5);
@@ -176,9 +174,8 @@ TEST_F(ServerFixture, SetTargetsIsReflectedWithItsSequenceNumber) {
     return t;
   }());
   EXPECT_EQ(e.seq(), 41u);
-  const v1::Frame f = read_until(*stream, r, [&](const v1::Frame& f) {
-    return f.last_applied_seq() == 41;
-  });
+  const v1::Frame f =
+      read_until(*stream, r, [&](const v1::Frame& f) { return f.last_applied_seq() == 41; });
   EXPECT_NEAR(f.eps_max(), 4.0 / 3.0 * 2.0, 1e-12);
   EXPECT_NEAR(f.eps_min(), 0.8 * 2.0, 1e-12);
   const auto st = c.step(2);
@@ -222,17 +219,15 @@ TEST_F(ServerFixture, ResumePauseCancelAreAppliedInOrder) {
     return f.last_applied_seq() >= resumed.seq() && f.iteration() >= 1;
   });
   const auto paused = c.pause();
-  const v1::Frame p = read_until(*stream, r, [&](const v1::Frame& f) {
-    return f.last_applied_seq() >= paused.seq();
-  });
+  const v1::Frame p = read_until(
+      *stream, r, [&](const v1::Frame& f) { return f.last_applied_seq() >= paused.seq(); });
   EXPECT_EQ(p.state(), v1::SESSION_STATE_PAUSED);
   EXPECT_LT(p.iteration(), 1000u);
   expect_matches_server(r, created.session_id());  // paused: the frame shows the final state
 
   const auto cancelled = c.cancel();
-  const v1::Frame q = read_until(*stream, r, [&](const v1::Frame& f) {
-    return f.last_applied_seq() >= cancelled.seq();
-  });
+  const v1::Frame q = read_until(
+      *stream, r, [&](const v1::Frame& f) { return f.last_applied_seq() >= cancelled.seq(); });
   EXPECT_EQ(q.state(), v1::SESSION_STATE_CANCELLED);
   EXPECT_EQ(q.iteration(), p.iteration());  // nothing ran after the pause
   try {
@@ -388,9 +383,8 @@ TEST_F(ServerFixture, IdleStreamsGetHeartbeats) {
   c.create_session(bytes, params_rel(1.0, 3));
   auto stream = c.attach(kStreamDeadline);
   Replica r;
-  const v1::Frame f = read_until(*stream, r, [](const v1::Frame& f) {
-    return f.kind() == v1::Frame::KIND_HEARTBEAT;
-  });
+  const v1::Frame f = read_until(
+      *stream, r, [](const v1::Frame& f) { return f.kind() == v1::Frame::KIND_HEARTBEAT; });
   EXPECT_EQ(f.kind(), v1::Frame::KIND_HEARTBEAT);
   EXPECT_FALSE(f.has_patch());
   EXPECT_EQ(f.iteration(), 0u);

@@ -29,12 +29,13 @@ QPos Quantization::quantize(double x, double y, double z) const {
 Float3 Quantization::dequantize(const QPos& q) const {
   // Draco's Dequantizer: delta = range / max_quantized_value; value = q * delta + origin.
   const float delta = step();
-  return {static_cast<float>(q[0]) * delta + origin[0], static_cast<float>(q[1]) * delta + origin[1],
+  return {static_cast<float>(q[0]) * delta + origin[0],
+          static_cast<float>(q[1]) * delta + origin[1],
           static_cast<float>(q[2]) * delta + origin[2]};
 }
 
-Quantization Quantization::for_box(const std::array<double, 3>& lo,
-                                   const std::array<double, 3>& hi, double grow, int bits) {
+Quantization Quantization::for_box(const std::array<double, 3>& lo, const std::array<double, 3>& hi,
+                                   double grow, int bits) {
   double extent = 0;
   for (int i = 0; i < 3; ++i) extent = std::max(extent, hi[i] - lo[i]);
   if (!(extent > 0)) extent = 1;
