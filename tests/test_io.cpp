@@ -13,6 +13,7 @@
 
 #include "core/errors.h"
 #include "core/io.h"
+#include "tests/test_mesh_fixtures.h"
 
 namespace dynremesh {
 namespace {
@@ -373,16 +374,7 @@ TEST(Malformed, SyntaxErrorsNameTheLine) {
             "mem.off:44: truncated file: expected vertex 2");
 }
 
-// Runs the CLI and returns {exit code, combined output}.
-std::pair<int, std::string> run_cli(const std::string& args) {
-  const std::string command = std::string(DYNREMESH_CLI) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string output;
-  char buffer[4096];
-  while (std::size_t n = std::fread(buffer, 1, sizeof(buffer), pipe)) output.append(buffer, n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
+using dynremesh::test::run_cli;
 
 TEST(Cli, InfoAndConvert) {
   const fs::path dir = fs::temp_directory_path() / ("dynremesh_cli_" + std::to_string(getpid()));

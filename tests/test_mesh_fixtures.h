@@ -1,8 +1,12 @@
 #pragma once
 // Meshes built in code for the engine tests: planar grids, a cube-like closed surface, and access
 // to the shared real meshes.
+#include <sys/wait.h>
+
 #include <cmath>
+#include <cstdio>
 #include <string>
+#include <utility>
 
 #include "core/io.h"
 #include "core/mesh.h"
@@ -37,6 +41,17 @@ Mesh sphere(int subdivisions);
 
 inline std::string shared_mesh(const std::string& name) {
   return std::string(DYNREMESH_MESH_DIR) + "/" + name;
+}
+
+// Runs the dynremesh CLI with `args` and returns {exit code, combined stdout and stderr}.
+inline std::pair<int, std::string> run_cli(const std::string& args) {
+  const std::string command = std::string(DYNREMESH_CLI) + " " + args + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  std::string output;
+  char buffer[4096];
+  while (std::size_t n = std::fread(buffer, 1, sizeof(buffer), pipe)) output.append(buffer, n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
 }
 
 }  // namespace dynremesh::test

@@ -2,6 +2,9 @@
 // preservation, convergence, determinism, coarse-to-fine remeshing.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "core/domain.h"
@@ -181,4 +184,44 @@ TEST(Remesher, CoarseCadDomainFineRemesh) {
   expect_link_valid(r, "block fine");
   EXPECT_GT(r.num_faces(), 8 * original.n_faces());
   EXPECT_TRUE(quality(original, r.result(), std::nullopt).topology_matches);
+}
+
+TEST(Remesher, CancelStopsBetweenIterations) {
+  Mesh d = test::sphere(2);
+  Remesher r(d, params_for(d, 1.0));
+  std::atomic<bool> cancel{false};
+  Remesher::RunOptions run;
+  run.max_iterations = 10;
+  run.cancel = &cancel;
+  run.progress = [&](const ChangeSet& cs) {
+    if (cs.iteration == 2) cancel = true;
+  };
+  EXPECT_EQ(r.run(run), 2);
+  EXPECT_EQ(r.iteration(), 2);
+}
+
+TEST(RemeshCli, WritesResultAndStatsAndRefusesBadInput) {
+  const std::string dir = ::testing::TempDir();
+  const std::string in = dir + "/cli_sample.off", out = dir + "/cli_out.off",
+                    stats = dir + "/cli_stats.json";
+  ASSERT_EQ(test::run_cli("sample " + in).first, 0);
+  auto [code, output] = test::run_cli("remesh " + in + " " + out +
+                                      " --target-edge 0.5 --iterations 3 --stats " + stats);
+  ASSERT_EQ(code, 0) << output;
+  const LoadedMesh result = load_mesh(out);
+  EXPECT_GT(result.mesh.n_faces(), 56u);
+  std::ifstream s(stats);
+  const auto j = nlohmann::json::parse(s);
+  EXPECT_EQ(j["remesh"]["iterations"], 3);
+  EXPECT_TRUE(j["topology"]["match"]);
+  // Bad band, no target, a defective file: exit 2 with a message naming the problem.
+  auto band = test::run_cli("remesh " + in + " " + out + " --eps-min 1 --eps-max 1.5");
+  EXPECT_EQ(band.first, 2);
+  EXPECT_NE(band.second.find("eps_max must exceed 2*eps_min"), std::string::npos);
+  EXPECT_EQ(test::run_cli("remesh " + in + " " + out).first, 2);
+  const std::string bad = dir + "/cli_nan.off";
+  std::ofstream(bad) << "OFF\n3 1 0\n0 0 0\n1 0 0\nnan 1 0\n3 0 1 2\n";
+  auto nan = test::run_cli("remesh " + bad + " " + out + " --target-edge 1");
+  EXPECT_EQ(nan.first, 2);
+  EXPECT_NE(nan.second.find("NaN"), std::string::npos);
 }
