@@ -13,16 +13,6 @@ Coverage merged(const Coverage& a, const Coverage& b) {
   return c;
 }
 
-bool bbox_overlap(const Vec2 (&a)[3], const Vec2 (&b)[3]) {
-  for (int axis = 0; axis < 2; ++axis) {
-    const double amin = std::min({a[0][axis], a[1][axis], a[2][axis]});
-    const double amax = std::max({a[0][axis], a[1][axis], a[2][axis]});
-    const double bmin = std::min({b[0][axis], b[1][axis], b[2][axis]});
-    const double bmax = std::max({b[0][axis], b[1][axis], b[2][axis]});
-    if (amax < bmin || bmax < amin) return false;
-  }
-  return true;
-}
 bool inside(const Vec2& p, const Vec2 (&tri)[3]) {
   return orient2d(tri[0], tri[1], p) >= 0 && orient2d(tri[1], tri[2], p) >= 0 &&
          orient2d(tri[2], tri[0], p) >= 0;
@@ -46,10 +36,15 @@ double measure_coverage(const Domain& d, const LocalParam& param, const Vec2 (&t
   const double tri_area = 0.5 * orient2d(tri[0], tri[1], tri[2]);
   if (!(tri_area > 0)) return 1.0;  // degenerate (e.g. just split): covers nothing (thesis 3.2)
   double covered = 0;
+  const double x0 = std::min({tri[0].x(), tri[1].x(), tri[2].x()});
+  const double y0 = std::min({tri[0].y(), tri[1].y(), tri[2].y()});
+  const double x1 = std::max({tri[0].x(), tri[1].x(), tri[2].x()});
+  const double y1 = std::max({tri[0].y(), tri[1].y(), tri[2].y()});
   for (int i = 0; i < param.num_faces(); ++i) {
+    const auto& b = param.box(i);
+    if (b[2] < x0 || x1 < b[0] || b[3] < y0 || y1 < b[1]) continue;
     Vec2 t[3];
     param.triangle(i, t);
-    if (!bbox_overlap(tri, t)) continue;
     const double a = overlap_area(t, tri);
     if (a <= 0) continue;
     const double face_area_2d = 0.5 * orient2d(t[0], t[1], t[2]);

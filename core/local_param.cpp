@@ -62,7 +62,7 @@ std::optional<LinkPoint> LocalParam::locate(const Domain& d, const Vec2& p) cons
   // for points on shared edges and vertices.
   int best = -1;
   double best_min = -kInsideTol;
-  Eigen::Vector3d best_b;
+  Eigen::Vector3d best_b = Eigen::Vector3d::Zero();
   for (int i = 0; i < num_faces(); ++i) {
     Vec2 t[3];
     triangle(i, t);
@@ -143,6 +143,7 @@ class LocalParamBuilder {
     if (!boundary_loop(*p, loop)) return {nullptr, LocalParamStatus::NotDisk};
     p->uv_.assign(p->vertices_.size(), Vec2(0, 0));
     if (!parameterize(*p, loop)) return {nullptr, LocalParamStatus::Folded};
+    compute_boxes(*p);
     return {std::move(p), LocalParamStatus::Ok};
   }
 
@@ -248,6 +249,18 @@ class LocalParamBuilder {
     for (std::size_t i = 0; i < loop.size(); ++i) {
       const double phi = 2 * M_PI * cumulative[i] / total;
       p.uv_[loop[i]] = Vec2(radius * std::cos(phi), radius * std::sin(phi));
+    }
+  }
+
+  // Per-face boxes: coverage measurement tests every local face against each moved triangle.
+  static void compute_boxes(LocalParam& p) {
+    p.boxes_.resize(p.faces_.size());
+    for (int i = 0; i < p.num_faces(); ++i) {
+      Vec2 t[3];
+      p.triangle(i, t);
+      p.boxes_[i] = {
+          std::min({t[0].x(), t[1].x(), t[2].x()}), std::min({t[0].y(), t[1].y(), t[2].y()}),
+          std::max({t[0].x(), t[1].x(), t[2].x()}), std::max({t[0].y(), t[1].y(), t[2].y()})};
     }
   }
 

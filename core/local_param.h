@@ -5,6 +5,7 @@
 //
 // A LocalParam is immutable once built and shared (std::shared_ptr) between the vertices that use
 // it, so caching costs one pointer per vertex and a split vertex inherits its parent's map.
+#include <array>
 #include <memory>
 #include <optional>
 #include <span>
@@ -29,6 +30,8 @@ class LocalParam {
   // The 2D triangle of local face i.
   void triangle(int i, Vec2 (&t)[3]) const;
   int domain_face(int i) const { return faces_[i]; }
+  // The parameter-plane bounding box of local face i (min x, min y, max x, max y).
+  const std::array<double, 4>& box(int i) const { return boxes_[i]; }
 
   // Phi of a link point; nullopt when the point is outside the local domain. A point on an edge
   // or vertex of D maps through any local triangle that shares that edge or vertex.
@@ -46,6 +49,7 @@ class LocalParam {
   std::vector<std::array<int, 3>> local_corners_;  // local vertex indices per face
   std::vector<int> vertices_;                      // D vertex indices, sorted
   std::vector<Vec2> uv_;                           // parallel to vertices_
+  std::vector<std::array<double, 4>> boxes_;       // parallel to faces_, filled once mapped
 };
 
 using LocalParamPtr = std::shared_ptr<const LocalParam>;
