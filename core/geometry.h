@@ -3,6 +3,7 @@
 // measures). Kept header-only and inline: they sit on the relaxation hot path.
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "core/mesh.h"
@@ -30,6 +31,16 @@ inline Vec3 triangle_normal_unnormalized(const Vec3& a, const Vec3& b, const Vec
 
 inline double triangle_area(const Vec3& a, const Vec3& b, const Vec3& c) {
   return 0.5 * triangle_normal_unnormalized(a, b, c).norm();
+}
+
+// The three corner positions of a triangle of m.
+inline std::array<Vec3, 3> face_corners(const Mesh& m, FaceHandle f) {
+  auto it = m.cfv_begin(f);
+  std::array<Vec3, 3> c;
+  c[0] = m.point(*it++);
+  c[1] = m.point(*it++);
+  c[2] = m.point(*it);
+  return c;
 }
 
 // Area of the intersection of a convex polygon (counter-clockwise) with a counter-clockwise 2D

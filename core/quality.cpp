@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/aabb_tree.h"
+#include "core/geometry.h"
 #include "core/self_intersections.h"
 #include "core/surface_sampling.h"
 
@@ -23,15 +24,6 @@ using OpenMesh::cross;
 using OpenMesh::dot;
 
 constexpr double kRadToDeg = 180.0 / M_PI;
-
-std::array<Vec3, 3> face_corners(const Mesh& mesh, FaceHandle f) {
-  auto it = mesh.cfv_begin(f);
-  std::array<Vec3, 3> c;
-  c[0] = mesh.point(*it++);
-  c[1] = mesh.point(*it++);
-  c[2] = mesh.point(*it);
-  return c;
-}
 
 // Angle between two vectors in [0, π]; atan2 stays accurate near 0 and π where acos does not.
 double angle_between(const Vec3& u, const Vec3& v) {

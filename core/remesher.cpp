@@ -31,15 +31,19 @@ LinkProperty add_link_property(Mesh& mesh) {
 }
 }  // namespace
 
-Remesher::Remesher(Mesh domain, RemeshParams params)
+Remesher::Remesher(Domain domain, Mesh m, RemeshParams params, Private)
     : domain_(std::move(domain)),
-      mesh_(compact_copy(domain_.mesh())),
+      mesh_(compact_copy(m)),
       params_(std::move(params)),
       link_(add_link_property(mesh_)),
       dynamic_(mesh_, hub_),
       link_upkeep_(mesh_, link_),
       recorder_(mesh_) {
   params_.targets.validate();
+}
+
+Remesher::Remesher(Mesh domain, RemeshParams params)
+    : Remesher(Domain(domain), domain, std::move(params), Private{}) {
   for (auto v : mesh_.vertices())
     mesh_.property(link_, v) = link_of_domain_vertex(domain_, v.idx());
   register_clients();
@@ -47,14 +51,7 @@ Remesher::Remesher(Mesh domain, RemeshParams params)
 }
 
 Remesher::Remesher(Mesh domain, Mesh m0, const std::vector<LinkPoint>& link, RemeshParams params)
-    : domain_(std::move(domain)),
-      mesh_(compact_copy(m0)),
-      params_(std::move(params)),
-      link_(add_link_property(mesh_)),
-      dynamic_(mesh_, hub_),
-      link_upkeep_(mesh_, link_),
-      recorder_(mesh_) {
-  params_.targets.validate();
+    : Remesher(Domain(std::move(domain)), std::move(m0), std::move(params), Private{}) {
   if (link.size() != mesh_.n_vertices()) {
     std::ostringstream msg;
     msg << "link has " << link.size() << " points but M0 has " << mesh_.n_vertices() << " vertices";

@@ -64,6 +64,9 @@ class Remesher {
   Mesh result() const;
 
  private:
+  struct Private {};
+  // The common part of both public constructors: D, a compact copy of M, validated parameters.
+  Remesher(Domain domain, Mesh m, RemeshParams params, Private);
   void register_clients();
   void init_identity_coverage();
   void init_coverage_from_link();

@@ -3,6 +3,8 @@
 #include <array>
 #include <cmath>
 
+#include "core/geometry.h"
+
 namespace dynremesh {
 
 namespace {
@@ -76,15 +78,6 @@ bool segment_meets_triangle(const Vec3& a, const Vec3& b, const std::array<Vec3,
   return (e0 >= 0 && e1 >= 0 && e2 >= 0) || (e0 <= 0 && e1 <= 0 && e2 <= 0);
 }
 
-std::array<Vec3, 3> corners(const Mesh& mesh, FaceHandle f) {
-  auto it = mesh.cfv_begin(f);
-  std::array<Vec3, 3> c;
-  c[0] = mesh.point(*it++);
-  c[1] = mesh.point(*it++);
-  c[2] = mesh.point(*it);
-  return c;
-}
-
 bool is_degenerate(const std::array<Vec3, 3>& c) {
   return !(cross(c[1] - c[0], c[2] - c[0]).sqrnorm() > 0.0);
 }
@@ -123,7 +116,7 @@ std::size_t count_self_intersections(const Mesh& mesh, const AabbTree& tree) {
   std::size_t count = 0;
   std::vector<FaceHandle> candidates;
   for (const auto f : mesh.faces()) {
-    const auto cf = corners(mesh, f);
+    const auto cf = face_corners(mesh, f);
     if (is_degenerate(cf)) continue;
     Box3 box;
     for (const auto& c : cf) box.add(c);
@@ -132,7 +125,7 @@ std::size_t count_self_intersections(const Mesh& mesh, const AabbTree& tree) {
     for (const auto g : candidates) {
       if (g.idx() <= f.idx()) continue;  // each unordered pair once
       if (share_vertex(mesh, f, g)) continue;
-      const auto cg = corners(mesh, g);
+      const auto cg = face_corners(mesh, g);
       if (is_degenerate(cg)) continue;
       if (triangles_intersect(cf[0], cf[1], cf[2], cg[0], cg[1], cg[2])) ++count;
     }
