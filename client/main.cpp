@@ -55,14 +55,11 @@ bool terminal(v1::SessionState s) {
          s == v1::SESSION_STATE_FAILED || s == v1::SESSION_STATE_CLOSED;
 }
 
-int run_remesh(const std::string& server, const std::string& in, const std::string& out,
-               std::optional<double> target_edge, std::optional<double> target_edge_rel,
-               std::uint32_t iterations, bool quiet) {
-  if (target_edge.has_value() == target_edge_rel.has_value())
-    throw InputError("give exactly one of --target-edge L or --target-edge-rel F");
-  const std::string out_format = format_from_path(out);
-  if (out_format != "obj" && out_format != "off" && out_format != "ply")
-    throw InputError(out + ": output format must be .obj, .off or .ply");
+// The parameters of a session or job: the upload's format and name, the iteration cap and exactly
+// one of the two target forms (checked by the caller).
+v1::SessionParams session_params(const std::string& in, std::uint32_t iterations,
+                                 const std::optional<double>& target_edge,
+                                 const std::optional<double>& target_edge_rel) {
   v1::SessionParams params;
   params.set_format(lower_ext(in));
   params.set_name(in);
@@ -71,6 +68,18 @@ int run_remesh(const std::string& server, const std::string& in, const std::stri
     params.mutable_targets()->set_target_edge(*target_edge);
   else
     params.mutable_targets()->set_target_edge_rel(*target_edge_rel);
+  return params;
+}
+
+int run_remesh(const std::string& server, const std::string& in, const std::string& out,
+               std::optional<double> target_edge, std::optional<double> target_edge_rel,
+               std::uint32_t iterations, bool quiet) {
+  if (target_edge.has_value() == target_edge_rel.has_value())
+    throw InputError("give exactly one of --target-edge L or --target-edge-rel F");
+  const std::string out_format = format_from_path(out);
+  if (out_format != "obj" && out_format != "off" && out_format != "ply")
+    throw InputError(out + ": output format must be .obj, .off or .ply");
+  const v1::SessionParams params = session_params(in, iterations, target_edge, target_edge_rel);
 
   RemeshClient client(RemeshClient::connect(server));
   const auto t0 = std::chrono::steady_clock::now();
@@ -125,14 +134,7 @@ int run_job(const std::string& server, const std::string& in, const std::string&
     format = v1::SNAPSHOT_FORMAT_DRACO;
   else if (out_format != "obj")
     throw InputError(out + ": output format must be .obj, .ply or .drc");
-  v1::SessionParams params;
-  params.set_format(lower_ext(in));
-  params.set_name(in);
-  params.set_iterations(iterations);
-  if (target_edge)
-    params.mutable_targets()->set_target_edge(*target_edge);
-  else
-    params.mutable_targets()->set_target_edge_rel(*target_edge_rel);
+  const v1::SessionParams params = session_params(in, iterations, target_edge, target_edge_rel);
   RemeshClient client(RemeshClient::connect(server));
   const auto job = client.submit_job(read_file(in), params);
   if (!quiet) std::printf("job %s token %s\n", job.session_id().c_str(), job.token().c_str());

@@ -12,6 +12,7 @@
 #include "codec/codec.h"
 #include "core/remesher.h"
 #include "server/delta.h"
+#include "tests/replica_check.h"
 
 namespace dynremesh {
 namespace {
@@ -62,27 +63,8 @@ v1::Frame frame_for(const service::MeshState& s, service::SubscriberView& view,
   return f;
 }
 
-// The replica has exactly M's live elements by id, corners equal, positions within half a step.
 void expect_same(const client::Replica& r, const Mesh& m, const wire::Quantization& q) {
-  std::size_t nv = 0, nf = 0;
-  const float tol = q.step() * 0.5f * 1.001f + 1e-6f * q.range;
-  for (auto v : m.vertices()) {
-    ++nv;
-    ASSERT_TRUE(r.has_vertex(v.idx())) << "vertex " << v.idx();
-    const auto& p = r.position(v.idx());
-    for (int k = 0; k < 3; ++k)
-      ASSERT_LE(std::abs(p[k] - m.point(v)[k]), tol) << "vertex " << v.idx() << " axis " << k;
-  }
-  for (auto f : m.faces()) {
-    ++nf;
-    ASSERT_TRUE(r.has_face(f.idx())) << "face " << f.idx();
-    wire::Tri t{};
-    int k = 0;
-    for (auto v : m.fv_range(f)) t[k++] = v.idx();
-    ASSERT_EQ(r.face(f.idx()), wire::canonical(t)) << "face " << f.idx();
-  }
-  EXPECT_EQ(r.num_vertices(), nv);
-  EXPECT_EQ(r.num_faces(), nf);
+  test::expect_replica_equals(r, m, q);
 }
 
 TEST(DeltaCodec, KeepsIdsAndOrientation) {

@@ -22,15 +22,7 @@ namespace fs = std::filesystem;
 
 const std::string kMeshDir = DYNREMESH_MESH_DIR;
 
-template <typename F>
-std::string error_of(F&& load) {
-  try {
-    load();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using dynremesh::test::error_of;
 
 LoadedMesh from_memory(std::string_view bytes, const std::string& format, bool repair = false) {
   return load_mesh_from_memory(bytes, format, "mem." + format, {repair});

@@ -8,6 +8,7 @@
 #include <string>
 #include <utility>
 
+#include "core/errors.h"
 #include "core/io.h"
 #include "core/mesh.h"
 
@@ -41,6 +42,17 @@ Mesh sphere(int subdivisions);
 
 inline std::string shared_mesh(const std::string& name) {
   return std::string(DYNREMESH_MESH_DIR) + "/" + name;
+}
+
+// Runs `load` and returns the InputError message ("" if nothing was thrown).
+template <typename F>
+std::string error_of(F&& load) {
+  try {
+    load();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
 }
 
 // Runs the dynremesh CLI with `args` and returns {exit code, combined stdout and stderr}.

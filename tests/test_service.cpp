@@ -18,6 +18,7 @@
 #include "core/io.h"
 #include "core/remesher.h"
 #include "server/server.h"
+#include "tests/replica_check.h"
 
 namespace dynremesh {
 namespace {
@@ -80,27 +81,8 @@ struct ServerFixture : public ::testing::Test {
   // The replica equals the server's engine state: same ids and corners, positions within half a
   // quantization step.
   void expect_matches_server(const Replica& r, const std::string& session) {
-    const auto& q = r.quantization();
-    const float tol = q.step() * 0.5f * 1.001f + 1e-6f * q.range;
     const bool found = server->service().inspect(session, [&](const Remesher& rm) {
-      const Mesh& m = rm.mesh();
-      std::size_t nv = 0, nf = 0;
-      for (auto v : m.vertices()) {
-        ++nv;
-        ASSERT_TRUE(r.has_vertex(v.idx())) << "vertex " << v.idx();
-        for (int k = 0; k < 3; ++k)
-          ASSERT_LE(std::abs(r.position(v.idx())[k] - m.point(v)[k]), tol) << "vertex " << v.idx();
-      }
-      for (auto f : m.faces()) {
-        ++nf;
-        ASSERT_TRUE(r.has_face(f.idx())) << "face " << f.idx();
-        wire::Tri t{};
-        int k = 0;
-        for (auto v : m.fv_range(f)) t[k++] = v.idx();
-        ASSERT_EQ(r.face(f.idx()), wire::canonical(t)) << "face " << f.idx();
-      }
-      EXPECT_EQ(r.num_vertices(), nv);
-      EXPECT_EQ(r.num_faces(), nf);
+      test::expect_replica_equals(r, rm.mesh(), r.quantization());
     });
     EXPECT_TRUE(found);
   }

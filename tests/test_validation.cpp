@@ -5,6 +5,7 @@
 
 #include "core/errors.h"
 #include "core/io.h"
+#include "tests/test_mesh_fixtures.h"
 
 namespace dynremesh {
 namespace {
@@ -59,16 +60,7 @@ LoadedMesh load_obj(const std::string& text, bool repair = false) {
   return load_mesh_from_memory(text, "obj", "test.obj", {repair});
 }
 
-// Runs `load` and returns the InputError message ("" if nothing was thrown).
-template <typename F>
-std::string error_of(F&& load) {
-  try {
-    load();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using dynremesh::test::error_of;
 
 const char* kTetrahedron =
     "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
