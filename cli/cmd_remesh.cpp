@@ -10,6 +10,7 @@
 
 #include "cli/command.h"
 #include "core/errors.h"
+#include "core/feature_detection.h"
 #include "core/io.h"
 #include "core/quality.h"
 #include "core/remesher.h"
@@ -26,6 +27,8 @@ struct RemeshOptions {
   bool repair = false;
   std::string weights = "area-ratio";
   double lambda = RemeshParams{}.lambda;
+  std::string features = "auto";
+  double feature_angle = kDefaultFeatureAngle;
 };
 
 EdgeTargets targets_from(const RemeshOptions& o, const Domain& d) {
@@ -62,6 +65,8 @@ void run_remesh(const RemeshOptions& o) {
                    : o.weights == "covered-area" ? RelaxationWeights::CoveredArea
                                                  : RelaxationWeights::AreaRatio;
   if (!(params.lambda > 0 && params.lambda <= 1)) throw InputError("--lambda must be in (0, 1]");
+  params.skeleton =
+      select_features(loaded.mesh, FeatureOptions::parse(o.features, o.feature_angle));
 
   const auto t0 = std::chrono::steady_clock::now();
   Remesher remesher(std::move(loaded.mesh), params);
@@ -86,14 +91,20 @@ void run_remesh(const RemeshOptions& o) {
 
   const Mesh result = remesher.result();
   write_mesh(result, o.output);
-  QualityReport report = quality(original, result, params.targets.target());
+  QualityOptions qo;
+  qo.feature_angle = o.feature_angle;
+  QualityReport report = quality(original, result, params.targets.target(), qo);
   nlohmann::json j = report.to_json();
   j["remesh"] = {{"iterations", done},
                  {"converged", remesher.converged()},
                  {"seconds", seconds},
                  {"eps_min", params.targets.eps_min},
                  {"eps_max", params.targets.eps_max},
-                 {"target_edge", params.targets.target()}};
+                 {"target_edge", params.targets.target()},
+                 {"features", o.features},
+                 {"skeleton",
+                  {{"bone_edges", remesher.skeleton().num_bone_edges()},
+                   {"corners", remesher.skeleton().num_corners()}}}};
   if (!o.stats.empty()) {
     std::ofstream out(o.stats);
     if (!out) throw InputError(o.stats + ": cannot write the stats file");
@@ -126,6 +137,13 @@ void setup_remesh(CLI::App& app) {
                   "Umbrella weights: area-ratio (covered D area / M area, >= 1), covered-area "
                   "(the thesis), uniform")
       ->check(CLI::IsMember({"area-ratio", "covered-area", "uniform"}))
+      ->capture_default_str();
+  sub->add_option("--features", o->features,
+                  "Skeleton to preserve: auto (edges sharper than --feature-angle), none (only "
+                  "the boundary), or a skeleton JSON file (see README)")
+      ->capture_default_str();
+  sub->add_option("--feature-angle", o->feature_angle,
+                  "Dihedral angle (degrees) above which an edge is a feature, for --features auto")
       ->capture_default_str();
   sub->callback([o] { run_remesh(*o); });
 }

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "core/relaxation.h"
+#include "core/skeleton.h"
 
 namespace dynremesh {
 
@@ -123,6 +124,9 @@ bool collapse_allowed(RemeshContext& ctx, HalfedgeHandle h, double max_edge_fact
   // D's boundary is kept: a boundary vertex may only slide into a boundary neighbour along the
   // boundary.
   if (m.is_boundary(from) && !m.is_boundary(m.edge_handle(h))) return false;
+  // The skeleton's rules (its Hub veto enforces them; asking first lets the caller try the other
+  // direction instead).
+  if (ctx.skeleton && !ctx.skeleton->collapse_ok(h)) return false;
   if (!m.is_collapse_ok(h)) return false;
   const Vec3& pt = m.point(to);
   const double eps_max = ctx.params.targets.eps_max * max_edge_factor;
@@ -240,7 +244,16 @@ void remove_slivers(RemeshContext& ctx, double min_angle_degrees) {
       mended = true;
       break;
     }
-    if (!mended) ++stuck;
+    if (!mended) {
+      ++stuck;
+      spdlog::trace(
+          "sliver {} ({:.2f} deg) kept: longest edge bone {} boundary {} flip_ok {} "
+          "improves {} keeps_geometry {}",
+          f.idx(), face_min_angle(ctx.mesh, f) * 180 / M_PI,
+          ctx.skeleton && ctx.skeleton->is_bone(e), ctx.mesh.is_boundary(e), ctx.mesh.is_flip_ok(e),
+          ctx.mesh.is_flip_ok(e) && flip_improves_angles(ctx, e),
+          ctx.mesh.is_flip_ok(e) && flip_keeps_geometry(ctx, e));
+    }
   }
   ctx.strict_fold_test = true;
   if (stuck) spdlog::debug("{} slivers could not be mended", stuck);

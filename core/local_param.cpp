@@ -80,26 +80,6 @@ std::optional<LinkPoint> LocalParam::locate(const Domain& d, const Vec2& p) cons
   return normalized(LinkPoint{faces_[best], Vec3(best_b[0], best_b[1], best_b[2])});
 }
 
-std::optional<Vec2> LocalParam::closest_on_domain_boundary(const Domain& d, const Vec2& p) const {
-  std::optional<Vec2> best;
-  double best_d2 = 0;
-  for (int i = 0; i < num_faces(); ++i)
-    for (int k = 0; k < 3; ++k) {
-      if (d.neighbor(faces_[i], k) >= 0) continue;
-      const Vec2 a = uv_[local_corners_[i][k]];
-      const Vec2 b = uv_[local_corners_[i][(k + 1) % 3]];
-      const Vec2 ab = b - a;
-      const double t = std::clamp((p - a).dot(ab) / std::max(ab.squaredNorm(), 1e-300), 0.0, 1.0);
-      const Vec2 q = a + ab * t;
-      const double d2 = (q - p).squaredNorm();
-      if (!best || d2 < best_d2) {
-        best = q;
-        best_d2 = d2;
-      }
-    }
-  return best;
-}
-
 std::vector<int> faces_containing(const Domain& d, const LinkPoint& lp) {
   int nonzero = 0, last = -1, zero = -1;
   for (int k = 0; k < 3; ++k) {

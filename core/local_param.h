@@ -38,9 +38,6 @@ class LocalParam {
   std::optional<Vec2> map(const Domain& d, const LinkPoint& lp) const;
   // Phi^-1: the link point of a parameter point, or nullopt when outside the local domain.
   std::optional<LinkPoint> locate(const Domain& d, const Vec2& p) const;
-  // Closest point of p on the edges of D's boundary inside the local domain (for boundary
-  // vertices, which slide along D's boundary only); nullopt when the domain has none.
-  std::optional<Vec2> closest_on_domain_boundary(const Domain& d, const Vec2& p) const;
 
  private:
   friend class LocalParamBuilder;

@@ -401,6 +401,11 @@ QualityReport quality(const Mesh& original, const Mesh& result, std::optional<do
     r.result_topology.self_intersections = count_self_intersections(result, result_tree);
   }
   timer.done("topology");
+  if (options.feature_angle) {
+    r.feature_fidelity =
+        dynremesh::feature_fidelity(original, result, *options.feature_angle, r.bbox_diagonal);
+    timer.done("feature fidelity");
+  }
   return r;
 }
 
@@ -434,6 +439,19 @@ nlohmann::json QualityReport::to_json() const {
   j["topology"] = {{"original", topology_json(original_topology)},
                    {"result", topology_json(result_topology)},
                    {"match", topology_matches}};
+  if (feature_fidelity) {
+    const auto& f = *feature_fidelity;
+    j["feature_fidelity"] = {
+        {"feature_angle_deg", f.feature_angle},
+        {"original_feature_edges", f.original_feature_edges},
+        {"result_feature_edges", f.result_feature_edges},
+        {"samples", f.samples},
+        {"missed", f.missed},
+        {"percent_missed", f.percent_missed},
+        {"max_distance", f.max_distance ? nlohmann::json(*f.max_distance) : nlohmann::json()},
+        {"max_distance_relative",
+         f.max_distance ? nlohmann::json(relative(*f.max_distance)) : nlohmann::json()}};
+  }
   return j;
 }
 

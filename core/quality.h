@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
+#include "core/feature_fidelity.h"
 #include "core/mesh.h"
 
 namespace dynremesh {
@@ -24,6 +25,8 @@ struct QualityOptions {
   std::size_t max_samples = 1'000'000;
   bool self_intersections = false;  // triangle-triangle tests of non-adjacent faces (slow)
   std::uint64_t seed = 1;           // of the sampling generator
+  // With a feature angle (degrees), the report includes feature fidelity (feature_fidelity.h).
+  std::optional<double> feature_angle;
 };
 
 // Per-mesh element statistics.
@@ -100,6 +103,8 @@ struct QualityReport {
   TopologySummary original_topology;
   TopologySummary result_topology;
   bool topology_matches = false;  // Euler characteristic, boundary loops and components all equal
+
+  std::optional<FeatureFidelity> feature_fidelity;  // with QualityOptions::feature_angle
 
   nlohmann::json to_json() const;
 };

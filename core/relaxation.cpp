@@ -3,25 +3,48 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/bone_slide.h"
+#include "core/skeleton.h"
+
 namespace dynremesh {
 
-bool faces_like_domain(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& na, const Vec3& nb,
-                       const Vec3& nc) {
+bool agrees_with_domain(const Domain& d, const LinkPoint& lp, const Vec3& n) {
+  constexpr double kZero = 1e-12;
+  const auto& b = lp.bary;
+  if (b[0] > kZero && b[1] > kZero && b[2] > kZero) return OpenMesh::dot(n, d.normal(lp.face)) > 0;
+  const int v = domain_vertex_of(d, lp);
+  if (v >= 0) {
+    for (int f : d.vertex_faces(v))
+      if (OpenMesh::dot(n, d.normal(f)) > 0) return true;
+    return false;
+  }
+  if (OpenMesh::dot(n, d.normal(lp.face)) > 0) return true;
+  for (int k = 0; k < 3; ++k) {
+    if (b[(k + 2) % 3] > kZero) continue;  // the edge (k, k+1) is opposite corner k+2
+    const int across = d.neighbor(lp.face, k);
+    if (across >= 0 && OpenMesh::dot(n, d.normal(across)) > 0) return true;
+  }
+  return false;
+}
+
+bool faces_like_domain(const Domain& d, const Vec3& a, const Vec3& b, const Vec3& c,
+                       const LinkPoint& la, const LinkPoint& lb, const LinkPoint& lc) {
   const Vec3 n = triangle_normal_unnormalized(a, b, c);
   if (!(n.norm() > 1e-14 * (a - b).sqrnorm())) return false;
-  // Against each corner's domain normal, not just their mean: a triangle that opposes D anywhere
-  // under its corners is what the quality report counts as a fold-over.
-  return OpenMesh::dot(n, na) > 0 && OpenMesh::dot(n, nb) > 0 && OpenMesh::dot(n, nc) > 0;
+  // Against D under each corner, not just their mean: a triangle that opposes D anywhere under
+  // its corners is what the quality report counts as a fold-over.
+  return agrees_with_domain(d, la, n) && agrees_with_domain(d, lb, n) &&
+         agrees_with_domain(d, lc, n);
 }
 
 bool faces_like_domain(const RemeshContext& ctx, const Vec3& a, const Vec3& b, const Vec3& c,
                        VertexHandle va, VertexHandle vb, VertexHandle vc) {
   if (!ctx.strict_fold_test) {
     const Vec3 mean = ctx.domain_normal(va) + ctx.domain_normal(vb) + ctx.domain_normal(vc);
-    return faces_like_domain(a, b, c, mean, mean, mean);
+    const Vec3 n = triangle_normal_unnormalized(a, b, c);
+    return n.norm() > 1e-14 * (a - b).sqrnorm() && OpenMesh::dot(n, mean) > 0;
   }
-  return faces_like_domain(a, b, c, ctx.domain_normal(va), ctx.domain_normal(vb),
-                           ctx.domain_normal(vc));
+  return faces_like_domain(ctx.domain, a, b, c, ctx.link_of(va), ctx.link_of(vb), ctx.link_of(vc));
 }
 
 namespace {
@@ -134,12 +157,11 @@ bool keeps_kernel(const RingInParam& r, const Vec2& q) {
 }
 
 bool keeps_orientation_3d(const RemeshContext& ctx, VertexHandle v, const Vec3& pos,
-                          const Vec3& normal_at_pos, const RingInParam& r) {
+                          const LinkPoint& at, const RingInParam& r) {
   for (const auto& f : r.faces) {
     const Vec3& a = ctx.mesh.point(f.a);
     const Vec3& b = ctx.mesh.point(f.b);
-    if (!faces_like_domain(pos, a, b, normal_at_pos, ctx.domain_normal(f.a),
-                           ctx.domain_normal(f.b))) {
+    if (!faces_like_domain(ctx.domain, pos, a, b, at, ctx.link_of(f.a), ctx.link_of(f.b))) {
       // Tolerate a face that was already bad (e.g. degenerate because a split vertex still sits on
       // its parent) as long as the move does not make it worse: otherwise one stuck neighbour
       // would freeze its whole 1-ring.
@@ -153,47 +175,58 @@ bool keeps_orientation_3d(const RemeshContext& ctx, VertexHandle v, const Vec3& 
   return true;
 }
 
-// The neighbours a boundary vertex relaxes towards: its two neighbours along M's boundary.
-std::vector<std::size_t> boundary_neighbors(const RemeshContext& ctx, VertexHandle v,
-                                            const RingInParam& r) {
-  std::vector<std::size_t> which;
-  for (std::size_t i = 0; i < r.neighbors.size(); ++i) {
-    const auto h = ctx.mesh.find_halfedge(v, r.neighbors[i]);
-    if (h.is_valid() && ctx.mesh.is_boundary(ctx.mesh.edge_handle(h))) which.push_back(i);
-  }
-  return which;
-}
-
 struct Candidate {
   LinkPoint link;
   Vec3 position;
   Vec2 uv;
 };
 
-std::optional<Candidate> find_move(RemeshContext& ctx, const LocalParam& param, VertexHandle v,
-                                   const RingInParam& r, bool on_boundary) {
+// Tests a candidate position: inside the kernel of the 1-ring in the plane, and folding no
+// triangle of M in 3D.
+std::optional<Candidate> accept(RemeshContext& ctx, VertexHandle v, const RingInParam& r,
+                                const LinkPoint& lp, const Vec2& q) {
+  if (!keeps_kernel(r, q)) return std::nullopt;
+  const Vec3 pos = lift(ctx.domain, lp);
+  if (!keeps_orientation_3d(ctx, v, pos, lp, r)) return std::nullopt;
+  return Candidate{lp, pos, q};
+}
+
+// A free vertex: the 2D umbrella in its local parameterization, halved while it folds.
+std::optional<Candidate> find_free_move(RemeshContext& ctx, const LocalParam& param, VertexHandle v,
+                                        const RingInParam& r) {
   std::vector<std::size_t> which;
-  if (on_boundary) {
-    which = boundary_neighbors(ctx, v, r);
-    if (which.size() != 2) return std::nullopt;
-  } else {
-    for (std::size_t i = 0; i < r.neighbors.size(); ++i) which.push_back(i);
-  }
+  for (std::size_t i = 0; i < r.neighbors.size(); ++i) which.push_back(i);
   const Vec2 u = umbrella(ctx, r, which);
   double t = ctx.params.lambda;
   for (int attempt = 0; attempt <= ctx.params.max_step_halvings; ++attempt, t *= 0.5) {
-    Vec2 q = r.p + u * t;
-    if (on_boundary) {
-      auto snapped = param.closest_on_domain_boundary(ctx.domain, q);
-      if (!snapped) return std::nullopt;
-      q = *snapped;
-    }
-    if (!keeps_kernel(r, q)) continue;
+    const Vec2 q = r.p + u * t;
     auto lp = param.locate(ctx.domain, q);
     if (!lp) continue;
-    const Vec3 pos = lift(ctx.domain, *lp);
-    if (!keeps_orientation_3d(ctx, v, pos, ctx.domain.normal(lp->face), r)) continue;
-    return Candidate{*lp, pos, q};
+    if (auto c = accept(ctx, v, r, *lp, q)) return c;
+  }
+  return std::nullopt;
+}
+
+double density_at(const RemeshContext& ctx, VertexHandle n) {
+  return ctx.params.density ? ctx.params.density(ctx.link_of(n)) : 1.0;
+}
+
+// A bone vertex (thesis 3.3.3): the 1D umbrella along D's bones (bone_slide.h), halved while it
+// folds.
+std::optional<Candidate> find_bone_move(RemeshContext& ctx, const LocalParam& param, VertexHandle v,
+                                        const RingInParam& r) {
+  const auto [a, b] = ctx.skeleton->bone_neighbors(v);
+  if (!a.is_valid()) return std::nullopt;
+  auto slide = bone_slide(ctx.domain, ctx.skeleton->domain_skeleton(), ctx.link_of(v),
+                          ctx.link_of(a), ctx.link_of(b), density_at(ctx, a), density_at(ctx, b));
+  if (!slide) return std::nullopt;
+  double t = ctx.params.lambda;
+  for (int attempt = 0; attempt <= ctx.params.max_step_halvings; ++attempt, t *= 0.5) {
+    const BonePoint bp = point_along(ctx.domain, slide->path, slide->distance * t);
+    const LinkPoint lp = link_on_edge(ctx.domain, bp.h, bp.t);
+    auto q = param.map(ctx.domain, lp);
+    if (!q) continue;
+    if (auto c = accept(ctx, v, r, lp, *q)) return c;
   }
   return std::nullopt;
 }
@@ -215,7 +248,10 @@ bool measure_ring(const RemeshContext& ctx, const LocalParam& param, const RingI
 
 RelaxOutcome relax_vertex(RemeshContext& ctx, VertexHandle v) {
   if (ctx.mesh.status(v).deleted() || ctx.mesh.is_isolated(v)) return RelaxOutcome::Unmoved;
-  const bool on_boundary = ctx.mesh.is_boundary(v);
+  const SkeletonRole role = ctx.skeleton ? ctx.skeleton->role(v) : SkeletonRole::Free;
+  if (role == SkeletonRole::Corner) return RelaxOutcome::Unmoved;
+  // Without a skeleton nothing tells a boundary vertex where D's boundary goes: keep it.
+  if (!ctx.skeleton && ctx.mesh.is_boundary(v)) return RelaxOutcome::Unmoved;
   const std::vector<int> start = faces_containing(ctx.domain, ctx.link_of(v));
   const std::vector<int> required = required_faces(ctx, v, start);
   std::vector<LinkPoint> points;
@@ -237,7 +273,8 @@ RelaxOutcome relax_vertex(RemeshContext& ctx, VertexHandle v) {
       ++ctx.counts.skipped_vertices;
       return RelaxOutcome::Skipped;
     }
-    auto move = find_move(ctx, *param, v, ring, on_boundary);
+    auto move = role == SkeletonRole::Bone ? find_bone_move(ctx, *param, v, ring)
+                                           : find_free_move(ctx, *param, v, ring);
     if (!move) {
       ++ctx.counts.vetoed_moves;
       return RelaxOutcome::Vetoed;

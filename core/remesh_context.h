@@ -11,6 +11,8 @@
 
 namespace dynremesh {
 
+class Skeleton;
+
 struct RemeshContext {
   const Domain& domain;
   Mesh& mesh;
@@ -25,17 +27,23 @@ struct RemeshContext {
   // Per-corner fold test (default) or against the corners' mean normal (the sliver mending, where
   // noisy domain normals under a sliver would otherwise block every repair).
   bool strict_fold_test = true;
+  // M's skeleton (corners fixed, bone vertices on D's bones); null: none, boundaries stay fixed.
+  const Skeleton* skeleton = nullptr;
 
   const LinkPoint& link_of(VertexHandle v) const { return mesh.property(link, v); }
   // The unit normal of D under a link point (the face normal of its D triangle).
   const Vec3& domain_normal(VertexHandle v) const { return domain.normal(link_of(v).face); }
 };
 
-// True when the 3D triangle (a, b, c) of M faces the same way as D under its corners: the normal
-// check that vetoes fold-overs (our addition to the thesis; the peers' fold-overs come from the
-// lack of it). A degenerate triangle does not pass.
-bool faces_like_domain(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& na, const Vec3& nb,
-                       const Vec3& nc);
+// True when normal n agrees with D at link point lp: with the normal of its face, or for a point
+// on an edge or vertex of D with the normal of any face containing it (a vertex on a crease
+// belongs to both sides; testing one arbitrary face there froze every vertex on a crease).
+bool agrees_with_domain(const Domain& d, const LinkPoint& lp, const Vec3& n);
+// True when the 3D triangle (a, b, c) of M faces the same way as D under its corners (at link
+// points la, lb, lc): the normal check that vetoes fold-overs (our addition to the thesis; the
+// peers' fold-overs come from the lack of it). A degenerate triangle does not pass.
+bool faces_like_domain(const Domain& d, const Vec3& a, const Vec3& b, const Vec3& c,
+                       const LinkPoint& la, const LinkPoint& lb, const LinkPoint& lc);
 bool faces_like_domain(const RemeshContext& ctx, const Vec3& a, const Vec3& b, const Vec3& c,
                        VertexHandle va, VertexHandle vb, VertexHandle vc);
 

@@ -3,6 +3,7 @@
 #include <functional>
 #include <optional>
 
+#include "core/domain_skeleton.h"
 #include "core/link.h"
 #include "core/local_param.h"
 
@@ -46,6 +47,8 @@ struct RemeshParams {
   // Sizing hook (thesis abstract: a user-defined scalar field): multiplies each neighbour's
   // relaxation weight. Unset: 1 everywhere.
   std::function<double(const LinkPoint&)> density;
+  // Feature edges and corners of D to preserve (thesis 3.3.3); D's boundary is always added.
+  SkeletonSpec skeleton;
 };
 
 }  // namespace dynremesh

@@ -47,6 +47,7 @@ Remesher::Remesher(Mesh domain, RemeshParams params)
   for (auto v : mesh_.vertices())
     mesh_.property(link_, v) = link_of_domain_vertex(domain_, v.idx());
   register_clients();
+  skeleton_->init_identity();
   init_identity_coverage();
 }
 
@@ -69,17 +70,23 @@ Remesher::Remesher(Mesh domain, Mesh m0, const std::vector<LinkPoint>& link, Rem
     mesh_.set_point(v, lift(domain_, mesh_.property(link_, v)));
   }
   register_clients();
+  skeleton_->classify_from_link();
   init_coverage_from_link();
 }
 
 Remesher::~Remesher() = default;
 
 void Remesher::register_clients() {
+  domain_skeleton_ = std::make_unique<DomainSkeleton>(domain_, params_.skeleton);
+  skeleton_ = std::make_unique<Skeleton>(mesh_, domain_, *domain_skeleton_, link_);
   valence_ = std::make_unique<ValenceStore>(mesh_);
   coverage_ = std::make_unique<CoverageStore>(mesh_);
   cache_ = std::make_unique<LocalParamCache>(mesh_, domain_, params_.local_param);
-  // Order matters only for data that one client reads from another; none do in post callbacks.
+  // The link comes first (the skeleton reads a split vertex's link in post_split), then the
+  // skeleton, whose vetoes stop an operation before any client that records state for it
+  // (LinkUpkeep records nothing in pre). Otherwise order does not matter.
   hub_.register_callee(&link_upkeep_);
+  hub_.register_callee(skeleton_.get());
   hub_.register_callee(valence_.get());
   hub_.register_callee(coverage_.get());
   hub_.register_callee(cache_.get());
@@ -122,8 +129,27 @@ void Remesher::init_coverage_from_link() {
 }
 
 RemeshContext Remesher::context() {
-  return RemeshContext{domain_, mesh_,     link_,   dynamic_, *coverage_,
-                       *cache_, *valence_, params_, {},       0.0};
+  RemeshContext ctx{domain_, mesh_,     link_,   dynamic_, *coverage_,
+                    *cache_, *valence_, params_, {},       0.0};
+  ctx.skeleton = skeleton_.get();
+  return ctx;
+}
+
+void Remesher::edit_skeleton(const SkeletonSpec& add, const SkeletonSpec& remove) {
+  // Validate both lists before changing anything.
+  const DomainSkeleton added(domain_, add), removed(domain_, remove);
+  const Mesh& dm = domain_.mesh();
+  auto edge_of = [&](const std::pair<int, int>& ab) {
+    return dm.edge_handle(dm.find_halfedge(VertexHandle(ab.first), VertexHandle(ab.second)));
+  };
+  for (const auto& ab : remove.bone_edges)
+    if (!dm.is_boundary(edge_of(ab))) domain_skeleton_->set_bone(edge_of(ab), false);
+  for (int v : remove.corners) domain_skeleton_->set_user_corner(v, false);
+  for (const auto& ab : add.bone_edges) domain_skeleton_->set_bone(edge_of(ab), true);
+  for (int v : add.corners) domain_skeleton_->set_user_corner(v, true);
+  params_.skeleton = domain_skeleton_->feature_spec();
+  skeleton_->classify_from_link();
+  converged_ = false;
 }
 
 void Remesher::set_targets(const EdgeTargets& targets) {

@@ -15,6 +15,7 @@
 #include "core/relaxation.h"
 #include "core/remesh_context.h"
 #include "core/remesh_params.h"
+#include "core/skeleton.h"
 #include "core/valence_store.h"
 
 namespace dynremesh {
@@ -55,6 +56,16 @@ class Remesher {
   const Domain& domain() const { return domain_; }
   const Mesh& mesh() const { return mesh_; }  // may contain deleted elements (stable ids)
   const LinkPoint& link(VertexHandle v) const { return mesh_.property(link_, v); }
+  // M's skeleton (bone edges, bone and corner vertices) and the one on D it follows.
+  const Skeleton& skeleton() const { return *skeleton_; }
+  Skeleton& skeleton() { return *skeleton_; }
+  const DomainSkeleton& domain_skeleton() const { return *domain_skeleton_; }
+  // Edits of D's skeleton between steps (D vertex indices; thesis 3.3.3: the user may change the
+  // skeleton during the remeshing). M's skeleton is then derived again from the link: vertices of
+  // M on D's bones are classified by reachability. A bone added where M has no vertices on it
+  // takes effect only where M has (snapping would put them there). Throws InputError naming a
+  // pair that is not an edge of D or an index out of range; nothing is changed then.
+  void edit_skeleton(const SkeletonSpec& add, const SkeletonSpec& remove);
   Hub& hub() { return hub_; }  // register further clients (skeleton, delta recorder, ...)
   Dynamic& dynamic() { return dynamic_; }
   std::size_t num_vertices() const;
@@ -79,6 +90,8 @@ class Remesher {
   Hub hub_;
   Dynamic dynamic_;
   LinkUpkeep link_upkeep_;
+  std::unique_ptr<DomainSkeleton> domain_skeleton_;
+  std::unique_ptr<Skeleton> skeleton_;
   std::unique_ptr<ValenceStore> valence_;
   std::unique_ptr<CoverageStore> coverage_;
   std::unique_ptr<LocalParamCache> cache_;

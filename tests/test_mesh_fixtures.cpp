@@ -35,4 +35,35 @@ Mesh sphere(int subdivisions) {
   return m;
 }
 
+Mesh cube(int n, double size) {
+  // Lattice points (i, j, k) in [0, n]^3 on the surface, welded through a map.
+  Mesh m;
+  std::map<std::array<int, 3>, VertexHandle> at;
+  auto vertex = [&](std::array<int, 3> ijk) {
+    auto it = at.find(ijk);
+    if (it != at.end()) return it->second;
+    const Vec3 p(size * ijk[0] / n, size * ijk[1] / n, size * ijk[2] / n);
+    return at[ijk] = m.add_vertex(p);
+  };
+  // Each side: a fixed axis at 0 or n, and two running axes ordered so that the normal points out.
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side = 0; side < 2; ++side) {
+      int u = (axis + 1) % 3, w = (axis + 2) % 3;
+      if (side == 0) std::swap(u, w);
+      for (int a = 0; a < n; ++a)
+        for (int b = 0; b < n; ++b) {
+          auto corner = [&](int da, int db) {
+            std::array<int, 3> ijk{};
+            ijk[axis] = side * n;
+            ijk[u] = a + da;
+            ijk[w] = b + db;
+            return vertex(ijk);
+          };
+          m.add_face(corner(0, 0), corner(1, 0), corner(1, 1));
+          m.add_face(corner(0, 0), corner(1, 1), corner(0, 1));
+        }
+    }
+  return m;
+}
+
 }  // namespace dynremesh::test

@@ -40,6 +40,9 @@ inline Mesh flat_grid(int n, double size = 1.0) {
 // A unit sphere-like closed mesh: a subdivided octahedron projected to the sphere.
 Mesh sphere(int subdivisions);
 
+// The surface of the cube [0, size]^3, each side an n x n grid of split squares, facing out.
+Mesh cube(int n, double size = 1.0);
+
 inline std::string shared_mesh(const std::string& name) {
   return std::string(DYNREMESH_MESH_DIR) + "/" + name;
 }

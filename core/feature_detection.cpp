@@ -1,0 +1,126 @@
+#include "core/feature_detection.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/errors.h"
+#include "core/geometry.h"
+#include "core/skeleton_file.h"
+
+namespace dynremesh {
+
+namespace {
+Vec3 unit_face_normal(const Mesh& m, FaceHandle f) {
+  auto h = m.halfedge_handle(f);
+  const Vec3& a = m.point(m.from_vertex_handle(h));
+  const Vec3& b = m.point(m.to_vertex_handle(h));
+  const Vec3& c = m.point(m.to_vertex_handle(m.next_halfedge_handle(h)));
+  const Vec3 n = triangle_normal_unnormalized(a, b, c);
+  const double len = n.norm();
+  return len > 0 ? Vec3(n / len) : Vec3(0, 0, 0);
+}
+}  // namespace
+
+double dihedral_angle_degrees(const Mesh& m, EdgeHandle e) {
+  if (m.is_boundary(e)) return 0.0;
+  const Vec3 n0 = unit_face_normal(m, m.face_handle(m.halfedge_handle(e, 0)));
+  const Vec3 n1 = unit_face_normal(m, m.face_handle(m.halfedge_handle(e, 1)));
+  if (n0.sqrnorm() == 0 || n1.sqrnorm() == 0) return 0.0;
+  return std::acos(std::clamp(OpenMesh::dot(n0, n1), -1.0, 1.0)) * 180.0 / M_PI;
+}
+
+namespace {
+// Removes dangling feature chains (from an end vertex with one feature edge to the next vertex
+// with other than two) of fewer than `min_edges` edges, until none is left: on scanned surfaces
+// noise makes a few isolated edges exceed any angle, and each would pin two corners.
+void prune_spurs(const Mesh& d, std::vector<char>& feature, int min_edges) {
+  auto degree = [&](VertexHandle v) {
+    int n = 0;
+    for (auto e : d.ve_range(v)) n += feature[e.idx()];
+    return n;
+  };
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (auto v : d.vertices()) {
+      if (degree(v) != 1) continue;
+      std::vector<EdgeHandle> chain;
+      VertexHandle at = v;
+      EdgeHandle came;
+      while (static_cast<int>(chain.size()) < min_edges) {
+        EdgeHandle next;
+        for (auto h : d.voh_range(at))
+          if (feature[d.edge_handle(h).idx()] && d.edge_handle(h) != came) next = d.edge_handle(h);
+        if (!next.is_valid()) break;
+        chain.push_back(next);
+        came = next;
+        const auto h = d.halfedge_handle(next, 0);
+        at = d.from_vertex_handle(h) == at ? d.to_vertex_handle(h) : d.from_vertex_handle(h);
+        if (degree(at) != 2) break;
+      }
+      if (static_cast<int>(chain.size()) >= min_edges) continue;
+      for (auto e : chain) feature[e.idx()] = 0;
+      changed = true;
+    }
+  }
+}
+
+// A sliver of D lying along a crease has all three edges above any angle, doubling the crease;
+// its longest edge goes, so the crease runs through the sliver's middle vertex only.
+void undouble_creases(const Mesh& d, std::vector<char>& feature) {
+  for (auto f : d.faces()) {
+    EdgeHandle longest;
+    double length = -1;
+    int count = 0;
+    for (auto h : d.fh_range(f)) {
+      const auto e = d.edge_handle(h);
+      count += feature[e.idx()];
+      if (d.calc_edge_length(e) > length) length = d.calc_edge_length(e), longest = e;
+    }
+    if (count == 3) feature[longest.idx()] = 0;
+  }
+}
+}  // namespace
+
+SkeletonSpec detect_features(const Mesh& d, double angle_degrees, int min_spur_edges) {
+  std::vector<char> feature(d.n_edges(), 0);
+  for (auto e : d.edges())
+    feature[e.idx()] = !d.status(e).deleted() && dihedral_angle_degrees(d, e) > angle_degrees;
+  undouble_creases(d, feature);
+  if (min_spur_edges > 1) prune_spurs(d, feature, min_spur_edges);
+  SkeletonSpec spec;
+  for (auto e : d.edges()) {
+    if (!feature[e.idx()]) continue;
+    const auto h = d.halfedge_handle(e, 0);
+    spec.bone_edges.emplace_back(d.from_vertex_handle(h).idx(), d.to_vertex_handle(h).idx());
+  }
+  return spec;
+}
+
+FeatureOptions FeatureOptions::parse(const std::string& value, double angle_degrees) {
+  FeatureOptions o;
+  o.angle_degrees = angle_degrees;
+  if (value == "auto")
+    o.mode = Mode::Auto;
+  else if (value == "none")
+    o.mode = Mode::None;
+  else
+    o.mode = Mode::File, o.file = value;
+  return o;
+}
+
+SkeletonSpec select_features(const Mesh& d, const FeatureOptions& options) {
+  switch (options.mode) {
+    case FeatureOptions::Mode::None:
+      return {};
+    case FeatureOptions::Mode::File:
+      return read_skeleton_file(options.file, d.n_vertices());
+    case FeatureOptions::Mode::Auto:
+      if (!(options.angle_degrees > 0 && options.angle_degrees < 180))
+        throw InputError("--feature-angle must be between 0 and 180 degrees, got " +
+                         std::to_string(options.angle_degrees));
+      return detect_features(d, options.angle_degrees, options.min_spur_edges);
+  }
+  return {};
+}
+
+}  // namespace dynremesh

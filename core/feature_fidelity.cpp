@@ -1,0 +1,111 @@
+#include "core/feature_fidelity.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <unordered_map>
+#include <vector>
+
+#include "core/feature_detection.h"
+
+namespace dynremesh {
+
+namespace {
+struct Segment {
+  Vec3 a, b;
+};
+
+double distance_to_segment(const Vec3& p, const Segment& s) {
+  const Vec3 ab = s.b - s.a;
+  const double len2 = ab.sqrnorm();
+  const double t = len2 > 0 ? std::clamp(OpenMesh::dot(p - s.a, ab) / len2, 0.0, 1.0) : 0.0;
+  return (p - (s.a + ab * t)).norm();
+}
+
+std::vector<Segment> feature_segments(const Mesh& m, double angle) {
+  std::vector<Segment> out;
+  for (auto e : m.edges()) {
+    if (m.status(e).deleted() || dihedral_angle_degrees(m, e) <= angle) continue;
+    const auto h = m.halfedge_handle(e, 0);
+    out.push_back({m.point(m.from_vertex_handle(h)), m.point(m.to_vertex_handle(h))});
+  }
+  return out;
+}
+
+// A uniform grid over segments: which segments pass near a cell.
+class SegmentGrid {
+ public:
+  SegmentGrid(const std::vector<Segment>& segments, double cell) : segs_(segments), cell_(cell) {
+    for (std::size_t i = 0; i < segs_.size(); ++i) {
+      Vec3 lo = segs_[i].a, hi = segs_[i].a;
+      lo.minimize(segs_[i].b);
+      hi.maximize(segs_[i].b);
+      const auto a = key_of(lo), b = key_of(hi);
+      for (long x = a[0]; x <= b[0]; ++x)
+        for (long y = a[1]; y <= b[1]; ++y)
+          for (long z = a[2]; z <= b[2]; ++z) cells_[hash({x, y, z})].push_back(i);
+    }
+  }
+  // The distance from p to the nearest segment if one lies within the cell size of p (exact up to
+  // that radius: the 27 cells around p hold every segment that near), else infinity.
+  double nearest_nearby(const Vec3& p) const {
+    double best = std::numeric_limits<double>::infinity();
+    const auto k = key_of(p);
+    for (long dx = -1; dx <= 1; ++dx)
+      for (long dy = -1; dy <= 1; ++dy)
+        for (long dz = -1; dz <= 1; ++dz) {
+          auto it = cells_.find(hash({k[0] + dx, k[1] + dy, k[2] + dz}));
+          if (it == cells_.end()) continue;
+          for (std::size_t i : it->second) best = std::min(best, distance_to_segment(p, segs_[i]));
+        }
+    return best <= cell_ ? best : std::numeric_limits<double>::infinity();
+  }
+
+ private:
+  std::array<long, 3> key_of(const Vec3& p) const {
+    return {long(std::floor(p[0] / cell_)), long(std::floor(p[1] / cell_)),
+            long(std::floor(p[2] / cell_))};
+  }
+  static std::size_t hash(const std::array<long, 3>& k) {
+    return std::size_t(k[0]) * 73856093u ^ std::size_t(k[1]) * 19349663u ^
+           std::size_t(k[2]) * 83492791u;
+  }
+  const std::vector<Segment>& segs_;
+  double cell_;
+  // Hash collisions only add candidates; distances are always computed exactly.
+  std::unordered_map<std::size_t, std::vector<std::size_t>> cells_;
+};
+}  // namespace
+
+FeatureFidelity feature_fidelity(const Mesh& original, const Mesh& result, double feature_angle,
+                                 double bbox_diagonal) {
+  FeatureFidelity r;
+  r.feature_angle = feature_angle;
+  const auto reference = feature_segments(original, feature_angle);
+  const auto kept = feature_segments(result, feature_angle / 2);
+  r.original_feature_edges = reference.size();
+  r.result_feature_edges = kept.size();
+  if (reference.empty() || !(bbox_diagonal > 0)) return r;
+  const double step = bbox_diagonal / 1000, tolerance = bbox_diagonal / 1000;
+  const SegmentGrid grid(kept, 2 * tolerance);
+  double worst = 0;
+  for (const auto& s : reference) {
+    const int n = std::max(1, int(std::ceil((s.b - s.a).norm() / step)));
+    for (int i = 0; i < n; ++i) {
+      const Vec3 p = s.a + (s.b - s.a) * ((i + 0.5) / n);
+      ++r.samples;
+      double nearest = grid.nearest_nearby(p);
+      if (nearest > tolerance) {
+        ++r.missed;
+        for (const auto& k : kept) nearest = std::min(nearest, distance_to_segment(p, k));
+      }
+      worst = std::max(worst, nearest);
+    }
+  }
+  r.percent_missed = 100.0 * double(r.missed) / double(r.samples);
+  if (std::isfinite(worst)) r.max_distance = worst;  // unset: the result has no feature edge
+
+  return r;
+}
+
+}  // namespace dynremesh

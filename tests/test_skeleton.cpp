@@ -1,0 +1,353 @@
+// The skeleton (thesis 3.3.3): feature detection, the sidecar file, the restricted operators, and
+// the invariants after remeshing: corners of D kept exactly, the skeleton's topology unchanged,
+// bone edges of M on bone edges of D.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "core/feature_detection.h"
+#include "core/io.h"
+#include "core/quality.h"
+#include "core/remesher.h"
+#include "core/skeleton_file.h"
+#include "tests/remesh_checks.h"
+#include "tests/test_mesh_fixtures.h"
+
+using namespace dynremesh;
+
+namespace {
+
+RemeshParams feature_params(const Mesh& d, double factor) {
+  RemeshParams p;
+  p.targets = EdgeTargets::from_length(factor * Domain(d).mean_edge_length());
+  p.skeleton = detect_features(d, kDefaultFeatureAngle);
+  return p;
+}
+
+// The skeleton's topology: for every corner, the corners its bone chains lead to (a multiset of
+// corner pairs, corners named by their D vertex), plus the number of closed loops without corners.
+struct SkeletonTopology {
+  std::multiset<std::pair<int, int>> chains;
+  std::size_t loops = 0;
+  bool operator==(const SkeletonTopology&) const = default;
+};
+
+SkeletonTopology topology_of_domain(const DomainSkeleton& s, const Mesh& d) {
+  SkeletonTopology t;
+  std::vector<char> seen(d.n_edges(), 0);
+  for (auto v : d.vertices()) {
+    if (!s.is_corner(v.idx())) continue;
+    for (auto h : s.bone_halfedges(v.idx())) {
+      HalfedgeHandle at = h;
+      seen[d.edge_handle(at).idx()] = 1;
+      while (!s.is_corner(d.to_vertex_handle(at).idx())) {
+        const auto& out = s.bone_halfedges(d.to_vertex_handle(at).idx());
+        at = out[0] == d.opposite_halfedge_handle(at) ? out[1] : out[0];
+        seen[d.edge_handle(at).idx()] = 1;
+      }
+      t.chains.emplace(v.idx(), d.to_vertex_handle(at).idx());
+    }
+  }
+  // Loops: bone edges no chain reached, counted by their connected pieces.
+  for (auto e : d.edges()) {
+    if (!s.is_bone(e) || seen[e.idx()]) continue;
+    ++t.loops;
+    HalfedgeHandle at = d.halfedge_handle(e, 0);
+    while (!seen[d.edge_handle(at).idx()]) {
+      seen[d.edge_handle(at).idx()] = 1;
+      const auto& out = s.bone_halfedges(d.to_vertex_handle(at).idx());
+      at = out[0] == d.opposite_halfedge_handle(at) ? out[1] : out[0];
+    }
+  }
+  return t;
+}
+
+SkeletonTopology topology_of_remesh(const Remesher& r) {
+  const Mesh& m = r.mesh();
+  const Skeleton& s = r.skeleton();
+  auto d_vertex = [&](VertexHandle v) { return domain_vertex_of(r.domain(), r.link(v)); };
+  auto next_bone = [&](HalfedgeHandle at) -> HalfedgeHandle {
+    for (auto h : m.voh_range(m.to_vertex_handle(at)))
+      if (s.is_bone(m.edge_handle(h)) && h != m.opposite_halfedge_handle(at)) return h;
+    return HalfedgeHandle();
+  };
+  SkeletonTopology t;
+  std::vector<char> seen(m.n_edges(), 0);
+  for (auto v : m.vertices()) {
+    if (s.role(v) != SkeletonRole::Corner) continue;
+    for (auto h : m.voh_range(v)) {
+      if (!s.is_bone(m.edge_handle(h))) continue;
+      HalfedgeHandle at = h;
+      seen[m.edge_handle(at).idx()] = 1;
+      while (s.role(m.to_vertex_handle(at)) == SkeletonRole::Bone) {
+        at = next_bone(at);
+        seen[m.edge_handle(at).idx()] = 1;
+      }
+      t.chains.emplace(d_vertex(v), d_vertex(m.to_vertex_handle(at)));
+    }
+  }
+  for (auto e : m.edges()) {
+    if (!s.is_bone(e) || seen[e.idx()]) continue;
+    ++t.loops;
+    HalfedgeHandle at = m.halfedge_handle(e, 0);
+    while (!seen[m.edge_handle(at).idx()]) {
+      seen[m.edge_handle(at).idx()] = 1;
+      at = next_bone(at);
+    }
+  }
+  return t;
+}
+
+// Every corner of D has a vertex of M exactly on it.
+void expect_corners_kept(const Remesher& r, const std::string& where) {
+  std::map<int, VertexHandle> at_corner;
+  for (auto v : r.mesh().vertices())
+    if (r.skeleton().role(v) == SkeletonRole::Corner)
+      at_corner[domain_vertex_of(r.domain(), r.link(v))] = v;
+  std::size_t missing = 0, moved = 0;
+  for (auto v : r.domain().mesh().vertices()) {
+    if (!r.domain_skeleton().is_corner(v.idx())) continue;
+    auto it = at_corner.find(v.idx());
+    if (it == at_corner.end()) {
+      ++missing;
+    } else if (r.mesh().point(it->second) != r.domain().point(v.idx())) {
+      ++moved;
+    }
+  }
+  EXPECT_EQ(missing, 0u) << where << ": corners of D without a vertex of M";
+  EXPECT_EQ(moved, 0u) << where << ": corner vertices not exactly at D's corner";
+}
+
+// Bone edges of M lie on bone edges of D: both ends exactly on D's skeleton, and (with
+// check_midpoints, at resolutions where chords of curved creases are short) the midpoint near it.
+void expect_bones_on_domain_bones(const Remesher& r, const std::string& where,
+                                  bool check_midpoints) {
+  const Mesh& m = r.mesh();
+  const double tol = 1e-9 * r.domain().bbox_diagonal();
+  std::size_t off = 0;
+  for (auto e : m.edges()) {
+    if (!r.skeleton().is_bone(e)) continue;
+    const auto h = m.halfedge_handle(e, 0);
+    for (auto v : {m.from_vertex_handle(h), m.to_vertex_handle(h)})
+      if (!bone_point_of(r.domain(), r.domain_skeleton(), r.link(v))) ++off;
+    if (!check_midpoints) continue;
+    // The midpoint of a straight piece of M is on D's bone line when the line is straight there;
+    // on a curved crease it is within the sagitta, so check the vertices exactly and the
+    // midpoint against the bone segments near it.
+    const Vec3 mid = (m.point(m.from_vertex_handle(h)) + m.point(m.to_vertex_handle(h))) * 0.5;
+    double nearest = 1e300;
+    const Mesh& d = r.domain().mesh();
+    for (auto de : d.edges()) {
+      if (!r.domain_skeleton().is_bone(de)) continue;
+      const auto dh = d.halfedge_handle(de, 0);
+      const Vec3 a = d.point(d.from_vertex_handle(dh)), b = d.point(d.to_vertex_handle(dh));
+      const double t = std::clamp(OpenMesh::dot(mid - a, b - a) / (b - a).sqrnorm(), 0.0, 1.0);
+      nearest = std::min(nearest, (a + (b - a) * t - mid).norm());
+    }
+    if (nearest > 0.05 * r.params().targets.target() + tol) ++off;
+  }
+  EXPECT_EQ(off, 0u) << where << ": bone edges of M off D's bones (of "
+                     << r.skeleton().num_bone_edges() << ")";
+}
+
+// At coarse resolutions (factor > 1) the chords of curved creases leave the crease by their
+// sagitta, so midpoints and feature fidelity are checked at factor <= 1 only.
+void remesh_and_check(const Mesh& d, double factor, int iterations, const std::string& name) {
+  const bool fine = factor <= 1.0;
+  Remesher r(d, feature_params(d, factor));
+  const SkeletonTopology before = topology_of_domain(r.domain_skeleton(), r.domain().mesh());
+  ASSERT_GT(r.skeleton().num_bone_edges(), 0u);
+  EXPECT_EQ(topology_of_remesh(r), before) << name << ": at the start";
+  for (int i = 1; i <= iterations; ++i) {
+    r.step();
+    const std::string where = name + " x" + std::to_string(factor) + " step " + std::to_string(i);
+    test::expect_link_valid(r, where);
+    test::expect_manifold(r.mesh(), where);
+    expect_corners_kept(r, where);
+    EXPECT_EQ(topology_of_remesh(r), before) << where << ": skeleton topology changed";
+  }
+  expect_bones_on_domain_bones(r, name + " x" + std::to_string(factor), fine);
+  const Mesh result = r.result();
+  QualityOptions qo;
+  qo.feature_angle = kDefaultFeatureAngle;
+  const QualityReport q = quality(d, result, r.params().targets.target(), qo);
+  EXPECT_TRUE(q.topology_matches) << name;
+  EXPECT_EQ(q.fold_overs, 0u) << name;
+  ASSERT_TRUE(q.feature_fidelity);
+  if (fine) {
+    EXPECT_LE(q.feature_fidelity->percent_missed, 0.1) << name << " x" << factor;
+  }
+}
+
+}  // namespace
+
+TEST(FeatureDetection, CubeEdgesAndCorners) {
+  const Mesh cube = test::cube(4);
+  const SkeletonSpec spec = detect_features(cube, kDefaultFeatureAngle);
+  EXPECT_EQ(spec.bone_edges.size(), 12u * 4u);  // 12 cube edges of 4 segments each
+  const Domain d(cube);
+  const DomainSkeleton s(d, spec);
+  int corners = 0;
+  for (auto v : cube.vertices()) corners += s.is_corner(v.idx());
+  EXPECT_EQ(corners, 8);
+}
+
+TEST(FeatureDetection, NoiseSpursArePrunedAndSliversUndoubled) {
+  // A flat grid with one lifted vertex: its edges fold sharply, but form a short star (spurs).
+  Mesh g = test::flat_grid(8);
+  g.set_point(VertexHandle(40), g.point(VertexHandle(40)) + Vec3(0, 0, 0.1));
+  EXPECT_GT(detect_features(g, 40, /*min_spur_edges=*/1).bone_edges.size(), 0u);
+  EXPECT_EQ(detect_features(g, 40).bone_edges.size(), 0u);
+}
+
+TEST(SkeletonFile, RoundTripAndErrors) {
+  const Mesh cube = test::cube(2);
+  SkeletonSpec spec = detect_features(cube, 40);
+  spec.corners = {3};
+  const std::string path = ::testing::TempDir() + "/cube-skeleton.json";
+  write_skeleton_file(path, spec, cube.n_vertices());
+  const SkeletonSpec back = read_skeleton_file(path, cube.n_vertices());
+  EXPECT_EQ(back.bone_edges, spec.bone_edges);
+  EXPECT_EQ(back.corners, spec.corners);
+
+  const std::size_t n = cube.n_vertices();
+  EXPECT_NE(test::error_of([&] { read_skeleton_file(path, n + 1); }).find("vertices"),
+            std::string::npos);
+  EXPECT_NE(test::error_of([&] { parse_skeleton_json("{", "s.json", n); }).find("not valid JSON"),
+            std::string::npos);
+  EXPECT_NE(test::error_of([&] {
+              parse_skeleton_json(R"({"bone_edges": [[0]]})", "s.json", n);
+            }).find("bone_edges[0] is not a pair"),
+            std::string::npos);
+  EXPECT_NE(test::error_of([&] {
+              parse_skeleton_json(R"({"corners": [99999]})", "s.json", n);
+            }).find("corners[0] = 99999 is out of range"),
+            std::string::npos);
+  // A pair that is not an edge of D: named when the skeleton is built.
+  const Domain d(cube);
+  SkeletonSpec bad;
+  bad.bone_edges = {{0, static_cast<int>(n) - 1}};
+  EXPECT_NE(test::error_of([&] { DomainSkeleton(d, bad); }).find("is not an edge of the mesh"),
+            std::string::npos);
+}
+
+TEST(Skeleton, BoneEdgesNeverFlipAndCornersNeverCollapse) {
+  const Mesh cube = test::cube(3);
+  Remesher r(cube, feature_params(cube, 1.0));
+  const Mesh& m = r.mesh();
+  std::size_t bone_flips = 0, corner_collapses = 0, tried = 0;
+  for (auto e : m.edges()) {
+    if (!r.skeleton().is_bone(e) || !m.is_flip_ok(e)) continue;
+    ++tried;
+    bone_flips += r.dynamic().flip(e);
+  }
+  for (auto h : m.halfedges()) {
+    if (r.skeleton().role(m.from_vertex_handle(h)) != SkeletonRole::Corner) continue;
+    if (!const_cast<Mesh&>(m).is_collapse_ok(h)) continue;
+    ++tried;
+    corner_collapses += r.dynamic().collapse(h);
+  }
+  EXPECT_GT(tried, 0u);
+  EXPECT_EQ(bone_flips, 0u);
+  EXPECT_EQ(corner_collapses, 0u);
+}
+
+TEST(Skeleton, CubeKeepsCornersAndChainsAtThreeScales) {
+  const Mesh cube = test::cube(6);
+  for (double factor : {0.5, 1.0, 4.0}) remesh_and_check(cube, factor, 4, "cube");
+}
+
+TEST(Skeleton, FandiskKeepsCornersAndChainsAtThreeScales) {
+  const Mesh fandisk = load_mesh(test::shared_mesh("fandisk.obj")).mesh;
+  for (double factor : {0.5, 1.0, 4.0}) remesh_and_check(fandisk, factor, 3, "fandisk");
+}
+
+TEST(Skeleton, GivenM0IsClassifiedByReachability) {
+  const Mesh cube = test::cube(6);
+  Remesher first(cube, feature_params(cube, 1.5));
+  for (int i = 0; i < 3; ++i) first.step();
+  // Hand the remesh and its link to a new remesher: its skeleton must be found again.
+  const Mesh m0 = first.result();
+  std::vector<LinkPoint> link;
+  for (auto v : first.mesh().vertices()) link.push_back(first.link(v));
+  Remesher second(cube, m0, link, feature_params(cube, 1.5));
+  EXPECT_EQ(second.skeleton().num_bone_edges(), first.skeleton().num_bone_edges());
+  EXPECT_EQ(second.skeleton().num_corners(), first.skeleton().num_corners());
+  EXPECT_EQ(topology_of_remesh(second), topology_of_remesh(first));
+}
+
+TEST(Skeleton, EditsBetweenStepsTakeEffect) {
+  const Mesh cube = test::cube(6);
+  Remesher r(cube, feature_params(cube, 1.0));
+  r.step();
+  // Pin a free vertex: it no longer moves.
+  VertexHandle pinned;
+  for (auto v : r.mesh().vertices())
+    if (r.skeleton().role(v) == SkeletonRole::Free) pinned = v;
+  ASSERT_TRUE(pinned.is_valid());
+  r.skeleton().set_user_corner(pinned, true);
+  const Vec3 at = r.mesh().point(pinned);
+  for (int i = 0; i < 2; ++i) r.step();
+  ASSERT_FALSE(r.mesh().status(pinned).deleted());
+  EXPECT_EQ(r.mesh().point(pinned), at);
+
+  // Remove the bones of D: M's skeleton shrinks to nothing; add them back: it returns.
+  const std::size_t bones = r.skeleton().num_bone_edges();
+  const SkeletonSpec features = r.domain_skeleton().feature_spec();
+  r.edit_skeleton({}, features);
+  EXPECT_EQ(r.skeleton().num_bone_edges(), 0u);
+  r.edit_skeleton(features, {});
+  EXPECT_EQ(r.skeleton().num_bone_edges(), bones);
+  r.step();
+  expect_corners_kept(r, "after edits");
+
+  // A bad edit is refused with the pair named, and changes nothing.
+  SkeletonSpec bad;
+  bad.bone_edges = {{0, 0}};
+  EXPECT_NE(test::error_of([&] { r.edit_skeleton(bad, {}); }).find("(0, 0)"), std::string::npos);
+  EXPECT_EQ(r.skeleton().num_bone_edges(), bones);
+}
+
+TEST(Skeleton, FeaturesCliWritesTheSkeletonAndRemeshUsesIt) {
+  const std::string dir = ::testing::TempDir();
+  const std::string cube_path = dir + "/cube6.off", skel = dir + "/cube6.json";
+  write_mesh(test::cube(6), cube_path);
+  auto [code, out] = test::run_cli("features " + cube_path + " " + skel);
+  ASSERT_EQ(code, 0) << out;
+  const SkeletonSpec spec = read_skeleton_file(skel, test::cube(6).n_vertices());
+  EXPECT_EQ(spec.bone_edges.size(), 12u * 6u);
+  const std::string stats = dir + "/cube6-stats.json";
+  std::tie(code, out) =
+      test::run_cli("remesh " + cube_path + " " + dir + "/cube6-out.off" +
+                    " --target-edge-rel 1 --iterations 3 --features " + skel + " --stats " + stats);
+  ASSERT_EQ(code, 0) << out;
+  std::ifstream in(stats);
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["remesh"]["skeleton"]["corners"], 8);
+  EXPECT_EQ(j["feature_fidelity"]["missed"], 0);
+  // A file made for another mesh is refused with exit 2 and named.
+  write_mesh(test::cube(3), dir + "/cube3.off");
+  std::tie(code, out) = test::run_cli("remesh " + dir + "/cube3.off " + dir + "/x.off" +
+                                      " --target-edge-rel 1 --features " + skel);
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(out.find(skel), std::string::npos) << out;
+}
+
+TEST(FeatureFidelity, FeaturesOffMissesCreasesFeaturesOnKeepsThem) {
+  const Mesh cube = test::cube(6);
+  QualityOptions qo;
+  qo.feature_angle = 40;
+  RemeshParams off = feature_params(cube, 3.0);
+  off.skeleton = {};
+  Remesher without(cube, off), with(cube, feature_params(cube, 3.0));
+  for (int i = 0; i < 4; ++i) without.step(), with.step();
+  const auto q_off = quality(cube, without.result(), std::nullopt, qo);
+  const auto q_on = quality(cube, with.result(), std::nullopt, qo);
+  ASSERT_TRUE(q_off.feature_fidelity && q_on.feature_fidelity);
+  EXPECT_GT(q_off.feature_fidelity->percent_missed, 10.0);
+  EXPECT_EQ(q_on.feature_fidelity->missed, 0u);
+  EXPECT_GT(q_on.feature_fidelity->samples, 1000u);  // 12 unit edges every 1/1000 of sqrt(3)
+}
