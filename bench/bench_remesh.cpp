@@ -10,6 +10,7 @@
 // figures as one JSON line to a pipe. The parent builds the quality report of both results
 // against the same original with the same target edge length L.
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/detect_features.h>
 #include <CGAL/Polygon_mesh_processing/remesh.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/version.h>
@@ -40,6 +41,7 @@
 #include <vector>
 
 #include "core/domain.h"
+#include "core/feature_detection.h"
 #include "core/io.h"
 #include "core/quality.h"
 #include "core/remesher.h"
@@ -53,6 +55,9 @@ namespace {
 const std::vector<std::string> kMeshes = {
     "fandisk.obj",   "joint.off",  "block.obj",     "bunny.off",  "tweety.off",
     "camelhead.off", "beetle.off", "fertility.off", "kitten.off", "igea.obj"};
+// The CAD parts of the feature-preservation section (issue 4), and its feature angle.
+const std::vector<std::string> kFeatureMeshes = {"fandisk.obj", "joint.off", "block.obj"};
+constexpr double kFeatureAngle = 40.0;
 
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using SurfaceMesh = CGAL::Surface_mesh<Kernel::Point_3>;
@@ -192,9 +197,17 @@ int worker_main(const WorkerArgs& a) {
   try {
     LoadedMesh loaded = load_mesh(a.mesh_path);
     j["rss_after_load_mib"] = proc_status_mib("VmRSS:");
-    if (a.side == "ours") {
+    if (a.side == "ours" || a.side == "ours-features") {
       RemeshParams params;
       params.targets = EdgeTargets::from_length(L);
+      // Features off in the main table (the engine targets); detected at the feature angle in
+      // the feature section. Detection counts towards the time, as CGAL's does.
+      const double c_detect = cpu_seconds();
+      const auto t_detect = std::chrono::steady_clock::now();
+      if (a.side == "ours-features") params.skeleton = detect_features(loaded.mesh, kFeatureAngle);
+      const double detect_cpu = cpu_seconds() - c_detect;
+      const double detect_wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t_detect).count();
       const double c0 = cpu_seconds();
       const auto t0 = std::chrono::steady_clock::now();
       Remesher r(std::move(loaded.mesh), params);
@@ -202,8 +215,9 @@ int worker_main(const WorkerArgs& a) {
       run.max_iterations = a.iterations;
       const int done = r.run(run);
       const double seconds =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      j["cpu_seconds"] = cpu_seconds() - c0;
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() +
+          detect_wall;
+      j["cpu_seconds"] = cpu_seconds() - c0 + detect_cpu;
       j["peak_mib"] = proc_status_mib("VmHWM:");  // before the output copy is made
       j["seconds"] = seconds;
       j["iterations_done"] = done;
@@ -211,7 +225,7 @@ int worker_main(const WorkerArgs& a) {
       const Mesh result = r.result();
       j["faces"] = result.n_faces();
       write_raw(a.out_path, result);
-    } else if (a.side == "cgal") {
+    } else if (a.side == "cgal" || a.side == "cgal-features") {
       SurfaceMesh sm;
       {
         const Mesh& m = loaded.mesh;
@@ -231,10 +245,24 @@ int worker_main(const WorkerArgs& a) {
       namespace PMP = CGAL::Polygon_mesh_processing;
       const double c0 = cpu_seconds();
       const auto t0 = std::chrono::steady_clock::now();
-      PMP::isotropic_remeshing(
-          faces(sm), L, sm,
-          CGAL::parameters::number_of_iterations(static_cast<unsigned>(a.iterations))
-              .protect_constraints(false));
+      if (a.side == "cgal-features") {
+        // CGAL's own feature preservation: sharp edges by dihedral angle, constrained, and
+        // allowed to relax along themselves.
+        auto constrained =
+            sm.add_property_map<SurfaceMesh::Edge_index, bool>("e:sharp", false).first;
+        PMP::detect_sharp_edges(sm, kFeatureAngle, constrained);
+        PMP::isotropic_remeshing(
+            faces(sm), L, sm,
+            CGAL::parameters::number_of_iterations(static_cast<unsigned>(a.iterations))
+                .edge_is_constrained_map(constrained)
+                .relax_constraints(true)
+                .protect_constraints(false));
+      } else {
+        PMP::isotropic_remeshing(
+            faces(sm), L, sm,
+            CGAL::parameters::number_of_iterations(static_cast<unsigned>(a.iterations))
+                .protect_constraints(false));
+      }
       const double seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       j["cpu_seconds"] = cpu_seconds() - c0;
@@ -373,7 +401,9 @@ SideResult run_side(const std::string& side, const std::string& mesh_path, doubl
   try {
     RawMesh raw = read_raw(out_path);
     r.rejected_faces = raw.rejected_faces;
-    r.report = quality(original, raw.mesh, L);
+    QualityOptions qo;
+    qo.feature_angle = kFeatureAngle;
+    r.report = quality(original, raw.mesh, L, qo);
     r.ok = true;
   } catch (const std::exception& e) {
     r.failure = std::string("result unreadable / quality failed: ") + e.what();
@@ -387,7 +417,7 @@ SideResult run_side(const std::string& side, const std::string& mesh_path, doubl
 
 constexpr const char* kHeader =
     "mesh           side        faces   time s  peak MiB  min ang  %<30deg  mean Q   min Q  "
-    "%val6  Haus %diag   RMS %diag  folds  topo";
+    "%val6  Haus %diag   RMS %diag  folds  feat miss%  topo";
 
 void print_rule() { std::printf("%s\n", std::string(std::strlen(kHeader), '-').c_str()); }
 
@@ -399,11 +429,13 @@ void print_row(const std::string& mesh, const std::string& side, const SideResul
   const QualityReport& q = *r.report;
   const ElementQuality& e = q.result;
   const double d = q.bbox_diagonal > 0 ? q.bbox_diagonal : 1.0;
-  std::printf("%-14s %-6s %10zu %8.2f %9.1f %8.2f %8.2f %7.4f %7.4f %6.1f %11.4f %11.5f %6zu  %s\n",
-              mesh.c_str(), side.c_str(), e.faces, r.seconds, r.peak_mib, e.min_angle,
-              e.percent_min_angle_below_30, e.mean_triangle_quality, e.min_triangle_quality,
-              e.percent_interior_valence_6, 100.0 * q.hausdorff / d, 100.0 * q.rms / d,
-              q.fold_overs, q.topology_matches ? "yes" : "NO");
+  std::printf(
+      "%-14s %-6s %10zu %8.2f %9.1f %8.2f %8.2f %7.4f %7.4f %6.1f %11.4f %11.5f %6zu %11.3f  %s\n",
+      mesh.c_str(), side.c_str(), e.faces, r.seconds, r.peak_mib, e.min_angle,
+      e.percent_min_angle_below_30, e.mean_triangle_quality, e.min_triangle_quality,
+      e.percent_interior_valence_6, 100.0 * q.hausdorff / d, 100.0 * q.rms / d, q.fold_overs,
+      q.feature_fidelity ? q.feature_fidelity->percent_missed : -1.0,
+      q.topology_matches ? "yes" : "NO");
 }
 
 void print_input_row(const std::string& mesh, const ElementQuality& e, double L) {
@@ -567,6 +599,58 @@ std::string default_mesh_dir() {
   return (fs::path("..") / "shared" / "meshes").string();
 }
 
+// Issue 4's section: both sides with their feature preservation on the CAD parts.
+void features_section(const std::string& mesh_dir, const std::vector<std::string>& names,
+                      int iterations, int timeout, json& jall) {
+  std::vector<std::string> cad;
+  for (const auto& n : kFeatureMeshes)
+    if (std::find(names.begin(), names.end(), n) != names.end()) cad.push_back(n);
+  if (cad.empty()) return;
+  std::printf(
+      "\nFeatures: ours with the skeleton of edges sharper than %.0f deg (--features auto), CGAL "
+      "with detect_sharp_edges(%.0f) + edge_is_constrained_map + relax_constraints; feat miss%% "
+      "= feature samples of the input (every 1/1000 diag) farther than 1/1000 diag from a "
+      "feature edge of the result\n\n%s\n",
+      kFeatureAngle, kFeatureAngle, kHeader);
+  print_rule();
+  jall["features"] = json::array();
+  int fidelity = 0, angle = 0, folds = 0, haus = 0;
+  std::string notes;
+  for (const std::string& name : cad) {
+    const std::string path = (fs::path(mesh_dir) / name).string();
+    Mesh original;
+    try {
+      original = load_mesh(path).mesh;
+    } catch (const std::exception& e) {
+      std::printf("%-14s FAILED to load: %s\n", name.c_str(), e.what());
+      continue;
+    }
+    const double L = Domain(original).mean_edge_length();
+    const SideResult o = run_side("ours-features", path, L, iterations, timeout, original);
+    const SideResult c = run_side("cgal-features", path, L, iterations, timeout, original);
+    print_input_row(name, element_quality(original, L), L);
+    print_row(name, "ours", o);
+    print_row(name, "CGAL", c);
+    print_ratio_row(name, o, c);
+    print_rule();
+    if (o.ok) {
+      const auto& q = *o.report;
+      fidelity += q.feature_fidelity && q.feature_fidelity->percent_missed <= 0.1;
+      angle += q.result.min_angle >= 20.0;
+      folds += q.fold_overs == 0;
+      haus += c.ok && q.hausdorff <= c.report->hausdorff;
+    }
+    jall["features"].push_back({{"name", name}, {"ours", side_json(o)}, {"cgal", side_json(c)}});
+  }
+  const int n = static_cast<int>(cad.size());
+  std::printf(
+      "\nFeature targets (ours, of %d): feature samples missed <= 0.1%%: %d; min angle >= 20 "
+      "deg: %d (the input's own smaller angles at corners excepted: compare the input rows); "
+      "0 fold-overs: %d; Hausdorff <= CGAL with features: %d\n",
+      n, fidelity, angle, folds, haus);
+  std::fflush(stdout);
+}
+
 int bench_main(const std::string& mesh_dir, const std::vector<std::string>& only, int iterations,
                int timeout, const std::string& json_path) {
   std::vector<std::string> names;
@@ -681,6 +765,8 @@ int bench_main(const std::string& mesh_dir, const std::vector<std::string>& only
     outcomes.push_back(std::move(m));
   }
   print_summary(outcomes);
+  if (!json_path.empty()) write_json(json_path, jall);
+  features_section(mesh_dir, names, iterations, timeout, jall);
   if (!json_path.empty()) write_json(json_path, jall);
   return 0;
 }
