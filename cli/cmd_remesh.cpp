@@ -18,6 +18,9 @@
 namespace dynremesh::cli {
 namespace {
 
+// With --features snap: iterations with features off before snapping.
+constexpr int kSnapAfterIterations = 3;
+
 struct RemeshOptions {
   std::string input, output, stats;
   std::optional<double> target_edge, target_edge_rel, eps_min, eps_max;
@@ -65,8 +68,10 @@ void run_remesh(const RemeshOptions& o) {
                    : o.weights == "covered-area" ? RelaxationWeights::CoveredArea
                                                  : RelaxationWeights::AreaRatio;
   if (!(params.lambda > 0 && params.lambda <= 1)) throw InputError("--lambda must be in (0, 1]");
-  params.skeleton =
-      select_features(loaded.mesh, FeatureOptions::parse(o.features, o.feature_angle));
+  const bool snap = o.features == "snap";
+  if (!snap)
+    params.skeleton =
+        select_features(loaded.mesh, FeatureOptions::parse(o.features, o.feature_angle));
 
   const auto t0 = std::chrono::steady_clock::now();
   Remesher remesher(std::move(loaded.mesh), params);
@@ -84,7 +89,19 @@ void run_remesh(const RemeshOptions& o) {
                   << cs.counts.flips << " flips, " << cs.counts.moves << " moves\n";
       }
     };
-  const int done = remesher.run(run);
+  // --features snap: a features-off remesh first (the thesis' step one), then threshold-free
+  // snapping seeds the skeleton, and the remaining iterations keep it.
+  int done = 0;
+  std::optional<SnapReport> snapped;
+  if (snap) {
+    Remesher::RunOptions first = run;
+    first.max_iterations = std::min(o.iterations, kSnapAfterIterations);
+    first.until_converged = false;
+    done = remesher.run(first);
+    snapped = remesher.snap_features();
+    run.max_iterations = o.iterations - done;
+  }
+  done += remesher.run(run);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (bar) std::cerr << "\n";
@@ -95,16 +112,24 @@ void run_remesh(const RemeshOptions& o) {
   qo.feature_angle = o.feature_angle;
   QualityReport report = quality(original, result, params.targets.target(), qo);
   nlohmann::json j = report.to_json();
-  j["remesh"] = {{"iterations", done},
-                 {"converged", remesher.converged()},
-                 {"seconds", seconds},
-                 {"eps_min", params.targets.eps_min},
-                 {"eps_max", params.targets.eps_max},
-                 {"target_edge", params.targets.target()},
-                 {"features", o.features},
-                 {"skeleton",
-                  {{"bone_edges", remesher.skeleton().num_bone_edges()},
-                   {"corners", remesher.skeleton().num_corners()}}}};
+  j["remesh"] = {
+      {"iterations", done},
+      {"converged", remesher.converged()},
+      {"seconds", seconds},
+      {"eps_min", params.targets.eps_min},
+      {"eps_max", params.targets.eps_max},
+      {"target_edge", params.targets.target()},
+      {"features", o.features},
+      {"snap", snapped ? nlohmann::json{{"snapped_to_edge", snapped->snapped_to_edge},
+                                        {"snapped_to_corner", snapped->snapped_to_corner},
+                                        {"rounds_2d", snapped->rounds_2d},
+                                        {"rounds_1d", snapped->rounds_1d},
+                                        {"alignment_flips", snapped->alignment_flips},
+                                        {"domain_bone_edges", snapped->bone_edges}}
+                       : nlohmann::json()},
+      {"skeleton",
+       {{"bone_edges", remesher.skeleton().num_bone_edges()},
+        {"corners", remesher.skeleton().num_corners()}}}};
   if (!o.stats.empty()) {
     std::ofstream out(o.stats);
     if (!out) throw InputError(o.stats + ": cannot write the stats file");
@@ -139,8 +164,9 @@ void setup_remesh(CLI::App& app) {
       ->check(CLI::IsMember({"area-ratio", "covered-area", "uniform"}))
       ->capture_default_str();
   sub->add_option("--features", o->features,
-                  "Skeleton to preserve: auto (edges sharper than --feature-angle), none (only "
-                  "the boundary), or a skeleton JSON file (see README)")
+                  "Skeleton to preserve: auto (edges sharper than --feature-angle), snap "
+                  "(threshold-free feature snapping after a features-off start), none (only the "
+                  "boundary), or a skeleton JSON file (see README)")
       ->capture_default_str();
   sub->add_option("--feature-angle", o->feature_angle,
                   "Dihedral angle (degrees) above which an edge is a feature, for --features auto")

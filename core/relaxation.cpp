@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 #include "core/bone_slide.h"
 #include "core/skeleton.h"
@@ -246,18 +247,18 @@ bool measure_ring(const RemeshContext& ctx, const LocalParam& param, const RingI
 
 }  // namespace
 
-RelaxOutcome relax_vertex(RemeshContext& ctx, VertexHandle v) {
-  if (ctx.mesh.status(v).deleted() || ctx.mesh.is_isolated(v)) return RelaxOutcome::Unmoved;
-  const SkeletonRole role = ctx.skeleton ? ctx.skeleton->role(v) : SkeletonRole::Free;
-  if (role == SkeletonRole::Corner) return RelaxOutcome::Unmoved;
-  // Without a skeleton nothing tells a boundary vertex where D's boundary goes: keep it.
-  if (!ctx.skeleton && ctx.mesh.is_boundary(v)) return RelaxOutcome::Unmoved;
+namespace {
+using MoveFinder = std::function<std::optional<Candidate>(const LocalParam&, const RingInParam&)>;
+
+// The frame of every move: v's cached local map (grown once if the moved 1-ring leaves it), the
+// 1-ring in the plane, the move `find` proposes, C(Delta) of the moved ring, and the move itself
+// through Dynamic.
+RelaxOutcome move_with(RemeshContext& ctx, VertexHandle v, const MoveFinder& find) {
   const std::vector<int> start = faces_containing(ctx.domain, ctx.link_of(v));
   const std::vector<int> required = required_faces(ctx, v, start);
   std::vector<LinkPoint> points;
   for (auto n : ctx.mesh.vv_range(v)) points.push_back(ctx.link_of(n));
 
-  // Two attempts: if the moved 1-ring reaches beyond the cached local domain, grow it once.
   for (int attempt = 0; attempt < 2; ++attempt) {
     const auto misses_before = ctx.cache.stats().misses;
     const LocalParam* param =
@@ -273,8 +274,7 @@ RelaxOutcome relax_vertex(RemeshContext& ctx, VertexHandle v) {
       ++ctx.counts.skipped_vertices;
       return RelaxOutcome::Skipped;
     }
-    auto move = role == SkeletonRole::Bone ? find_bone_move(ctx, *param, v, ring)
-                                           : find_free_move(ctx, *param, v, ring);
+    auto move = find(*param, ring);
     if (!move) {
       ++ctx.counts.vetoed_moves;
       return RelaxOutcome::Vetoed;
@@ -295,6 +295,30 @@ RelaxOutcome relax_vertex(RemeshContext& ctx, VertexHandle v) {
   }
   ++ctx.counts.skipped_vertices;
   return RelaxOutcome::Skipped;
+}
+}  // namespace
+
+RelaxOutcome relax_vertex(RemeshContext& ctx, VertexHandle v) {
+  if (ctx.mesh.status(v).deleted() || ctx.mesh.is_isolated(v)) return RelaxOutcome::Unmoved;
+  const SkeletonRole role = ctx.skeleton ? ctx.skeleton->role(v) : SkeletonRole::Free;
+  if (role == SkeletonRole::Corner) return RelaxOutcome::Unmoved;
+  // Without a skeleton nothing tells a boundary vertex where D's boundary goes: keep it.
+  if (!ctx.skeleton && ctx.mesh.is_boundary(v)) return RelaxOutcome::Unmoved;
+  return move_with(ctx, v, [&](const LocalParam& param, const RingInParam& ring) {
+    return role == SkeletonRole::Bone ? find_bone_move(ctx, param, v, ring)
+                                      : find_free_move(ctx, param, v, ring);
+  });
+}
+
+RelaxOutcome move_vertex(RemeshContext& ctx, VertexHandle v, const MoveChooser& choose) {
+  if (ctx.mesh.status(v).deleted() || ctx.mesh.is_isolated(v)) return RelaxOutcome::Unmoved;
+  return move_with(ctx, v, [&](const LocalParam& param, const RingInParam& ring) {
+    std::optional<Candidate> out;
+    auto lp = choose(RingView{param, ring.p, ring.neighbors, ring.neighbor_uv});
+    if (!lp) return out;
+    if (auto q = param.map(ctx.domain, *lp)) out = accept(ctx, v, ring, *lp, *q);
+    return out;
+  });
 }
 
 }  // namespace dynremesh

@@ -1,6 +1,10 @@
 #pragma once
 // Vertex relaxation (thesis 3.1): the weighted 2D umbrella operator, evaluated in the vertex's
 // local parameterization and lifted back to D through the link.
+#include <functional>
+#include <optional>
+#include <vector>
+
 #include "core/remesh_context.h"
 
 namespace dynremesh {
@@ -12,5 +16,19 @@ enum class RelaxOutcome { Moved, Unmoved, Vetoed, Skipped };
 // halved up to params.max_step_halvings times, then v keeps its place (Vetoed). Skipped: no
 // valid local parameterization this time. Boundary vertices slide along D's boundary only.
 RelaxOutcome relax_vertex(RemeshContext& ctx, VertexHandle v);
+
+// v's 1-ring as a move chooser sees it: v's local map, v and its neighbours in the plane.
+struct RingView {
+  const LocalParam& param;
+  Vec2 p;
+  const std::vector<VertexHandle>& neighbors;
+  const std::vector<Vec2>& neighbor_uv;
+};
+using MoveChooser = std::function<std::optional<LinkPoint>(const RingView&)>;
+
+// A move chosen by the caller (feature snapping): `choose` returns the link point to move to,
+// or nullopt. The move is checked like a relaxation move (kernel of the 1-ring, fold test), keeps
+// C(Delta) up to date and goes through Dynamic (so the skeleton's vetoes apply).
+RelaxOutcome move_vertex(RemeshContext& ctx, VertexHandle v, const MoveChooser& choose);
 
 }  // namespace dynremesh

@@ -10,6 +10,7 @@
 #include "core/coverage.h"
 #include "core/domain.h"
 #include "core/dynamic.h"
+#include "core/feature_snapping.h"
 #include "core/link_upkeep.h"
 #include "core/param_cache.h"
 #include "core/relaxation.h"
@@ -66,6 +67,8 @@ class Remesher {
   // takes effect only where M has (snapping would put them there). Throws InputError naming a
   // pair that is not an edge of D or an index out of range; nothing is changed then.
   void edit_skeleton(const SkeletonSpec& add, const SkeletonSpec& remove);
+  // Threshold-free feature snapping (feature_snapping.h) on the current M; seeds the skeleton.
+  SnapReport snap_features(const SnapOptions& options = {});
   Hub& hub() { return hub_; }  // register further clients (skeleton, delta recorder, ...)
   Dynamic& dynamic() { return dynamic_; }
   std::size_t num_vertices() const;

@@ -351,3 +351,31 @@ TEST(FeatureFidelity, FeaturesOffMissesCreasesFeaturesOnKeepsThem) {
   EXPECT_EQ(q_on.feature_fidelity->missed, 0u);
   EXPECT_GT(q_on.feature_fidelity->samples, 1000u);  // 12 unit edges every 1/1000 of sqrt(3)
 }
+
+TEST(FeatureSnapping, RecoversCubeCreasesFromAFeaturesOffRemesh) {
+  const Mesh cube = test::cube(10);
+  RemeshParams p = feature_params(cube, 1.3);
+  p.skeleton = {};  // features off: the remesh cuts the cube's edges
+  Remesher r(cube, p);
+  for (int i = 0; i < 3; ++i) r.step();
+  QualityOptions qo;
+  qo.feature_angle = 40;
+  const double before = quality(cube, r.result(), std::nullopt, qo).feature_fidelity->percent_missed;
+  const SnapReport report = r.snap_features();
+  test::expect_link_valid(r, "after snapping");
+  test::expect_manifold(r.mesh(), "after snapping");
+  const QualityReport after = quality(cube, r.result(), std::nullopt, qo);
+  EXPECT_GT(before, 90.0);
+  EXPECT_LT(after.feature_fidelity->percent_missed, 40.0);  // measured: 19.6 %
+  EXPECT_GT(report.snapped_to_edge, 40u);
+  EXPECT_GE(report.snapped_to_corner, 4u);
+  EXPECT_GT(r.skeleton().num_bone_edges(), 0u);
+  EXPECT_EQ(after.fold_overs, 0u);
+  EXPECT_TRUE(after.topology_matches);
+  // The seeded skeleton holds under further remeshing: M's corners stay put.
+  std::vector<std::pair<VertexHandle, Vec3>> corners;
+  for (auto v : r.mesh().vertices())
+    if (r.skeleton().role(v) == SkeletonRole::Corner) corners.emplace_back(v, r.mesh().point(v));
+  r.step();
+  for (const auto& [v, at] : corners) EXPECT_EQ(r.mesh().point(v), at);
+}
