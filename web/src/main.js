@@ -1,0 +1,331 @@
+// The page: upload or pick a mesh, open a session, follow it live (Attach) and steer it.
+import { toBinary } from "@bufbuild/protobuf";
+import { createClient } from "@connectrpc/connect";
+import { createConnectTransport } from "@connectrpc/connect-web";
+import {
+  FrameSchema,
+  Frame_Kind,
+  Remesh,
+  SessionState,
+  SnapshotFormat,
+} from "../gen/dynremesh/v1/remesh_pb.js";
+import { decodeDisplacements, decodeMeshWithIds, initDraco } from "./draco.js";
+import { plainWords } from "./errors.js";
+import { Plot } from "./plots.js";
+import { Replica } from "./replica.js";
+import { createSession } from "./upload.js";
+import { MeshView } from "./view.js";
+
+const $ = (id) => document.getElementById(id);
+const client = createClient(Remesh, createConnectTransport({ baseUrl: location.origin, useBinaryFormat: true }));
+const view = new MeshView($("view"));
+const FORMATS = ["obj", "off", "ply", "stl"];
+const STATE_NAMES = {
+  [SessionState.PAUSED]: "paused",
+  [SessionState.RUNNING]: "running",
+  [SessionState.FINISHED]: "finished",
+  [SessionState.CANCELLED]: "cancelled",
+  [SessionState.FAILED]: "failed",
+  [SessionState.CLOSED]: "closed",
+};
+
+const plots = {
+  faces: new Plot($("plotFaces"), { label: "faces", format: (v) => String(Math.round(v)) }),
+  minAngle: new Plot($("plotMinAngle"), { label: "min angle °", colour: "#f0b35b" }),
+  meanQ: new Plot($("plotMeanQ"), { label: "mean Q", format: (v) => v.toFixed(3), colour: "#7bd88f" }),
+  valence: new Plot($("plotValence"), { label: "valence 6 %", format: (v) => v.toFixed(1), colour: "#c792ea" }),
+  bytes: new Plot($("plotBytes"), { label: "kB / frame", format: (v) => v.toFixed(1), colour: "#ff9e80" }),
+};
+
+// Everything about the current session; replaced on every Start.
+let current = null;
+
+function setError(id, e) {
+  $(id).textContent = e ? plainWords(e) : "";
+}
+
+function show(id, text) {
+  $(id).textContent = text;
+}
+
+function formatOf(name) {
+  const ext = name.toLowerCase().split(".").pop();
+  return FORMATS.includes(ext) ? ext : null;
+}
+
+async function loadSamples() {
+  try {
+    const list = await (await fetch("/samples")).json();
+    for (const s of list) {
+      const o = document.createElement("option");
+      o.value = s.name;
+      o.textContent = `${s.name} (${(s.size / 1024).toFixed(0)} kB)`;
+      $("source").append(o);
+    }
+    if (list.length && !$("file").files.length) $("source").value = list[0].name;
+  } catch {
+    /* no samples offered */
+  }
+}
+
+// The bytes to upload and their name: the chosen file, or a sample fetched from the gateway.
+async function chosenMesh() {
+  const source = $("source").value;
+  if (source === "file") {
+    const f = $("file").files[0];
+    if (!f) throw new Error("Choose a mesh file first (OBJ, OFF, PLY or STL), or pick a sample.");
+    return { name: f.name, body: f };
+  }
+  const r = await fetch(`/samples/${encodeURIComponent(source)}`);
+  if (!r.ok) throw new Error(`The sample ${source} could not be loaded (HTTP ${r.status}).`);
+  return { name: source, body: await r.blob() };
+}
+
+function enableSessionControls(on) {
+  for (const id of ["pause", "resume", "step", "downloadObj", "downloadPly"]) $(id).disabled = !on;
+}
+
+function resetStats() {
+  for (const p of Object.values(plots)) p.clear();
+  for (const id of ["faces", "vertices", "frameRate", "bytesPerFrame", "band"]) show(id, "–");
+  show("frames", "0");
+  show("iteration", "–");
+  show("seqInfo", "");
+}
+
+async function closeCurrent() {
+  if (!current) return;
+  const s = current;
+  current = null;
+  s.abort.abort();
+  try {
+    await client.closeSession({ session: s.ref, seq: ++s.seq });
+  } catch {
+    /* already gone */
+  }
+}
+
+async function start() {
+  for (const id of ["uploadError", "targetError", "runError", "downloadError", "streamError"]) setError(id, null);
+  let mesh;
+  try {
+    mesh = await chosenMesh();
+  } catch (e) {
+    $("uploadError").textContent = e.message;
+    return;
+  }
+  const format = formatOf(mesh.name);
+  if (!format) {
+    $("uploadError").textContent = `${mesh.name}: not a mesh file this server reads (use .obj, .off, .ply or .stl).`;
+    return;
+  }
+  await closeCurrent();
+  enableSessionControls(false);
+  resetStats();
+  $("start").disabled = true;
+  $("uploadProgress").value = 0;
+  show("uploadStatus", `uploading ${mesh.name} (${(mesh.body.size / 1024).toFixed(0)} kB)…`);
+  const rel = Number($("target").value);
+  try {
+    const resp = await createSession(
+      mesh.body,
+      {
+        format,
+        name: mesh.name,
+        iterations: Number($("iterations").value) || 0,
+        targets: { choice: { case: "targetEdgeRel", value: rel } },
+      },
+      (f) => ($("uploadProgress").value = f),
+    );
+    $("uploadProgress").value = 1;
+    show("uploadStatus", `${mesh.name}: ${resp.numVertices} vertices, ${resp.numFaces} faces; cap ${resp.iterations} iterations`);
+    current = {
+      ref: { sessionId: resp.sessionId, token: resp.token },
+      name: mesh.name.replace(/\.[^.]*$/, ""),
+      cap: resp.iterations,
+      seq: 0n,
+      sentSeq: 0n,
+      state: SessionState.PAUSED,
+      iteration: 0,
+      frames: 0,
+      frameTimes: [],
+      bytes: [],
+      replica: new Replica({ decodeMeshWithIds, decodeDisplacements }),
+      abort: new AbortController(),
+    };
+    enableSessionControls(true);
+    follow(current);
+    if ($("autorun").checked) await edit("resume", {}, "runError");
+  } catch (e) {
+    show("uploadStatus", "");
+    setError("uploadError", e);
+  } finally {
+    $("start").disabled = false;
+  }
+}
+
+// The Attach stream: every frame is applied to the replica by stable id, then drawn.
+async function follow(s) {
+  try {
+    for await (const frame of client.attach({ session: s.ref }, { signal: s.abort.signal })) {
+      if (s !== current) return;
+      onFrame(s, frame);
+    }
+    show("state", "stream ended");
+  } catch (e) {
+    if (s === current && !s.abort.signal.aborted) setError("streamError", e);
+  }
+}
+
+function onFrame(s, frame) {
+  s.state = frame.state;
+  s.iteration = frame.iteration;
+  show("state", STATE_NAMES[frame.state] ?? "?");
+  show("iteration", `${frame.iteration} / ${frame.iterationsCap}${frame.converged ? " (converged)" : ""}`);
+  if (frame.message) $("streamError").textContent = frame.message;
+  showSeq(s, frame.lastAppliedSeq);
+  if (frame.kind === Frame_Kind.HEARTBEAT) return;
+  const size = toBinary(FrameSchema, frame).length;
+  try {
+    s.replica.apply(frame);
+  } catch (e) {
+    $("streamError").textContent = `The page could not apply frame ${frame.frameNumber}: ${e.message}`;
+    s.abort.abort();
+    return;
+  }
+  if (frame.kind === Frame_Kind.KEYFRAME) view.frame(s.replica.quant);
+  view.update(s.replica);
+  s.frames += 1;
+  const now = performance.now();
+  s.frameTimes.push(now);
+  while (s.frameTimes.length > 1 && now - s.frameTimes[0] > 5000) s.frameTimes.shift();
+  s.bytes.push(size);
+  if (s.bytes.length > 20) s.bytes.shift();
+  const span = (now - s.frameTimes[0]) / 1000;
+  show("frames", String(s.frames));
+  show("faces", String(s.replica.numFaces));
+  show("vertices", String(s.replica.numVertices));
+  show("frameRate", span > 0 ? ((s.frameTimes.length - 1) / span).toFixed(1) : "–");
+  show("bytesPerFrame", `${(size / 1024).toFixed(1)} kB (mean ${(s.bytes.reduce((a, b) => a + b, 0) / s.bytes.length / 1024).toFixed(1)})`);
+  show("band", `${frame.epsMin.toPrecision(3)} – ${frame.epsMax.toPrecision(3)}`);
+  plots.faces.add(frame.iteration, frame.numFaces);
+  plots.bytes.add(frame.iteration, size / 1024);
+  if (frame.quality && frame.iteration > 0) {
+    plots.minAngle.add(frame.iteration, frame.quality.minAngle);
+    plots.meanQ.add(frame.iteration, frame.quality.meanQuality);
+    plots.valence.add(frame.iteration, frame.quality.percentValence6);
+  }
+}
+
+function showSeq(s, applied) {
+  s.appliedSeq = applied;
+  show("seqInfo", s.sentSeq > 0n ? `edit #${s.sentSeq} sent, #${applied} applied` : "");
+}
+
+// One sequence-numbered edit; errors appear next to the control that caused them.
+async function edit(method, fields, errorId) {
+  const s = current;
+  if (!s) return null;
+  setError(errorId, null);
+  const seq = ++s.seq;
+  try {
+    const r = await client[method]({ session: s.ref, seq, ...fields });
+    s.sentSeq = seq;
+    s.state = r.state;
+    showSeq(s, s.appliedSeq ?? 0n);
+    return r;
+  } catch (e) {
+    setError(errorId, e);
+    return null;
+  }
+}
+
+// The slider: SetTargets at most every 150 ms while dragging, and once more where it stops.
+let targetTimer = null;
+let targetSent = null;
+function targetChanged(final) {
+  const rel = Number($("target").value);
+  show("targetLabel", `${rel.toFixed(2)} × mean input edge`);
+  if (!current) return;
+  if (targetTimer && !final) return;
+  clearTimeout(targetTimer);
+  targetTimer = setTimeout(async () => {
+    targetTimer = null;
+    if (targetSent === rel) return;
+    targetSent = rel;
+    const r = await edit("setTargets", { targets: { choice: { case: "targetEdgeRel", value: rel } } }, "targetError");
+    // A session that stopped because it converged runs again towards the new targets.
+    if (r && r.state === SessionState.FINISHED && r.iteration < current.cap) await edit("resume", {}, "targetError");
+  }, final ? 0 : 150);
+}
+
+async function download(format, ext) {
+  const s = current;
+  if (!s) return;
+  setError("downloadError", null);
+  try {
+    const snap = await client.getSnapshot({ session: s.ref, format });
+    const a = document.createElement("a");
+    a.href = URL.createObjectURL(new Blob([snap.data], { type: "application/octet-stream" }));
+    a.download = `${s.name}-remeshed-it${snap.iteration}.${ext}`;
+    document.body.append(a);
+    a.click();
+    a.remove();
+    setTimeout(() => URL.revokeObjectURL(a.href), 10000);
+  } catch (e) {
+    setError("downloadError", e);
+  }
+}
+
+function legend() {
+  const m = $("colour").value;
+  const sw = (c, t) => `<span class="swatch" style="background:${c}"></span>${t}`;
+  $("legend").innerHTML =
+    m === "quality" ? sw("#d92626", "Q 0") + sw("#d9d926", "0.5") + sw("#26d926", "1")
+      : m === "valence" ? sw("#3366d9", "−2") + sw("#59a6f2", "−1") + sw("#4dbf59", "regular") + sw("#f2bf33", "+1") + sw("#e65926", "+2")
+        : "";
+}
+
+$("start").addEventListener("click", start);
+$("file").addEventListener("change", () => {
+  if ($("file").files.length) $("source").value = "file";
+});
+$("target").addEventListener("input", () => targetChanged(false));
+$("target").addEventListener("change", () => targetChanged(true));
+$("pause").addEventListener("click", () => edit("pause", {}, "runError"));
+$("resume").addEventListener("click", () => edit("resume", {}, "runError"));
+$("step").addEventListener("click", () => edit("step", { count: 1 }, "runError"));
+$("downloadObj").addEventListener("click", () => download(SnapshotFormat.OBJ, "obj"));
+$("downloadPly").addEventListener("click", () => download(SnapshotFormat.PLY, "ply"));
+$("wire").addEventListener("change", () => view.setWireframe($("wire").checked));
+$("colour").addEventListener("change", () => {
+  view.setColourMode($("colour").value);
+  legend();
+});
+window.addEventListener("beforeunload", () => current && current.abort.abort());
+
+// Rendered frames per second, once a second.
+let lastCount = 0;
+let lastTime = performance.now();
+setInterval(() => {
+  const now = performance.now();
+  const rate = ((view.renderCount - lastCount) * 1000) / (now - lastTime);
+  lastCount = view.renderCount;
+  lastTime = now;
+  show("renderRate", rate.toFixed(0));
+  window.dynremesh.renderRate = rate;
+}, 1000);
+
+// For the browser tests and the curious: the session and the replica.
+window.dynremesh = {
+  ready: false,
+  renderRate: 0,
+  session: () => current && { ...current.ref, cap: current.cap, frames: current.frames, state: current.state },
+  replica: () => current?.replica,
+  renderCount: () => view.renderCount,
+};
+
+legend();
+await Promise.all([initDraco(), loadSamples()]);
+window.dynremesh.ready = true;
+document.body.dataset.ready = "1";

@@ -1,0 +1,215 @@
+// The three.js view of a Replica: one non-indexed triangle buffer (three corners per live face)
+// that is rewritten in place after every frame, flat shading from screen-space derivatives, and
+// the wireframe drawn in the same pass from barycentric coordinates, so a 100k-face mesh is one
+// draw call. Colours: plain, triangle quality Q, or vertex valence.
+import * as THREE from "three";
+import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
+
+const vertexShader = /* glsl */ `
+  attribute vec3 color;
+  attribute vec3 bary;
+  varying vec3 vColor;
+  varying vec3 vBary;
+  varying vec3 vView;
+  void main() {
+    vec4 mv = modelViewMatrix * vec4(position, 1.0);
+    vView = mv.xyz;
+    vColor = color;
+    vBary = bary;
+    gl_Position = projectionMatrix * mv;
+  }`;
+
+const fragmentShader = /* glsl */ `
+  uniform float wire;
+  varying vec3 vColor;
+  varying vec3 vBary;
+  varying vec3 vView;
+  void main() {
+    vec3 n = normalize(cross(dFdx(vView), dFdy(vView)));
+    if (n.z < 0.0) n = -n;  // both sides lit (open meshes)
+    vec3 l = normalize(vec3(0.35, 0.55, 1.0));
+    float shade = 0.22 + 0.78 * max(dot(n, l), 0.0);
+    vec3 c = vColor * shade;
+    if (wire > 0.5) {
+      vec3 w = fwidth(vBary);
+      vec3 a = smoothstep(vec3(0.0), w * 1.1, vBary);
+      c = mix(vec3(0.08, 0.09, 0.12), c, min(min(a.x, a.y), a.z));
+    }
+    gl_FragColor = vec4(c, 1.0);
+  }`;
+
+const BASE = [0.72, 0.74, 0.78];
+
+// Q = (6/sqrt 3) A / (s h): 1 for an equilateral triangle, 0 for a degenerate one.
+function triangleQuality(p, a, b, c) {
+  const ux = p[b] - p[a], uy = p[b + 1] - p[a + 1], uz = p[b + 2] - p[a + 2];
+  const vx = p[c] - p[a], vy = p[c + 1] - p[a + 1], vz = p[c + 2] - p[a + 2];
+  const wx = p[c] - p[b], wy = p[c + 1] - p[b + 1], wz = p[c + 2] - p[b + 2];
+  const cx = uy * vz - uz * vy, cy = uz * vx - ux * vz, cz = ux * vy - uy * vx;
+  const area = 0.5 * Math.sqrt(cx * cx + cy * cy + cz * cz);
+  const la = Math.sqrt(ux * ux + uy * uy + uz * uz);
+  const lb = Math.sqrt(vx * vx + vy * vy + vz * vz);
+  const lc = Math.sqrt(wx * wx + wy * wy + wz * wz);
+  const s = 0.5 * (la + lb + lc);
+  const h = Math.max(la, lb, lc);
+  return s > 0 && h > 0 ? (6 / Math.sqrt(3)) * area / (s * h) : 0;
+}
+
+// Red (0) through yellow to green (1).
+function ramp(t, out, o) {
+  t = Math.min(1, Math.max(0, t));
+  out[o] = t < 0.5 ? 0.85 : 0.85 - (t - 0.5) * 1.3;
+  out[o + 1] = t < 0.5 ? 0.15 + t * 1.4 : 0.85;
+  out[o + 2] = 0.15;
+}
+
+// Deviation from the regular valence (6 inside, 4 on the boundary).
+const VALENCE_COLOURS = {
+  "-3": [0.45, 0.1, 0.55], "-2": [0.2, 0.25, 0.85], "-1": [0.35, 0.65, 0.95], "0": [0.3, 0.75, 0.35],
+  "1": [0.95, 0.75, 0.2], "2": [0.9, 0.35, 0.15], "3": [0.7, 0.05, 0.1],
+};
+
+// Valence of every vertex id and whether it is on the boundary (a directed edge without its twin).
+function valences(r) {
+  const faceCount = new Uint32Array(r.vertexBound);
+  const directed = new Set();
+  const key = (a, b) => a * 4294967296 + b;
+  for (const f of r.liveFaces()) {
+    const a = r.faces[3 * f], b = r.faces[3 * f + 1], c = r.faces[3 * f + 2];
+    ++faceCount[a]; ++faceCount[b]; ++faceCount[c];
+    directed.add(key(a, b)); directed.add(key(b, c)); directed.add(key(c, a));
+  }
+  const boundary = new Uint8Array(r.vertexBound);
+  for (const k of directed) {
+    const a = Math.floor(k / 4294967296), b = k % 4294967296;
+    if (!directed.has(key(b, a))) boundary[a] = boundary[b] = 1;
+  }
+  // A boundary vertex has one more edge than faces.
+  const valence = new Uint32Array(r.vertexBound);
+  for (let v = 0; v < r.vertexBound; ++v) valence[v] = faceCount[v] + boundary[v];
+  return { valence, boundary };
+}
+
+export class MeshView {
+  constructor(canvas) {
+    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: false });
+    this.renderer.setPixelRatio(1);
+    this.renderer.setClearColor(0x1b1e24);
+    this.scene = new THREE.Scene();
+    this.camera = new THREE.PerspectiveCamera(35, 1, 0.01, 100);
+    this.controls = new OrbitControls(this.camera, canvas);
+    this.material = new THREE.ShaderMaterial({
+      vertexShader, fragmentShader, uniforms: { wire: { value: 1 } }, side: THREE.DoubleSide,
+    });
+    this.geometry = null;
+    this.mesh = null;
+    this.capacity = 0;
+    this.colourMode = "plain";
+    this.positionsScratch = null;
+    this.replica = null;
+    this.renderCount = 0;
+    this.resize();
+    new ResizeObserver(() => this.resize()).observe(canvas);
+    const loop = () => {
+      this.controls.update();
+      this.renderer.render(this.scene, this.camera);
+      ++this.renderCount;
+      requestAnimationFrame(loop);
+    };
+    requestAnimationFrame(loop);
+  }
+
+  resize() {
+    const c = this.renderer.domElement;
+    const w = c.clientWidth || 800, h = c.clientHeight || 600;
+    this.renderer.setSize(w, h, false);
+    this.camera.aspect = w / h;
+    this.camera.updateProjectionMatrix();
+  }
+
+  setWireframe(on) {
+    this.material.uniforms.wire.value = on ? 1 : 0;
+  }
+
+  setColourMode(mode) {
+    this.colourMode = mode;
+    if (this.replica) this.update(this.replica);
+  }
+
+  // Looks at the session's quantization box.
+  frame(quant) {
+    const h = quant.range / 2;
+    const centre = new THREE.Vector3(quant.origin[0] + h, quant.origin[1] + h, quant.origin[2] + h);
+    const dist = (h * 0.8) / Math.tan((this.camera.fov * Math.PI) / 360);
+    this.camera.near = dist / 100;
+    this.camera.far = dist * 10;
+    this.camera.position.copy(centre).add(new THREE.Vector3(0.45, 0.35, 1).normalize().multiplyScalar(dist * 1.2));
+    this.camera.updateProjectionMatrix();
+    this.controls.target.copy(centre);
+    this.controls.update();
+  }
+
+  ensureCapacity(faces) {
+    if (faces <= this.capacity) return;
+    const cap = Math.max(1024, Math.ceil(faces * 1.5));
+    if (this.mesh) {
+      this.scene.remove(this.mesh);
+      this.geometry.dispose();
+    }
+    const g = new THREE.BufferGeometry();
+    const pos = new THREE.BufferAttribute(new Float32Array(9 * cap), 3);
+    const col = new THREE.BufferAttribute(new Float32Array(9 * cap), 3);
+    pos.setUsage(THREE.DynamicDrawUsage);
+    col.setUsage(THREE.DynamicDrawUsage);
+    const bary = new Uint8Array(9 * cap);
+    for (let i = 0; i < 9 * cap; i += 9) bary[i] = bary[i + 4] = bary[i + 8] = 1;
+    g.setAttribute("position", pos);
+    g.setAttribute("color", col);
+    g.setAttribute("bary", new THREE.BufferAttribute(bary, 3, true));
+    // The box never changes within a session; no per-frame bounds computation.
+    g.boundingSphere = new THREE.Sphere(new THREE.Vector3(), Infinity);
+    this.geometry = g;
+    this.mesh = new THREE.Mesh(g, this.material);
+    this.mesh.frustumCulled = false;
+    this.scene.add(this.mesh);
+    this.capacity = cap;
+  }
+
+  // Rewrites the triangle buffer from the replica (after every applied frame).
+  update(r) {
+    this.replica = r;
+    this.ensureCapacity(r.numFaces);
+    const p = (this.positionsScratch = r.positions(this.positionsScratch));
+    const pos = this.geometry.attributes.position.array;
+    const col = this.geometry.attributes.color.array;
+    const val = this.colourMode === "valence" ? valences(r) : null;
+    let o = 0;
+    for (const f of r.liveFaces()) {
+      const a = 3 * r.faces[3 * f], b = 3 * r.faces[3 * f + 1], c = 3 * r.faces[3 * f + 2];
+      pos[o] = p[a]; pos[o + 1] = p[a + 1]; pos[o + 2] = p[a + 2];
+      pos[o + 3] = p[b]; pos[o + 4] = p[b + 1]; pos[o + 5] = p[b + 2];
+      pos[o + 6] = p[c]; pos[o + 7] = p[c + 1]; pos[o + 8] = p[c + 2];
+      if (this.colourMode === "quality") {
+        ramp(triangleQuality(p, a, b, c), col, o);
+        col[o + 3] = col[o + 6] = col[o]; col[o + 4] = col[o + 7] = col[o + 1]; col[o + 5] = col[o + 8] = col[o + 2];
+      } else if (val) {
+        for (let k = 0; k < 3; ++k) {
+          const v = r.faces[3 * f + k];
+          const dev = Math.max(-3, Math.min(3, val.valence[v] - (val.boundary[v] ? 4 : 6)));
+          const c3 = VALENCE_COLOURS[dev];
+          col[o + 3 * k] = c3[0]; col[o + 3 * k + 1] = c3[1]; col[o + 3 * k + 2] = c3[2];
+        }
+      } else {
+        for (let k = 0; k < 9; k += 3) { col[o + k] = BASE[0]; col[o + k + 1] = BASE[1]; col[o + k + 2] = BASE[2]; }
+      }
+      o += 9;
+    }
+    for (const name of ["position", "color"]) {
+      const attr = this.geometry.attributes[name];
+      attr.clearUpdateRanges();
+      attr.addUpdateRange(0, o);
+      attr.needsUpdate = true;
+    }
+    this.geometry.setDrawRange(0, o / 3);
+  }
+}

@@ -1,0 +1,270 @@
+// End-to-end test of the page in Debian's Chromium (Playwright), against a running
+// dynremesh-server + gateway (scripts/test-web starts both):
+//   WEB_URL=http://127.0.0.1:PORT/ SERVER_ADDRESS=127.0.0.1:PORT MESH_DIR=../shared/meshes \
+//   OUT_DIR=out/web node test/browser.test.js
+// Screenshots go to OUT_DIR. Every wait has a timeout; the process exits 1 on the first failure.
+import { chromium } from "playwright-core";
+import { mkdtempSync, mkdirSync, readFileSync, rmSync } from "node:fs";
+import { tmpdir } from "node:os";
+import { join } from "node:path";
+import assert from "node:assert/strict";
+import { Remesh, SnapshotFormat } from "../gen/dynremesh/v1/remesh_pb.js";
+import { Upstream } from "../gateway/upstream.js";
+import { canonicalFaces, comparePositions, parseObj } from "./obj.js";
+
+const url = process.env.WEB_URL;
+const serverAddress = process.env.SERVER_ADDRESS;
+const meshDir = process.env.MESH_DIR ?? "../shared/meshes";
+const outDir = process.env.OUT_DIR ?? "out/web";
+if (!url || !serverAddress) {
+  console.error("browser.test: set WEB_URL and SERVER_ADDRESS");
+  process.exit(2);
+}
+mkdirSync(outDir, { recursive: true });
+
+const FLAGS = [
+  "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+  "--disable-background-networking", "--disable-component-update", "--disable-sync",
+];
+const userDataDir = mkdtempSync(join(tmpdir(), "dynremesh-chromium-"));
+const upstream = new Upstream(serverAddress, Remesh);
+let context, page;
+let failures = 0;
+const results = [];
+
+async function check(name, fn) {
+  const t0 = Date.now();
+  try {
+    await fn();
+    results.push(`ok   ${name} (${((Date.now() - t0) / 1000).toFixed(1)} s)`);
+    console.log(results.at(-1));
+  } catch (e) {
+    ++failures;
+    results.push(`FAIL ${name}: ${e.message}`);
+    console.log(results.at(-1));
+    await shot(`fail-${name.replace(/\W+/g, "-")}`).catch(() => {});
+    throw e;
+  }
+}
+
+const shot = (name) => page.screenshot({ path: join(outDir, `${name}.png`) });
+const text = (id) => page.locator(`#${id}`).textContent();
+const num = async (id) => Number(await text(id));
+
+async function waitFor(what, predicate, timeoutMs = 60000) {
+  const end = Date.now() + timeoutMs;
+  for (;;) {
+    const v = await predicate();
+    if (v) return v;
+    if (Date.now() > end) throw new Error(`timed out after ${timeoutMs / 1000} s waiting for ${what}`);
+    await page.waitForTimeout(200);
+  }
+}
+
+// Frames stop arriving: the counter has not moved for `quietMs`.
+async function waitQuiet(quietMs = 1500, timeoutMs = 60000) {
+  let last = await num("frames");
+  let since = Date.now();
+  await waitFor("the frame counter to settle", async () => {
+    const now = await num("frames");
+    if (now !== last) {
+      last = now;
+      since = Date.now();
+    }
+    return Date.now() - since >= quietMs;
+  }, timeoutMs);
+  return last;
+}
+
+async function session() {
+  return page.evaluate(() => window.dynremesh.session());
+}
+
+async function snapshot(format) {
+  const s = await session();
+  return upstream.unary(Remesh.method.getSnapshot, { session: { sessionId: s.sessionId, token: s.token }, format });
+}
+
+async function startWith(file, { rel = 1, cap = 400 } = {}) {
+  await page.setInputFiles("#file", file);
+  await page.fill("#iterations", String(cap));
+  await page.$eval("#target", (el, v) => {
+    el.value = String(v);
+    el.dispatchEvent(new Event("input"));
+  }, rel);
+  await page.click("#start");
+}
+
+async function setSlider(v) {
+  await page.$eval("#target", (el, value) => {
+    el.value = String(value);
+    el.dispatchEvent(new Event("input"));
+    el.dispatchEvent(new Event("change"));
+  }, v);
+}
+
+async function pauseAndSettle() {
+  await page.click("#pause");
+  await waitFor("state paused", async () => (await text("state")) === "paused");
+  return waitQuiet();
+}
+
+async function main() {
+  context = await chromium.launchPersistentContext(userDataDir, {
+    executablePath: "/usr/bin/chromium",
+    headless: true,
+    args: FLAGS,
+    viewport: { width: 1400, height: 850 },
+    acceptDownloads: true,
+  });
+  page = context.pages()[0] ?? (await context.newPage());
+  page.on("pageerror", (e) => console.log(`page error: ${e.message}`));
+  page.on("console", (m) => m.type() === "error" && console.log(`page console: ${m.text()}`));
+
+  await check("page loads and Draco initialises", async () => {
+    await page.goto(url);
+    await page.waitForSelector("body[data-ready='1']", { timeout: 30000 });
+    assert.ok((await page.locator("#source option").count()) > 1, "the gateway offers samples");
+  });
+
+  await check("a broken upload shows the server's refusal next to the upload control", async () => {
+    await page.setInputFiles("#file", { name: "broken.off", mimeType: "text/plain", buffer: Buffer.from("OFF\n3 1 0\n0 0 0\n1 0 0\n") });
+    await page.click("#start");
+    const msg = await waitFor("an upload error", async () => (await text("uploadError")).trim());
+    assert.match(msg, /refused/i);
+    assert.match(msg, /broken\.off/);
+    await shot("00-upload-error");
+  });
+
+  const fandisk = join(meshDir, "fandisk.obj");
+  await check("upload fandisk.obj: progress reaches 100 %, frames arrive", async () => {
+    await startWith(fandisk, { rel: 1, cap: 400 });
+    await waitFor("upload progress 1", async () => (await page.$eval("#uploadProgress", (e) => e.value)) === 1);
+    assert.equal((await text("uploadError")).trim(), "");
+    await waitFor("5 frames", async () => (await num("frames")) >= 5);
+    const first = await num("frames");
+    await waitFor("the frame counter to rise", async () => (await num("frames")) > first + 2);
+    await shot("01-fandisk-streaming");
+  });
+
+  await check("paused: the face count shown equals the server's, the replica matches GetSnapshot", async () => {
+    await pauseAndSettle();
+    const shown = await num("faces");
+    const snap = await snapshot(SnapshotFormat.OBJ);
+    assert.equal(shown, snap.numFaces, "faces shown vs GetSnapshot");
+    assert.equal(await num("vertices"), snap.numVertices, "vertices shown vs GetSnapshot");
+    const server = parseObj(new TextDecoder().decode(snap.data));
+    const replica = parseObj(await page.evaluate(() => window.dynremesh.replica().toObj()));
+    // Half a grid step, plus float32 rounding of the dequantization (a few ulps of the coordinates).
+    const { halfStep, ulps } = await page.evaluate(() => {
+      const r = window.dynremesh.replica();
+      const big = Math.max(...r.quant.origin.map(Math.abs)) + r.quant.range;
+      return { halfStep: r.step() / 2, ulps: 4 * big * 2 ** -23 };
+    });
+    const err = comparePositions(server, replica);
+    assert.deepEqual(canonicalFaces(replica), canonicalFaces(server), "replica connectivity equals the server's");
+    assert.ok(err <= halfStep + ulps, `max position error ${err} > half a grid step ${halfStep} + ${ulps}`);
+    console.log(`     ${shown} faces; max |replica - server| = ${err.toExponential(2)} (half step ${halfStep.toExponential(2)})`);
+  });
+
+  await check("pause holds the mesh; resume streams again; step runs one iteration", async () => {
+    const frames = await num("frames");
+    await page.waitForTimeout(2000);
+    assert.equal(await num("frames"), frames, "no frames while paused");
+    const it0 = Number((await text("iteration")).split(" ")[0]);
+    await page.click("#step");
+    await waitFor("one more iteration", async () => Number((await text("iteration")).split(" ")[0]) === it0 + 1);
+    await page.click("#resume");
+    await waitFor("state running", async () => (await text("state")) === "running");
+    await waitFor("frames after resume", async () => (await num("frames")) > frames + 3);
+  });
+
+  await check("the target-edge slider changes the face count (SetTargets echoed by seq)", async () => {
+    const before = await num("faces");
+    await setSlider(0.5);
+    await waitFor("the edit to be applied", async () => {
+      const m = /edit #(\d+) sent, #(\d+) applied/.exec(await text("seqInfo"));
+      return m && Number(m[2]) >= Number(m[1]);
+    });
+    await waitFor("at least 2x the faces", async () => (await num("faces")) > 2 * before, 120000);
+    assert.equal((await text("targetError")).trim(), "");
+    await shot("02-fandisk-finer");
+    console.log(`     faces ${before} -> ${await num("faces")}`);
+  });
+
+  await check("views: quality, valence, shaded without wireframe", async () => {
+    await page.selectOption("#colour", "quality");
+    await page.waitForTimeout(500);
+    await shot("03-quality");
+    await page.selectOption("#colour", "valence");
+    await page.waitForTimeout(500);
+    await shot("04-valence");
+    await page.selectOption("#colour", "plain");
+    await page.uncheck("#wire");
+    await page.waitForTimeout(500);
+    await shot("05-shaded");
+    await page.check("#wire");
+  });
+
+  await check("download OBJ and PLY: they parse and hold the shown mesh", async () => {
+    await pauseAndSettle();
+    const shown = await num("faces");
+    const [obj] = await Promise.all([page.waitForEvent("download", { timeout: 60000 }), page.click("#downloadObj")]);
+    const objPath = join(outDir, "download.obj");
+    await obj.saveAs(objPath);
+    const mesh = parseObj(readFileSync(objPath, "utf8"));
+    assert.equal(mesh.faces.length / 3, shown, "faces in the OBJ");
+    assert.equal(mesh.positions.length / 3, await num("vertices"), "vertices in the OBJ");
+    const [ply] = await Promise.all([page.waitForEvent("download", { timeout: 60000 }), page.click("#downloadPly")]);
+    const plyPath = join(outDir, "download.ply");
+    await ply.saveAs(plyPath);
+    const head = readFileSync(plyPath).subarray(0, 400).toString("latin1");
+    assert.match(head, /^ply\n/);
+    assert.equal(Number(/element face (\d+)/.exec(head)?.[1]), shown, "faces in the PLY header");
+    assert.equal((await text("downloadError")).trim(), "");
+  });
+
+  await check("stepping past the cap is refused in plain words next to the run controls", async () => {
+    await startWith(join(meshDir, "kitten.off"), { rel: 1, cap: 2 });
+    await waitFor("the cap", async () => (await text("state")) === "finished");
+    await page.click("#step");
+    const msg = await waitFor("a run error", async () => (await text("runError")).trim());
+    assert.match(msg, /not possible right now.*cap/i);
+  });
+
+  await check("render rate while a ~100k-face session streams (bunny.off, L = 0.85 x mean edge)", async () => {
+    await startWith(join(meshDir, "bunny.off"), { rel: 0.85, cap: 400 });
+    await waitFor("bunny frames", async () => (await num("frames")) >= 3 && (await num("faces")) > 80000, 180000);
+    const r0 = await page.evaluate(() => window.dynremesh.renderCount());
+    const f0 = await num("frames");
+    const t0 = Date.now();
+    await page.waitForTimeout(10000);
+    const r1 = await page.evaluate(() => window.dynremesh.renderCount());
+    const f1 = await num("frames");
+    const secs = (Date.now() - t0) / 1000;
+    assert.ok(r1 > r0, "the page renders");
+    assert.ok(f1 > f0, "frames keep arriving");
+    console.log(`     MEASURED: ${((r1 - r0) / secs).toFixed(1)} rendered frames/s, ${((f1 - f0) / secs).toFixed(2)} session frames/s, ` +
+      `${await num("faces")} faces, bytes/frame ${await text("bytesPerFrame")}`);
+    await shot("06-bunny-streaming");
+    await page.click("#pause");
+  });
+}
+
+const timer = setTimeout(() => {
+  console.error("browser.test: overall timeout (15 min)");
+  process.exit(1);
+}, 15 * 60 * 1000);
+try {
+  await main();
+} catch (e) {
+  if (!failures) console.log(`FAIL: ${e.stack}`);
+  failures = Math.max(failures, 1);
+} finally {
+  clearTimeout(timer);
+  await context?.close().catch(() => {});
+  upstream.close();
+  rmSync(userDataDir, { recursive: true, force: true });
+}
+console.log(`\nbrowser.test: ${results.length - failures} passed, ${failures} failed; screenshots in ${outDir}`);
+process.exit(failures ? 1 : 0);

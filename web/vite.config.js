@@ -1,0 +1,5 @@
+import { defineConfig } from "vite";
+
+export default defineConfig({
+  build: { outDir: "dist", target: "es2022", chunkSizeWarningLimit: 2000 },
+});
