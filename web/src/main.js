@@ -281,7 +281,7 @@ function legend() {
   const m = $("colour").value;
   const sw = (c, t) => `<span class="swatch" style="background:${c}"></span>${t}`;
   $("legend").innerHTML =
-    m === "quality" ? sw("#d92626", "Q 0") + sw("#d9d926", "0.5") + sw("#26d926", "1")
+    m === "quality" ? sw("#d92626", "Q ≤ 0.4") + sw("#d9d926", "0.7") + sw("#26d926", "1")
       : m === "valence" ? sw("#3366d9", "−2") + sw("#59a6f2", "−1") + sw("#4dbf59", "regular") + sw("#f2bf33", "+1") + sw("#e65926", "+2")
         : "";
 }

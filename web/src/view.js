@@ -55,9 +55,9 @@ function triangleQuality(p, a, b, c) {
   return s > 0 && h > 0 ? (6 / Math.sqrt(3)) * area / (s * h) : 0;
 }
 
-// Red (0) through yellow to green (1).
-function ramp(t, out, o) {
-  t = Math.min(1, Math.max(0, t));
+// Red (Q <= 0.4) through yellow (0.7) to green (Q = 1): remeshed triangles sit between 0.6 and 1.
+function ramp(q, out, o) {
+  const t = Math.min(1, Math.max(0, (q - 0.4) / 0.6));
   out[o] = t < 0.5 ? 0.85 : 0.85 - (t - 0.5) * 1.3;
   out[o + 1] = t < 0.5 ? 0.15 + t * 1.4 : 0.85;
   out[o + 2] = 0.15;
@@ -140,10 +140,13 @@ export class MeshView {
   frame(quant) {
     const h = quant.range / 2;
     const centre = new THREE.Vector3(quant.origin[0] + h, quant.origin[1] + h, quant.origin[2] + h);
-    const dist = (h * 0.8) / Math.tan((this.camera.fov * Math.PI) / 360);
+    // The box is the mesh's bounding cube grown by 5 %: fit its inscribed sphere's twin, the
+    // sphere through the mesh box's corners (radius about h * sqrt(3) / 1.1).
+    const radius = (h * Math.sqrt(3)) / 1.1;
+    const dist = radius / Math.sin((this.camera.fov * Math.PI) / 360);
     this.camera.near = dist / 100;
     this.camera.far = dist * 10;
-    this.camera.position.copy(centre).add(new THREE.Vector3(0.45, 0.35, 1).normalize().multiplyScalar(dist * 1.2));
+    this.camera.position.copy(centre).add(new THREE.Vector3(0.45, 0.35, 1).normalize().multiplyScalar(dist * 0.8));
     this.camera.updateProjectionMatrix();
     this.controls.target.copy(centre);
     this.controls.update();
