@@ -185,6 +185,7 @@ function onFrame(s, frame) {
   if (frame.message) $("streamError").textContent = frame.message;
   showSeq(s, frame.lastAppliedSeq);
   if (frame.kind === Frame_Kind.HEARTBEAT) return;
+  const t0 = performance.now();
   const size = toBinary(FrameSchema, frame).length;
   try {
     s.replica.apply(frame);
@@ -194,9 +195,11 @@ function onFrame(s, frame) {
     return;
   }
   if (frame.kind === Frame_Kind.KEYFRAME) view.frame(s.replica.quant);
+  const t1 = performance.now();
   view.update(s.replica);
   s.frames += 1;
   const now = performance.now();
+  s.timing = { applyMs: t1 - t0, drawMs: now - t1 };
   s.frameTimes.push(now);
   while (s.frameTimes.length > 1 && now - s.frameTimes[0] > 5000) s.frameTimes.shift();
   s.bytes.push(size);
@@ -298,11 +301,22 @@ $("step").addEventListener("click", () => edit("step", { count: 1 }, "runError")
 $("downloadObj").addEventListener("click", () => download(SnapshotFormat.OBJ, "obj"));
 $("downloadPly").addEventListener("click", () => download(SnapshotFormat.PLY, "ply"));
 $("wire").addEventListener("change", () => view.setWireframe($("wire").checked));
+$("continuous").addEventListener("change", () => (view.continuous = $("continuous").checked));
 $("colour").addEventListener("change", () => {
   view.setColourMode($("colour").value);
   legend();
 });
 window.addEventListener("beforeunload", () => current && current.abort.abort());
+
+// Responsiveness: the longest delay of a 50 ms timer over the last second (how long a click
+// could wait for the page).
+let maxLag = 0;
+let expected = performance.now() + 50;
+setInterval(() => {
+  const now = performance.now();
+  maxLag = Math.max(maxLag, now - expected);
+  expected = now + 50;
+}, 50);
 
 // Rendered frames per second, once a second.
 let lastCount = 0;
@@ -313,14 +327,19 @@ setInterval(() => {
   lastCount = view.renderCount;
   lastTime = now;
   show("renderRate", rate.toFixed(0));
+  show("lag", `${maxLag.toFixed(0)} ms`);
   window.dynremesh.renderRate = rate;
+  window.dynremesh.lagHistory.push(maxLag);
+  maxLag = 0;
 }, 1000);
 
 // For the browser tests and the curious: the session and the replica.
 window.dynremesh = {
   ready: false,
   renderRate: 0,
-  session: () => current && { ...current.ref, cap: current.cap, frames: current.frames, state: current.state },
+  lagHistory: [],
+  session: () => current && { ...current.ref, cap: current.cap, frames: current.frames, state: current.state, timing: current.timing },
+  renderer: () => view.rendererInfo(),
   replica: () => current?.replica,
   renderCount: () => view.renderCount,
 };

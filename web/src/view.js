@@ -8,27 +8,30 @@ import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
 const vertexShader = /* glsl */ `
   attribute vec3 color;
   attribute vec3 bary;
+  attribute vec3 faceNormal;
   varying vec3 vColor;
   varying vec3 vBary;
-  varying vec3 vView;
+  varying vec3 vNormal;
   void main() {
-    vec4 mv = modelViewMatrix * vec4(position, 1.0);
-    vView = mv.xyz;
     vColor = color;
     vBary = bary;
-    gl_Position = projectionMatrix * mv;
+    vNormal = normalMatrix * faceNormal;
+    gl_Position = projectionMatrix * modelViewMatrix * vec4(position, 1.0);
   }`;
 
+// Face normals come from the CPU (computed while the buffer is rewritten): with software GL
+// (SwiftShader in the headless tests) screen-space derivatives per pixel cost about half the
+// frame time on a 100k-face mesh. Only the wireframe uses fwidth, and only when it is on.
 const fragmentShader = /* glsl */ `
   uniform float wire;
   varying vec3 vColor;
   varying vec3 vBary;
-  varying vec3 vView;
+  varying vec3 vNormal;
   void main() {
-    vec3 n = normalize(cross(dFdx(vView), dFdy(vView)));
-    if (n.z < 0.0) n = -n;  // both sides lit (open meshes)
+    vec3 n = normalize(vNormal);
+    if (!gl_FrontFacing) n = -n;  // both sides lit (open meshes)
     vec3 l = normalize(vec3(0.35, 0.55, 1.0));
-    float shade = 0.22 + 0.78 * max(dot(n, l), 0.0);
+    float shade = 0.22 + 0.78 * abs(dot(n, l));
     vec3 c = vColor * shade;
     if (wire > 0.5) {
       vec3 w = fwidth(vBary);
@@ -53,6 +56,18 @@ function triangleQuality(p, a, b, c) {
   const s = 0.5 * (la + lb + lc);
   const h = Math.max(la, lb, lc);
   return s > 0 && h > 0 ? (6 / Math.sqrt(3)) * area / (s * h) : 0;
+}
+
+// The unit normal of triangle (a, b, c), written to the three corners at out[o..o+8].
+function faceNormal(p, a, b, c, out, o) {
+  const ux = p[b] - p[a], uy = p[b + 1] - p[a + 1], uz = p[b + 2] - p[a + 2];
+  const vx = p[c] - p[a], vy = p[c + 1] - p[a + 1], vz = p[c + 2] - p[a + 2];
+  let x = uy * vz - uz * vy, y = uz * vx - ux * vz, z = ux * vy - uy * vx;
+  const len = Math.sqrt(x * x + y * y + z * z) || 1;
+  x /= len; y /= len; z /= len;
+  out[o] = out[o + 3] = out[o + 6] = x;
+  out[o + 1] = out[o + 4] = out[o + 7] = y;
+  out[o + 2] = out[o + 5] = out[o + 8] = z;
 }
 
 // Red (Q <= 0.4) through yellow (0.7) to green (Q = 1): remeshed triangles sit between 0.6 and 1.
@@ -108,18 +123,37 @@ export class MeshView {
     this.positionsScratch = null;
     this.replica = null;
     this.renderCount = 0;
+    // Draw only when something changed (a frame, the camera, the view), unless `continuous`
+    // (for measuring the renderer): software GL takes most of a core for a large mesh.
+    this.dirty = true;
+    this.continuous = false;
+    this.controls.addEventListener("change", () => this.requestRender());
     this.resize();
     new ResizeObserver(() => this.resize()).observe(canvas);
     const loop = () => {
-      this.controls.update();
-      this.renderer.render(this.scene, this.camera);
-      ++this.renderCount;
+      if (this.dirty || this.continuous) {
+        this.dirty = false;
+        this.renderer.render(this.scene, this.camera);
+        ++this.renderCount;
+      }
       requestAnimationFrame(loop);
     };
     requestAnimationFrame(loop);
   }
 
+  // The WebGL implementation (software rendering shows as SwiftShader).
+  rendererInfo() {
+    const gl = this.renderer.getContext();
+    const ext = gl.getExtension("WEBGL_debug_renderer_info");
+    return ext ? gl.getParameter(ext.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER);
+  }
+
+  requestRender() {
+    this.dirty = true;
+  }
+
   resize() {
+    this.requestRender();
     const c = this.renderer.domElement;
     const w = c.clientWidth || 800, h = c.clientHeight || 600;
     this.renderer.setSize(w, h, false);
@@ -129,6 +163,7 @@ export class MeshView {
 
   setWireframe(on) {
     this.material.uniforms.wire.value = on ? 1 : 0;
+    this.requestRender();
   }
 
   setColourMode(mode) {
@@ -150,6 +185,7 @@ export class MeshView {
     this.camera.updateProjectionMatrix();
     this.controls.target.copy(centre);
     this.controls.update();
+    this.requestRender();
   }
 
   ensureCapacity(faces) {
@@ -162,12 +198,13 @@ export class MeshView {
     const g = new THREE.BufferGeometry();
     const pos = new THREE.BufferAttribute(new Float32Array(9 * cap), 3);
     const col = new THREE.BufferAttribute(new Float32Array(9 * cap), 3);
-    pos.setUsage(THREE.DynamicDrawUsage);
-    col.setUsage(THREE.DynamicDrawUsage);
+    const nrm = new THREE.BufferAttribute(new Float32Array(9 * cap), 3);
+    for (const a of [pos, col, nrm]) a.setUsage(THREE.DynamicDrawUsage);
     const bary = new Uint8Array(9 * cap);
     for (let i = 0; i < 9 * cap; i += 9) bary[i] = bary[i + 4] = bary[i + 8] = 1;
     g.setAttribute("position", pos);
     g.setAttribute("color", col);
+    g.setAttribute("faceNormal", nrm);
     g.setAttribute("bary", new THREE.BufferAttribute(bary, 3, true));
     // The box never changes within a session; no per-frame bounds computation.
     g.boundingSphere = new THREE.Sphere(new THREE.Vector3(), Infinity);
@@ -185,6 +222,7 @@ export class MeshView {
     const p = (this.positionsScratch = r.positions(this.positionsScratch));
     const pos = this.geometry.attributes.position.array;
     const col = this.geometry.attributes.color.array;
+    const nrm = this.geometry.attributes.faceNormal.array;
     const val = this.colourMode === "valence" ? valences(r) : null;
     let o = 0;
     for (const f of r.liveFaces()) {
@@ -192,6 +230,7 @@ export class MeshView {
       pos[o] = p[a]; pos[o + 1] = p[a + 1]; pos[o + 2] = p[a + 2];
       pos[o + 3] = p[b]; pos[o + 4] = p[b + 1]; pos[o + 5] = p[b + 2];
       pos[o + 6] = p[c]; pos[o + 7] = p[c + 1]; pos[o + 8] = p[c + 2];
+      faceNormal(p, a, b, c, nrm, o);
       if (this.colourMode === "quality") {
         ramp(triangleQuality(p, a, b, c), col, o);
         col[o + 3] = col[o + 6] = col[o]; col[o + 4] = col[o + 7] = col[o + 1]; col[o + 5] = col[o + 8] = col[o + 2];
@@ -207,12 +246,13 @@ export class MeshView {
       }
       o += 9;
     }
-    for (const name of ["position", "color"]) {
+    for (const name of ["position", "color", "faceNormal"]) {
       const attr = this.geometry.attributes[name];
       attr.clearUpdateRanges();
       attr.addUpdateRange(0, o);
       attr.needsUpdate = true;
     }
     this.geometry.setDrawRange(0, o / 3);
+    this.requestRender();
   }
 }

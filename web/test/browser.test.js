@@ -235,6 +235,9 @@ async function main() {
   await check("render rate while a ~100k-face session streams (bunny.off, L = 0.85 x mean edge)", async () => {
     await startWith(join(meshDir, "bunny.off"), { rel: 0.85, cap: 400 });
     await waitFor("bunny frames", async () => (await num("frames")) >= 3 && (await num("faces")) > 80000, 180000);
+    // The page draws on change; redrawing every frame measures what the renderer can do.
+    await page.check("#continuous");
+    await page.evaluate(() => (window.dynremesh.lagHistory = []));
     const r0 = await page.evaluate(() => window.dynremesh.renderCount());
     const f0 = await num("frames");
     const t0 = Date.now();
@@ -244,9 +247,11 @@ async function main() {
     const secs = (Date.now() - t0) / 1000;
     assert.ok(r1 > r0, "the page renders");
     assert.ok(f1 > f0, "frames keep arriving");
+    const lag = await page.evaluate(() => Math.max(...window.dynremesh.lagHistory));
     console.log(`     MEASURED: ${((r1 - r0) / secs).toFixed(1)} rendered frames/s, ${((f1 - f0) / secs).toFixed(2)} session frames/s, ` +
-      `${await num("faces")} faces, bytes/frame ${await text("bytesPerFrame")}`);
+      `${await num("faces")} faces, bytes/frame ${await text("bytesPerFrame")}, longest page stall ${lag.toFixed(0)} ms`);
     await shot("06-bunny-streaming");
+    await page.uncheck("#continuous");
     await page.click("#pause");
   });
 }

@@ -1,0 +1,60 @@
+// Measures the page's rendered frames per second while a session streams, and once paused
+// (prints figures, asserts nothing). Against a running stack, like browser.test.js:
+//   WEB_URL=... MESH=../shared/meshes/bunny.off REL=0.85 MIN_FACES=80000 SECONDS=10 node test/measure-fps.js
+import { chromium } from "playwright-core";
+import { mkdtempSync, rmSync } from "node:fs";
+import { tmpdir } from "node:os";
+import { join } from "node:path";
+
+const url = process.env.WEB_URL;
+const mesh = process.env.MESH ?? "../shared/meshes/bunny.off";
+const rel = Number(process.env.REL ?? 0.85);
+const minFaces = Number(process.env.MIN_FACES ?? 80000);
+const seconds = Number(process.env.SECONDS ?? 10);
+const viewport = { width: Number(process.env.WIDTH ?? 1400), height: Number(process.env.HEIGHT ?? 850) };
+const FLAGS = [
+  "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+  "--disable-background-networking", "--disable-component-update", "--disable-sync",
+  ...(process.env.EXTRA_FLAGS ? process.env.EXTRA_FLAGS.split(" ") : []),
+];
+const dir = mkdtempSync(join(tmpdir(), "dynremesh-chromium-"));
+const context = await chromium.launchPersistentContext(dir, { executablePath: "/usr/bin/chromium", headless: true, args: FLAGS, viewport });
+const page = context.pages()[0] ?? (await context.newPage());
+const text = (id) => page.locator(`#${id}`).textContent();
+try {
+  await page.goto(url + (process.env.QUERY ?? ''));
+  await page.waitForSelector("body[data-ready='1']", { timeout: 30000 });
+  console.log(`renderer: ${await page.evaluate(() => window.dynremesh.renderer())}`);
+  await page.setInputFiles("#file", mesh);
+  await page.$eval("#target", (el, v) => { el.value = String(v); el.dispatchEvent(new Event("input")); }, rel);
+  await page.click("#start");
+  await page.waitForFunction((n) => Number(document.getElementById("faces").textContent) >= n &&
+    Number(document.getElementById("frames").textContent) >= 3, minFaces, { timeout: 300000, polling: 500 });
+  const measure = async (label) => {
+    await page.evaluate(() => (window.dynremesh.lagHistory = []));
+    const r0 = await page.evaluate(() => window.dynremesh.renderCount());
+    const f0 = Number(await text("frames"));
+    const t0 = Date.now();
+    await page.waitForTimeout(seconds * 1000);
+    const r1 = await page.evaluate(() => window.dynremesh.renderCount());
+    const f1 = Number(await text("frames"));
+    const s = (Date.now() - t0) / 1000;
+    const timing = (await page.evaluate(() => window.dynremesh.session().timing)) ?? {};
+    const lag = await page.evaluate(() => Math.max(...window.dynremesh.lagHistory));
+    console.log(`${label}: ${((r1 - r0) / s).toFixed(1)} rendered frames/s, ${((f1 - f0) / s).toFixed(2)} session frames/s, ` +
+      `${await text("faces")} faces, bytes/frame ${await text("bytesPerFrame")}, last frame: apply ${timing.applyMs?.toFixed(0)} ms, buffer ${timing.drawMs?.toFixed(0)} ms, max page lag ${lag.toFixed(0)} ms`);
+  };
+  await measure("streaming, drawn on change      ");
+  await page.check("#continuous");
+  await measure("streaming, redrawn every frame  ");
+  await page.uncheck("#wire");
+  await measure("streaming, every frame, no wire ");
+  await page.check("#wire");
+  await page.click("#pause");
+  await page.waitForFunction(() => document.getElementById("state").textContent === "paused", null, { timeout: 60000 });
+  await page.waitForTimeout(1000);
+  await measure("paused, redrawn every frame     ");
+} finally {
+  await context.close();
+  rmSync(dir, { recursive: true, force: true });
+}
