@@ -340,6 +340,7 @@ window.dynremesh = {
   lagHistory: [],
   session: () => current && { ...current.ref, cap: current.cap, frames: current.frames, state: current.state, timing: current.timing },
   renderer: () => view.rendererInfo(),
+  view,
   replica: () => current?.replica,
   renderCount: () => view.renderCount,
 };

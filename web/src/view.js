@@ -30,8 +30,9 @@ const fragmentShader = /* glsl */ `
   void main() {
     vec3 n = normalize(vNormal);
     if (!gl_FrontFacing) n = -n;  // both sides lit (open meshes)
-    vec3 l = normalize(vec3(0.35, 0.55, 1.0));
-    float shade = 0.22 + 0.78 * abs(dot(n, l));
+    // A head light plus a key light from the upper left, so that orientations read apart.
+    vec3 key = normalize(vec3(-0.6, 0.7, 0.35));
+    float shade = 0.12 + 0.55 * abs(n.z) + 0.4 * max(dot(n, key), 0.0);
     vec3 c = vColor * shade;
     if (wire > 0.5) {
       vec3 w = fwidth(vBary);
