@@ -100,3 +100,26 @@ export function decodeDisplacements(bytes) {
     draco.destroy(pc);
   }
 }
+
+// What a glTF file needs to know about a Draco mesh: point and face counts, the POSITION
+// attribute's unique id and the bounds of the positions.
+export function inspectMesh(bytes) {
+  const mesh = new draco.Mesh();
+  try {
+    decodeInto(bytes, mesh, true);
+    const posId = decoder.GetAttributeId(mesh, draco.POSITION);
+    if (posId < 0) throw new CodecError("Draco: no 3D positions");
+    const pos = decoder.GetAttribute(mesh, posId);
+    const p = readAttribute(mesh, pos, draco.DT_FLOAT32, Float32Array, 3);
+    const min = [Infinity, Infinity, Infinity];
+    const max = [-Infinity, -Infinity, -Infinity];
+    for (let i = 0; i < p.length; i += 3)
+      for (let k = 0; k < 3; ++k) {
+        min[k] = Math.min(min[k], p[i + k]);
+        max[k] = Math.max(max[k], p[i + k]);
+      }
+    return { numPoints: mesh.num_points(), numFaces: mesh.num_faces(), positionId: pos.unique_id(), min, max };
+  } finally {
+    draco.destroy(mesh);
+  }
+}

@@ -10,6 +10,7 @@ import {
   SnapshotFormat,
 } from "../gen/dynremesh/v1/remesh_pb.js";
 import { decodeDisplacements, decodeMeshWithIds, initDraco } from "./draco.js";
+import { dracoToGlb } from "./gltf.js";
 import { plainWords } from "./errors.js";
 import { Plot } from "./plots.js";
 import { Replica } from "./replica.js";
@@ -82,7 +83,7 @@ async function chosenMesh() {
 }
 
 function enableSessionControls(on) {
-  for (const id of ["pause", "resume", "step", "downloadObj", "downloadPly"]) $(id).disabled = !on;
+  for (const id of ["pause", "resume", "step", "downloadObj", "downloadPly", "downloadGlb"]) $(id).disabled = !on;
 }
 
 function resetStats() {
@@ -268,8 +269,10 @@ async function download(format, ext) {
   setError("downloadError", null);
   try {
     const snap = await client.getSnapshot({ session: s.ref, format });
+    // glTF: the server's Draco snapshot wrapped as KHR_draco_mesh_compression.
+    const data = ext === "glb" ? dracoToGlb(snap.data, s.name).glb : snap.data;
     const a = document.createElement("a");
-    a.href = URL.createObjectURL(new Blob([snap.data], { type: "application/octet-stream" }));
+    a.href = URL.createObjectURL(new Blob([data], { type: "application/octet-stream" }));
     a.download = `${s.name}-remeshed-it${snap.iteration}.${ext}`;
     document.body.append(a);
     a.click();
@@ -300,6 +303,7 @@ $("resume").addEventListener("click", () => edit("resume", {}, "runError"));
 $("step").addEventListener("click", () => edit("step", { count: 1 }, "runError"));
 $("downloadObj").addEventListener("click", () => download(SnapshotFormat.OBJ, "obj"));
 $("downloadPly").addEventListener("click", () => download(SnapshotFormat.PLY, "ply"));
+$("downloadGlb").addEventListener("click", () => download(SnapshotFormat.DRACO, "glb"));
 $("wire").addEventListener("change", () => view.setWireframe($("wire").checked));
 $("continuous").addEventListener("change", () => (view.continuous = $("continuous").checked));
 $("colour").addEventListener("change", () => {

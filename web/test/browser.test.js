@@ -11,6 +11,7 @@ import assert from "node:assert/strict";
 import { Remesh, SnapshotFormat } from "../gen/dynremesh/v1/remesh_pb.js";
 import { Upstream } from "../gateway/upstream.js";
 import { canonicalFaces, comparePositions, parseObj } from "./obj.js";
+import { readGlb } from "./glb.js";
 
 const url = process.env.WEB_URL;
 const serverAddress = process.env.SERVER_ADDRESS;
@@ -206,7 +207,7 @@ async function main() {
     await page.check("#wire");
   });
 
-  await check("download OBJ and PLY: they parse and hold the shown mesh", async () => {
+  await check("download OBJ, PLY and glTF (Draco): they parse and hold the shown mesh", async () => {
     await pauseAndSettle();
     const shown = await num("faces");
     const [obj] = await Promise.all([page.waitForEvent("download", { timeout: 60000 }), page.click("#downloadObj")]);
@@ -221,6 +222,11 @@ async function main() {
     const head = readFileSync(plyPath).subarray(0, 400).toString("latin1");
     assert.match(head, /^ply\n/);
     assert.equal(Number(/element face (\d+)/.exec(head)?.[1]), shown, "faces in the PLY header");
+    const [glb] = await Promise.all([page.waitForEvent("download", { timeout: 60000 }), page.click("#downloadGlb")]);
+    const glbPath = join(outDir, "download.glb");
+    await glb.saveAs(glbPath);
+    const g = await readGlb(readFileSync(glbPath));
+    assert.equal(g.faces, shown, "faces in the glTF's Draco mesh");
     assert.equal((await text("downloadError")).trim(), "");
   });
 
