@@ -1,7 +1,7 @@
-// The Connect / gRPC-web / gRPC face of the gateway: every method of dynremesh.v1.Remesh, each
+// The Connect / gRPC-web face of the gateway: every method of dynremesh.v1.Remesh, each
 // forwarded as is to dynremesh-server. Browsers reach the unary and server-streaming methods
 // through @connectrpc/connect-web; the client-streaming uploads (CreateSession, SubmitJob) work
-// for HTTP/2 clients here and for browsers through the plain upload endpoint (upload.js).
+// for non-browser Connect clients here and for browsers through the upload endpoint (upload.js).
 import { Remesh } from "../gen/dynremesh/v1/remesh_pb.js";
 
 export function remeshRoutes(upstream) {

@@ -22,6 +22,11 @@ const context = await chromium.launchPersistentContext(dir, { executablePath: "/
 const page = context.pages()[0] ?? (await context.newPage());
 const text = (id) => page.locator(`#${id}`).textContent();
 try {
+  await page.addInitScript(() => {
+    window.__longTasks = [];
+    new PerformanceObserver((l) => { for (const e of l.getEntries()) window.__longTasks.push(Math.round(e.duration)); })
+      .observe({ type: "longtask", buffered: true });
+  });
   await page.goto(url + (process.env.QUERY ?? ''));
   await page.waitForSelector("body[data-ready='1']", { timeout: 30000 });
   console.log(`renderer: ${await page.evaluate(() => window.dynremesh.renderer())}`);
@@ -31,7 +36,7 @@ try {
   await page.waitForFunction((n) => Number(document.getElementById("faces").textContent) >= n &&
     Number(document.getElementById("frames").textContent) >= 3, minFaces, { timeout: 300000, polling: 500 });
   const measure = async (label) => {
-    await page.evaluate(() => (window.dynremesh.lagHistory = []));
+    await page.evaluate(() => { window.dynremesh.lagHistory = []; window.__longTasks = []; });
     const r0 = await page.evaluate(() => window.dynremesh.renderCount());
     const f0 = Number(await text("frames"));
     const t0 = Date.now();
@@ -41,8 +46,9 @@ try {
     const s = (Date.now() - t0) / 1000;
     const timing = (await page.evaluate(() => window.dynremesh.session().timing)) ?? {};
     const lag = await page.evaluate(() => Math.max(...window.dynremesh.lagHistory));
+    const longTasks = await page.evaluate(() => window.__longTasks.slice(0, 20).join(" "));
     console.log(`${label}: ${((r1 - r0) / s).toFixed(1)} rendered frames/s, ${((f1 - f0) / s).toFixed(2)} session frames/s, ` +
-      `${await text("faces")} faces, bytes/frame ${await text("bytesPerFrame")}, last frame: apply ${timing.applyMs?.toFixed(0)} ms, buffer ${timing.drawMs?.toFixed(0)} ms, max page lag ${lag.toFixed(0)} ms`);
+      `${await text("faces")} faces, bytes/frame ${await text("bytesPerFrame")}, last frame: apply ${timing.applyMs?.toFixed(0)} ms, buffer ${timing.drawMs?.toFixed(0)} ms, max page lag ${lag.toFixed(0)} ms; long tasks (ms): ${longTasks || "none"}`);
   };
   await measure("streaming, drawn on change      ");
   await page.check("#continuous");
