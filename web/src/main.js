@@ -9,17 +9,17 @@ import {
   SessionState,
   SnapshotFormat,
 } from "../gen/dynremesh/v1/remesh_pb.js";
-import { decodeDisplacements, decodeMeshWithIds, initDraco } from "./draco.js";
-import { dracoToGlb } from "./gltf.js";
 import { plainWords } from "./errors.js";
 import { Plot } from "./plots.js";
-import { Replica } from "./replica.js";
 import { createSession } from "./upload.js";
-import { MeshView } from "./view.js";
+import { Viewport } from "./viewport.js";
 
 const $ = (id) => document.getElementById(id);
 const client = createClient(Remesh, createConnectTransport({ baseUrl: location.origin, useBinaryFormat: true }));
-const view = new MeshView($("view"));
+const view = new Viewport($("view"), {
+  onApplied: (m) => current && onApplied(current, m),
+  onError: (message) => ($("streamError").textContent = message),
+});
 const FORMATS = ["obj", "off", "ply", "stl"];
 const STATE_NAMES = {
   [SessionState.PAUSED]: "paused",
@@ -151,9 +151,9 @@ async function start() {
       frames: 0,
       frameTimes: [],
       bytes: [],
-      replica: new Replica({ decodeMeshWithIds, decodeDisplacements }),
       abort: new AbortController(),
     };
+    view.reset();
     enableSessionControls(true);
     follow(current);
     if ($("autorun").checked) await edit("resume", {}, "runError");
@@ -178,6 +178,8 @@ async function follow(s) {
   }
 }
 
+// A frame's header goes to the stats right away; its geometry goes to the render worker, which
+// applies it to the replica and answers with the replica's counts (onApplied).
 function onFrame(s, frame) {
   s.state = frame.state;
   s.iteration = frame.iteration;
@@ -186,29 +188,16 @@ function onFrame(s, frame) {
   if (frame.message) $("streamError").textContent = frame.message;
   showSeq(s, frame.lastAppliedSeq);
   if (frame.kind === Frame_Kind.HEARTBEAT) return;
-  const t0 = performance.now();
-  const size = toBinary(FrameSchema, frame).length;
-  try {
-    s.replica.apply(frame);
-  } catch (e) {
-    $("streamError").textContent = `The page could not apply frame ${frame.frameNumber}: ${e.message}`;
-    s.abort.abort();
-    return;
-  }
-  if (frame.kind === Frame_Kind.KEYFRAME) view.frame(s.replica.quant);
-  const t1 = performance.now();
-  view.update(s.replica);
-  s.frames += 1;
+  const bytes = toBinary(FrameSchema, frame);
+  const size = bytes.length;
+  if (frame.kind === Frame_Kind.KEYFRAME) view.frameBox(frame.quantization);
+  view.frame(bytes);
   const now = performance.now();
-  s.timing = { applyMs: t1 - t0, drawMs: now - t1 };
   s.frameTimes.push(now);
   while (s.frameTimes.length > 1 && now - s.frameTimes[0] > 5000) s.frameTimes.shift();
   s.bytes.push(size);
   if (s.bytes.length > 20) s.bytes.shift();
   const span = (now - s.frameTimes[0]) / 1000;
-  show("frames", String(s.frames));
-  show("faces", String(s.replica.numFaces));
-  show("vertices", String(s.replica.numVertices));
   show("frameRate", span > 0 ? ((s.frameTimes.length - 1) / span).toFixed(1) : "–");
   show("bytesPerFrame", `${(size / 1024).toFixed(1)} kB (mean ${(s.bytes.reduce((a, b) => a + b, 0) / s.bytes.length / 1024).toFixed(1)})`);
   show("band", `${frame.epsMin.toPrecision(3)} – ${frame.epsMax.toPrecision(3)}`);
@@ -219,6 +208,16 @@ function onFrame(s, frame) {
     plots.meanQ.add(frame.iteration, frame.quality.meanQuality);
     plots.valence.add(frame.iteration, frame.quality.percentValence6);
   }
+}
+
+// The worker applied a frame: what the page now shows (the replica checked these against the
+// frame's counts).
+function onApplied(s, m) {
+  s.frames += 1;
+  s.timing = { applyMs: m.applyMs, drawMs: m.drawMs };
+  show("frames", String(s.frames));
+  show("faces", String(m.numFaces));
+  show("vertices", String(m.numVertices));
 }
 
 function showSeq(s, applied) {
@@ -269,8 +268,9 @@ async function download(format, ext) {
   setError("downloadError", null);
   try {
     const snap = await client.getSnapshot({ session: s.ref, format });
-    // glTF: the server's Draco snapshot wrapped as KHR_draco_mesh_compression.
-    const data = ext === "glb" ? dracoToGlb(snap.data, s.name).glb : snap.data;
+    // glTF: the server's Draco snapshot wrapped as KHR_draco_mesh_compression (in the worker,
+    // which has the Draco decoder).
+    const data = ext === "glb" ? await view.request("glb", { drc: snap.data, name: s.name }) : snap.data;
     const a = document.createElement("a");
     a.href = URL.createObjectURL(new Blob([data], { type: "application/octet-stream" }));
     a.download = `${s.name}-remeshed-it${snap.iteration}.${ext}`;
@@ -304,10 +304,11 @@ $("step").addEventListener("click", () => edit("step", { count: 1 }, "runError")
 $("downloadObj").addEventListener("click", () => download(SnapshotFormat.OBJ, "obj"));
 $("downloadPly").addEventListener("click", () => download(SnapshotFormat.PLY, "ply"));
 $("downloadGlb").addEventListener("click", () => download(SnapshotFormat.DRACO, "glb"));
-$("wire").addEventListener("change", () => view.setWireframe($("wire").checked));
-$("continuous").addEventListener("change", () => (view.continuous = $("continuous").checked));
+const sendMode = () => view.mode($("colour").value, $("wire").checked, $("continuous").checked);
+$("wire").addEventListener("change", sendMode);
+$("continuous").addEventListener("change", sendMode);
 $("colour").addEventListener("change", () => {
-  view.setColourMode($("colour").value);
+  sendMode();
   legend();
 });
 window.addEventListener("beforeunload", () => current && current.abort.abort());
@@ -343,13 +344,14 @@ window.dynremesh = {
   renderRate: 0,
   lagHistory: [],
   session: () => current && { ...current.ref, cap: current.cap, frames: current.frames, state: current.state, timing: current.timing },
-  renderer: () => view.rendererInfo(),
-  view,
-  replica: () => current?.replica,
+  renderer: () => view.renderer,
+  // The replica as OBJ text with its grid: {text, halfStep, quant}.
+  replicaObj: () => view.request("obj"),
   renderCount: () => view.renderCount,
 };
 
 legend();
-await Promise.all([initDraco(), loadSamples()]);
+await Promise.all([view.ready, loadSamples()]);
+sendMode();
 window.dynremesh.ready = true;
 document.body.dataset.ready = "1";

@@ -1,9 +1,9 @@
-// The three.js view of a Replica: one non-indexed triangle buffer (three corners per live face)
-// that is rewritten in place after every frame, flat shading from screen-space derivatives, and
-// the wireframe drawn in the same pass from barycentric coordinates, so a 100k-face mesh is one
-// draw call. Colours: plain, triangle quality Q, or vertex valence.
+// The three.js view of a Replica, run in the render worker on an OffscreenCanvas: one
+// non-indexed triangle buffer (three corners per live face) that is rewritten in place after
+// every frame, flat shading from per-face normals, and the wireframe drawn in the same pass from
+// barycentric coordinates, so a 100k-face mesh is one draw call. Colours: plain, triangle
+// quality Q, or vertex valence. The camera is set from outside (the page's orbit controls).
 import * as THREE from "three";
-import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
 
 const vertexShader = /* glsl */ `
   attribute vec3 color;
@@ -107,13 +107,14 @@ function valences(r) {
 }
 
 export class MeshView {
-  constructor(canvas) {
+  constructor(canvas, width, height) {
     this.renderer = new THREE.WebGLRenderer({ canvas, antialias: false });
     this.renderer.setPixelRatio(1);
     this.renderer.setClearColor(0x1b1e24);
     this.scene = new THREE.Scene();
-    this.camera = new THREE.PerspectiveCamera(35, 1, 0.01, 100);
-    this.controls = new OrbitControls(this.camera, canvas);
+    this.camera = new THREE.PerspectiveCamera();
+    this.camera.matrixAutoUpdate = false;
+    this.camera.matrixWorldAutoUpdate = false;
     this.material = new THREE.ShaderMaterial({
       vertexShader, fragmentShader, uniforms: { wire: { value: 1 } }, side: THREE.DoubleSide,
     });
@@ -128,9 +129,7 @@ export class MeshView {
     // (for measuring the renderer): software GL takes most of a core for a large mesh.
     this.dirty = true;
     this.continuous = false;
-    this.controls.addEventListener("change", () => this.requestRender());
-    this.resize();
-    new ResizeObserver(() => this.resize()).observe(canvas);
+    this.resize(width, height);
     const loop = () => {
       if (this.dirty || this.continuous) {
         this.dirty = false;
@@ -153,13 +152,19 @@ export class MeshView {
     this.dirty = true;
   }
 
-  resize() {
+  resize(width, height) {
+    this.renderer.setSize(width, height, false);
     this.requestRender();
-    const c = this.renderer.domElement;
-    const w = c.clientWidth || 800, h = c.clientHeight || 600;
-    this.renderer.setSize(w, h, false);
-    this.camera.aspect = w / h;
-    this.camera.updateProjectionMatrix();
+  }
+
+  // The camera's world and projection matrices (column-major arrays of 16).
+  setCamera(world, projection) {
+    const c = this.camera;
+    c.matrixWorld.fromArray(world);
+    c.matrixWorldInverse.copy(c.matrixWorld).invert();
+    c.projectionMatrix.fromArray(projection);
+    c.projectionMatrixInverse.copy(c.projectionMatrix).invert();
+    this.requestRender();
   }
 
   setWireframe(on) {
@@ -170,23 +175,6 @@ export class MeshView {
   setColourMode(mode) {
     this.colourMode = mode;
     if (this.replica) this.update(this.replica);
-  }
-
-  // Looks at the session's quantization box.
-  frame(quant) {
-    const h = quant.range / 2;
-    const centre = new THREE.Vector3(quant.origin[0] + h, quant.origin[1] + h, quant.origin[2] + h);
-    // The box is the mesh's bounding cube grown by 5 %: fit its inscribed sphere's twin, the
-    // sphere through the mesh box's corners (radius about h * sqrt(3) / 1.1).
-    const radius = (h * Math.sqrt(3)) / 1.1;
-    const dist = radius / Math.sin((this.camera.fov * Math.PI) / 360);
-    this.camera.near = dist / 100;
-    this.camera.far = dist * 10;
-    this.camera.position.copy(centre).add(new THREE.Vector3(0.45, 0.35, 1).normalize().multiplyScalar(dist * 0.8));
-    this.camera.updateProjectionMatrix();
-    this.controls.target.copy(centre);
-    this.controls.update();
-    this.requestRender();
   }
 
   ensureCapacity(faces) {

@@ -155,13 +155,11 @@ async function main() {
     assert.equal(shown, snap.numFaces, "faces shown vs GetSnapshot");
     assert.equal(await num("vertices"), snap.numVertices, "vertices shown vs GetSnapshot");
     const server = parseObj(new TextDecoder().decode(snap.data));
-    const replica = parseObj(await page.evaluate(() => window.dynremesh.replica().toObj()));
+    const r = await page.evaluate(() => window.dynremesh.replicaObj());
+    const replica = parseObj(r.text);
     // Half a grid step, plus float32 rounding of the dequantization (a few ulps of the coordinates).
-    const { halfStep, ulps } = await page.evaluate(() => {
-      const r = window.dynremesh.replica();
-      const big = Math.max(...r.quant.origin.map(Math.abs)) + r.quant.range;
-      return { halfStep: r.step() / 2, ulps: 4 * big * 2 ** -23 };
-    });
+    const halfStep = r.halfStep;
+    const ulps = 4 * (Math.max(...r.quant.origin.map(Math.abs)) + r.quant.range) * 2 ** -23;
     const err = comparePositions(server, replica);
     assert.deepEqual(canonicalFaces(replica), canonicalFaces(server), "replica connectivity equals the server's");
     assert.ok(err <= halfStep + ulps, `max position error ${err} > half a grid step ${halfStep} + ${ulps}`);

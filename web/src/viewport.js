@@ -1,0 +1,108 @@
+// The page's side of the view: the canvas (handed to the render worker as an OffscreenCanvas),
+// the orbit camera (kept here, where the pointer events are; its matrices go to the worker) and
+// the messages to and from the worker.
+//   to the worker:   init, resize, camera, reset, frame {bytes}, mode, obj {id}, glb {id, drc}
+//   from the worker: ready, applied {numFaces, numVertices, applyMs, drawMs}, error, renders, reply
+import * as THREE from "three";
+import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
+
+export class Viewport {
+  constructor(canvas, { onApplied, onError }) {
+    this.canvas = canvas;
+    this.camera = new THREE.PerspectiveCamera(35, 1, 0.01, 100);
+    this.controls = new OrbitControls(this.camera, canvas);
+    this.controls.addEventListener("change", () => this.sendCamera());
+    this.worker = new Worker(new URL("./render-worker.js", import.meta.url), { type: "module" });
+    this.renderCount = 0;
+    this.renderer = "";
+    this.pending = new Map();
+    this.nextId = 1;
+    this.generation = 0;
+    this.onApplied = onApplied;
+    this.onError = onError;
+    this.ready = new Promise((resolve) => (this.resolveReady = resolve));
+    this.worker.onmessage = (e) => this.receive(e.data);
+    this.worker.onerror = (e) => onError(`render worker: ${e.message}`);
+    const { width, height } = this.size();
+    const offscreen = canvas.transferControlToOffscreen();
+    this.worker.postMessage({ type: "init", canvas: offscreen, width, height }, [offscreen]);
+    this.resize();
+    new ResizeObserver(() => this.resize()).observe(canvas);
+  }
+
+  size() {
+    return { width: this.canvas.clientWidth || 800, height: this.canvas.clientHeight || 600 };
+  }
+
+  receive(m) {
+    if (m.type === "ready") {
+      this.renderer = m.renderer;
+      this.resolveReady();
+    } else if (m.generation !== undefined && m.generation !== this.generation) {
+      // an answer about a previous session
+    } else if (m.type === "applied") this.onApplied(m);
+    else if (m.type === "error") this.onError(m.frameNumber !== undefined
+      ? `The page could not apply frame ${m.frameNumber}: ${m.message}` : m.message);
+    else if (m.type === "renders") this.renderCount = m.count;
+    else if (m.type === "reply") {
+      const p = this.pending.get(m.id);
+      this.pending.delete(m.id);
+      if (m.error) p.reject(new Error(m.error));
+      else p.resolve(m.value);
+    }
+  }
+
+  request(type, fields = {}, transfer = []) {
+    const id = this.nextId++;
+    return new Promise((resolve, reject) => {
+      this.pending.set(id, { resolve, reject });
+      this.worker.postMessage({ type, id, ...fields }, transfer);
+    });
+  }
+
+  resize() {
+    const { width, height } = this.size();
+    this.camera.aspect = width / height;
+    this.camera.updateProjectionMatrix();
+    this.worker.postMessage({ type: "resize", width, height });
+    this.sendCamera();
+  }
+
+  sendCamera() {
+    this.camera.updateMatrixWorld();
+    this.worker.postMessage({
+      type: "camera",
+      world: this.camera.matrixWorld.toArray(),
+      projection: this.camera.projectionMatrix.toArray(),
+    });
+  }
+
+  // Looks at a session's quantization box (the mesh's bounding cube grown by 5 %).
+  frameBox(q) {
+    const h = q.range / 2;
+    const centre = new THREE.Vector3(q.originX + h, q.originY + h, q.originZ + h);
+    const radius = (h * Math.sqrt(3)) / 1.1;
+    const dist = radius / Math.sin((this.camera.fov * Math.PI) / 360);
+    this.camera.near = dist / 100;
+    this.camera.far = dist * 10;
+    this.camera.position.copy(centre).add(new THREE.Vector3(0.45, 0.35, 1).normalize().multiplyScalar(dist * 0.8));
+    this.camera.updateProjectionMatrix();
+    this.controls.target.copy(centre);
+    this.controls.update();
+    this.sendCamera();
+  }
+
+  reset() {
+    this.worker.postMessage({ type: "reset", generation: ++this.generation });
+  }
+
+  // A frame's protobuf bytes (transferred).
+  frame(bytes) {
+    const own = bytes.byteOffset === 0 && bytes.byteLength === bytes.buffer.byteLength ? bytes : bytes.slice();
+    this.worker.postMessage({ type: "frame", bytes: own.buffer }, [own.buffer]);
+  }
+
+  mode(colour, wire, continuous) {
+    this.worker.postMessage({ type: "mode", colour, wire, continuous });
+  }
+}
