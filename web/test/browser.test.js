@@ -205,6 +205,21 @@ async function main() {
     await page.check("#wire");
   });
 
+  await check("dragging the view orbits the camera", async () => {
+    await pauseAndSettle();
+    const box = await page.locator("#view").boundingBox();
+    const before = await page.locator("#view").screenshot();
+    await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+    await page.mouse.down();
+    await page.mouse.move(box.x + box.width / 2 + 200, box.y + box.height / 2 + 60, { steps: 8 });
+    await page.mouse.up();
+    await page.waitForTimeout(1000);
+    const after = await page.locator("#view").screenshot();
+    assert.ok(!before.equals(after), "the picture changed");
+    await shot("07-orbited");
+    await page.click("#resume");
+  });
+
   await check("download OBJ, PLY and glTF (Draco): they parse and hold the shown mesh", async () => {
     await pauseAndSettle();
     const shown = await num("faces");
@@ -234,6 +249,58 @@ async function main() {
     await page.click("#step");
     const msg = await waitFor("a run error", async () => (await text("runError")).trim());
     assert.match(msg, /not possible right now.*cap/i);
+  });
+
+  await check("the sample part, drawn every frame while a ~100k-face session streams to another client", async () => {
+    const sample = await page.$eval("#source", (el) => [...el.options].map((o) => o.value).find((v) => v === "sample-part.off"));
+    if (!sample) {
+      console.log("     skipped: no sample-part.off (the dynremesh CLI is not built)");
+      return;
+    }
+    // The other client: a bunny session at ~100k faces, followed by a subscriber in this process.
+    const bunny = readFileSync(join(meshDir, "bunny.off"));
+    async function* upload() {
+      yield { params: { format: "off", name: "bunny.off", iterations: 400, targets: { choice: { case: "targetEdgeRel", value: 0.85 } } }, data: bunny };
+    }
+    const other = await upstream.clientStream(Remesh.method.createSession, upload());
+    const ref = { sessionId: other.sessionId, token: other.token };
+    await upstream.unary(Remesh.method.resume, { session: ref, seq: 1n });
+    const abort = new AbortController();
+    let otherFrames = 0;
+    let otherFaces = 0;
+    const follow = (async () => {
+      try {
+        for await (const f of upstream.serverStream(Remesh.method.attach, { session: ref }, abort.signal)) {
+          ++otherFrames;
+          otherFaces = f.numFaces;
+        }
+      } catch {
+        /* aborted */
+      }
+    })();
+    try {
+      await page.selectOption("#source", sample);
+      await page.fill("#iterations", "400");
+      await page.click("#start");
+      await waitFor("sample frames and the other session at 80k faces", async () =>
+        (await num("frames")) >= 3 && otherFaces > 80000, 180000);
+      await page.check("#continuous");
+      const r0 = await page.evaluate(() => window.dynremesh.renderCount());
+      const o0 = otherFrames;
+      const t0 = Date.now();
+      await page.waitForTimeout(8000);
+      const r1 = await page.evaluate(() => window.dynremesh.renderCount());
+      const secs = (Date.now() - t0) / 1000;
+      assert.ok(r1 > r0, "the page renders");
+      console.log(`     MEASURED: sample part (${await num("faces")} faces) ${((r1 - r0) / secs).toFixed(1)} rendered frames/s ` +
+        `while the other session streams ${otherFaces} faces at ${((otherFrames - o0) / secs).toFixed(2)} frames/s`);
+      await shot("08-sample-part");
+      await page.uncheck("#continuous");
+    } finally {
+      abort.abort();
+      await follow;
+      await upstream.unary(Remesh.method.closeSession, { session: ref, seq: 2n }).catch(() => {});
+    }
   });
 
   await check("render rate while a ~100k-face session streams (bunny.off, L = 0.85 x mean edge)", async () => {
