@@ -16,7 +16,7 @@ web_setup() {
     (cd "$web" && npm ci --no-audit --no-fund)
     cp "$web/package-lock.json" "$stamp"
   fi
-  (cd "$web" && node scripts/gen.js && npx vite build --logLevel warn)
+  (cd "$web" && node scripts/gen.js && npx vite build --logLevel error)
 }
 
 # Waits (10 s at most) for a line "PREFIX ADDRESS" in a log; prints ADDRESS.

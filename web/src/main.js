@@ -171,6 +171,7 @@ async function follow(s) {
     for await (const frame of client.attach({ session: s.ref }, { signal: s.abort.signal })) {
       if (s !== current) return;
       onFrame(s, frame);
+      await view.below(2);
     }
     show("state", "stream ended");
   } catch (e) {
@@ -311,7 +312,17 @@ $("colour").addEventListener("change", () => {
   sendMode();
   legend();
 });
-window.addEventListener("beforeunload", () => current && current.abort.abort());
+// Leaving the page closes its session (a keepalive request outlives the page; Connect's JSON
+// form, since connect-web's calls are cancelled with the page).
+window.addEventListener("pagehide", () => {
+  if (!current) return;
+  current.abort.abort();
+  const body = JSON.stringify({ session: current.ref, seq: String(++current.seq) });
+  fetch(`/${Remesh.typeName}/CloseSession`, {
+    method: "POST", keepalive: true, headers: { "content-type": "application/json" }, body,
+  }).catch(() => {});
+  current = null;
+});
 
 // Responsiveness: the longest delay of a 50 ms timer over the last second (how long a click
 // could wait for the page).

@@ -50,6 +50,7 @@ const handlers = {
   },
   frame(m) {
     if (replica) applyFrame(m.bytes);
+    else postMessage({ type: "error", generation, frameNumber: "?", message: "the replica failed on an earlier frame" });
   },
   mode(m) {
     view.setWireframe(m.wire);

@@ -18,6 +18,8 @@ export class Viewport {
     this.pending = new Map();
     this.nextId = 1;
     this.generation = 0;
+    this.inFlight = 0; // frames posted to the worker and not yet applied
+    this.waiters = [];
     this.onApplied = onApplied;
     this.onError = onError;
     this.ready = new Promise((resolve) => (this.resolveReady = resolve));
@@ -40,9 +42,14 @@ export class Viewport {
       this.resolveReady();
     } else if (m.generation !== undefined && m.generation !== this.generation) {
       // an answer about a previous session
-    } else if (m.type === "applied") this.onApplied(m);
-    else if (m.type === "error") this.onError(m.frameNumber !== undefined
-      ? `The page could not apply frame ${m.frameNumber}: ${m.message}` : m.message);
+    } else if (m.type === "applied") {
+      this.settled();
+      this.onApplied(m);
+    } else if (m.type === "error" && m.frameNumber !== undefined) {
+      this.settled();
+      this.onError(`The page could not apply frame ${m.frameNumber}: ${m.message}`);
+    }
+    else if (m.type === "error") this.onError(m.message);
     else if (m.type === "renders") this.renderCount = m.count;
     else if (m.type === "reply") {
       const p = this.pending.get(m.id);
@@ -92,12 +99,31 @@ export class Viewport {
     this.sendCamera();
   }
 
+  settled() {
+    this.inFlight = Math.max(0, this.inFlight - 1);
+    const ready = this.waiters.filter((w) => this.inFlight < w.max);
+    this.waiters = this.waiters.filter((w) => this.inFlight >= w.max);
+    for (const w of ready) w.resolve();
+  }
+
+  // Resolves once fewer than `max` frames wait in the worker. The Attach loop waits on it, so
+  // a page that cannot keep up reads its stream more slowly and the server, whose deltas are
+  // per subscriber, sends it fewer and larger ones instead of the page queueing them.
+  below(max) {
+    if (this.inFlight < max) return Promise.resolve();
+    return new Promise((resolve) => this.waiters.push({ max, resolve }));
+  }
+
   reset() {
+    this.inFlight = 0;
+    for (const w of this.waiters) w.resolve();
+    this.waiters = [];
     this.worker.postMessage({ type: "reset", generation: ++this.generation });
   }
 
   // A frame's protobuf bytes (transferred).
   frame(bytes) {
+    ++this.inFlight;
     const own = bytes.byteOffset === 0 && bytes.byteLength === bytes.buffer.byteLength ? bytes : bytes.slice();
     this.worker.postMessage({ type: "frame", bytes: own.buffer }, [own.buffer]);
   }

@@ -325,6 +325,19 @@ async function main() {
     await page.uncheck("#continuous");
     await page.click("#pause");
   });
+
+  await check("leaving the page closes its session", async () => {
+    const s = await session();
+    await page.goto("about:blank");
+    await waitFor("the session to be gone", async () => {
+      try {
+        await upstream.unary(Remesh.method.getSnapshot, { session: { sessionId: s.sessionId, token: s.token }, format: SnapshotFormat.OBJ });
+        return false;
+      } catch (e) {
+        return e.code === 5; // NOT_FOUND
+      }
+    }, 20000);
+  });
 }
 
 const timer = setTimeout(() => {
