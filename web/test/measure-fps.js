@@ -9,6 +9,7 @@ import { join } from "node:path";
 const url = process.env.WEB_URL;
 const mesh = process.env.MESH ?? "../shared/meshes/bunny.off";
 const rel = Number(process.env.REL ?? 0.85);
+const cap = Number(process.env.CAP ?? 400);
 const minFaces = Number(process.env.MIN_FACES ?? 80000);
 const seconds = Number(process.env.SECONDS ?? 10);
 const viewport = { width: Number(process.env.WIDTH ?? 1400), height: Number(process.env.HEIGHT ?? 850) };
@@ -31,6 +32,7 @@ try {
   await page.waitForSelector("body[data-ready='1']", { timeout: 30000 });
   console.log(`renderer: ${await page.evaluate(() => window.dynremesh.renderer())}`);
   await page.setInputFiles("#file", mesh);
+  await page.fill("#iterations", String(cap));
   await page.$eval("#target", (el, v) => { el.value = String(v); el.dispatchEvent(new Event("input")); }, rel);
   await page.click("#start");
   await page.waitForFunction((n) => Number(document.getElementById("faces").textContent) >= n &&
@@ -57,7 +59,7 @@ try {
   await measure("streaming, every frame, no wire ");
   await page.check("#wire");
   await page.click("#pause");
-  await page.waitForFunction(() => document.getElementById("state").textContent === "paused", null, { timeout: 60000 });
+  await page.waitForFunction(() => ["paused", "finished"].includes(document.getElementById("state").textContent), null, { timeout: 60000 });
   await page.waitForTimeout(1000);
   await measure("paused, redrawn every frame     ");
 } finally {
