@@ -1,7 +1,7 @@
 // The page: upload or pick a mesh, open a session, follow it live (Attach) and steer it.
 import { toBinary } from "@bufbuild/protobuf";
 import { createClient } from "@connectrpc/connect";
-import { createConnectTransport } from "@connectrpc/connect-web";
+import { createConnectTransport, createGrpcWebTransport } from "@connectrpc/connect-web";
 import {
   FrameSchema,
   Frame_Kind,
@@ -15,7 +15,11 @@ import { createSession } from "./upload.js";
 import { Viewport } from "./viewport.js";
 
 const $ = (id) => document.getElementById(id);
-const client = createClient(Remesh, createConnectTransport({ baseUrl: location.origin, useBinaryFormat: true }));
+// Connect by default; ?transport=grpc-web speaks gRPC-web, what Envoy's grpc_web filter expects.
+const grpcWeb = new URLSearchParams(location.search).get("transport") === "grpc-web";
+const client = createClient(Remesh, grpcWeb
+  ? createGrpcWebTransport({ baseUrl: location.origin })
+  : createConnectTransport({ baseUrl: location.origin, useBinaryFormat: true }));
 const view = new Viewport($("view"), {
   onApplied: (m) => current && onApplied(current, m),
   onError: (message) => ($("streamError").textContent = message),
@@ -154,6 +158,7 @@ async function start() {
       abort: new AbortController(),
     };
     view.reset();
+    targetSent = rel; // the session starts with the slider's value
     enableSessionControls(true);
     follow(current);
     if ($("autorun").checked) await edit("resume", {}, "runError");

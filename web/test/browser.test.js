@@ -326,6 +326,18 @@ async function main() {
     await page.click("#pause");
   });
 
+  await check("the page over gRPC-web (?transport=grpc-web): kitten.off streams", async () => {
+    await page.goto(`${url}?transport=grpc-web`);
+    await page.waitForSelector("body[data-ready='1']", { timeout: 30000 });
+    await startWith(join(meshDir, "kitten.off"), { rel: 1, cap: 400 });
+    await waitFor("5 frames", async () => (await num("frames")) >= 5);
+    await page.click("#pause");
+    await waitFor("state paused", async () => (await text("state")) === "paused");
+    await waitQuiet();
+    const snap = await snapshot(SnapshotFormat.OBJ);
+    assert.equal(await num("faces"), snap.numFaces);
+  });
+
   await check("leaving the page closes its session", async () => {
     const s = await session();
     await page.goto("about:blank");
