@@ -36,8 +36,11 @@ const fragmentShader = /* glsl */ `
     vec3 c = vColor * shade;
     if (wire > 0.5) {
       vec3 w = fwidth(vBary);
-      vec3 a = smoothstep(vec3(0.0), w * 1.1, vBary);
-      c = mix(vec3(0.08, 0.09, 0.12), c, min(min(a.x, a.y), a.z));
+      vec3 a = smoothstep(vec3(0.0), w * 0.9, vBary);
+      // Lines are a darker shade of the face (colour modes stay readable); on triangles only a
+      // few pixels wide they fade out instead of turning the mesh black.
+      float fade = 1.0 - 0.85 * smoothstep(0.06, 0.16, max(w.x, max(w.y, w.z)));
+      c = mix(c, c * 0.3, fade * (1.0 - min(min(a.x, a.y), a.z)));
     }
     gl_FragColor = vec4(c, 1.0);
   }`;
