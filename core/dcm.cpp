@@ -213,10 +213,13 @@ double face_min_angle(const Mesh& m, FaceHandle f) {
 }  // namespace
 
 constexpr double kSliverEdgeFactor = 1.5;
+constexpr int kSliverPasses = 3;
 
-void remove_slivers(RemeshContext& ctx, double min_angle_degrees) {
-  const double threshold = min_angle_degrees * M_PI / 180.0;
-  std::size_t stuck = 0;
+namespace {
+// One pass over the faces that exist now; returns how many slivers it mended.
+std::size_t mend_slivers(RemeshContext& ctx, double threshold, std::size_t& stuck) {
+  std::size_t mended_total = 0;
+  stuck = 0;
   const std::size_t faces_before = ctx.mesh.n_faces();
   for (std::size_t i = 0; i < faces_before; ++i) {
     const FaceHandle f(static_cast<int>(i));
@@ -230,6 +233,7 @@ void remove_slivers(RemeshContext& ctx, double min_angle_degrees) {
         flip_keeps_geometry(ctx, e) && ctx.dynamic.flip(e)) {
       ++ctx.counts.flips;
       for (auto v : {ctx.dynamic.data().quad[2], ctx.dynamic.data().quad[3]}) relax_vertex(ctx, v);
+      ++mended_total;
       continue;
     }
     ctx.strict_fold_test = true;  // collapses move a vertex: keep the full fold test
@@ -244,6 +248,7 @@ void remove_slivers(RemeshContext& ctx, double min_angle_degrees) {
       mended = true;
       break;
     }
+    if (mended) ++mended_total;
     if (!mended) {
       ++stuck;
       spdlog::trace(
@@ -256,6 +261,17 @@ void remove_slivers(RemeshContext& ctx, double min_angle_degrees) {
     }
   }
   ctx.strict_fold_test = true;
+  return mended_total;
+}
+}  // namespace
+
+void remove_slivers(RemeshContext& ctx, double min_angle_degrees) {
+  const double threshold = min_angle_degrees * M_PI / 180.0;
+  // Mending moves vertices, which can make new slivers next to the mended ones (and collapses
+  // make faces the pass has not seen): repeat while a pass mends something, a few times at most.
+  std::size_t stuck = 0;
+  for (int pass = 0; pass < kSliverPasses; ++pass)
+    if (mend_slivers(ctx, threshold, stuck) == 0) break;
   if (stuck) spdlog::debug("{} slivers could not be mended", stuck);
   ctx.dynamic.end(Op::Collapse);
 }
