@@ -115,16 +115,21 @@ void MultiresEdit::encode_details() {
 }
 
 const std::vector<Vec3>& MultiresEdit::edit(const Eigen::Matrix4d& t) {
+  // Only region vertices change: outside the region every level equals the original (edited_
+  // starts as a copy of levels_), so an edit touches O(region) entries, not O(mesh).
   std::vector<Vec3>& s0 = edited_[0];
-  s0 = levels_[0];
-  for (int h : region_.handle) s0[h] = transform_point(t, levels_[0][h]);
+  for (int v : free_) s0[v] = levels_[0][v];
+  std::vector<Vec3> moved(region_.handle.size());
+  for (std::size_t k = 0; k < moved.size(); ++k)
+    moved[k] = transform_point(t, levels_[0][region_.handle[k]]);
+  for (std::size_t k = 0; k < moved.size(); ++k) s0[region_.handle[k]] = moved[k];
   base_->solve(s0);
   // Outside the region and its one-ring, normals never change; inside, each level's normals
-  // follow its edited positions.
+  // follow its edited positions. The handle moves rigidly with t on every level.
   for (int i = 0; i + 1 < num_levels(); ++i) {
     update_vertex_normals(topology_, edited_[i], changing_normals_, normals_);
     std::vector<Vec3>& next = edited_[i + 1];
-    next = edited_[i];  // outside and handle: held at every level
+    for (std::size_t k = 0; k < moved.size(); ++k) next[region_.handle[k]] = moved[k];
     for (std::size_t k = 0; k < free_.size(); ++k)
       next[free_[k]] = reconstruct(topology_, edited_[i], normals_, details_[i][k]);
   }

@@ -1,0 +1,21 @@
+#pragma once
+// Vertex sets for `dynremesh edit` (the region of influence and the handle): either text, one
+// vertex index per line ('#' starts a comment, blank lines are skipped), or JSON, a plain array
+// `[3, 4, 5]` or an object `{"indices": [3, 4, 5]}`. Indices are 0-based in the loaded mesh's
+// vertex order. Every error names the file and the line (text) or the array entry (JSON).
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace dynremesh {
+
+struct VertexSet {
+  std::vector<int> indices;
+  std::vector<std::string> where;  // per index: "file:line" or "file: indices[k]"
+};
+
+VertexSet parse_vertex_set(const std::string& text, const std::string& name,
+                           std::size_t num_vertices);
+VertexSet read_vertex_set(const std::string& path, std::size_t num_vertices);
+
+}  // namespace dynremesh
