@@ -9,10 +9,12 @@
 #include <sstream>
 
 #include "cli/command.h"
+#include "core/edit_remesh.h"
 #include "core/errors.h"
 #include "core/fairing.h"
 #include "core/io.h"
 #include "core/multires.h"
+#include "core/quality.h"
 #include "core/vertex_set_file.h"
 
 namespace dynremesh::cli {
@@ -26,6 +28,8 @@ struct EditOptions {
   bool freeform = false;
   bool repair = false;
   int repeat = 0;
+  double remesh_rel = 0;  // > 0: remesh the edited mesh (4.4.5 approach 1) at this x mean edge
+  int remesh_iterations = EditRemeshOptions{}.iterations;
 };
 
 // 16 comma-separated numbers, row by row (m00, m01, ..., m33); the last row must be 0 0 0 1.
@@ -88,7 +92,7 @@ void run_edit(const EditOptions& o) {
   LoadOptions load;
   load.repair = o.repair;
   LoadedMesh loaded = load_mesh(o.input, load);
-  Mesh& mesh = loaded.mesh;
+  Mesh mesh = loaded.mesh;  // edited in place; loaded.mesh stays the original
   const VertexSet roi = read_vertex_set(o.roi, mesh.n_vertices());
   const VertexSet handle = read_vertex_set(o.handle, mesh.n_vertices());
   check_handle_in_roi(roi, handle, mesh.n_vertices());
@@ -125,18 +129,29 @@ void run_edit(const EditOptions& o) {
     moved += d > 0;
     mesh.set_point(v, result[v.idx()]);
   }
-  write_mesh(mesh, o.output);
-  const nlohmann::json j = {{"edit",
-                             {{"region_vertices", roi.indices.size()},
-                              {"handle_vertices", handle.indices.size()},
-                              {"moved_vertices", moved},
-                              {"max_displacement", max_move},
-                              {"energy", o.energy},
-                              {"weights", o.weights},
-                              {"detail", o.freeform ? "global" : "multi-band phong"},
-                              {"levels", levels},
-                              {"seconds", seconds},
-                              {"updates_per_second", updates_per_second}}}};
+  nlohmann::json j = {{"edit",
+                       {{"region_vertices", roi.indices.size()},
+                        {"handle_vertices", handle.indices.size()},
+                        {"moved_vertices", moved},
+                        {"max_displacement", max_move},
+                        {"energy", o.energy},
+                        {"weights", o.weights},
+                        {"detail", o.freeform ? "global" : "multi-band phong"},
+                        {"levels", levels},
+                        {"seconds", seconds},
+                        {"updates_per_second", updates_per_second}}}};
+  if (o.remesh_rel > 0) {
+    // The target follows the unedited mesh's resolution, so stretched parts get more triangles.
+    EditRemeshOptions ro;
+    ro.target_edge = o.remesh_rel * Domain(loaded.mesh).mean_edge_length();
+    ro.iterations = o.remesh_iterations;
+    const Mesh remeshed = remesh_edited(mesh, ro);
+    const QualityReport q = quality(mesh, remeshed, ro.target_edge);
+    j["remesh"] = q.to_json();
+    write_mesh(remeshed, o.output);
+  } else {
+    write_mesh(mesh, o.output);
+  }
   std::cout << j.dump(2) << "\n";
 }
 
@@ -166,6 +181,12 @@ void setup_edit(CLI::App& app) {
   sub->add_option("--repeat", o->repeat,
                   "Benchmark: N more edits on the same factorization, print updates per second")
       ->check(CLI::NonNegativeNumber);
+  sub->add_option("--remesh-target-edge-rel", o->remesh_rel,
+                  "Remesh the edited mesh (thesis 4.4.5, approach 1) at F x the input's mean edge")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--remesh-iterations", o->remesh_iterations, "Iterations of that remesh")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   sub->add_flag("--repair", o->repair, "Repair input defects instead of refusing the file");
   sub->callback([o] { run_edit(*o); });
 }

@@ -50,6 +50,15 @@ TEST_F(EditCli, LiftsTheHandle) {
   EXPECT_NE(out.find("\"moved_vertices\""), std::string::npos);
 }
 
+TEST_F(EditCli, RemeshesAfterTheEdit) {
+  const auto [code, out] =
+      test::run_cli(args("roi.txt", "handle.json", kLift) + " --remesh-target-edge-rel 1");
+  ASSERT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("\"remesh\""), std::string::npos) << out;
+  EXPECT_NE(out.find("\"fold_overs\": 0"), std::string::npos) << out;
+  EXPECT_GT(load_mesh(path("out.off")).mesh.n_faces(), 0u);
+}
+
 TEST_F(EditCli, BadInputNamesTheFileAndLine) {
   std::ofstream(path("bad.txt")) << "60\n61\nsixty-two\n";
   auto [code, out] = test::run_cli(args("bad.txt", "handle.json", kLift));
