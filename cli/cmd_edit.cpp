@@ -88,6 +88,8 @@ nlohmann::json time_updates(MultiresEdit& edit, const Eigen::Matrix4d& t, int n)
 }
 
 void run_edit(const EditOptions& o) {
+  if (o.freeform && o.repeat > 0)
+    throw InputError("--repeat times multi-band edits, not --freeform");
   const Eigen::Matrix4d t = parse_transform(o.transform);
   LoadOptions load;
   load.repair = o.repair;
@@ -179,7 +181,8 @@ void setup_edit(CLI::App& app) {
   sub->add_flag("--freeform", o->freeform,
                 "Fair the handle's displacement only (detail kept in global coordinates)");
   sub->add_option("--repeat", o->repeat,
-                  "Benchmark: N more edits on the same factorization, print updates per second")
+                  "Benchmark: N more edits on the same factorization, print updates per second "
+                  "(multi-band edits only)")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--remesh-target-edge-rel", o->remesh_rel,
                   "Remesh the edited mesh (thesis 4.4.5, approach 1) at F x the input's mean edge")
