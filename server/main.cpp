@@ -50,6 +50,17 @@ int main(int argc, char** argv) {
       ->envname("DYNREMESH_HEARTBEAT")
       ->check(CLI::Range(0.05, 10.0))
       ->capture_default_str();
+  o.checkpoint_dir = "./dynremesh-checkpoints";
+  app.add_option("--checkpoint-dir", o.checkpoint_dir,
+                 "Folder of session checkpoints, restored at start (empty: no checkpoints)")
+      ->envname("DYNREMESH_CHECKPOINT_DIR")
+      ->capture_default_str();
+  app.add_option("--checkpoint-every", o.checkpoint_every,
+                 "Iterations between checkpoints of a running session (also written when a "
+                 "session comes to rest, at creation and at shutdown)")
+      ->envname("DYNREMESH_CHECKPOINT_EVERY")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off")
       ->envname("DYNREMESH_LOG_LEVEL")
       ->capture_default_str();

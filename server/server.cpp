@@ -36,8 +36,11 @@ void Server::wait() { server_->Wait(); }
 void Server::shutdown(double grace_seconds) {
   if (shut_down_) return;
   shut_down_ = true;
-  server_->Shutdown(std::chrono::system_clock::now() +
-                    std::chrono::milliseconds(static_cast<long>(grace_seconds * 1000)));
+  const auto deadline = std::chrono::system_clock::now() +
+                        std::chrono::milliseconds(static_cast<long>(grace_seconds * 1000));
+  service_->drain(deadline);    // no new iterations; final frames; streams end with UNAVAILABLE
+  server_->Shutdown(deadline);  // stop accepting; calls still open at the deadline are cancelled
+  service_->checkpoint_all();   // after the last call, so every accepted edit is in it
   service_->stop();
 }
 

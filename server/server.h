@@ -26,7 +26,9 @@ class Server {
   std::string address() const { return address_; }
   RemeshService& service() { return *service_; }
   void wait();
-  // Stops accepting calls, cancels open streams after `grace_seconds`, stops the workers.
+  // Graceful shutdown: lets running iterations finish, sends every subscriber a final frame and
+  // ends its stream (UNAVAILABLE), stops accepting calls (open ones are cancelled after
+  // `grace_seconds`), checkpoints every session and stops the workers.
   void shutdown(double grace_seconds = 1.0);
 
  private:

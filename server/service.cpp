@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <optional>
 #include <random>
 #include <sstream>
@@ -16,66 +17,14 @@
 #include "core/remesher.h"
 #include "core/validation.h"
 #include "server/delta.h"
+#include "server/session.h"
+#include "server/session_checkpoint.h"
 #include "server/worker_pool.h"
 
 namespace dynremesh::service {
 
-using Clock = std::chrono::steady_clock;
 using grpc::Status;
 using grpc::StatusCode;
-
-// ---------------------------------------------------------------------------------------------
-// Session state
-
-struct Published {
-  std::uint64_t version = 0;
-  std::shared_ptr<const MeshState> mesh;
-  v1::Frame header;  // every field but kind, frame_number, quantization and patch
-};
-
-class Subscriber;
-
-class Session {
- public:
-  std::string id, token;
-  wire::Quantization quant;
-  std::uint32_t cap = 0;
-  double mean_edge = 0, area = 0;
-
-  std::mutex engine_m;  // held while the engine is used
-  std::unique_ptr<Remesher> engine;
-
-  std::mutex m;  // guards everything below
-  v1::SessionState state = v1::SESSION_STATE_PAUSED;
-  std::uint32_t pending_steps = 0;
-  bool run_to_cap = false;
-  std::uint64_t last_seq = 0;  // last accepted edit
-  v1::EditResponse last_response;
-  std::uint64_t seq_to_apply = 0;  // last accepted edit not yet seen by the engine
-  std::optional<EdgeTargets> pending_targets;
-  bool scheduled = false;  // a worker task is queued or running
-  bool closed = false;
-  std::shared_ptr<const Published> published;
-  std::vector<std::weak_ptr<Subscriber>> subscribers;
-  Clock::time_point last_activity = Clock::now();
-
-  std::shared_ptr<const Published> current() {
-    std::lock_guard lock(m);
-    return published;
-  }
-  // Publishes a new version: the previous header changed by `edit`, and `mesh` if given.
-  template <class F>
-  void publish_locked(F&& edit, std::shared_ptr<const MeshState> mesh = nullptr) {
-    auto p = std::make_shared<Published>();
-    if (published) *p = *published;
-    p->version = published ? published->version + 1 : 1;
-    if (mesh) p->mesh = std::move(mesh);
-    edit(p->header);
-    published = std::move(p);
-  }
-  void notify();
-  bool has_live_subscribers();
-};
 
 // ---------------------------------------------------------------------------------------------
 // Attach streams
@@ -85,8 +34,12 @@ class AttachReactor;
 class Subscriber : public std::enable_shared_from_this<Subscriber> {
  public:
   // Without `geometry` (WatchJob) frames carry no patch and the stream ends at a final state.
-  Subscriber(std::shared_ptr<Session> s, WorkerPool& pool, double heartbeat_seconds, bool geometry)
-      : session_(std::move(s)), pool_(pool), heartbeat_(heartbeat_seconds), geometry_(geometry) {}
+  Subscriber(std::shared_ptr<Session> s, RemeshService& svc, bool geometry)
+      : session_(std::move(s)),
+        svc_(svc),
+        pool_(svc.pool()),
+        heartbeat_(svc.options().heartbeat_seconds),
+        geometry_(geometry) {}
 
   void set_reactor(grpc::ServerWriteReactor<v1::Frame>* r) {
     std::lock_guard lock(m_);
@@ -111,6 +64,13 @@ class Subscriber : public std::enable_shared_from_this<Subscriber> {
     if (!newer && final_state && frame_number_ > 0) {
       finished_ = true;
       reactor_->Finish(Status::OK);
+      return;
+    }
+    // Shutting down: the subscriber has the final state; tell it to come back after the restart.
+    if (!newer && svc_.draining() && frame_number_ > 0) {
+      finished_ = true;
+      reactor_->Finish(Status(StatusCode::UNAVAILABLE,
+                              "server shutting down; the session is checkpointed, attach again"));
       return;
     }
     const bool heartbeat =
@@ -206,6 +166,7 @@ class Subscriber : public std::enable_shared_from_this<Subscriber> {
   }
 
   std::shared_ptr<Session> session_;
+  RemeshService& svc_;
   WorkerPool& pool_;
   const double heartbeat_;
   const bool geometry_;
@@ -380,8 +341,28 @@ void fill_quality(v1::Frame& h, const Mesh& mesh, double target) {
 
 std::string state_name(v1::SessionState s) { return v1::SessionState_Name(s); }
 
+// Publishes the first state of a new or restored session (nobody else holds it yet) and returns
+// that header.
+v1::Frame publish_first(Session& s) {
+  auto mesh = std::make_shared<MeshState>(capture(s.engine->mesh(), s.quant));
+  const EdgeTargets band = s.engine->params().targets;
+  v1::Frame fig;
+  fill_quality(fig, s.engine->mesh(), band.target());
+  fig.set_iteration(s.iteration());
+  fig.set_last_applied_seq(s.engine_seq);
+  fig.set_eps_min(band.eps_min);
+  fig.set_eps_max(band.eps_max);
+  fig.set_iterations_cap(s.cap);
+  std::lock_guard lock(s.m);
+  fig.set_state(s.state);
+  s.publish_locked([&](v1::Frame& h) { h = fig; }, mesh);
+  return fig;
+}
+
 // One round of a session on the pool: apply pending edits, maybe run one iteration, publish.
-void run_session(std::shared_ptr<Session> s, const ServiceOptions& opt, WorkerPool& pool) {
+void run_session(std::shared_ptr<Session> s, RemeshService& svc) {
+  const ServiceOptions& opt = svc.options();
+  const bool draining = svc.draining();
   std::unique_lock elock(s->engine_m);
   std::optional<EdgeTargets> targets;
   std::uint64_t seq = 0;
@@ -394,8 +375,9 @@ void run_session(std::shared_ptr<Session> s, const ServiceOptions& opt, WorkerPo
     }
     targets = std::exchange(s->pending_targets, std::nullopt);
     seq = s->seq_to_apply;
-    do_step = s->state == v1::SESSION_STATE_RUNNING && (s->pending_steps > 0 || s->run_to_cap) &&
-              static_cast<std::uint32_t>(s->engine->iteration()) < s->cap;
+    // While the server shuts down no iteration starts (the checkpoint keeps the state RUNNING).
+    do_step = !draining && s->state == v1::SESSION_STATE_RUNNING &&
+              (s->pending_steps > 0 || s->run_to_cap) && s->iteration() < s->cap;
   }
   std::string failure;
   if (targets) {
@@ -405,6 +387,7 @@ void run_session(std::shared_ptr<Session> s, const ServiceOptions& opt, WorkerPo
       failure = e.what();
     }
   }
+  s->engine_seq = seq;
   ChangeSet cs;
   bool stepped = false;
   if (do_step && failure.empty()) {
@@ -424,12 +407,12 @@ void run_session(std::shared_ptr<Session> s, const ServiceOptions& opt, WorkerPo
       failure = "max-faces: the mesh has " + std::to_string(cs.num_faces) +
                 " faces, more than the server's --max-faces " + std::to_string(opt.max_faces);
   }
-  const auto iteration = static_cast<std::uint32_t>(s->engine->iteration());
+  const auto iteration = s->iteration();
   const bool converged = s->engine->converged();
   const EdgeTargets band = s->engine->params().targets;
   elock.unlock();
 
-  bool again = false;
+  bool again = false, checkpoint = false;
   {
     std::lock_guard lock(s->m);
     if (s->closed) {
@@ -471,21 +454,30 @@ void run_session(std::shared_ptr<Session> s, const ServiceOptions& opt, WorkerPo
           }
         },
         mesh);
-    again = s->state == v1::SESSION_STATE_RUNNING || s->pending_targets.has_value() ||
-            s->seq_to_apply != seq;
+    again = !draining && (s->state == v1::SESSION_STATE_RUNNING || s->pending_targets.has_value() ||
+                          s->seq_to_apply != seq);
     s->scheduled = again;
+    if (stepped) ++s->iterations_since_checkpoint;
+    if (stepped || targets) s->dirty = true;
+    // Checkpoint every N iterations, and whenever the session comes to rest after a change.
+    checkpoint =
+        !draining && s->dirty && (s->iterations_since_checkpoint >= opt.checkpoint_every || !again);
+    if (checkpoint) {
+      s->iterations_since_checkpoint = 0;
+      s->dirty = false;
+    }
   }
   if (!failure.empty()) spdlog::warn("session {}: {}", s->id, failure);
   s->notify();
-  if (again) pool.post([s, &opt, &pool] { run_session(s, opt, pool); });
+  if (checkpoint) svc.write_checkpoint(s);
+  if (again) svc.pool().post([s, &svc] { run_session(s, svc); });
 }
 
 // Starts a round unless one is queued or running. Call with s->m held.
-void schedule_locked(const std::shared_ptr<Session>& s, const ServiceOptions& opt,
-                     WorkerPool& pool) {
+void schedule_locked(const std::shared_ptr<Session>& s, RemeshService& svc) {
   if (s->scheduled) return;
   s->scheduled = true;
-  pool.post([s, &opt, &pool] { run_session(s, opt, pool); });
+  svc.pool().post([s, &svc] { run_session(s, svc); });
 }
 
 // CreateSession: collects the chunks, then builds the session on the pool.
@@ -553,7 +545,146 @@ class CreateReactor : public grpc::ServerReadReactor<v1::CreateSessionChunk> {
 RemeshService::RemeshService(ServiceOptions options)
     : options_(options), pool_(std::make_unique<WorkerPool>(options.workers)) {
   options_.heartbeat_seconds = std::clamp(options_.heartbeat_seconds, 0.05, 10.0);
+  options_.checkpoint_every = std::max<std::uint32_t>(options_.checkpoint_every, 1);
+  restore_checkpoints();
   ticker_ = std::thread([this] { ticker(); });
+}
+
+// ---------------------------------------------------------------------------------------------
+// Checkpoints and shutdown
+
+std::string RemeshService::checkpoint_path(const std::string& session_id) const {
+  return (std::filesystem::path(options_.checkpoint_dir) / (session_id + ".ckpt")).string();
+}
+
+void RemeshService::write_checkpoint(const std::shared_ptr<Session>& s) {
+  if (options_.checkpoint_dir.empty()) return;
+  // Capturing under checkpoint_m keeps a later picture from being overwritten by an earlier one.
+  std::lock_guard lock(s->checkpoint_m);
+  if (s->checkpoint_deleted) return;
+  const std::string path = checkpoint_path(s->id);
+  try {
+    const auto t0 = Clock::now();
+    const CheckpointData c = checkpoint_of(*s);
+    const std::string bytes = encode_checkpoint(c);
+    write_file_atomically(path, bytes);
+    spdlog::debug("session {}: checkpoint at iteration {}: {} bytes in {:.1f} ms", s->id,
+                  c.iteration, bytes.size(),
+                  std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+  } catch (const std::exception& e) {
+    spdlog::error("session {}: checkpoint {} not written: {}", s->id, path, e.what());
+    std::lock_guard sl(s->m);
+    s->dirty = true;  // try again next time
+  }
+}
+
+void RemeshService::delete_checkpoint(const std::shared_ptr<Session>& s) {
+  if (options_.checkpoint_dir.empty()) return;
+  std::lock_guard lock(s->checkpoint_m);
+  s->checkpoint_deleted = true;
+  std::error_code ec;
+  std::filesystem::remove(checkpoint_path(s->id), ec);
+  if (ec) spdlog::warn("session {}: cannot delete its checkpoint: {}", s->id, ec.message());
+}
+
+// A closed session leaves the table; its checkpoint goes too (on the pool: a write may be in
+// progress and the caller may be a gRPC thread).
+void RemeshService::forget(const std::shared_ptr<Session>& s) {
+  {
+    std::lock_guard lock(sessions_m_);
+    sessions_.erase(s->id);
+  }
+  pool_->post([this, s] { delete_checkpoint(s); });
+}
+
+void RemeshService::restore_checkpoints() {
+  if (options_.checkpoint_dir.empty()) return;
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(options_.checkpoint_dir, ec);
+  if (ec)
+    throw std::runtime_error("checkpoint folder " + options_.checkpoint_dir + ": " + ec.message());
+  std::vector<std::string> files;
+  for (const auto& entry : fs::directory_iterator(options_.checkpoint_dir, ec)) {
+    const std::string path = entry.path().string();
+    if (entry.path().extension() == ".tmp") {
+      spdlog::warn("checkpoint {}: an interrupted write, removed", path);
+      fs::remove(entry.path(), ec);
+    } else if (entry.path().extension() == ".ckpt" && entry.is_regular_file()) {
+      files.push_back(path);
+    }
+  }
+  if (ec)
+    throw std::runtime_error("checkpoint folder " + options_.checkpoint_dir + ": " + ec.message());
+  std::sort(files.begin(), files.end());
+  for (const auto& path : files) restore_checkpoint(path);
+  if (!files.empty())
+    spdlog::info("restored {} of {} checkpoints from {}", sessions_.size(), files.size(),
+                 options_.checkpoint_dir);
+}
+
+// One file: a bad one is reported, left in place and skipped; the server starts regardless.
+void RemeshService::restore_checkpoint(const std::string& path) {
+  std::shared_ptr<Session> s;
+  try {
+    const CheckpointData c = read_checkpoint(path);
+    if (std::filesystem::path(path).stem().string() != c.session_id)
+      throw CheckpointError(path + ": holds session " + c.session_id + ", not the file's name");
+    s = session_from(c);
+  } catch (const std::exception& e) {
+    spdlog::error("checkpoint {} skipped: {}", path, e.what());
+    return;
+  }
+  if (sessions_.size() >= options_.max_sessions) {
+    spdlog::error("checkpoint {} skipped: max-sessions ({}) reached", path, options_.max_sessions);
+    return;
+  }
+  publish_first(*s);
+  sessions_[s->id] = s;
+  spdlog::info("session {}: restored from {} at iteration {} ({}, last edit {})", s->id, path,
+               s->iteration(), state_name(s->state), s->last_seq);
+  // One round publishes any accepted edit the engine had not applied and resumes a running one.
+  std::lock_guard lock(s->m);
+  schedule_locked(s, *this);
+}
+
+void RemeshService::drain(std::chrono::system_clock::time_point deadline) {
+  draining_ = true;
+  std::vector<std::shared_ptr<Session>> all;
+  {
+    std::lock_guard lock(sessions_m_);
+    for (auto& [id, s] : sessions_) all.push_back(s);
+  }
+  // Rounds in progress finish their iteration; no new one starts.
+  for (auto& s : all) {
+    for (;;) {
+      {
+        std::lock_guard lock(s->m);
+        if (!s->scheduled) break;
+      }
+      if (std::chrono::system_clock::now() >= deadline) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  }
+  // The final frame of every stream: the state as checkpointed, with a note.
+  for (auto& s : all) {
+    {
+      std::lock_guard lock(s->m);
+      s->publish_locked([](v1::Frame& h) { h.set_message("server shutting down"); });
+    }
+    s->notify();
+  }
+}
+
+void RemeshService::checkpoint_all() {
+  std::vector<std::shared_ptr<Session>> all;
+  {
+    std::lock_guard lock(sessions_m_);
+    for (auto& [id, s] : sessions_) all.push_back(s);
+  }
+  for (auto& s : all) write_checkpoint(s);
+  if (!all.empty() && !options_.checkpoint_dir.empty())
+    spdlog::info("checkpointed {} sessions to {}", all.size(), options_.checkpoint_dir);
 }
 
 RemeshService::~RemeshService() { stop(); }
@@ -608,8 +739,7 @@ void RemeshService::ticker() {
       }
       if (expire) {
         spdlog::info("session {}: idle timeout, closed", s->id);
-        std::lock_guard sl(sessions_m_);
-        sessions_.erase(s->id);
+        forget(s);
       }
     }
     lock.lock();
@@ -693,27 +823,16 @@ Status RemeshService::create_session(const v1::SessionParams& params, std::strin
   s->id = random_hex(12);
   s->token = random_hex(24);
   {
-    auto mesh = std::make_shared<MeshState>(capture(s->engine->mesh(), s->quant));
-    const EdgeTargets band = s->engine->params().targets;
-    v1::Frame fig;
-    fill_quality(fig, s->engine->mesh(), band.target());
-    std::lock_guard lock(s->m);
-    s->publish_locked(
-        [&](v1::Frame& h) {
-          h = fig;
-          h.set_state(v1::SESSION_STATE_PAUSED);
-          h.set_eps_min(band.eps_min);
-          h.set_eps_max(band.eps_max);
-          h.set_iterations_cap(s->cap);
-        },
-        mesh);
+    const v1::Frame fig = publish_first(*s);
     response->set_num_vertices(fig.num_vertices());
     response->set_num_faces(fig.num_faces());
-    response->set_eps_min(band.eps_min);
-    response->set_eps_max(band.eps_max);
+    response->set_eps_min(fig.eps_min());
+    response->set_eps_max(fig.eps_max());
   }
   {
     std::lock_guard lock(sessions_m_);
+    if (draining_)
+      return Status(StatusCode::UNAVAILABLE, "the server is shutting down; no new sessions");
     if (sessions_.size() >= options_.max_sessions)
       return Status(StatusCode::RESOURCE_EXHAUSTED, "max-sessions: the server already holds " +
                                                         std::to_string(options_.max_sessions) +
@@ -724,8 +843,9 @@ Status RemeshService::create_session(const v1::SessionParams& params, std::strin
     std::lock_guard lock(s->m);
     s->state = v1::SESSION_STATE_RUNNING;
     s->run_to_cap = true;
-    schedule_locked(s, options_, *pool_);
+    schedule_locked(s, *this);
   }
+  write_checkpoint(s);  // a session survives a crash from its creation on
   response->set_session_id(s->id);
   response->set_token(s->token);
   response->set_iterations(s->cap);
@@ -758,7 +878,7 @@ grpc::ServerWriteReactor<v1::Frame>* RemeshService::subscribe(const v1::AttachRe
                                                               bool geometry) {
   std::shared_ptr<Session> s;
   if (Status st = find(request->session(), &s); !st.ok()) return new FailedWriteReactor(st);
-  auto sub = std::make_shared<Subscriber>(s, *pool_, options_.heartbeat_seconds, geometry);
+  auto sub = std::make_shared<Subscriber>(s, *this, geometry);
   auto* reactor = new AttachReactor(sub);
   {
     std::lock_guard lock(s->m);
@@ -857,16 +977,14 @@ grpc::ServerUnaryReactor* RemeshService::edit(grpc::CallbackServerContext* ctx,
     }
     s->last_seq = seq;
     s->seq_to_apply = seq;
+    s->dirty = true;
     response->set_seq(seq);
     response->set_state(s->state);
     response->set_iteration(iteration);
     s->last_response = *response;
-    if (!closed_now) schedule_locked(s, options_, *pool_);
+    if (!closed_now) schedule_locked(s, *this);
   }
-  if (closed_now) {
-    std::lock_guard lock(sessions_m_);
-    sessions_.erase(s->id);
-  }
+  if (closed_now) forget(s);
   s->notify();
   reactor->Finish(Status::OK);
   return reactor;
@@ -943,7 +1061,7 @@ grpc::ServerUnaryReactor* RemeshService::snapshot(grpc::CallbackServerContext* c
       {
         std::lock_guard elock(s->engine_m);
         result = s->engine->result();
-        iteration = s->engine->iteration();
+        iteration = static_cast<int>(s->iteration());
       }
       std::string data;
       if (format == v1::SNAPSHOT_FORMAT_OBJ) {

@@ -2,6 +2,7 @@
 // The dynremesh.v1.Remesh service (gRPC callback API). Sessions hold a Remesher; iterations,
 // uploads, snapshots and frame encoding run on a small worker pool, never on gRPC threads. Every
 // Attach stream is a subscriber with its own view (delta.h) and at most one write in flight.
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstddef>
@@ -11,6 +12,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "dynremesh/v1/remesh.grpc.pb.h"
 
@@ -29,6 +31,10 @@ struct ServiceOptions {
   double heartbeat_seconds = 5;  // idle Attach streams get a heartbeat this often (<= 10)
   std::uint32_t default_iterations = 20;
   std::uint32_t max_iterations = 100'000;
+  // Session checkpoints (server/checkpoint.h): one file per session in this folder, restored at
+  // start. Empty: no checkpoints (dynremesh-server's default is ./dynremesh-checkpoints).
+  std::string checkpoint_dir;
+  std::uint32_t checkpoint_every = 10;  // iterations between checkpoints of a running session
 };
 
 class Session;
@@ -41,6 +47,18 @@ class RemeshService final : public v1::Remesh::CallbackService {
 
   // Stops the background threads (call after grpc::Server::Shutdown()).
   void stop();
+
+  // Graceful shutdown, first part: no new sessions or iterations; waits (until `deadline`) for
+  // running iterations, then sends every subscriber a final frame and ends its stream with
+  // UNAVAILABLE.
+  void drain(std::chrono::system_clock::time_point deadline);
+  bool draining() const { return draining_; }
+  // Writes every session's checkpoint now (after drain(), at shutdown).
+  void checkpoint_all();
+  // Writes one session's checkpoint (no-op without a checkpoint folder); errors are logged.
+  void write_checkpoint(const std::shared_ptr<Session>& s);
+  // The file of a session's checkpoint.
+  std::string checkpoint_path(const std::string& session_id) const;
 
   // For tests and tools: runs `fn` on the session's engine while no iteration runs. False when
   // the session does not exist.
@@ -90,6 +108,10 @@ class RemeshService final : public v1::Remesh::CallbackService {
                                  std::uint64_t seq, EditKind kind, std::uint32_t count,
                                  const v1::Targets* targets, v1::EditResponse* response);
   void ticker();
+  void restore_checkpoints();
+  void restore_checkpoint(const std::string& path);
+  void delete_checkpoint(const std::shared_ptr<Session>& s);
+  void forget(const std::shared_ptr<Session>& s);
   grpc::ServerWriteReactor<v1::Frame>* subscribe(const v1::AttachRequest* request, bool geometry);
   grpc::ServerUnaryReactor* snapshot(grpc::CallbackServerContext* ctx,
                                      const v1::SnapshotRequest* request,
@@ -104,6 +126,7 @@ class RemeshService final : public v1::Remesh::CallbackService {
   std::condition_variable tick_cv_;
   bool stopping_ = false;
   std::thread ticker_;
+  std::atomic<bool> draining_{false};
 };
 
 }  // namespace dynremesh::service

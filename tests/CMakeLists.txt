@@ -14,6 +14,7 @@ gtest_discover_tests(dynremesh_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600
 if(TARGET dynremesh_service)
   target_link_libraries(dynremesh_tests PRIVATE dynremesh_service dynremesh_client)
   target_compile_definitions(dynremesh_tests PRIVATE DYNREMESH_HAVE_SERVICE=1
-    DYNREMESH_CLIENT_CLI="$<TARGET_FILE:dynremesh-client>")
-  add_dependencies(dynremesh_tests dynremesh-client)
+    DYNREMESH_CLIENT_CLI="$<TARGET_FILE:dynremesh-client>"
+    DYNREMESH_SERVER_CLI="$<TARGET_FILE:dynremesh-server>")
+  add_dependencies(dynremesh_tests dynremesh-client dynremesh-server)
 endif()

@@ -18,7 +18,7 @@
 #include "core/io.h"
 #include "core/remesher.h"
 #include "server/server.h"
-#include "tests/replica_check.h"
+#include "tests/service_fixture.h"
 
 namespace dynremesh {
 namespace {
@@ -26,70 +26,9 @@ namespace {
 using client::RemeshClient;
 using client::Replica;
 using client::RpcError;
-
-constexpr double kStreamDeadline = 300;  // seconds; a guard against hangs, not a timing test
-
-std::string kitten_bytes() {
-  std::ifstream in(DYNREMESH_MESH_DIR "/kitten.off", std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-v1::SessionParams params_rel(double rel, std::uint32_t iterations) {
-  v1::SessionParams p;
-  p.set_format("off");
-  p.set_name("kitten.off");
-  p.set_iterations(iterations);
-  p.mutable_targets()->set_target_edge_rel(rel);
-  return p;
-}
-
-struct ServerFixture : public ::testing::Test {
-  void SetUp() override {
-    service::ServiceOptions o;
-    o.workers = 2;
-    o.heartbeat_seconds = 0.5;
-    configure(o);
-    server = std::make_unique<service::Server>("127.0.0.1:0", o);
-    bytes = kitten_bytes();
-    ASSERT_FALSE(bytes.empty()) << "missing " DYNREMESH_MESH_DIR "/kitten.off";
-  }
-  void TearDown() override { server.reset(); }
-  virtual void configure(service::ServiceOptions&) {}
-  RemeshClient make_client() { return RemeshClient(RemeshClient::connect(server->address())); }
-
-  // Reads and applies frames until `done` holds for one; fails if the stream ends first.
-  static v1::Frame read_until(RemeshClient::Stream& s, Replica& r,
-                              const std::function<bool(const v1::Frame&)>& done,
-                              std::size_t* frames = nullptr,
-                              std::chrono::milliseconds pause = std::chrono::milliseconds(0)) {
-    v1::Frame f;
-    while (s.read(&f)) {
-      r.apply(f);
-      if (frames) ++*frames;
-      if (done(f)) return f;
-      if (pause.count()) std::this_thread::sleep_for(pause);
-    }
-    // Finish() may be called once only; throwing ends the test (or the reader thread) here.
-    throw std::runtime_error("stream ended: " + s.finish().error_message());
-  }
-  static bool settled(const v1::Frame& f, std::uint64_t seq) {
-    return f.last_applied_seq() >= seq && f.state() != v1::SESSION_STATE_RUNNING;
-  }
-
-  // The replica equals the server's engine state: same ids and corners, positions within half a
-  // quantization step.
-  void expect_matches_server(const Replica& r, const std::string& session) {
-    const bool found = server->service().inspect(session, [&](const Remesher& rm) {
-      test::expect_replica_equals(r, rm.mesh(), r.quantization());
-    });
-    EXPECT_TRUE(found);
-  }
-
-  std::unique_ptr<service::Server> server;
-  std::string bytes;
-};
+using test::kStreamDeadline;
+using test::params_rel;
+using test::ServerFixture;
 
 TEST_F(ServerFixture, ClientMeshEqualsServerMeshAfterIterations) {
   RemeshClient c = make_client();

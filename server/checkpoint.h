@@ -1,0 +1,69 @@
+#pragma once
+// Session checkpoints: everything a restarted server needs to continue a session — D, M with its
+// link (a D face and barycentrics per M vertex), the engine parameters, the iteration, the edit
+// sequence numbers, the session's state, id and token.
+//
+// File format (version 1, little-endian, one file per session named <session id>.ckpt):
+//   "DRMCKPT1" (8 bytes) | u32 version | u64 payload bytes | u64 FNV-1a hash of the payload |
+//   payload (the fields of CheckpointData in declaration order; strings and arrays are a u64
+//   count followed by the elements).
+// Files are written to a temporary name, flushed and renamed, so a reader sees either the old or
+// the new checkpoint, never half of one. read_checkpoint() checks the magic, the version, the
+// sizes (before anything is allocated), the hash and every index, and throws CheckpointError.
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "codec/codec.h"
+#include "core/link.h"
+#include "core/remesh_params.h"
+
+namespace dynremesh::service {
+
+class CheckpointError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+inline constexpr std::uint32_t kCheckpointVersion = 1;
+
+struct CheckpointData {
+  std::string session_id, token;
+  // Session bookkeeping.
+  std::uint32_t state = 0;  // v1::SessionState
+  std::uint32_t cap = 0, iteration = 0, pending_steps = 0;
+  bool run_to_cap = false;
+  std::uint64_t last_seq = 0;     // last accepted edit
+  std::uint64_t applied_seq = 0;  // last edit the engine had applied
+  std::string last_response;      // serialized v1::EditResponse of last_seq (for retries)
+  double mean_edge = 0, area = 0;
+  wire::Quantization quant;
+  // Engine parameters (the density hook is not stored: the service never sets it).
+  EdgeTargets targets;
+  std::optional<EdgeTargets> pending_targets;
+  double lambda = 1, sliver_angle = 30, convergence_tolerance = 2e-3;
+  std::int32_t weights = 0, max_step_halvings = 5;
+  LocalParamOptions local_param;
+  // D, with faces as Domain::corners (the order the barycentrics refer to).
+  std::vector<Vec3> domain_points;
+  std::vector<std::array<std::int32_t, 3>> domain_faces;
+  // M, compact: faces as vertex indices, one link point per vertex.
+  std::vector<std::array<std::int32_t, 3>> faces;
+  std::vector<LinkPoint> link;
+};
+
+std::string encode_checkpoint(const CheckpointData& c);
+// Throws CheckpointError naming what is wrong.
+CheckpointData decode_checkpoint(std::string_view bytes);
+
+// Reads and decodes a file; throws CheckpointError (with the path) on any problem.
+CheckpointData read_checkpoint(const std::string& path);
+// Writes `bytes` to `path` atomically (temporary file in the same folder, fsync, rename).
+// Throws std::runtime_error with the path and errno text.
+void write_file_atomically(const std::string& path, const std::string& bytes);
+
+}  // namespace dynremesh::service

@@ -1,0 +1,89 @@
+#pragma once
+// One remeshing session of the service: the engine, the edit bookkeeping, the published picture
+// subscribers follow, and the checkpoint bookkeeping. Shared by the service (service.cpp) and the
+// checkpoint conversion (session_checkpoint.cpp).
+#include <chrono>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "codec/codec.h"
+#include "core/remesher.h"
+#include "dynremesh/v1/remesh.pb.h"
+#include "server/delta.h"
+
+namespace dynremesh::service {
+
+using Clock = std::chrono::steady_clock;
+
+struct Published {
+  std::uint64_t version = 0;
+  std::shared_ptr<const MeshState> mesh;
+  v1::Frame header;  // every field but kind, frame_number, quantization and patch
+};
+
+class Subscriber;
+
+class Session {
+ public:
+  std::string id, token;
+  wire::Quantization quant;
+  std::uint32_t cap = 0;
+  double mean_edge = 0, area = 0;
+
+  std::mutex engine_m;  // held while the engine is used; taken before `m`
+  std::unique_ptr<Remesher> engine;
+  // A restored engine counts iterations from 0; the session's iteration is base + engine's.
+  std::uint32_t iteration_base = 0;
+  std::uint64_t engine_seq = 0;  // last edit the engine has applied (guarded by engine_m)
+  std::uint32_t iteration() const {
+    return iteration_base + static_cast<std::uint32_t>(engine->iteration());
+  }
+
+  std::mutex m;  // guards everything below
+  v1::SessionState state = v1::SESSION_STATE_PAUSED;
+  std::uint32_t pending_steps = 0;
+  bool run_to_cap = false;
+  std::uint64_t last_seq = 0;  // last accepted edit
+  v1::EditResponse last_response;
+  std::uint64_t seq_to_apply = 0;  // last accepted edit not yet seen by the engine
+  std::optional<EdgeTargets> pending_targets;
+  bool scheduled = false;  // a worker task is queued or running
+  bool closed = false;
+  std::shared_ptr<const Published> published;
+  std::vector<std::weak_ptr<Subscriber>> subscribers;
+  Clock::time_point last_activity = Clock::now();
+  // Accepted edits whose first frame has not been sent yet (for the latency histogram).
+  std::deque<std::pair<std::uint64_t, Clock::time_point>> edit_arrivals;
+  // Checkpointing: iterations since the last checkpoint, and whether anything changed since.
+  std::uint32_t iterations_since_checkpoint = 0;
+  bool dirty = false;
+
+  // Serializes checkpoint writes and the deletion at close (a write never resurrects a file).
+  std::mutex checkpoint_m;
+  bool checkpoint_deleted = false;  // guarded by checkpoint_m
+
+  std::shared_ptr<const Published> current() {
+    std::lock_guard lock(m);
+    return published;
+  }
+  // Publishes a new version: the previous header changed by `edit`, and `mesh` if given.
+  template <class F>
+  void publish_locked(F&& edit, std::shared_ptr<const MeshState> mesh = nullptr) {
+    auto p = std::make_shared<Published>();
+    if (published) *p = *published;
+    p->version = published ? published->version + 1 : 1;
+    if (mesh) p->mesh = std::move(mesh);
+    edit(p->header);
+    published = std::move(p);
+  }
+  void notify();
+  bool has_live_subscribers();
+};
+
+}  // namespace dynremesh::service
