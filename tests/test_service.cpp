@@ -264,6 +264,44 @@ TEST_F(ServerFixture, SlowSubscriberConvergesToTheSameMesh) {
   EXPECT_GE(slow_frames, 2u);  // at least the keyframe and one delta
 }
 
+TEST_F(ServerFixture, DisconnectAndReattachGetsAKeyframeThenDeltas) {
+  RemeshClient c = make_client();
+  const auto created = c.create_session(bytes, params_rel(1.3, 12));
+  {
+    auto first = c.attach(kStreamDeadline);
+    Replica r;
+    const auto step = c.step(4);
+    read_until(*first, r, [&](const v1::Frame& f) {
+      return f.last_applied_seq() >= step.seq() && f.iteration() >= 2;
+    });
+    first->cancel();  // the client drops the stream while the session runs on
+    v1::Frame f;
+    while (first->read(&f)) {
+    }
+    EXPECT_EQ(first->finish().error_code(), grpc::StatusCode::CANCELLED);
+  }
+  const auto detached = c.step(2);  // runs while nobody is attached
+  auto second = c.attach(kStreamDeadline);
+  Replica r;
+  v1::Frame key;
+  ASSERT_TRUE(second->read(&key));
+  EXPECT_EQ(key.kind(), v1::Frame::KIND_KEYFRAME);
+  EXPECT_EQ(key.frame_number(), 0u);
+  r.apply(key);
+  read_until(*second, r, [&](const v1::Frame& f) { return settled(f, detached.seq()); });
+  const auto rest = c.step(6);
+  std::size_t deltas = 0;
+  const v1::Frame last = read_until(*second, r, [&](const v1::Frame& f) {
+    deltas += f.kind() == v1::Frame::KIND_DELTA;
+    EXPECT_NE(f.kind(), v1::Frame::KIND_KEYFRAME);
+    return settled(f, rest.seq());
+  });
+  EXPECT_EQ(last.iteration(), 12u);
+  EXPECT_EQ(last.state(), v1::SESSION_STATE_FINISHED);
+  EXPECT_GE(deltas, 1u);
+  expect_matches_server(r, created.session_id());
+}
+
 TEST_F(ServerFixture, BatchJobRunsToTheCapAndGivesItsResult) {
   RemeshClient c = make_client();
   const auto job = c.submit_job(bytes, params_rel(1.3, 4));
