@@ -51,6 +51,11 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.05, 10.0))
       ->capture_default_str();
   o.checkpoint_dir = "./dynremesh-checkpoints";
+  o.metrics_listen = "127.0.0.1:9464";
+  app.add_option("--metrics-listen", o.metrics_listen,
+                 "Prometheus metrics endpoint host:port (GET /metrics; empty: none)")
+      ->envname("DYNREMESH_METRICS_LISTEN")
+      ->capture_default_str();
   app.add_option("--checkpoint-dir", o.checkpoint_dir,
                  "Folder of session checkpoints, restored at start (empty: no checkpoints)")
       ->envname("DYNREMESH_CHECKPOINT_DIR")
@@ -75,6 +80,12 @@ int main(int argc, char** argv) {
   try {
     Server server(listen, o);
     spdlog::info("listening on {}", server.address());
+    if (server.metrics_port()) {
+      std::cout << "metrics on " << o.metrics_listen.substr(0, o.metrics_listen.rfind(':')) << ":"
+                << server.metrics_port() << std::endl;
+      spdlog::info("metrics on http://{}:{}/metrics",
+                   o.metrics_listen.substr(0, o.metrics_listen.rfind(':')), server.metrics_port());
+    }
     std::cout << "listening on " << server.address() << std::endl;
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);

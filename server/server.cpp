@@ -26,6 +26,16 @@ Server::Server(const std::string& address, const ServiceOptions& options)
   }
   const auto colon = address.rfind(':');
   address_ = address.substr(0, colon) + ":" + std::to_string(port_);
+  if (!options.metrics_listen.empty()) {
+    try {
+      metrics_ =
+          std::make_unique<MetricsEndpoint>(options.metrics_listen, service_->metrics().registry());
+    } catch (...) {
+      server_->Shutdown();
+      service_->stop();
+      throw;
+    }
+  }
   server_->GetHealthCheckService()->SetServingStatus(true);
 }
 
@@ -42,6 +52,7 @@ void Server::shutdown(double grace_seconds) {
   server_->Shutdown(deadline);  // stop accepting; calls still open at the deadline are cancelled
   service_->checkpoint_all();   // after the last call, so every accepted edit is in it
   service_->stop();
+  metrics_.reset();
 }
 
 }  // namespace dynremesh::service

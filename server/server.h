@@ -4,6 +4,7 @@
 #include <memory>
 #include <string>
 
+#include "server/metrics.h"
 #include "server/service.h"
 
 namespace grpc {
@@ -25,6 +26,8 @@ class Server {
   // "host:port" with the bound port.
   std::string address() const { return address_; }
   RemeshService& service() { return *service_; }
+  // The metrics endpoint's port (0: no endpoint).
+  int metrics_port() const { return metrics_ ? metrics_->port() : 0; }
   void wait();
   // Graceful shutdown: lets running iterations finish, sends every subscriber a final frame and
   // ends its stream (UNAVAILABLE), stops accepting calls (open ones are cancelled after
@@ -34,6 +37,7 @@ class Server {
  private:
   std::unique_ptr<RemeshService> service_;
   std::unique_ptr<grpc::Server> server_;
+  std::unique_ptr<MetricsEndpoint> metrics_;
   int port_ = 0;
   std::string address_;
   bool shut_down_ = false;

@@ -158,11 +158,26 @@ class Subscriber : public std::enable_shared_from_this<Subscriber> {
       reactor_->Finish(*failure);
       return;
     }
+    record_metrics();
     ++frame_number_;
     in_flight_ = true;
     sent_version_ = pub->version;
     last_write_ = Clock::now();
     reactor_->StartWrite(&frame_);
+  }
+
+  // Frame counters, and the latency of every edit this frame is the first to carry.
+  void record_metrics() {
+    svc_.metrics().add_frame(frame_.kind(), frame_.ByteSizeLong());
+    if (frame_.kind() == v1::Frame::KIND_KEYFRAME) return;  // a keyframe answers no edit
+    const auto now = Clock::now();
+    std::lock_guard lock(session_->m);
+    auto& arrivals = session_->edit_arrivals;
+    while (!arrivals.empty() && arrivals.front().first <= frame_.last_applied_seq()) {
+      svc_.metrics().observe_edit_to_frame(
+          std::chrono::duration<double>(now - arrivals.front().second).count());
+      arrivals.pop_front();
+    }
   }
 
   std::shared_ptr<Session> session_;
@@ -394,6 +409,7 @@ void run_session(std::shared_ptr<Session> s, RemeshService& svc) {
     try {
       cs = s->engine->step();
       stepped = true;
+      svc.metrics().add_iteration();
     } catch (const std::exception& e) {
       failure = std::string("iteration failed: ") + e.what();
     }
@@ -568,10 +584,12 @@ void RemeshService::write_checkpoint(const std::shared_ptr<Session>& s) {
     const CheckpointData c = checkpoint_of(*s);
     const std::string bytes = encode_checkpoint(c);
     write_file_atomically(path, bytes);
+    metrics_.add_checkpoint(true);
     spdlog::debug("session {}: checkpoint at iteration {}: {} bytes in {:.1f} ms", s->id,
                   c.iteration, bytes.size(),
                   std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
   } catch (const std::exception& e) {
+    metrics_.add_checkpoint(false);
     spdlog::error("session {}: checkpoint {} not written: {}", s->id, path, e.what());
     std::lock_guard sl(s->m);
     s->dirty = true;  // try again next time
@@ -593,6 +611,7 @@ void RemeshService::forget(const std::shared_ptr<Session>& s) {
   {
     std::lock_guard lock(sessions_m_);
     sessions_.erase(s->id);
+    metrics_.set_sessions(sessions_.size());
   }
   pool_->post([this, s] { delete_checkpoint(s); });
 }
@@ -641,6 +660,7 @@ void RemeshService::restore_checkpoint(const std::string& path) {
   }
   publish_first(*s);
   sessions_[s->id] = s;
+  metrics_.set_sessions(sessions_.size());
   spdlog::info("session {}: restored from {} at iteration {} ({}, last edit {})", s->id, path,
                s->iteration(), state_name(s->state), s->last_seq);
   // One round publishes any accepted edit the engine had not applied and resumes a running one.
@@ -700,6 +720,7 @@ void RemeshService::stop() {
   pool_->stop();
   std::lock_guard lock(sessions_m_);
   sessions_.clear();
+  metrics_.set_sessions(0);
 }
 
 std::size_t RemeshService::num_sessions() const {
@@ -838,6 +859,7 @@ Status RemeshService::create_session(const v1::SessionParams& params, std::strin
                                                         std::to_string(options_.max_sessions) +
                                                         " sessions");
     sessions_[s->id] = s;
+    metrics_.set_sessions(sessions_.size());
   }
   if (start) {
     std::lock_guard lock(s->m);
@@ -893,6 +915,7 @@ grpc::ServerUnaryReactor* RemeshService::edit(grpc::CallbackServerContext* ctx,
                                               EditKind kind, std::uint32_t count,
                                               const v1::Targets* targets,
                                               v1::EditResponse* response) {
+  const auto arrived = Clock::now();
   auto* reactor = ctx->DefaultReactor();
   std::shared_ptr<Session> s;
   if (Status st = find(ref, &s); !st.ok()) {
@@ -978,6 +1001,9 @@ grpc::ServerUnaryReactor* RemeshService::edit(grpc::CallbackServerContext* ctx,
     s->last_seq = seq;
     s->seq_to_apply = seq;
     s->dirty = true;
+    // For the latency histogram; bounded, since nobody may be attached to take them.
+    if (s->edit_arrivals.size() >= 256) s->edit_arrivals.pop_front();
+    s->edit_arrivals.emplace_back(seq, arrived);
     response->set_seq(seq);
     response->set_state(s->state);
     response->set_iteration(iteration);

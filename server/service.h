@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "dynremesh/v1/remesh.grpc.pb.h"
+#include "server/metrics.h"
 
 namespace dynremesh {
 class Remesher;
@@ -35,6 +36,9 @@ struct ServiceOptions {
   // start. Empty: no checkpoints (dynremesh-server's default is ./dynremesh-checkpoints).
   std::string checkpoint_dir;
   std::uint32_t checkpoint_every = 10;  // iterations between checkpoints of a running session
+  // Prometheus endpoint (server/metrics.h) "host:port"; empty: none (dynremesh-server's default
+  // is 127.0.0.1:9464). Used by Server.
+  std::string metrics_listen;
 };
 
 class Session;
@@ -101,6 +105,7 @@ class RemeshService final : public v1::Remesh::CallbackService {
                               v1::CreateSessionResponse* response);
   grpc::Status find(const v1::SessionRef& ref, std::shared_ptr<Session>* out) const;
   WorkerPool& pool() { return *pool_; }
+  Metrics& metrics() { return metrics_; }
 
  private:
   enum class EditKind { Pause, Resume, Step, Cancel, Close, SetTargets };
@@ -118,6 +123,7 @@ class RemeshService final : public v1::Remesh::CallbackService {
                                      v1::SnapshotResponse* response, bool require_done);
 
   ServiceOptions options_;
+  Metrics metrics_;
   std::unique_ptr<WorkerPool> pool_;
   mutable std::mutex sessions_m_;
   std::map<std::string, std::shared_ptr<Session>> sessions_;

@@ -229,8 +229,8 @@ struct ServerProcess {
       FILE* out = std::freopen(redirect.c_str(), "w", stdout);
       (void)out;
       execl(DYNREMESH_SERVER_CLI, DYNREMESH_SERVER_CLI, "--listen", "127.0.0.1:0",
-            "--checkpoint-dir", dir.c_str(), "--checkpoint-every", "3", "--log-level", "warn",
-            static_cast<char*>(nullptr));
+            "--checkpoint-dir", dir.c_str(), "--checkpoint-every", "3", "--metrics-listen", "",
+            "--log-level", "warn", static_cast<char*>(nullptr));
       _exit(127);
     }
     for (int i = 0; i < 600 && address.empty(); ++i) {
