@@ -1,5 +1,5 @@
 # dynremesh_client: the frame-applying replica and a blocking client; dynremesh-client: its CLI.
-add_library(dynremesh_client STATIC replica.cpp client.cpp)
+add_library(dynremesh_client STATIC replica.cpp client.cpp loadtest.cpp)
 target_include_directories(dynremesh_client PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dynremesh_client PUBLIC dynremesh_core dynremesh_proto dynremesh_codec
                       gRPC::grpc++)

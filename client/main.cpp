@@ -1,5 +1,6 @@
-// `dynremesh-client`: remesh a file on a dynremesh server, or watch a session.
-// Exit codes: 0 ok, 2 bad input or usage (INVALID_ARGUMENT etc.), 1 other failures.
+// `dynremesh-client`: remesh a file on a dynremesh server, watch or edit a session, load-test.
+// Exit codes: 0 ok, 2 bad input, usage or a refused call (INVALID_ARGUMENT, NOT_FOUND,
+// PERMISSION_DENIED, RESOURCE_EXHAUSTED, FAILED_PRECONDITION), 1 other failures.
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
@@ -10,8 +11,10 @@
 #include <sstream>
 
 #include "client/client.h"
+#include "client/loadtest.h"
 #include "core/errors.h"
 #include "core/io.h"
+#include "core/sample_part.h"
 
 namespace {
 
@@ -176,6 +179,69 @@ int run_watch(const std::string& server, const std::string& session, const std::
   return 0;
 }
 
+// One edit of a session; the caller gives the sequence number (the CLI keeps no state).
+struct EditArgs {
+  std::uint64_t seq = 0;
+  std::optional<double> target_edge, target_edge_rel;
+  std::optional<std::uint32_t> step;
+  bool pause = false, resume = false, cancel = false;
+};
+
+int run_edit(const std::string& server, const std::string& session, const std::string& token,
+             const EditArgs& a) {
+  const int chosen = a.target_edge.has_value() + a.target_edge_rel.has_value() +
+                     a.step.has_value() + a.pause + a.resume + a.cancel;
+  if (chosen != 1)
+    throw InputError(
+        "give exactly one of --target-edge, --target-edge-rel, --step, --pause, --resume, "
+        "--cancel");
+  RemeshClient client(RemeshClient::connect(server));
+  client.use(session, token);
+  client.set_next_seq(a.seq);
+  v1::EditResponse r;
+  if (a.target_edge || a.target_edge_rel) {
+    v1::Targets t;
+    if (a.target_edge)
+      t.set_target_edge(*a.target_edge);
+    else
+      t.set_target_edge_rel(*a.target_edge_rel);
+    r = client.set_targets(t);
+  } else if (a.step) {
+    r = client.step(*a.step);
+  } else if (a.pause) {
+    r = client.pause();
+  } else if (a.resume) {
+    r = client.resume();
+  } else {
+    r = client.cancel();
+  }
+  std::printf("seq %llu accepted: %s at iteration %u\n", static_cast<unsigned long long>(r.seq()),
+              v1::SessionState_Name(r.state()).c_str() + std::strlen("SESSION_STATE_"),
+              r.iteration());
+  return 0;
+}
+
+// The load test: the given mesh, or the sample bracket made in code.
+int run_loadtest_command(LoadtestOptions o, const std::string& mesh) {
+  if (o.sessions < 1) throw InputError("--sessions must be >= 1");
+  if (!(o.duration_seconds > 0)) throw InputError("--duration must be > 0");
+  if (mesh.empty()) {
+    o.mesh_bytes = write_mesh_to_memory(make_bracket(16), "off");
+    o.mesh_format = "off";
+    o.mesh_name = "bracket.off";
+  } else {
+    o.mesh_bytes = read_file(mesh);
+    o.mesh_format = lower_ext(mesh);
+    o.mesh_name = mesh;
+  }
+  std::printf("loadtest: %d sessions on %s for %.1f s, an edit every %.2f s per session\n",
+              o.sessions, o.mesh_name.c_str(), o.duration_seconds, o.edit_interval_seconds);
+  std::fflush(stdout);
+  const LoadtestReport r = run_loadtest(o);
+  print_report(r);
+  return r.errors == 0 && r.sessions_held == r.sessions_requested ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -231,8 +297,51 @@ int main(int argc, char** argv) {
   watch->add_option("--token", token, "Session token")->required();
   watch->add_option("--output", watch_out, "Rewrite this mesh file after every frame");
 
+  auto* edit = app.add_subcommand("edit", "Send one edit to a session");
+  EditArgs edit_args;
+  edit->add_option("--server", server, "Server address host:port");
+  edit->add_option("--session", session, "Session id")->required();
+  edit->add_option("--token", token, "Session token")->required();
+  edit->add_option("--seq", edit_args.seq, "Sequence number (> the last accepted one)")
+      ->required()
+      ->check(CLI::PositiveNumber);
+  edit->add_option("--target-edge", edit_args.target_edge, "SetTargets: target edge length L")
+      ->check(CLI::PositiveNumber);
+  edit->add_option("--target-edge-rel", edit_args.target_edge_rel,
+                   "SetTargets: target edge as a multiple of the input's mean edge")
+      ->check(CLI::PositiveNumber);
+  edit->add_option("--step", edit_args.step, "Step: run N iterations")->check(CLI::PositiveNumber);
+  edit->add_flag("--pause", edit_args.pause, "Pause");
+  edit->add_flag("--resume", edit_args.resume, "Resume (run to the cap or convergence)");
+  edit->add_flag("--cancel", edit_args.cancel, "Cancel");
+
+  auto* loadtest = app.add_subcommand("loadtest", "N concurrent edited sessions; prints figures");
+  LoadtestOptions lt;
+  std::string lt_mesh;
+  loadtest->add_option("--server", server, "Server address host:port");
+  loadtest->add_option("--sessions", lt.sessions, "Concurrent sessions")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  loadtest->add_option("--duration", lt.duration_seconds, "Seconds to run")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  loadtest->add_option("--mesh", lt_mesh, "Mesh file (default: the sample bracket, made in code)");
+  loadtest->add_option("--target-edge-rel", lt.target_edge_rel, "Target edge, relative")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  loadtest->add_option("--edit-interval", lt.edit_interval_seconds, "Seconds between edits")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  loadtest->add_flag("--apply-frames", lt.apply_frames,
+                     "Decode every frame into a replica (checks the stream; costs client CPU)");
+
   try {
     app.parse(argc, argv);
+    if (edit->parsed()) return run_edit(server, session, token, edit_args);
+    if (loadtest->parsed()) {
+      lt.server = server;
+      return run_loadtest_command(lt, lt_mesh);
+    }
     if (remesh->parsed())
       return run_remesh(server, in, out, target_edge, target_edge_rel, iterations, quiet);
     if (health->parsed()) {
@@ -251,7 +360,8 @@ int main(int argc, char** argv) {
     std::cerr << e.what() << "\n";
     const auto c = e.code();
     return (c == grpc::StatusCode::INVALID_ARGUMENT || c == grpc::StatusCode::NOT_FOUND ||
-            c == grpc::StatusCode::PERMISSION_DENIED || c == grpc::StatusCode::RESOURCE_EXHAUSTED)
+            c == grpc::StatusCode::PERMISSION_DENIED || c == grpc::StatusCode::RESOURCE_EXHAUSTED ||
+            c == grpc::StatusCode::FAILED_PRECONDITION)
                ? 2
                : 1;
   } catch (const InputError& e) {

@@ -375,34 +375,91 @@ v1::Frame publish_first(Session& s) {
 }
 
 // One round of a session on the pool: apply pending edits, maybe run one iteration, publish.
+// With s.engine_m held: hands the engine the accepted edits it has not seen (new targets take
+// effect at its next step) and returns the last accepted seq, which it has now taken into account.
+std::uint64_t apply_edits(Session& s, std::string* failure, bool* targets_changed) {
+  std::optional<EdgeTargets> targets;
+  std::uint64_t seq = 0;
+  {
+    std::lock_guard lock(s.m);
+    targets = std::exchange(s.pending_targets, std::nullopt);
+    seq = s.seq_to_apply;
+  }
+  if (targets) {
+    *targets_changed = true;
+    try {
+      s.engine->set_targets(*targets);
+    } catch (const std::exception& e) {
+      *failure = e.what();
+    }
+  }
+  s.engine_seq = seq;
+  return seq;
+}
+
+// Sets the state after a failure. Call with s.m held.
+void fail_locked(Session& s) {
+  s.state = v1::SESSION_STATE_FAILED;
+  s.pending_steps = 0;
+  s.run_to_cap = false;
+}
+
+// Edits reach subscribers without waiting for the session's next round (which may sit behind
+// other sessions' rounds in the pool): posted at the front, this applies them and publishes the
+// header. When an iteration holds the engine, that round publishes them right after its step.
+void publish_edits(std::shared_ptr<Session> s) {
+  std::unique_lock elock(s->engine_m, std::try_to_lock);
+  if (!elock.owns_lock()) return;
+  {
+    std::lock_guard lock(s->m);
+    if (s->closed || (s->seq_to_apply == s->engine_seq && !s->pending_targets)) return;
+  }
+  std::string failure;
+  bool targets_changed = false;
+  const std::uint64_t seq = apply_edits(*s, &failure, &targets_changed);
+  const auto iteration = s->iteration();
+  const EdgeTargets band = s->engine->params().targets;
+  elock.unlock();
+  {
+    std::lock_guard lock(s->m);
+    if (s->closed) return;
+    if (!failure.empty()) fail_locked(*s);
+    if (targets_changed) s->dirty = true;
+    const auto state = s->state;
+    s->publish_locked([&](v1::Frame& h) {
+      h.set_iteration(iteration);
+      h.set_last_applied_seq(seq);
+      h.set_state(state);
+      h.set_eps_min(band.eps_min);
+      h.set_eps_max(band.eps_max);
+      if (!failure.empty()) h.set_message(failure);
+    });
+  }
+  if (!failure.empty()) spdlog::warn("session {}: {}", s->id, failure);
+  s->notify();
+}
+
 void run_session(std::shared_ptr<Session> s, RemeshService& svc) {
   const ServiceOptions& opt = svc.options();
   const bool draining = svc.draining();
   std::unique_lock elock(s->engine_m);
-  std::optional<EdgeTargets> targets;
-  std::uint64_t seq = 0;
-  bool do_step = false;
   {
     std::lock_guard lock(s->m);
     if (s->closed) {
       s->scheduled = false;
       return;
     }
-    targets = std::exchange(s->pending_targets, std::nullopt);
-    seq = s->seq_to_apply;
+  }
+  std::string failure;
+  bool targets_changed = false;
+  std::uint64_t seq = apply_edits(*s, &failure, &targets_changed);
+  bool do_step = false;
+  {
+    std::lock_guard lock(s->m);
     // While the server shuts down no iteration starts (the checkpoint keeps the state RUNNING).
     do_step = !draining && s->state == v1::SESSION_STATE_RUNNING &&
               (s->pending_steps > 0 || s->run_to_cap) && s->iteration() < s->cap;
   }
-  std::string failure;
-  if (targets) {
-    try {
-      s->engine->set_targets(*targets);
-    } catch (const std::exception& e) {
-      failure = e.what();
-    }
-  }
-  s->engine_seq = seq;
   ChangeSet cs;
   bool stepped = false;
   if (do_step && failure.empty()) {
@@ -413,6 +470,8 @@ void run_session(std::shared_ptr<Session> s, RemeshService& svc) {
     } catch (const std::exception& e) {
       failure = std::string("iteration failed: ") + e.what();
     }
+    // Edits that arrived during the step go out with this frame, not a round later.
+    if (failure.empty()) seq = apply_edits(*s, &failure, &targets_changed);
   }
   std::shared_ptr<const MeshState> mesh;
   v1::Frame fig;
@@ -437,9 +496,7 @@ void run_session(std::shared_ptr<Session> s, RemeshService& svc) {
     }
     if (stepped && s->pending_steps > 0) --s->pending_steps;
     if (!failure.empty()) {
-      s->state = v1::SESSION_STATE_FAILED;
-      s->pending_steps = 0;
-      s->run_to_cap = false;
+      fail_locked(*s);
     } else if (s->state == v1::SESSION_STATE_RUNNING) {
       if (iteration >= s->cap)
         s->state = v1::SESSION_STATE_FINISHED;
@@ -474,7 +531,7 @@ void run_session(std::shared_ptr<Session> s, RemeshService& svc) {
                           s->seq_to_apply != seq);
     s->scheduled = again;
     if (stepped) ++s->iterations_since_checkpoint;
-    if (stepped || targets) s->dirty = true;
+    if (stepped || targets_changed) s->dirty = true;
     // Checkpoint every N iterations, and whenever the session comes to rest after a change.
     checkpoint =
         !draining && s->dirty && (s->iterations_since_checkpoint >= opt.checkpoint_every || !again);
@@ -1008,7 +1065,10 @@ grpc::ServerUnaryReactor* RemeshService::edit(grpc::CallbackServerContext* ctx,
     response->set_state(s->state);
     response->set_iteration(iteration);
     s->last_response = *response;
-    if (!closed_now) schedule_locked(s, *this);
+    if (!closed_now) {
+      schedule_locked(s, *this);
+      pool_->post_front([s] { publish_edits(s); });
+    }
   }
   if (closed_now) forget(s);
   s->notify();

@@ -378,6 +378,72 @@ TEST_F(ServerFixture, ClientCommandRemeshesAndReportsErrors) {
   EXPECT_EQ(run_client("health " + server_arg), 0);
 }
 
+// The client binary's output and exit code.
+std::string run_client_output(const std::string& args, int* rc) {
+  const std::string cmd = std::string(DYNREMESH_CLIENT_CLI) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  for (std::size_t n; p && (n = std::fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
+  const int status = p ? pclose(p) : -1;
+  *rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return out;
+}
+
+TEST_F(ServerFixture, ClientEditCommandAppliesEditsAndReportsRefusals) {
+  RemeshClient c = make_client();
+  const auto created = c.create_session(bytes, params_rel(1.3, 5));
+  auto stream = c.attach(kStreamDeadline);
+  Replica r;
+  const std::string common = "edit --server " + server->address() + " --session " +
+                             created.session_id() + " --token " + created.token();
+  EXPECT_EQ(run_client(common + " --seq 1 --step 2"), 0);
+  const v1::Frame f = read_until(*stream, r, [](const v1::Frame& f) { return settled(f, 1); });
+  EXPECT_EQ(f.iteration(), 2u);
+  EXPECT_EQ(run_client(common + " --seq 1 --pause"), 0);  // a retry of seq 1: acknowledged
+  EXPECT_EQ(run_client(common + " --seq 2 --target-edge 3"), 0);
+  const v1::Frame g =
+      read_until(*stream, r, [](const v1::Frame& f) { return f.last_applied_seq() >= 2; });
+  EXPECT_NEAR(g.eps_max(), 4.0, 1e-12);
+  EXPECT_EQ(run_client(common + " --seq 1 --pause"), 2);           // old seq: FAILED_PRECONDITION
+  EXPECT_EQ(run_client(common + " --seq 3"), 2);                   // no edit given
+  EXPECT_EQ(run_client(common + " --seq 3 --pause --resume"), 2);  // two edits
+  EXPECT_EQ(run_client(common + " --seq 3 --step 0"), 2);          // bad value
+  EXPECT_EQ(run_client("edit --server " + server->address() + " --session " + created.session_id() +
+                       " --token wrong --seq 3 --pause"),
+            2);
+  EXPECT_EQ(run_client(common + " --seq 3 --cancel"), 0);
+  EXPECT_EQ(run_client(common + " --seq 4 --resume"), 2);  // cancelled: FAILED_PRECONDITION
+  const v1::Frame h =
+      read_until(*stream, r, [](const v1::Frame& f) { return f.last_applied_seq() >= 3; });
+  EXPECT_EQ(h.state(), v1::SESSION_STATE_CANCELLED);
+}
+
+TEST_F(ServerFixture, ClientLoadtestPrintsItsFigures) {
+  int rc = -1;
+  const std::string out = run_client_output(
+      "loadtest --server " + server->address() + " --sessions 2 --duration 2 --apply-frames", &rc);
+  EXPECT_EQ(rc, 0) << out;
+  for (const char* figure : {"sessions held: 2 of 2", "iterations/s:", "frames/s:",
+                             "frame bytes/s:", "p50", "p95", "p99", "errors: 0"})
+    EXPECT_NE(out.find(figure), std::string::npos) << figure << " missing in\n" << out;
+  const auto at = out.find("iterations/s: ");
+  ASSERT_NE(at, std::string::npos);
+  unsigned long long iterations = 0, answered = 0;
+  std::sscanf(out.c_str() + out.find('(', at), "(%llu iterations", &iterations);
+  EXPECT_GT(iterations, 0u) << out;
+  std::sscanf(out.c_str() + out.find('(', out.find("p99")), "(%llu answered", &answered);
+  EXPECT_GT(answered, 0u) << out;
+  EXPECT_EQ(server->service().num_sessions(), 0u);  // it closes its sessions
+
+  run_client_output("loadtest --server " + server->address() + " --mesh /no/such.off", &rc);
+  EXPECT_EQ(rc, 2);
+  const std::string down =
+      run_client_output("loadtest --server 127.0.0.1:1 --sessions 1 --duration 0.5", &rc);
+  EXPECT_EQ(rc, 1) << down;
+  EXPECT_NE(down.find("sessions held: 0 of 1"), std::string::npos) << down;
+}
+
 struct ShortIdleServer : ServerFixture {
   void configure(service::ServiceOptions& o) override { o.idle_timeout_seconds = 0.2; }
 };
