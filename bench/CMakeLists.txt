@@ -9,3 +9,13 @@ if(CGAL_FOUND)
 else()
   message(STATUS "CGAL not found: the side-by-side benchmark is not built")
 endif()
+
+# The service benchmark (scripts/bench-service): frame sizes, encode times, frames/s, edit latency.
+if(TARGET dynremesh_service)
+  add_executable(dynremesh_service_bench service/service_bench.cpp)
+  target_link_libraries(dynremesh_service_bench PRIVATE dynremesh_service dynremesh_client
+                        CLI11::CLI11)
+  get_filename_component(DYNREMESH_BENCH_MESH_DIR "${PROJECT_SOURCE_DIR}/../shared/meshes" ABSOLUTE)
+  target_compile_definitions(dynremesh_service_bench PRIVATE
+    DYNREMESH_MESH_DIR="${DYNREMESH_BENCH_MESH_DIR}")
+endif()

@@ -37,7 +37,7 @@ class Subscriber : public std::enable_shared_from_this<Subscriber> {
   Subscriber(std::shared_ptr<Session> s, RemeshService& svc, bool geometry)
       : session_(std::move(s)),
         svc_(svc),
-        pool_(svc.pool()),
+        pool_(svc.frame_pool()),
         heartbeat_(svc.options().heartbeat_seconds),
         geometry_(geometry) {}
 
@@ -405,7 +405,7 @@ void fail_locked(Session& s) {
 }
 
 // Edits reach subscribers without waiting for the session's next round (which may sit behind
-// other sessions' rounds in the pool): posted at the front, this applies them and publishes the
+// other sessions' rounds in the pool): run on the frame pool, this applies them and publishes the
 // header. When an iteration holds the engine, that round publishes them right after its step.
 void publish_edits(std::shared_ptr<Session> s) {
   std::unique_lock elock(s->engine_m, std::try_to_lock);
@@ -616,7 +616,9 @@ class CreateReactor : public grpc::ServerReadReactor<v1::CreateSessionChunk> {
 // RemeshService
 
 RemeshService::RemeshService(ServiceOptions options)
-    : options_(options), pool_(std::make_unique<WorkerPool>(options.workers)) {
+    : options_(options),
+      pool_(std::make_unique<WorkerPool>(options.workers)),
+      frame_pool_(std::make_unique<WorkerPool>(options.workers)) {
   options_.heartbeat_seconds = std::clamp(options_.heartbeat_seconds, 0.05, 10.0);
   options_.checkpoint_every = std::max<std::uint32_t>(options_.checkpoint_every, 1);
   restore_checkpoints();
@@ -775,6 +777,7 @@ void RemeshService::stop() {
   tick_cv_.notify_all();
   if (ticker_.joinable()) ticker_.join();
   pool_->stop();
+  frame_pool_->stop();
   std::lock_guard lock(sessions_m_);
   sessions_.clear();
   metrics_.set_sessions(0);
@@ -1067,7 +1070,7 @@ grpc::ServerUnaryReactor* RemeshService::edit(grpc::CallbackServerContext* ctx,
     s->last_response = *response;
     if (!closed_now) {
       schedule_locked(s, *this);
-      pool_->post_front([s] { publish_edits(s); });
+      frame_pool_->post([s] { publish_edits(s); });
     }
   }
   if (closed_now) forget(s);

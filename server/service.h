@@ -28,7 +28,7 @@ struct ServiceOptions {
   std::size_t max_faces = 2'000'000;          // input faces, and faces during remeshing
   std::size_t max_upload_bytes = 256u << 20;  // per CreateSession
   double idle_timeout_seconds = 600;          // unattached and untouched sessions are closed
-  int workers = 2;
+  int workers = 2;               // iteration threads; as many again encode frames and publish edits
   double heartbeat_seconds = 5;  // idle Attach streams get a heartbeat this often (<= 10)
   std::uint32_t default_iterations = 20;
   std::uint32_t max_iterations = 100'000;
@@ -105,6 +105,9 @@ class RemeshService final : public v1::Remesh::CallbackService {
                               v1::CreateSessionResponse* response);
   grpc::Status find(const v1::SessionRef& ref, std::shared_ptr<Session>* out) const;
   WorkerPool& pool() { return *pool_; }
+  // Frame encoding and edit publication: their own threads, so that an edit's frame never waits
+  // behind other sessions' iterations.
+  WorkerPool& frame_pool() { return *frame_pool_; }
   Metrics& metrics() { return metrics_; }
 
  private:
@@ -125,6 +128,7 @@ class RemeshService final : public v1::Remesh::CallbackService {
   ServiceOptions options_;
   Metrics metrics_;
   std::unique_ptr<WorkerPool> pool_;
+  std::unique_ptr<WorkerPool> frame_pool_;
   mutable std::mutex sessions_m_;
   std::map<std::string, std::shared_ptr<Session>> sessions_;
   std::size_t reserved_ = 0;  // sessions being created

@@ -28,15 +28,6 @@ class WorkerPool {
     }
     cv_.notify_one();
   }
-  // Queues `task` ahead of the others (short, latency-sensitive work).
-  void post_front(std::function<void()> task) {
-    {
-      std::lock_guard lock(m_);
-      if (stopping_) return;
-      tasks_.push_front(std::move(task));
-    }
-    cv_.notify_one();
-  }
   // Runs the queued tasks, then joins. Tasks posted after stop() are dropped.
   void stop() {
     {

@@ -1,0 +1,261 @@
+// dynremesh_service_bench: the service's figures on this machine (a program that prints them;
+// never a timed test).
+//
+//  1. Codec, for a ~100k-face session (bunny.off at 0.835 x its mean edge, which gives about
+//     100k faces): per iteration, the delta a subscriber gets (make_patch against what it had),
+//     its encode time, the share of vertices it carries, and a full keyframe of the same state.
+//     Reported: keyframe Draco size and encode time; delta size as % of the keyframe over the
+//     iterations where fewer than 10% of the vertices are resent.
+//  2. Streaming: the same session on an in-process server (loopback gRPC, 2 workers, checkpoints
+//     on as in the default configuration); an attached client counts frames while it runs.
+//     Reported: frames/s sustained, and the encode-bound capacity 1 / (mean delta encode time).
+//  3. 50 sessions: `dynremesh-client loadtest` logic against the in-process server: p50/p95/p99 of
+//     the time from sending an edit to the first frame reflecting it (the client runs on the same
+//     2 cores), on the sample bracket and on kitten.off.
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+#include <sstream>
+#include <thread>
+
+#include "client/client.h"
+#include "client/loadtest.h"
+#include "core/io.h"
+#include "core/remesher.h"
+#include "core/sample_part.h"
+#include "server/delta.h"
+#include "server/server.h"
+
+namespace {
+
+using namespace dynremesh;
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+double mean_edge(const Mesh& m) {
+  double sum = 0;
+  std::size_t n = 0;
+  for (auto e : m.edges()) {
+    sum += m.calc_edge_length(e);
+    ++n;
+  }
+  return n ? sum / static_cast<double>(n) : 0;
+}
+
+wire::Quantization quantization_of(const Mesh& m) {
+  std::array<double, 3> lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  for (auto v : m.vertices())
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], m.point(v)[k]);
+      hi[k] = std::max(hi[k], m.point(v)[k]);
+    }
+  return wire::Quantization::for_box(lo, hi);
+}
+
+struct CodecFigures {
+  std::size_t faces = 0, keyframe_bytes = 0;
+  double keyframe_ms = 0, delta_ms_mean = 0;
+  double small_delta_percent_mean = 0, small_delta_percent_max = 0;
+  int small_deltas = 0;
+};
+
+CodecFigures bench_codec(const Mesh& input, double rel, int iterations) {
+  RemeshParams p;
+  p.targets = EdgeTargets::from_length(rel * mean_edge(input));
+  const wire::Quantization q = quantization_of(input);
+  Remesher engine(input, p);
+  service::SubscriberView view;
+  v1::MeshPatch first;
+  service::make_patch(service::capture(engine.mesh(), q), view, q, &first);
+  CodecFigures out;
+  std::vector<double> delta_ms;
+  std::printf("\n1. codec (one subscriber following every iteration)\n");
+  std::printf("%4s %8s %8s %10s %10s %8s %8s %9s\n", "it", "faces", "resent%", "delta B", "keyfr B",
+              "delta%", "enc ms", "key ms");
+  for (int it = 1; it <= iterations; ++it) {
+    engine.step();
+    const service::MeshState state = service::capture(engine.mesh(), q);
+    v1::MeshPatch delta;
+    auto t0 = Clock::now();
+    const service::PatchStats st = service::make_patch(state, view, q, &delta);
+    const double dms = ms_since(t0);
+    service::SubscriberView fresh;
+    v1::MeshPatch key;
+    t0 = Clock::now();
+    service::make_patch(state, fresh, q, &key);
+    const double kms = ms_since(t0);
+    const double resent = 100.0 * static_cast<double>(st.vertices_sent + st.vertices_moved) /
+                          static_cast<double>(state.num_vertices);
+    const double percent =
+        100.0 * static_cast<double>(delta.ByteSizeLong()) / static_cast<double>(key.ByteSizeLong());
+    std::printf("%4d %8zu %8.1f %10zu %10zu %8.1f %8.1f %9.1f\n", it, state.num_faces, resent,
+                delta.ByteSizeLong(), key.ByteSizeLong(), percent, dms, kms);
+    std::fflush(stdout);
+    delta_ms.push_back(dms);
+    out.faces = state.num_faces;
+    out.keyframe_bytes = key.ByteSizeLong();
+    out.keyframe_ms = kms;
+    if (resent < 10.0) {
+      ++out.small_deltas;
+      out.small_delta_percent_mean += percent;
+      out.small_delta_percent_max = std::max(out.small_delta_percent_max, percent);
+    }
+  }
+  if (out.small_deltas) out.small_delta_percent_mean /= out.small_deltas;
+  // Iteration 1 rewires most of the mesh; the sustained figure leaves it out.
+  if (delta_ms.size() > 1)
+    out.delta_ms_mean = std::accumulate(delta_ms.begin() + 1, delta_ms.end(), 0.0) /
+                        static_cast<double>(delta_ms.size() - 1);
+  return out;
+}
+
+struct StreamFigures {
+  double frames_per_second = 0, iterations_per_second = 0;
+  std::size_t frames = 0;
+};
+
+StreamFigures bench_stream(const std::string& mesh_path, double rel, double seconds,
+                           const std::string& checkpoint_dir) {
+  service::ServiceOptions o;
+  o.workers = 2;
+  o.checkpoint_dir = checkpoint_dir;
+  service::Server server("127.0.0.1:0", o);
+  client::RemeshClient c(client::RemeshClient::connect(server.address()));
+  std::ifstream in(mesh_path, std::ios::binary);
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  v1::SessionParams p;
+  p.set_format("off");
+  p.set_name(mesh_path);
+  p.set_iterations(100'000);
+  p.mutable_targets()->set_target_edge_rel(rel);
+  c.create_session(bytes.str(), p);
+  auto stream = c.attach();
+  c.resume();
+  v1::Frame f;
+  StreamFigures out;
+  // Start the clock after the first two iterations (the first rewires everything).
+  while (stream->read(&f) && f.iteration() < 2) {
+  }
+  const auto t0 = Clock::now();
+  const std::uint32_t it0 = f.iteration();
+  while (stream->read(&f)) {
+    if (f.kind() == v1::Frame::KIND_DELTA) ++out.frames;
+    if (ms_since(t0) >= seconds * 1000) break;
+  }
+  const double s = ms_since(t0) / 1000;
+  out.frames_per_second = static_cast<double>(out.frames) / s;
+  out.iterations_per_second = static_cast<double>(f.iteration() - it0) / s;
+  c.close();
+  stream->cancel();
+  stream->finish();
+  return out;
+}
+
+client::LoadtestReport bench_sessions(int sessions, double seconds, const std::string& mesh_bytes,
+                                      const std::string& name, double rel) {
+  service::ServiceOptions o;
+  o.workers = 2;
+  o.max_sessions = static_cast<std::size_t>(sessions) + 4;
+  service::Server server("127.0.0.1:0", o);
+  client::LoadtestOptions lt;
+  lt.server = server.address();
+  lt.sessions = sessions;
+  lt.duration_seconds = seconds;
+  lt.mesh_bytes = mesh_bytes;
+  lt.mesh_name = name;
+  lt.mesh_format = "off";
+  lt.target_edge_rel = rel;
+  return client::run_loadtest(lt);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"dynremesh_service_bench: frame sizes, encode times, frames/s, edit latency"};
+  std::string meshes = DYNREMESH_MESH_DIR;
+  std::string big = "bunny.off";
+  double rel = 0.835;
+  int iterations = 40, sessions = 50;
+  double stream_seconds = 20, load_seconds = 20;
+  app.add_option("--meshes", meshes, "Folder of the shared meshes")->capture_default_str();
+  app.add_option("--mesh", big, "The large session's mesh (OFF)")->capture_default_str();
+  app.add_option("--target-edge-rel", rel, "Its target edge (0.835 x mean: ~100k faces on bunny)")
+      ->capture_default_str();
+  app.add_option("--iterations", iterations, "Codec iterations")->capture_default_str();
+  app.add_option("--stream-seconds", stream_seconds, "Streaming run")->capture_default_str();
+  app.add_option("--sessions", sessions, "Concurrent sessions of the latency run")
+      ->capture_default_str();
+  app.add_option("--load-seconds", load_seconds, "Latency run per mesh")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  spdlog::set_level(spdlog::level::warn);
+  const std::string big_path = meshes + "/" + big;
+  try {
+    const LoadedMesh input = load_mesh(big_path);
+    std::printf("service benchmark: %s (%zu faces) at %.3f x mean edge; %u hardware threads\n",
+                big_path.c_str(), input.mesh.n_faces(), rel, std::thread::hardware_concurrency());
+    const CodecFigures codec = bench_codec(input.mesh, rel, iterations);
+
+    std::printf("\n2. streaming over loopback gRPC (%.0f s)\n", stream_seconds);
+    const std::string ckpt =
+        (std::filesystem::temp_directory_path() / "dynremesh_service_bench_ckpt").string();
+    std::filesystem::remove_all(ckpt);
+    const StreamFigures stream = bench_stream(big_path, rel, stream_seconds, ckpt);
+    std::filesystem::remove_all(ckpt);
+    std::printf("frames/s %.2f (iterations/s %.2f, %zu deltas)\n", stream.frames_per_second,
+                stream.iterations_per_second, stream.frames);
+
+    std::printf("\n3. %d concurrent sessions, an edit every 0.25 s each (%.0f s per mesh)\n",
+                sessions, load_seconds);
+    const std::string bracket = write_mesh_to_memory(make_bracket(16), "off");
+    const client::LoadtestReport lb =
+        bench_sessions(sessions, load_seconds, bracket, "bracket.off", 0.5);
+    std::printf("-- bracket (sample part, %d faces):\n",
+                static_cast<int>(make_bracket(16).n_faces()));
+    client::print_report(lb);
+    std::ifstream kin(meshes + "/kitten.off", std::ios::binary);
+    std::ostringstream kitten;
+    kitten << kin.rdbuf();
+    const client::LoadtestReport lk =
+        bench_sessions(sessions, load_seconds, kitten.str(), "kitten.off", 1.0);
+    std::printf("-- kitten.off (5000 faces, target 1.0 x mean edge):\n");
+    client::print_report(lk);
+
+    std::printf("\nsummary (targets in brackets)\n");
+    std::printf("session faces                 %zu\n", codec.faces);
+    std::printf("keyframe                      %zu bytes, encoded in %.1f ms\n",
+                codec.keyframe_bytes, codec.keyframe_ms);
+    std::printf("delta encode, mean            %.1f ms (capacity %.1f frames/s)\n",
+                codec.delta_ms_mean, codec.delta_ms_mean > 0 ? 1000 / codec.delta_ms_mean : 0);
+    std::printf("frames/s sustained            %.2f  [>= 20] %s\n", stream.frames_per_second,
+                stream.frames_per_second >= 20 ? "met" : "NOT met");
+    if (codec.small_deltas)
+      std::printf(
+          "delta / keyframe, <10%% resent  mean %.1f%%, max %.1f%% over %d deltas  [<= 15%%] %s\n",
+          codec.small_delta_percent_mean, codec.small_delta_percent_max, codec.small_deltas,
+          codec.small_delta_percent_max <= 15 ? "met" : "NOT met");
+    else
+      std::printf(
+          "delta / keyframe, <10%% resent  no iteration resent fewer than 10%% of the "
+          "vertices in %d iterations\n",
+          iterations);
+    std::printf("edit-to-frame p99, %d sessions bracket %.1f ms, kitten %.1f ms  [< 100 ms] %s\n",
+                sessions, lb.percentile(99) * 1e3, lk.percentile(99) * 1e3,
+                std::max(lb.percentile(99), lk.percentile(99)) < 0.1
+                    ? "met"
+                    : "NOT met (kitten or bracket)");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
