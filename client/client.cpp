@@ -23,10 +23,17 @@ grpc::health::v1::HealthCheckResponse::ServingStatus check_health(
 RemeshClient::RemeshClient(std::shared_ptr<grpc::Channel> channel)
     : stub_(v1::Remesh::NewStub(std::move(channel))) {}
 
-std::shared_ptr<grpc::Channel> RemeshClient::connect(const std::string& address) {
+std::shared_ptr<grpc::Channel> RemeshClient::connect(const std::string& address,
+                                                     const std::string& tls_ca_pem) {
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(256 << 20);
-  return grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args);
+  std::shared_ptr<grpc::ChannelCredentials> creds = grpc::InsecureChannelCredentials();
+  if (!tls_ca_pem.empty()) {
+    grpc::SslCredentialsOptions ssl;
+    ssl.pem_root_certs = tls_ca_pem;
+    creds = grpc::SslCredentials(ssl);
+  }
+  return grpc::CreateCustomChannel(address, creds, args);
 }
 
 v1::CreateSessionResponse RemeshClient::create_session(const std::string& bytes,

@@ -33,7 +33,9 @@ grpc::health::v1::HealthCheckResponse::ServingStatus check_health(
 class RemeshClient {
  public:
   explicit RemeshClient(std::shared_ptr<grpc::Channel> channel);
-  static std::shared_ptr<grpc::Channel> connect(const std::string& address);
+  // Plaintext, or TLS checked against the CA certificates `tls_ca_pem` (PEM text) when given.
+  static std::shared_ptr<grpc::Channel> connect(const std::string& address,
+                                                const std::string& tls_ca_pem = "");
 
   // Uploads `bytes` in chunks of `chunk_bytes`. Throws RpcError.
   v1::CreateSessionResponse create_session(const std::string& bytes,

@@ -4,8 +4,10 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <deque>
+#include <limits>
 #include <mutex>
 #include <thread>
 
@@ -17,6 +19,45 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// The measuring window: it opens `warmup` seconds after every session has been created, attached
+// and resumed (or has failed), so that uploads and the first, expensive iterations stay out of
+// the figures, and lasts `duration` seconds.
+class Window {
+ public:
+  Window(int sessions, double warmup, double duration)
+      : waiting_(sessions), warmup_(warmup), duration_(duration) {}
+  void arrive() {
+    std::lock_guard lock(m_);
+    if (--waiting_ > 0) return;
+    const auto start = Clock::now() + seconds(warmup_);
+    start_ = start.time_since_epoch().count();
+    end_ = (start + seconds(duration_)).time_since_epoch().count();
+    cv_.notify_all();
+  }
+  // Blocks until every session has arrived; returns the window.
+  std::pair<Clock::time_point, Clock::time_point> wait() {
+    std::unique_lock lock(m_);
+    cv_.wait(lock, [&] { return waiting_ <= 0; });
+    return {at(start_), at(end_)};
+  }
+  bool contains(Clock::time_point t) const {
+    const auto r = t.time_since_epoch().count();
+    return r >= start_.load() && r <= end_.load();
+  }
+
+ private:
+  static Clock::duration seconds(double s) {
+    return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+  }
+  static Clock::time_point at(Clock::rep r) { return Clock::time_point(Clock::duration(r)); }
+  std::mutex m_;
+  std::condition_variable cv_;
+  int waiting_;
+  const double warmup_, duration_;
+  std::atomic<Clock::rep> start_{std::numeric_limits<Clock::rep>::max()},
+      end_{std::numeric_limits<Clock::rep>::max()};
+};
+
 // What one session contributes; merged into the report at the end.
 struct SessionRun {
   bool held = false;
@@ -25,6 +66,8 @@ struct SessionRun {
   std::vector<double> latencies;
   std::vector<std::string> messages;
 
+  std::atomic<std::uint32_t> seen_iteration{0};  // the newest iteration the reader has seen
+  std::atomic<bool> stream_ended{false};
   std::mutex m;  // the reader thread and the editing thread share `pending`
   std::deque<std::pair<std::uint64_t, Clock::time_point>> pending;
   void error(const std::string& what) {
@@ -35,13 +78,14 @@ struct SessionRun {
 };
 
 // Reads the stream: counts frames, bytes and iterations, and answers pending edits.
-void read_frames(RemeshClient::Stream& stream, SessionRun& run, bool apply) {
+void read_frames(RemeshClient::Stream& stream, SessionRun& run, bool apply, const Window& window) {
   Replica replica;
   v1::Frame f;
   std::uint32_t first_iteration = 0, last_iteration = 0;
   bool first = true;
   while (stream.read(&f)) {
     const auto now = Clock::now();
+    run.seen_iteration = std::max(run.seen_iteration.load(), f.iteration());
     const std::size_t n = f.ByteSizeLong();
     if (apply) {
       try {
@@ -52,13 +96,15 @@ void read_frames(RemeshClient::Stream& stream, SessionRun& run, bool apply) {
       }
     }
     std::lock_guard lock(run.m);
-    ++run.frames;
-    run.bytes += n;
-    if (f.kind() == v1::Frame::KIND_KEYFRAME) run.keyframe_bytes += n;
-    if (first) first_iteration = f.iteration();
-    first = false;
-    last_iteration = std::max(last_iteration, f.iteration());
-    run.iterations = last_iteration - first_iteration;
+    if (window.contains(now)) {
+      ++run.frames;
+      run.bytes += n;
+      if (f.kind() == v1::Frame::KIND_KEYFRAME) run.keyframe_bytes += n;
+      if (first) first_iteration = f.iteration();
+      first = false;
+      last_iteration = std::max(last_iteration, f.iteration());
+      run.iterations = last_iteration - first_iteration;
+    }
     while (!run.pending.empty() && run.pending.front().first <= f.last_applied_seq()) {
       run.latencies.push_back(
           std::chrono::duration<double>(now - run.pending.front().second).count());
@@ -69,10 +115,13 @@ void read_frames(RemeshClient::Stream& stream, SessionRun& run, bool apply) {
       if (run.messages.size() < 3) run.messages.push_back("session failed: " + f.message());
     }
   }
+  run.stream_ended = true;
 }
 
-void run_session(const LoadtestOptions& o, Clock::time_point end, SessionRun& run) {
-  RemeshClient c(RemeshClient::connect(o.server));
+// Each session's edits are offset by index/sessions of the interval, so that they do not all
+// arrive at once.
+void run_session(const LoadtestOptions& o, Window& window, SessionRun& run, int index) {
+  RemeshClient c(RemeshClient::connect(o.server, o.tls_ca_pem));
   v1::SessionParams p;
   p.set_format(o.mesh_format);
   p.set_name(o.mesh_name);
@@ -82,13 +131,28 @@ void run_session(const LoadtestOptions& o, Clock::time_point end, SessionRun& ru
     c.create_session(o.mesh_bytes, p);
   } catch (const std::exception& e) {
     run.error(e.what());
+    window.arrive();
     return;
   }
   auto stream = c.attach();
-  std::thread reader([&] { read_frames(*stream, run, o.apply_frames); });
+  std::thread reader([&] { read_frames(*stream, run, o.apply_frames, window); });
   bool ok = true;
   try {
-    c.resume();
+    try {
+      c.resume();
+    } catch (...) {
+      window.arrive();
+      throw;
+    }
+    // Up: past the first two iterations (the first rewires most of the mesh).
+    const auto give_up = Clock::now() + std::chrono::seconds(120);
+    while (run.seen_iteration < 2 && !run.stream_ended && Clock::now() < give_up)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    window.arrive();
+    const auto [start, end] = window.wait();
+    std::this_thread::sleep_until(
+        start + std::chrono::microseconds(static_cast<long>(o.edit_interval_seconds * 1e6 * index /
+                                                            std::max(1, o.sessions))));
     // Alternate between two nearby targets: every edit changes the band the frames report.
     for (int k = 1; Clock::now() < end; ++k) {
       std::this_thread::sleep_until(std::min(
@@ -147,10 +211,10 @@ double LoadtestReport::percentile(double p) const {
 
 LoadtestReport run_loadtest(const LoadtestOptions& o) {
   std::vector<SessionRun> runs(static_cast<std::size_t>(o.sessions));
-  const auto t0 = Clock::now();
-  const auto end = t0 + std::chrono::microseconds(static_cast<long>(o.duration_seconds * 1e6));
+  Window window(o.sessions, o.warmup_seconds, o.duration_seconds);
   std::vector<std::thread> threads;
-  for (auto& run : runs) threads.emplace_back([&] { run_session(o, end, run); });
+  for (int i = 0; i < o.sessions; ++i)
+    threads.emplace_back([&, i] { run_session(o, window, runs[i], i); });
   for (auto& t : threads) t.join();
   LoadtestReport r;
   r.sessions_requested = o.sessions;

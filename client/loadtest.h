@@ -11,12 +11,16 @@ namespace dynremesh::client {
 
 struct LoadtestOptions {
   std::string server;
+  std::string tls_ca_pem;  // TLS with these CA certificates (PEM text); empty: plaintext
   int sessions = 4;
   double duration_seconds = 10;
   std::string mesh_bytes, mesh_format = "off", mesh_name = "bracket.off";
   double target_edge_rel = 0.5;
   double edit_interval_seconds = 0.25;  // per session
-  bool apply_frames = false;            // decode every frame into a replica (checks, costs CPU)
+  // After every session is up (created, attached, past its first two iterations), before the
+  // measuring window opens.
+  double warmup_seconds = 1;
+  bool apply_frames = false;  // decode every frame into a replica (checks, costs CPU)
 };
 
 struct LoadtestReport {

@@ -37,6 +37,14 @@ std::string lower_ext(const std::string& path) {
   return e == "drc" ? "draco" : e;
 }
 
+std::string g_tls_ca_file;  // --tls-ca: TLS with these CA certificates; empty: plaintext
+
+std::string tls_ca_pem() { return g_tls_ca_file.empty() ? "" : read_file(g_tls_ca_file); }
+
+std::shared_ptr<grpc::Channel> channel(const std::string& server) {
+  return RemeshClient::connect(server, tls_ca_pem());
+}
+
 void print_frame(const v1::Frame& f, std::size_t bytes) {
   std::printf(
       "frame %llu %-9s it %3u seq %llu  %6u V %6u F  minangle %5.1f  Q %.3f  val6 %5.1f%%"
@@ -84,7 +92,7 @@ int run_remesh(const std::string& server, const std::string& in, const std::stri
     throw InputError(out + ": output format must be .obj, .off or .ply");
   const v1::SessionParams params = session_params(in, iterations, target_edge, target_edge_rel);
 
-  RemeshClient client(RemeshClient::connect(server));
+  RemeshClient client(channel(server));
   const auto t0 = std::chrono::steady_clock::now();
   const auto created = client.create_session(read_file(in), params);
   if (!quiet)
@@ -138,7 +146,7 @@ int run_job(const std::string& server, const std::string& in, const std::string&
   else if (out_format != "obj")
     throw InputError(out + ": output format must be .obj, .ply or .drc");
   const v1::SessionParams params = session_params(in, iterations, target_edge, target_edge_rel);
-  RemeshClient client(RemeshClient::connect(server));
+  RemeshClient client(channel(server));
   const auto job = client.submit_job(read_file(in), params);
   if (!quiet) std::printf("job %s token %s\n", job.session_id().c_str(), job.token().c_str());
   auto watch = client.watch_job();
@@ -161,7 +169,7 @@ int run_job(const std::string& server, const std::string& in, const std::string&
 
 int run_watch(const std::string& server, const std::string& session, const std::string& token,
               const std::string& out) {
-  RemeshClient client(RemeshClient::connect(server));
+  RemeshClient client(channel(server));
   client.use(session, token);
   auto stream = client.attach();
   Replica replica;
@@ -195,7 +203,7 @@ int run_edit(const std::string& server, const std::string& session, const std::s
     throw InputError(
         "give exactly one of --target-edge, --target-edge-rel, --step, --pause, --resume, "
         "--cancel");
-  RemeshClient client(RemeshClient::connect(server));
+  RemeshClient client(channel(server));
   client.use(session, token);
   client.set_next_seq(a.seq);
   v1::EditResponse r;
@@ -251,6 +259,8 @@ int main(int argc, char** argv) {
   app.add_option("--server", server, "Server address host:port")
       ->envname("DYNREMESH_SERVER")
       ->capture_default_str();
+  app.add_option("--tls-ca", g_tls_ca_file, "Use TLS, trusting the CA certificates in FILE (PEM)")
+      ->envname("DYNREMESH_TLS_CA");
 
   auto* remesh = app.add_subcommand("remesh", "Upload IN, remesh it on the server, save OUT");
   std::string in, out;
@@ -258,6 +268,7 @@ int main(int argc, char** argv) {
   std::uint32_t iterations = 10;
   bool quiet = false;
   remesh->add_option("--server", server, "Server address host:port");
+  remesh->add_option("--tls-ca", g_tls_ca_file, "CA certificates (PEM) for TLS");
   remesh->add_option("input", in, "Input mesh (obj, off, ply, stl, drc)")->required();
   remesh->add_option("output", out, "Output mesh (obj, off, ply)")->required();
   remesh->add_option("--target-edge", target_edge, "Target edge length L")
@@ -273,6 +284,7 @@ int main(int argc, char** argv) {
 
   auto* job = app.add_subcommand("job", "Batch: submit IN as a job, wait, save the result OUT");
   job->add_option("--server", server, "Server address host:port");
+  job->add_option("--tls-ca", g_tls_ca_file, "CA certificates (PEM) for TLS");
   job->add_option("input", in, "Input mesh (obj, off, ply, stl, drc)")->required();
   job->add_option("output", out, "Output mesh (obj, ply, drc)")->required();
   job->add_option("--target-edge", target_edge, "Target edge length L")->check(CLI::PositiveNumber);
@@ -287,12 +299,14 @@ int main(int argc, char** argv) {
   auto* health = app.add_subcommand("health", "grpc.health.v1 check; exit 0 when SERVING");
   std::string health_service;
   health->add_option("--server", server, "Server address host:port");
+  health->add_option("--tls-ca", g_tls_ca_file, "CA certificates (PEM) for TLS");
   health->add_option("--service", health_service,
                      "Service name (default: the whole server; e.g. dynremesh.v1.Remesh)");
 
   auto* watch = app.add_subcommand("watch", "Follow a session's frames");
   std::string session, token, watch_out;
   watch->add_option("--server", server, "Server address host:port");
+  watch->add_option("--tls-ca", g_tls_ca_file, "CA certificates (PEM) for TLS");
   watch->add_option("--session", session, "Session id")->required();
   watch->add_option("--token", token, "Session token")->required();
   watch->add_option("--output", watch_out, "Rewrite this mesh file after every frame");
@@ -300,6 +314,7 @@ int main(int argc, char** argv) {
   auto* edit = app.add_subcommand("edit", "Send one edit to a session");
   EditArgs edit_args;
   edit->add_option("--server", server, "Server address host:port");
+  edit->add_option("--tls-ca", g_tls_ca_file, "CA certificates (PEM) for TLS");
   edit->add_option("--session", session, "Session id")->required();
   edit->add_option("--token", token, "Session token")->required();
   edit->add_option("--seq", edit_args.seq, "Sequence number (> the last accepted one)")
@@ -319,6 +334,7 @@ int main(int argc, char** argv) {
   LoadtestOptions lt;
   std::string lt_mesh;
   loadtest->add_option("--server", server, "Server address host:port");
+  loadtest->add_option("--tls-ca", g_tls_ca_file, "CA certificates (PEM) for TLS");
   loadtest->add_option("--sessions", lt.sessions, "Concurrent sessions")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
@@ -332,6 +348,11 @@ int main(int argc, char** argv) {
   loadtest->add_option("--edit-interval", lt.edit_interval_seconds, "Seconds between edits")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  loadtest
+      ->add_option("--warmup", lt.warmup_seconds,
+                   "Seconds between all sessions being up and the measuring window")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   loadtest->add_flag("--apply-frames", lt.apply_frames,
                      "Decode every frame into a replica (checks the stream; costs client CPU)");
 
@@ -340,12 +361,13 @@ int main(int argc, char** argv) {
     if (edit->parsed()) return run_edit(server, session, token, edit_args);
     if (loadtest->parsed()) {
       lt.server = server;
+      lt.tls_ca_pem = tls_ca_pem();
       return run_loadtest_command(lt, lt_mesh);
     }
     if (remesh->parsed())
       return run_remesh(server, in, out, target_edge, target_edge_rel, iterations, quiet);
     if (health->parsed()) {
-      const auto status = check_health(RemeshClient::connect(server), health_service);
+      const auto status = check_health(channel(server), health_service);
       std::printf("%s\n",
                   grpc::health::v1::HealthCheckResponse::ServingStatus_Name(status).c_str());
       return status == grpc::health::v1::HealthCheckResponse::SERVING ? 0 : 1;

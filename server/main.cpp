@@ -66,6 +66,10 @@ int main(int argc, char** argv) {
       ->envname("DYNREMESH_CHECKPOINT_EVERY")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  app.add_option("--tls-cert", o.tls_cert_file, "TLS certificate chain (PEM); with --tls-key")
+      ->envname("DYNREMESH_TLS_CERT");
+  app.add_option("--tls-key", o.tls_key_file, "TLS private key (PEM); with --tls-cert")
+      ->envname("DYNREMESH_TLS_KEY");
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off")
       ->envname("DYNREMESH_LOG_LEVEL")
       ->capture_default_str();

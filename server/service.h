@@ -39,6 +39,8 @@ struct ServiceOptions {
   // Prometheus endpoint (server/metrics.h) "host:port"; empty: none (dynremesh-server's default
   // is 127.0.0.1:9464). Used by Server.
   std::string metrics_listen;
+  // TLS: PEM certificate chain and private key files; both empty: plaintext. Used by Server.
+  std::string tls_cert_file, tls_key_file;
 };
 
 class Session;

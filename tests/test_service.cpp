@@ -421,8 +421,10 @@ TEST_F(ServerFixture, ClientEditCommandAppliesEditsAndReportsRefusals) {
 
 TEST_F(ServerFixture, ClientLoadtestPrintsItsFigures) {
   int rc = -1;
-  const std::string out = run_client_output(
-      "loadtest --server " + server->address() + " --sessions 2 --duration 2 --apply-frames", &rc);
+  const std::string out =
+      run_client_output("loadtest --server " + server->address() +
+                            " --sessions 2 --duration 2 --warmup 0.2 --apply-frames",
+                        &rc);
   EXPECT_EQ(rc, 0) << out;
   for (const char* figure : {"sessions held: 2 of 2", "iterations/s:", "frames/s:",
                              "frame bytes/s:", "p50", "p95", "p99", "errors: 0"})

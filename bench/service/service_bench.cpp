@@ -23,6 +23,7 @@
 #include <numeric>
 #include <sstream>
 #include <thread>
+#include <tuple>
 
 #include "client/client.h"
 #include "client/loadtest.h"
@@ -66,7 +67,33 @@ struct CodecFigures {
   double keyframe_ms = 0, delta_ms_mean = 0;
   double small_delta_percent_mean = 0, small_delta_percent_max = 0;
   int small_deltas = 0;
+  double local_resent = 0, local_percent = 0;  // the local change (see local_change)
 };
+
+// A local change, as an interactive edit of a region produces it: the engine relaxes the 10% of
+// M's vertices nearest one vertex (Remesher::relax, the building block of step()), three times.
+// Returns the share of vertices the subscriber's delta resends and the delta's size as % of a
+// keyframe of the same state.
+std::pair<double, double> local_change(Remesher& engine, service::SubscriberView& view,
+                                       const wire::Quantization& q) {
+  const Mesh& m = engine.mesh();
+  std::vector<std::pair<double, VertexHandle>> by_distance;
+  const Vec3 centre = m.point(*m.vertices().begin());
+  for (auto v : m.vertices()) by_distance.emplace_back((m.point(v) - centre).sqrnorm(), v);
+  std::sort(by_distance.begin(), by_distance.end());
+  by_distance.resize(by_distance.size() / 10);
+  for (int round = 0; round < 3; ++round)
+    for (auto& [d, v] : by_distance) engine.relax(v);
+  const service::MeshState state = service::capture(engine.mesh(), q);
+  v1::MeshPatch delta, key;
+  const service::PatchStats st = service::make_patch(state, view, q, &delta);
+  service::SubscriberView fresh;
+  service::make_patch(state, fresh, q, &key);
+  return {
+      100.0 * static_cast<double>(st.vertices_sent + st.vertices_moved) /
+          static_cast<double>(state.num_vertices),
+      100.0 * static_cast<double>(delta.ByteSizeLong()) / static_cast<double>(key.ByteSizeLong())};
+}
 
 CodecFigures bench_codec(const Mesh& input, double rel, int iterations) {
   RemeshParams p;
@@ -111,6 +138,11 @@ CodecFigures bench_codec(const Mesh& input, double rel, int iterations) {
     }
   }
   if (out.small_deltas) out.small_delta_percent_mean /= out.small_deltas;
+  std::tie(out.local_resent, out.local_percent) = local_change(engine, view, q);
+  std::printf(
+      "local change (10%% of the vertices relaxed 3x): %.1f%% resent, delta %.1f%% of a "
+      "keyframe\n",
+      out.local_resent, out.local_percent);
   // Iteration 1 rewires most of the mesh; the sustained figure leaves it out.
   if (delta_ms.size() > 1)
     out.delta_ms_mean = std::accumulate(delta_ms.begin() + 1, delta_ms.end(), 0.0) /
@@ -248,6 +280,9 @@ int main(int argc, char** argv) {
           "delta / keyframe, <10%% resent  no iteration resent fewer than 10%% of the "
           "vertices in %d iterations\n",
           iterations);
+    std::printf(
+        "delta / keyframe, local change  %.1f%% (%.1f%% of the vertices resent)  [<= 15%%] %s\n",
+        codec.local_percent, codec.local_resent, codec.local_percent <= 15 ? "met" : "NOT met");
     std::printf("edit-to-frame p99, %d sessions bracket %.1f ms, kitten %.1f ms  [< 100 ms] %s\n",
                 sessions, lb.percentile(99) * 1e3, lk.percentile(99) * 1e3,
                 std::max(lb.percentile(99), lk.percentile(99)) < 0.1
