@@ -169,13 +169,16 @@ class Subscriber : public std::enable_shared_from_this<Subscriber> {
   // Frame counters, and the latency of every edit this frame is the first to carry.
   void record_metrics() {
     svc_.metrics().add_frame(frame_.kind(), frame_.ByteSizeLong());
-    if (frame_.kind() == v1::Frame::KIND_KEYFRAME) return;  // a keyframe answers no edit
+    // A keyframe is a subscriber's start, not an answer: the edits it covers waited for someone
+    // to attach, so they leave the histogram unobserved.
+    const bool answer = frame_.kind() != v1::Frame::KIND_KEYFRAME;
     const auto now = Clock::now();
     std::lock_guard lock(session_->m);
     auto& arrivals = session_->edit_arrivals;
     while (!arrivals.empty() && arrivals.front().first <= frame_.last_applied_seq()) {
-      svc_.metrics().observe_edit_to_frame(
-          std::chrono::duration<double>(now - arrivals.front().second).count());
+      if (answer)
+        svc_.metrics().observe_edit_to_frame(
+            std::chrono::duration<double>(now - arrivals.front().second).count());
       arrivals.pop_front();
     }
   }
