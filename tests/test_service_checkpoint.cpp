@@ -40,9 +40,10 @@ void write_all(const std::string& path, const std::string& bytes) {
   out << bytes;
 }
 
-// A fresh folder per test.
+// A fresh folder per test (and per process: other checkouts may run the suite at the same time).
 std::string fresh_dir(const std::string& name) {
-  const fs::path dir = fs::path(::testing::TempDir()) / ("dynremesh_ckpt_" + name);
+  const fs::path dir = fs::path(::testing::TempDir()) /
+                       ("dynremesh_ckpt_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir.string();
@@ -113,6 +114,10 @@ struct CheckpointServer : test::ServerFixture {
   void configure(service::ServiceOptions& o) override {
     o.checkpoint_dir = fresh_dir(::testing::UnitTest::GetInstance()->current_test_info()->name());
     o.checkpoint_every = 2;
+  }
+  void TearDown() override {
+    test::ServerFixture::TearDown();
+    fs::remove_all(options.checkpoint_dir);
   }
   std::string file_of(const std::string& id) const {
     return (fs::path(options.checkpoint_dir) / (id + ".ckpt")).string();
@@ -292,6 +297,8 @@ TEST(CheckpointProcess, KillNineLosesAtMostTheIterationsSinceTheLastCheckpoint) 
   EXPECT_EQ(key.state(), v1::SESSION_STATE_RUNNING);  // and it carries on
   stream->cancel();
   stream->finish();
+  p.kill9();
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #ifdef DYNREMESH_HAVE_SERVICE
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -34,7 +35,9 @@ struct TlsServer : test::ServerFixture {
   std::string dir, cert, key;
   void SetUp() override {
     if (shell("command -v openssl > /dev/null 2>&1") != 0) GTEST_SKIP() << "openssl not found";
-    dir = (std::filesystem::path(::testing::TempDir()) / "dynremesh_tls").string();
+    dir = (std::filesystem::path(::testing::TempDir()) /
+           ("dynremesh_tls_" + std::to_string(::getpid())))
+              .string();
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
     cert = dir + "/cert.pem";
@@ -45,6 +48,10 @@ struct TlsServer : test::ServerFixture {
         key + " -out " + cert + " > " + dir + "/openssl.log 2>&1";
     ASSERT_EQ(shell(cmd), 0) << slurp(dir + "/openssl.log");
     test::ServerFixture::SetUp();
+  }
+  void TearDown() override {
+    test::ServerFixture::TearDown();
+    if (!dir.empty()) std::filesystem::remove_all(dir);
   }
   void configure(service::ServiceOptions& o) override {
     o.tls_cert_file = cert;
