@@ -429,13 +429,17 @@ TEST_F(ServerFixture, ClientLoadtestPrintsItsFigures) {
   for (const char* figure : {"sessions held: 2 of 2", "iterations/s:", "frames/s:",
                              "frame bytes/s:", "p50", "p95", "p99", "errors: 0"})
     EXPECT_NE(out.find(figure), std::string::npos) << figure << " missing in\n" << out;
-  const auto at = out.find("iterations/s: ");
-  ASSERT_NE(at, std::string::npos);
-  unsigned long long iterations = 0, answered = 0;
-  std::sscanf(out.c_str() + out.find('(', at), "(%llu iterations", &iterations);
-  EXPECT_GT(iterations, 0u) << out;
-  std::sscanf(out.c_str() + out.find('(', out.find("p99")), "(%llu answered", &answered);
-  EXPECT_GT(answered, 0u) << out;
+  // Speed-independent consistency: edits are sent every interval, and each one is either
+  // answered by a frame or reported as unanswered.
+  const auto at = out.find("(", out.find("p99"));
+  ASSERT_NE(at, std::string::npos) << out;
+  unsigned long long answered = 0, sent = 0, unanswered = 0;
+  ASSERT_EQ(std::sscanf(out.c_str() + at, "(%llu answered of %llu sent, %llu unanswered", &answered,
+                        &sent, &unanswered),
+            3)
+      << out;
+  EXPECT_GT(sent, 0u) << out;
+  EXPECT_EQ(answered + unanswered, sent) << out;
   EXPECT_EQ(server->service().num_sessions(), 0u);  // it closes its sessions
 
   run_client_output("loadtest --server " + server->address() + " --mesh /no/such.off", &rc);
