@@ -1,5 +1,6 @@
-// `dynremesh-client`: remesh a file on a dynremesh server, or watch a session.
-// Exit codes: 0 ok, 2 bad input or usage (INVALID_ARGUMENT etc.), 1 other failures.
+// `dynremesh-client`: remesh a file on a dynremesh server, watch or edit a session, load-test.
+// Exit codes: 0 ok, 2 bad input, usage or a refused call (INVALID_ARGUMENT, NOT_FOUND,
+// PERMISSION_DENIED, RESOURCE_EXHAUSTED, FAILED_PRECONDITION), 1 other failures.
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
@@ -10,8 +11,10 @@
 #include <sstream>
 
 #include "client/client.h"
+#include "client/loadtest.h"
 #include "core/errors.h"
 #include "core/io.h"
+#include "core/sample_part.h"
 
 namespace {
 
@@ -32,6 +35,14 @@ std::string lower_ext(const std::string& path) {
   std::string e = path.substr(dot + 1);
   for (auto& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return e == "drc" ? "draco" : e;
+}
+
+std::string g_tls_ca_file;  // --tls-ca: TLS with these CA certificates; empty: plaintext
+
+std::string tls_ca_pem() { return g_tls_ca_file.empty() ? "" : read_file(g_tls_ca_file); }
+
+std::shared_ptr<grpc::Channel> channel(const std::string& server) {
+  return RemeshClient::connect(server, tls_ca_pem());
 }
 
 void print_frame(const v1::Frame& f, std::size_t bytes) {
@@ -81,7 +92,7 @@ int run_remesh(const std::string& server, const std::string& in, const std::stri
     throw InputError(out + ": output format must be .obj, .off or .ply");
   const v1::SessionParams params = session_params(in, iterations, target_edge, target_edge_rel);
 
-  RemeshClient client(RemeshClient::connect(server));
+  RemeshClient client(channel(server));
   const auto t0 = std::chrono::steady_clock::now();
   const auto created = client.create_session(read_file(in), params);
   if (!quiet)
@@ -135,7 +146,7 @@ int run_job(const std::string& server, const std::string& in, const std::string&
   else if (out_format != "obj")
     throw InputError(out + ": output format must be .obj, .ply or .drc");
   const v1::SessionParams params = session_params(in, iterations, target_edge, target_edge_rel);
-  RemeshClient client(RemeshClient::connect(server));
+  RemeshClient client(channel(server));
   const auto job = client.submit_job(read_file(in), params);
   if (!quiet) std::printf("job %s token %s\n", job.session_id().c_str(), job.token().c_str());
   auto watch = client.watch_job();
@@ -158,7 +169,7 @@ int run_job(const std::string& server, const std::string& in, const std::string&
 
 int run_watch(const std::string& server, const std::string& session, const std::string& token,
               const std::string& out) {
-  RemeshClient client(RemeshClient::connect(server));
+  RemeshClient client(channel(server));
   client.use(session, token);
   auto stream = client.attach();
   Replica replica;
@@ -176,6 +187,69 @@ int run_watch(const std::string& server, const std::string& session, const std::
   return 0;
 }
 
+// One edit of a session; the caller gives the sequence number (the CLI keeps no state).
+struct EditArgs {
+  std::uint64_t seq = 0;
+  std::optional<double> target_edge, target_edge_rel;
+  std::optional<std::uint32_t> step;
+  bool pause = false, resume = false, cancel = false;
+};
+
+int run_edit(const std::string& server, const std::string& session, const std::string& token,
+             const EditArgs& a) {
+  const int chosen = a.target_edge.has_value() + a.target_edge_rel.has_value() +
+                     a.step.has_value() + a.pause + a.resume + a.cancel;
+  if (chosen != 1)
+    throw InputError(
+        "give exactly one of --target-edge, --target-edge-rel, --step, --pause, --resume, "
+        "--cancel");
+  RemeshClient client(channel(server));
+  client.use(session, token);
+  client.set_next_seq(a.seq);
+  v1::EditResponse r;
+  if (a.target_edge || a.target_edge_rel) {
+    v1::Targets t;
+    if (a.target_edge)
+      t.set_target_edge(*a.target_edge);
+    else
+      t.set_target_edge_rel(*a.target_edge_rel);
+    r = client.set_targets(t);
+  } else if (a.step) {
+    r = client.step(*a.step);
+  } else if (a.pause) {
+    r = client.pause();
+  } else if (a.resume) {
+    r = client.resume();
+  } else {
+    r = client.cancel();
+  }
+  std::printf("seq %llu accepted: %s at iteration %u\n", static_cast<unsigned long long>(r.seq()),
+              v1::SessionState_Name(r.state()).c_str() + std::strlen("SESSION_STATE_"),
+              r.iteration());
+  return 0;
+}
+
+// The load test: the given mesh, or the sample bracket made in code.
+int run_loadtest_command(LoadtestOptions o, const std::string& mesh) {
+  if (o.sessions < 1) throw InputError("--sessions must be >= 1");
+  if (!(o.duration_seconds > 0)) throw InputError("--duration must be > 0");
+  if (mesh.empty()) {
+    o.mesh_bytes = write_mesh_to_memory(make_bracket(16), "off");
+    o.mesh_format = "off";
+    o.mesh_name = "bracket.off";
+  } else {
+    o.mesh_bytes = read_file(mesh);
+    o.mesh_format = lower_ext(mesh);
+    o.mesh_name = mesh;
+  }
+  std::printf("loadtest: %d sessions on %s for %.1f s, an edit every %.2f s per session\n",
+              o.sessions, o.mesh_name.c_str(), o.duration_seconds, o.edit_interval_seconds);
+  std::fflush(stdout);
+  const LoadtestReport r = run_loadtest(o);
+  print_report(r);
+  return r.errors == 0 && r.sessions_held == r.sessions_requested ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -185,6 +259,8 @@ int main(int argc, char** argv) {
   app.add_option("--server", server, "Server address host:port")
       ->envname("DYNREMESH_SERVER")
       ->capture_default_str();
+  app.add_option("--tls-ca", g_tls_ca_file, "Use TLS, trusting the CA certificates in FILE (PEM)")
+      ->envname("DYNREMESH_TLS_CA");
 
   auto* remesh = app.add_subcommand("remesh", "Upload IN, remesh it on the server, save OUT");
   std::string in, out;
@@ -192,6 +268,7 @@ int main(int argc, char** argv) {
   std::uint32_t iterations = 10;
   bool quiet = false;
   remesh->add_option("--server", server, "Server address host:port");
+  remesh->add_option("--tls-ca", g_tls_ca_file, "CA certificates (PEM) for TLS");
   remesh->add_option("input", in, "Input mesh (obj, off, ply, stl, drc)")->required();
   remesh->add_option("output", out, "Output mesh (obj, off, ply)")->required();
   remesh->add_option("--target-edge", target_edge, "Target edge length L")
@@ -207,6 +284,7 @@ int main(int argc, char** argv) {
 
   auto* job = app.add_subcommand("job", "Batch: submit IN as a job, wait, save the result OUT");
   job->add_option("--server", server, "Server address host:port");
+  job->add_option("--tls-ca", g_tls_ca_file, "CA certificates (PEM) for TLS");
   job->add_option("input", in, "Input mesh (obj, off, ply, stl, drc)")->required();
   job->add_option("output", out, "Output mesh (obj, ply, drc)")->required();
   job->add_option("--target-edge", target_edge, "Target edge length L")->check(CLI::PositiveNumber);
@@ -221,22 +299,75 @@ int main(int argc, char** argv) {
   auto* health = app.add_subcommand("health", "grpc.health.v1 check; exit 0 when SERVING");
   std::string health_service;
   health->add_option("--server", server, "Server address host:port");
+  health->add_option("--tls-ca", g_tls_ca_file, "CA certificates (PEM) for TLS");
   health->add_option("--service", health_service,
                      "Service name (default: the whole server; e.g. dynremesh.v1.Remesh)");
 
   auto* watch = app.add_subcommand("watch", "Follow a session's frames");
   std::string session, token, watch_out;
   watch->add_option("--server", server, "Server address host:port");
+  watch->add_option("--tls-ca", g_tls_ca_file, "CA certificates (PEM) for TLS");
   watch->add_option("--session", session, "Session id")->required();
   watch->add_option("--token", token, "Session token")->required();
   watch->add_option("--output", watch_out, "Rewrite this mesh file after every frame");
 
+  auto* edit = app.add_subcommand("edit", "Send one edit to a session");
+  EditArgs edit_args;
+  edit->add_option("--server", server, "Server address host:port");
+  edit->add_option("--tls-ca", g_tls_ca_file, "CA certificates (PEM) for TLS");
+  edit->add_option("--session", session, "Session id")->required();
+  edit->add_option("--token", token, "Session token")->required();
+  edit->add_option("--seq", edit_args.seq, "Sequence number (> the last accepted one)")
+      ->required()
+      ->check(CLI::PositiveNumber);
+  edit->add_option("--target-edge", edit_args.target_edge, "SetTargets: target edge length L")
+      ->check(CLI::PositiveNumber);
+  edit->add_option("--target-edge-rel", edit_args.target_edge_rel,
+                   "SetTargets: target edge as a multiple of the input's mean edge")
+      ->check(CLI::PositiveNumber);
+  edit->add_option("--step", edit_args.step, "Step: run N iterations")->check(CLI::PositiveNumber);
+  edit->add_flag("--pause", edit_args.pause, "Pause");
+  edit->add_flag("--resume", edit_args.resume, "Resume (run to the cap or convergence)");
+  edit->add_flag("--cancel", edit_args.cancel, "Cancel");
+
+  auto* loadtest = app.add_subcommand("loadtest", "N concurrent edited sessions; prints figures");
+  LoadtestOptions lt;
+  std::string lt_mesh;
+  loadtest->add_option("--server", server, "Server address host:port");
+  loadtest->add_option("--tls-ca", g_tls_ca_file, "CA certificates (PEM) for TLS");
+  loadtest->add_option("--sessions", lt.sessions, "Concurrent sessions")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  loadtest->add_option("--duration", lt.duration_seconds, "Seconds to run")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  loadtest->add_option("--mesh", lt_mesh, "Mesh file (default: the sample bracket, made in code)");
+  loadtest->add_option("--target-edge-rel", lt.target_edge_rel, "Target edge, relative")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  loadtest->add_option("--edit-interval", lt.edit_interval_seconds, "Seconds between edits")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  loadtest
+      ->add_option("--warmup", lt.warmup_seconds,
+                   "Seconds between all sessions being up and the measuring window")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  loadtest->add_flag("--apply-frames", lt.apply_frames,
+                     "Decode every frame into a replica (checks the stream; costs client CPU)");
+
   try {
     app.parse(argc, argv);
+    if (edit->parsed()) return run_edit(server, session, token, edit_args);
+    if (loadtest->parsed()) {
+      lt.server = server;
+      lt.tls_ca_pem = tls_ca_pem();
+      return run_loadtest_command(lt, lt_mesh);
+    }
     if (remesh->parsed())
       return run_remesh(server, in, out, target_edge, target_edge_rel, iterations, quiet);
     if (health->parsed()) {
-      const auto status = check_health(RemeshClient::connect(server), health_service);
+      const auto status = check_health(channel(server), health_service);
       std::printf("%s\n",
                   grpc::health::v1::HealthCheckResponse::ServingStatus_Name(status).c_str());
       return status == grpc::health::v1::HealthCheckResponse::SERVING ? 0 : 1;
@@ -251,7 +382,8 @@ int main(int argc, char** argv) {
     std::cerr << e.what() << "\n";
     const auto c = e.code();
     return (c == grpc::StatusCode::INVALID_ARGUMENT || c == grpc::StatusCode::NOT_FOUND ||
-            c == grpc::StatusCode::PERMISSION_DENIED || c == grpc::StatusCode::RESOURCE_EXHAUSTED)
+            c == grpc::StatusCode::PERMISSION_DENIED || c == grpc::StatusCode::RESOURCE_EXHAUSTED ||
+            c == grpc::StatusCode::FAILED_PRECONDITION)
                ? 2
                : 1;
   } catch (const InputError& e) {

@@ -2,6 +2,7 @@
 // The dynremesh.v1.Remesh service (gRPC callback API). Sessions hold a Remesher; iterations,
 // uploads, snapshots and frame encoding run on a small worker pool, never on gRPC threads. Every
 // Attach stream is a subscriber with its own view (delta.h) and at most one write in flight.
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstddef>
@@ -11,8 +12,10 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "dynremesh/v1/remesh.grpc.pb.h"
+#include "server/metrics.h"
 
 namespace dynremesh {
 class Remesher;
@@ -25,10 +28,19 @@ struct ServiceOptions {
   std::size_t max_faces = 2'000'000;          // input faces, and faces during remeshing
   std::size_t max_upload_bytes = 256u << 20;  // per CreateSession
   double idle_timeout_seconds = 600;          // unattached and untouched sessions are closed
-  int workers = 2;
+  int workers = 2;               // iteration threads; as many again encode frames and publish edits
   double heartbeat_seconds = 5;  // idle Attach streams get a heartbeat this often (<= 10)
   std::uint32_t default_iterations = 20;
   std::uint32_t max_iterations = 100'000;
+  // Session checkpoints (server/checkpoint.h): one file per session in this folder, restored at
+  // start. Empty: no checkpoints (dynremesh-server's default is ./dynremesh-checkpoints).
+  std::string checkpoint_dir;
+  std::uint32_t checkpoint_every = 10;  // iterations between checkpoints of a running session
+  // Prometheus endpoint (server/metrics.h) "host:port"; empty: none (dynremesh-server's default
+  // is 127.0.0.1:9464). Used by Server.
+  std::string metrics_listen;
+  // TLS: PEM certificate chain and private key files; both empty: plaintext. Used by Server.
+  std::string tls_cert_file, tls_key_file;
 };
 
 class Session;
@@ -41,6 +53,18 @@ class RemeshService final : public v1::Remesh::CallbackService {
 
   // Stops the background threads (call after grpc::Server::Shutdown()).
   void stop();
+
+  // Graceful shutdown, first part: no new sessions or iterations; waits (until `deadline`) for
+  // running iterations, then sends every subscriber a final frame and ends its stream with
+  // UNAVAILABLE.
+  void drain(std::chrono::system_clock::time_point deadline);
+  bool draining() const { return draining_; }
+  // Writes every session's checkpoint now (after drain(), at shutdown).
+  void checkpoint_all();
+  // Writes one session's checkpoint (no-op without a checkpoint folder); errors are logged.
+  void write_checkpoint(const std::shared_ptr<Session>& s);
+  // The file of a session's checkpoint.
+  std::string checkpoint_path(const std::string& session_id) const;
 
   // For tests and tools: runs `fn` on the session's engine while no iteration runs. False when
   // the session does not exist.
@@ -83,6 +107,10 @@ class RemeshService final : public v1::Remesh::CallbackService {
                               v1::CreateSessionResponse* response);
   grpc::Status find(const v1::SessionRef& ref, std::shared_ptr<Session>* out) const;
   WorkerPool& pool() { return *pool_; }
+  // Frame encoding and edit publication: their own threads, so that an edit's frame never waits
+  // behind other sessions' iterations.
+  WorkerPool& frame_pool() { return *frame_pool_; }
+  Metrics& metrics() { return metrics_; }
 
  private:
   enum class EditKind { Pause, Resume, Step, Cancel, Close, SetTargets };
@@ -90,13 +118,19 @@ class RemeshService final : public v1::Remesh::CallbackService {
                                  std::uint64_t seq, EditKind kind, std::uint32_t count,
                                  const v1::Targets* targets, v1::EditResponse* response);
   void ticker();
+  void restore_checkpoints();
+  void restore_checkpoint(const std::string& path);
+  void delete_checkpoint(const std::shared_ptr<Session>& s);
+  void forget(const std::shared_ptr<Session>& s);
   grpc::ServerWriteReactor<v1::Frame>* subscribe(const v1::AttachRequest* request, bool geometry);
   grpc::ServerUnaryReactor* snapshot(grpc::CallbackServerContext* ctx,
                                      const v1::SnapshotRequest* request,
                                      v1::SnapshotResponse* response, bool require_done);
 
   ServiceOptions options_;
+  Metrics metrics_;
   std::unique_ptr<WorkerPool> pool_;
+  std::unique_ptr<WorkerPool> frame_pool_;
   mutable std::mutex sessions_m_;
   std::map<std::string, std::shared_ptr<Session>> sessions_;
   std::size_t reserved_ = 0;  // sessions being created
@@ -104,6 +138,7 @@ class RemeshService final : public v1::Remesh::CallbackService {
   std::condition_variable tick_cv_;
   bool stopping_ = false;
   std::thread ticker_;
+  std::atomic<bool> draining_{false};
 };
 
 }  // namespace dynremesh::service

@@ -18,7 +18,7 @@
 #include "core/io.h"
 #include "core/remesher.h"
 #include "server/server.h"
-#include "tests/replica_check.h"
+#include "tests/service_fixture.h"
 
 namespace dynremesh {
 namespace {
@@ -26,70 +26,9 @@ namespace {
 using client::RemeshClient;
 using client::Replica;
 using client::RpcError;
-
-constexpr double kStreamDeadline = 300;  // seconds; a guard against hangs, not a timing test
-
-std::string kitten_bytes() {
-  std::ifstream in(DYNREMESH_MESH_DIR "/kitten.off", std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-v1::SessionParams params_rel(double rel, std::uint32_t iterations) {
-  v1::SessionParams p;
-  p.set_format("off");
-  p.set_name("kitten.off");
-  p.set_iterations(iterations);
-  p.mutable_targets()->set_target_edge_rel(rel);
-  return p;
-}
-
-struct ServerFixture : public ::testing::Test {
-  void SetUp() override {
-    service::ServiceOptions o;
-    o.workers = 2;
-    o.heartbeat_seconds = 0.5;
-    configure(o);
-    server = std::make_unique<service::Server>("127.0.0.1:0", o);
-    bytes = kitten_bytes();
-    ASSERT_FALSE(bytes.empty()) << "missing " DYNREMESH_MESH_DIR "/kitten.off";
-  }
-  void TearDown() override { server.reset(); }
-  virtual void configure(service::ServiceOptions&) {}
-  RemeshClient make_client() { return RemeshClient(RemeshClient::connect(server->address())); }
-
-  // Reads and applies frames until `done` holds for one; fails if the stream ends first.
-  static v1::Frame read_until(RemeshClient::Stream& s, Replica& r,
-                              const std::function<bool(const v1::Frame&)>& done,
-                              std::size_t* frames = nullptr,
-                              std::chrono::milliseconds pause = std::chrono::milliseconds(0)) {
-    v1::Frame f;
-    while (s.read(&f)) {
-      r.apply(f);
-      if (frames) ++*frames;
-      if (done(f)) return f;
-      if (pause.count()) std::this_thread::sleep_for(pause);
-    }
-    // Finish() may be called once only; throwing ends the test (or the reader thread) here.
-    throw std::runtime_error("stream ended: " + s.finish().error_message());
-  }
-  static bool settled(const v1::Frame& f, std::uint64_t seq) {
-    return f.last_applied_seq() >= seq && f.state() != v1::SESSION_STATE_RUNNING;
-  }
-
-  // The replica equals the server's engine state: same ids and corners, positions within half a
-  // quantization step.
-  void expect_matches_server(const Replica& r, const std::string& session) {
-    const bool found = server->service().inspect(session, [&](const Remesher& rm) {
-      test::expect_replica_equals(r, rm.mesh(), r.quantization());
-    });
-    EXPECT_TRUE(found);
-  }
-
-  std::unique_ptr<service::Server> server;
-  std::string bytes;
-};
+using test::kStreamDeadline;
+using test::params_rel;
+using test::ServerFixture;
 
 TEST_F(ServerFixture, ClientMeshEqualsServerMeshAfterIterations) {
   RemeshClient c = make_client();
@@ -325,6 +264,44 @@ TEST_F(ServerFixture, SlowSubscriberConvergesToTheSameMesh) {
   EXPECT_GE(slow_frames, 2u);  // at least the keyframe and one delta
 }
 
+TEST_F(ServerFixture, DisconnectAndReattachGetsAKeyframeThenDeltas) {
+  RemeshClient c = make_client();
+  const auto created = c.create_session(bytes, params_rel(1.3, 12));
+  {
+    auto first = c.attach(kStreamDeadline);
+    Replica r;
+    const auto step = c.step(4);
+    read_until(*first, r, [&](const v1::Frame& f) {
+      return f.last_applied_seq() >= step.seq() && f.iteration() >= 2;
+    });
+    first->cancel();  // the client drops the stream while the session runs on
+    v1::Frame f;
+    while (first->read(&f)) {
+    }
+    EXPECT_EQ(first->finish().error_code(), grpc::StatusCode::CANCELLED);
+  }
+  const auto detached = c.step(2);  // runs while nobody is attached
+  auto second = c.attach(kStreamDeadline);
+  Replica r;
+  v1::Frame key;
+  ASSERT_TRUE(second->read(&key));
+  EXPECT_EQ(key.kind(), v1::Frame::KIND_KEYFRAME);
+  EXPECT_EQ(key.frame_number(), 0u);
+  r.apply(key);
+  read_until(*second, r, [&](const v1::Frame& f) { return settled(f, detached.seq()); });
+  const auto rest = c.step(6);
+  std::size_t deltas = 0;
+  const v1::Frame last = read_until(*second, r, [&](const v1::Frame& f) {
+    deltas += f.kind() == v1::Frame::KIND_DELTA;
+    EXPECT_NE(f.kind(), v1::Frame::KIND_KEYFRAME);
+    return settled(f, rest.seq());
+  });
+  EXPECT_EQ(last.iteration(), 12u);
+  EXPECT_EQ(last.state(), v1::SESSION_STATE_FINISHED);
+  EXPECT_GE(deltas, 1u);
+  expect_matches_server(r, created.session_id());
+}
+
 TEST_F(ServerFixture, BatchJobRunsToTheCapAndGivesItsResult) {
   RemeshClient c = make_client();
   const auto job = c.submit_job(bytes, params_rel(1.3, 4));
@@ -399,6 +376,78 @@ TEST_F(ServerFixture, ClientCommandRemeshesAndReportsErrors) {
   EXPECT_EQ(run_client("remesh " + server_arg + " " + bad + " " + out + " --target-edge 1"), 2);
   EXPECT_EQ(run_client("watch " + server_arg + " --session nope --token x"), 2);
   EXPECT_EQ(run_client("health " + server_arg), 0);
+}
+
+// The client binary's output and exit code.
+std::string run_client_output(const std::string& args, int* rc) {
+  const std::string cmd = std::string(DYNREMESH_CLIENT_CLI) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  for (std::size_t n; p && (n = std::fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
+  const int status = p ? pclose(p) : -1;
+  *rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return out;
+}
+
+TEST_F(ServerFixture, ClientEditCommandAppliesEditsAndReportsRefusals) {
+  RemeshClient c = make_client();
+  const auto created = c.create_session(bytes, params_rel(1.3, 5));
+  auto stream = c.attach(kStreamDeadline);
+  Replica r;
+  const std::string common = "edit --server " + server->address() + " --session " +
+                             created.session_id() + " --token " + created.token();
+  EXPECT_EQ(run_client(common + " --seq 1 --step 2"), 0);
+  const v1::Frame f = read_until(*stream, r, [](const v1::Frame& f) { return settled(f, 1); });
+  EXPECT_EQ(f.iteration(), 2u);
+  EXPECT_EQ(run_client(common + " --seq 1 --pause"), 0);  // a retry of seq 1: acknowledged
+  EXPECT_EQ(run_client(common + " --seq 2 --target-edge 3"), 0);
+  const v1::Frame g =
+      read_until(*stream, r, [](const v1::Frame& f) { return f.last_applied_seq() >= 2; });
+  EXPECT_NEAR(g.eps_max(), 4.0, 1e-12);
+  EXPECT_EQ(run_client(common + " --seq 1 --pause"), 2);           // old seq: FAILED_PRECONDITION
+  EXPECT_EQ(run_client(common + " --seq 3"), 2);                   // no edit given
+  EXPECT_EQ(run_client(common + " --seq 3 --pause --resume"), 2);  // two edits
+  EXPECT_EQ(run_client(common + " --seq 3 --step 0"), 2);          // bad value
+  EXPECT_EQ(run_client("edit --server " + server->address() + " --session " + created.session_id() +
+                       " --token wrong --seq 3 --pause"),
+            2);
+  EXPECT_EQ(run_client(common + " --seq 3 --cancel"), 0);
+  EXPECT_EQ(run_client(common + " --seq 4 --resume"), 2);  // cancelled: FAILED_PRECONDITION
+  const v1::Frame h =
+      read_until(*stream, r, [](const v1::Frame& f) { return f.last_applied_seq() >= 3; });
+  EXPECT_EQ(h.state(), v1::SESSION_STATE_CANCELLED);
+}
+
+TEST_F(ServerFixture, ClientLoadtestPrintsItsFigures) {
+  int rc = -1;
+  const std::string out =
+      run_client_output("loadtest --server " + server->address() +
+                            " --sessions 2 --duration 2 --warmup 0.2 --apply-frames",
+                        &rc);
+  EXPECT_EQ(rc, 0) << out;
+  for (const char* figure : {"sessions held: 2 of 2", "iterations/s:", "frames/s:",
+                             "frame bytes/s:", "p50", "p95", "p99", "errors: 0"})
+    EXPECT_NE(out.find(figure), std::string::npos) << figure << " missing in\n" << out;
+  // Speed-independent consistency: edits are sent every interval, and each one is either
+  // answered by a frame or reported as unanswered.
+  const auto at = out.find("(", out.find("p99"));
+  ASSERT_NE(at, std::string::npos) << out;
+  unsigned long long answered = 0, sent = 0, unanswered = 0;
+  ASSERT_EQ(std::sscanf(out.c_str() + at, "(%llu answered of %llu sent, %llu unanswered", &answered,
+                        &sent, &unanswered),
+            3)
+      << out;
+  EXPECT_GT(sent, 0u) << out;
+  EXPECT_EQ(answered + unanswered, sent) << out;
+  EXPECT_EQ(server->service().num_sessions(), 0u);  // it closes its sessions
+
+  run_client_output("loadtest --server " + server->address() + " --mesh /no/such.off", &rc);
+  EXPECT_EQ(rc, 2);
+  const std::string down =
+      run_client_output("loadtest --server 127.0.0.1:1 --sessions 1 --duration 0.5", &rc);
+  EXPECT_EQ(rc, 1) << down;
+  EXPECT_NE(down.find("sessions held: 0 of 1"), std::string::npos) << down;
 }
 
 struct ShortIdleServer : ServerFixture {

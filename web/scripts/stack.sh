@@ -51,7 +51,8 @@ stack_start() {
   for s in "$@"; do samples+=(--samples "$s"); done
   mkdir -p "$logs"
   trap stack_stop EXIT
-  "$bin/dynremesh-server" --listen 127.0.0.1:0 > "$logs/server.log" 2>&1 &
+  "$bin/dynremesh-server" --listen 127.0.0.1:0 --checkpoint-dir "$logs/checkpoints" \
+    --metrics-listen "${DYNREMESH_METRICS_LISTEN:-127.0.0.1:0}" > "$logs/server.log" 2>&1 &
   SERVER_PID=$!
   SERVER_ADDRESS=$(wait_for_line "$logs/server.log" "listening on ")
   if [[ -z "$SERVER_ADDRESS" ]]; then
