@@ -1,6 +1,7 @@
 // `dynremesh remesh IN OUT`: dynamic remeshing of a mesh over itself (M0 = D), thesis Chapter 3.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -14,6 +15,7 @@
 #include "core/io.h"
 #include "core/quality.h"
 #include "core/remesher.h"
+#include "core/sizing_field.h"
 
 namespace dynremesh::cli {
 namespace {
@@ -32,7 +34,38 @@ struct RemeshOptions {
   double lambda = RemeshParams{}.lambda;
   std::string features = "auto";
   double feature_angle = kDefaultFeatureAngle;
+  std::string sizing, sizing_file;
+  std::optional<double> tolerance, min_edge, max_edge;
 };
+
+// Defaults of --min-edge / --max-edge for --sizing curvature, times D's mean edge length.
+constexpr double kDefaultMinEdge = 0.5, kDefaultMaxEdge = 5.0;
+
+bool has_targets(const RemeshOptions& o) {
+  return o.target_edge || o.target_edge_rel || o.eps_min || o.eps_max;
+}
+
+// The sizing field of --sizing / --sizing-file, or null.
+std::shared_ptr<const SizingField> sizing_from(const RemeshOptions& o, const Domain& d,
+                                               const EdgeTargets* targets) {
+  if (!o.sizing.empty() && !o.sizing_file.empty())
+    throw InputError("give either --sizing or --sizing-file, not both");
+  if (o.sizing.empty() && (o.tolerance || o.min_edge || o.max_edge))
+    throw InputError("--tolerance, --min-edge and --max-edge need --sizing curvature");
+  if (!o.sizing_file.empty())
+    return std::make_shared<SizingField>(SizingField::from_file(o.sizing_file, d));
+  if (o.sizing == "uniform") {
+    if (!targets) throw InputError("--sizing uniform needs a target (--target-edge ...)");
+    return std::make_shared<SizingField>(SizingField::uniform(d, targets->target()));
+  }
+  if (o.sizing == "curvature") {
+    if (!o.tolerance) throw InputError("--sizing curvature needs --tolerance E");
+    return std::make_shared<SizingField>(SizingField::curvature(
+        d, *o.tolerance, o.min_edge.value_or(kDefaultMinEdge * d.mean_edge_length()),
+        o.max_edge.value_or(kDefaultMaxEdge * d.mean_edge_length())));
+  }
+  return nullptr;
+}
 
 EdgeTargets targets_from(const RemeshOptions& o, const Domain& d) {
   const int given = o.target_edge.has_value() + o.target_edge_rel.has_value() +
@@ -62,7 +95,11 @@ void run_remesh(const RemeshOptions& o) {
   Mesh original = loaded.mesh;  // kept for the quality report
   Domain probe(loaded.mesh);
   RemeshParams params;
-  params.targets = targets_from(o, probe);
+  // With a sizing field the global target is optional: the field's median by default.
+  if (has_targets(o) || (o.sizing.empty() && o.sizing_file.empty()))
+    params.targets = targets_from(o, probe);
+  params.sizing = sizing_from(o, probe, has_targets(o) ? &params.targets : nullptr);
+  if (!has_targets(o)) params.targets = EdgeTargets::from_length(params.sizing->median());
   params.lambda = o.lambda;
   params.weights = o.weights == "uniform"        ? RelaxationWeights::Uniform
                    : o.weights == "covered-area" ? RelaxationWeights::CoveredArea
@@ -120,6 +157,14 @@ void run_remesh(const RemeshOptions& o) {
       {"eps_max", params.targets.eps_max},
       {"target_edge", params.targets.target()},
       {"features", o.features},
+      {"sizing",
+       params.sizing ? nlohmann::json{{"kind", o.sizing_file.empty() ? o.sizing : "file"},
+                                      {"min", *std::min_element(params.sizing->values().begin(),
+                                                                params.sizing->values().end())},
+                                      {"max", *std::max_element(params.sizing->values().begin(),
+                                                                params.sizing->values().end())},
+                                      {"median", params.sizing->median()}}
+                     : nlohmann::json()},
       {"snap", snapped ? nlohmann::json{{"snapped_to_edge", snapped->snapped_to_edge},
                                         {"snapped_to_corner", snapped->snapped_to_corner},
                                         {"rounds_2d", snapped->rounds_2d},
@@ -171,6 +216,20 @@ void setup_remesh(CLI::App& app) {
   sub->add_option("--feature-angle", o->feature_angle,
                   "Dihedral angle (degrees) above which an edge is a feature, for --features auto")
       ->capture_default_str();
+  sub->add_option("--sizing", o->sizing,
+                  "Sizing field: uniform (the target everywhere) or curvature (L = sqrt(6E/k - "
+                  "3E^2) clamped to [--min-edge, --max-edge], k the max |principal curvature|)")
+      ->check(CLI::IsMember({"uniform", "curvature"}));
+  sub->add_option("--tolerance", o->tolerance, "Chord tolerance E of --sizing curvature")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--min-edge", o->min_edge,
+                  "Shortest target of --sizing curvature (default 0.5 x mean input edge)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--max-edge", o->max_edge,
+                  "Longest target of --sizing curvature (default 5 x mean input edge)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--sizing-file", o->sizing_file,
+                  "Target edge length per input vertex: text (one number per line) or JSON");
   sub->callback([o] { run_remesh(*o); });
 }
 

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "core/relaxation.h"
+#include "core/sizing_field.h"
 #include "core/skeleton.h"
 
 namespace dynremesh {
@@ -16,6 +17,19 @@ namespace {
 double edge_length(const Mesh& m, EdgeHandle e) { return m.calc_edge_length(e); }
 
 int sqr(int x) { return x * x; }
+
+// The local scale of DCM's band on the edge a-b: the mean of the sizing field's L / T at its
+// endpoints (exactly 1 without a field).
+double edge_scale(const RemeshContext& ctx, VertexHandle a, VertexHandle b) {
+  if (!ctx.params.sizing) return 1.0;
+  return 0.5 * (band_scale(ctx.params, ctx.domain, ctx.link_of(a)) +
+                band_scale(ctx.params, ctx.domain, ctx.link_of(b)));
+}
+
+double edge_scale(const RemeshContext& ctx, EdgeHandle e) {
+  const auto h = ctx.mesh.halfedge_handle(e, 0);
+  return edge_scale(ctx, ctx.mesh.from_vertex_handle(h), ctx.mesh.to_vertex_handle(h));
+}
 
 // Relax the vertex an operation touched (unless done already) and flip-test the edges around
 // it (thesis 3.2).
@@ -101,7 +115,8 @@ void split_long_edges(RemeshContext& ctx) {
   const std::size_t edges_before = ctx.mesh.n_edges();
   for (std::size_t i = 0; i < edges_before; ++i) {
     const EdgeHandle e(static_cast<int>(i));
-    if (ctx.mesh.status(e).deleted() || edge_length(ctx.mesh, e) <= eps_max) continue;
+    if (ctx.mesh.status(e).deleted() || edge_length(ctx.mesh, e) <= eps_max * edge_scale(ctx, e))
+      continue;
     const auto h = ctx.mesh.halfedge_handle(e, 0);
     const VertexHandle parent = ctx.mesh.from_vertex_handle(h);
     if (!ctx.dynamic.split(e, parent)) continue;
@@ -136,7 +151,8 @@ bool collapse_allowed(RemeshContext& ctx, HalfedgeHandle h, double max_edge_fact
   for (auto n : m.vv_range(from)) {
     if (n == to) continue;
     const double now = (m.point(n) - pt).norm();
-    if (now > eps_max && now > (m.point(n) - pf).norm()) return false;
+    const double limit = eps_max * edge_scale(ctx, n, to);  // the local band (sizing field)
+    if (now > limit && now > (m.point(n) - pf).norm()) return false;
   }
   // Every face that survives around `from` must keep facing like D with `to` in its place.
   for (auto hh : m.voh_range(from)) {
@@ -154,7 +170,8 @@ void collapse_short_edges(RemeshContext& ctx) {
   const std::size_t edges_before = ctx.mesh.n_edges();
   for (std::size_t i = 0; i < edges_before; ++i) {
     const EdgeHandle e(static_cast<int>(i));
-    if (ctx.mesh.status(e).deleted() || edge_length(ctx.mesh, e) >= eps_min) continue;
+    if (ctx.mesh.status(e).deleted() || edge_length(ctx.mesh, e) >= eps_min * edge_scale(ctx, e))
+      continue;
     // Remove the endpoint whose removal helps the valences most: the lower-valence one keeps the
     // fan balanced (its neighbours move to the other endpoint).
     HalfedgeHandle h0 = ctx.mesh.halfedge_handle(e, 0), h1 = ctx.mesh.halfedge_handle(e, 1);

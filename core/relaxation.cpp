@@ -5,6 +5,7 @@
 #include <functional>
 
 #include "core/bone_slide.h"
+#include "core/sizing_field.h"
 #include "core/skeleton.h"
 
 namespace dynremesh {
@@ -128,6 +129,12 @@ double neighbor_weight(const RemeshContext& ctx, VertexHandle n) {
   return 1.0;
 }
 
+// Density ~ 1 / L^2 of a sizing field, relative to the global target (1 where L = T).
+double sizing_density(const RemeshContext& ctx, VertexHandle n) {
+  const double s = band_scale(ctx.params, ctx.domain, ctx.link_of(n));
+  return 1.0 / (s * s);
+}
+
 // The umbrella vector U(p) (thesis 3.1) over the given neighbours.
 Vec2 umbrella(const RemeshContext& ctx, const RingInParam& r,
               const std::vector<std::size_t>& which) {
@@ -137,6 +144,7 @@ Vec2 umbrella(const RemeshContext& ctx, const RingInParam& r,
     const auto n = r.neighbors[i];
     double w = neighbor_weight(ctx, n);
     if (ctx.params.density) w *= ctx.params.density(ctx.link_of(n));
+    if (ctx.params.sizing) w *= sizing_density(ctx, n);
     sum += (r.neighbor_uv[i] - r.p) * w;
     total += w;
   }
@@ -209,7 +217,9 @@ std::optional<Candidate> find_free_move(RemeshContext& ctx, const LocalParam& pa
 }
 
 double density_at(const RemeshContext& ctx, VertexHandle n) {
-  return ctx.params.density ? ctx.params.density(ctx.link_of(n)) : 1.0;
+  double w = ctx.params.density ? ctx.params.density(ctx.link_of(n)) : 1.0;
+  if (ctx.params.sizing) w *= sizing_density(ctx, n);
+  return w;
 }
 
 // A bone vertex (thesis 3.3.3): the 1D umbrella along D's bones (bone_slide.h), halved while it

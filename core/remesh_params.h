@@ -1,6 +1,7 @@
 #pragma once
 // Parameters of the dynamic remesher (thesis 3.1-3.2).
 #include <functional>
+#include <memory>
 #include <optional>
 
 #include "core/domain_skeleton.h"
@@ -8,6 +9,8 @@
 #include "core/local_param.h"
 
 namespace dynremesh {
+
+class SizingField;
 
 // The edge-length band of DCM: edges shorter than eps_min collapse, longer than eps_max split.
 // Given explicitly, eps_max > 2 eps_min is required, or a split would make two edges that are
@@ -47,6 +50,10 @@ struct RemeshParams {
   // Sizing hook (thesis abstract: a user-defined scalar field): multiplies each neighbour's
   // relaxation weight. Unset: 1 everywhere.
   std::function<double(const LinkPoint&)> density;
+  // Sizing field (sizing_field.h): a target edge length per D vertex. Scales DCM's band locally
+  // by L(x) / targets.target() and the umbrella weights by the inverse square of that. Unset:
+  // uniform (the band as given).
+  std::shared_ptr<const SizingField> sizing;
   // Feature edges and corners of D to preserve (thesis 3.3.3); D's boundary is always added.
   SkeletonSpec skeleton;
 };

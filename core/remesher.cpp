@@ -8,6 +8,7 @@
 #include "core/dcm.h"
 #include "core/errors.h"
 #include "core/relaxation.h"
+#include "core/sizing_field.h"
 
 namespace dynremesh {
 
@@ -40,6 +41,12 @@ Remesher::Remesher(Domain domain, Mesh m, RemeshParams params, Private)
       link_upkeep_(mesh_, link_),
       recorder_(mesh_) {
   params_.targets.validate();
+  if (params_.sizing && params_.sizing->size() != domain_.mesh().n_vertices()) {
+    std::ostringstream msg;
+    msg << "the sizing field has " << params_.sizing->size() << " values but D has "
+        << domain_.mesh().n_vertices() << " vertices";
+    throw InputError(msg.str());
+  }
 }
 
 Remesher::Remesher(Mesh domain, RemeshParams params)
