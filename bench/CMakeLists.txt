@@ -1,11 +1,18 @@
 # Benchmarks print figures side by side with the peers; they are programs, never timed tests.
+get_filename_component(DYNREMESH_BENCH_MESH_DIR "${PROJECT_SOURCE_DIR}/../shared/meshes" ABSOLUTE)
 find_package(CGAL QUIET)
 if(CGAL_FOUND)
-  file(GLOB DYNREMESH_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-  if(DYNREMESH_BENCH_SOURCES)
-    add_executable(dynremesh_bench ${DYNREMESH_BENCH_SOURCES})
-    target_link_libraries(dynremesh_bench PRIVATE dynremesh_core CGAL::CGAL CLI11::CLI11)
-  endif()
+  add_executable(dynremesh_bench bench_remesh.cpp)
+  target_link_libraries(dynremesh_bench PRIVATE dynremesh_core CGAL::CGAL CLI11::CLI11)
 else()
   message(STATUS "CGAL not found: the side-by-side benchmark is not built")
+endif()
+# Simplification against OpenMesh's quadric Decimater (OpenMeshTools, part of libopenmesh-dev).
+if(TARGET OpenMeshTools)
+  add_executable(dynremesh_bench_simplify bench_simplify.cpp)
+  target_link_libraries(dynremesh_bench_simplify PRIVATE dynremesh_core OpenMeshTools CLI11::CLI11)
+  target_compile_definitions(dynremesh_bench_simplify PRIVATE
+    DYNREMESH_BENCH_MESH_DIR="${DYNREMESH_BENCH_MESH_DIR}")
+else()
+  message(STATUS "OpenMeshTools not found: the simplification benchmark is not built")
 endif()

@@ -1,0 +1,88 @@
+#include "core/simplify.h"
+
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+
+#include "core/errors.h"
+#include "core/remesher.h"
+
+namespace dynremesh {
+
+double surface_area(const Mesh& m) {
+  double a = 0;
+  for (auto f : m.faces()) a += m.calc_face_area(f);
+  return a;
+}
+
+double edge_for_faces(double area, std::size_t n) {
+  return std::sqrt(4 * area / (std::sqrt(3.0) * static_cast<double>(n)));
+}
+
+namespace {
+
+void validate(const SimplifyOptions& o) {
+  if (o.faces.has_value() == o.target_edge.has_value())
+    throw InputError("give exactly one of a face count (--faces N) or --target-edge L");
+  if (o.faces && *o.faces < 4) throw InputError("the face count must be at least 4");
+  if (o.target_edge && !(*o.target_edge > 0 && std::isfinite(*o.target_edge)))
+    throw InputError("--target-edge must be positive and finite");
+  if (!(o.tolerance > 0)) throw InputError("the face-count tolerance must be positive");
+}
+
+// Steps until the face count settles (changes by less than 1 % over an iteration, after at
+// least three) or `limit` iterations; returns the iterations done.
+int settle(Remesher& r, int limit, int round, const SimplifyOptions& o) {
+  std::size_t previous = r.num_faces();
+  int done = 0;
+  while (done < limit) {
+    const ChangeSet cs = r.step();
+    ++done;
+    if (o.progress) o.progress(round, done, cs.num_faces, r.params().targets.target());
+    const double change = std::abs(double(cs.num_faces) - double(previous));
+    previous = cs.num_faces;
+    if (r.converged() || (done >= 3 && change < 0.01 * double(cs.num_faces))) break;
+  }
+  return done;
+}
+
+}  // namespace
+
+SimplifyResult simplify(const Mesh& d, const SimplifyOptions& o) {
+  validate(o);
+  SimplifyResult out;
+  const double area = surface_area(d);
+  out.target_edge = o.target_edge ? *o.target_edge : edge_for_faces(area, *o.faces);
+  RemeshParams params;
+  params.targets = EdgeTargets::from_length(out.target_edge);
+  params.skeleton = o.skeleton;
+  Remesher r(d, params);
+  if (o.target_edge) {
+    out.iterations = settle(r, 4 * o.round_iterations, 0, o);
+    out.rounds = 1;
+  } else {
+    const double n = static_cast<double>(*o.faces);
+    out.reached = false;
+    for (int round = 0; round < o.max_rounds; ++round) {
+      // The first round coarsens from D's resolution and needs the most iterations.
+      out.iterations += settle(r, (round == 0 ? 3 : 1) * o.round_iterations, round, o);
+      ++out.rounds;
+      const double f = static_cast<double>(r.num_faces());
+      spdlog::debug("simplify round {}: L = {:.4g}, {} faces (want {})", round, out.target_edge, f,
+                    n);
+      if (std::abs(f - n) <= o.tolerance * n) {
+        out.reached = true;
+        break;
+      }
+      out.target_edge *= std::sqrt(f / n);
+      r.set_targets(EdgeTargets::from_length(out.target_edge));
+    }
+  }
+  out.mesh = r.result();
+  out.faces = r.num_faces();
+  return out;
+}
+
+}  // namespace dynremesh
