@@ -3,11 +3,13 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <sstream>
 
 #include "cli/command.h"
 #include "core/errors.h"
@@ -36,7 +38,32 @@ struct RemeshOptions {
   double feature_angle = kDefaultFeatureAngle;
   std::string sizing, sizing_file;
   std::optional<double> tolerance, min_edge, max_edge;
+  std::string region_ball;
 };
+
+// --region-ball X,Y,Z,R: a ball region (thesis 4.1).
+RegionSpec region_from(const std::string& ball) {
+  RegionSpec r;
+  if (ball.empty()) return r;
+  std::vector<double> v;
+  std::istringstream in(ball);
+  for (std::string item; std::getline(in, item, ',');) {
+    std::size_t used = 0;
+    double x = 0;
+    try {
+      x = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size() || !std::isfinite(x))
+      throw InputError("--region-ball: '" + item + "' is not a number (want X,Y,Z,R)");
+    v.push_back(x);
+  }
+  if (v.size() != 4) throw InputError("--region-ball wants four numbers X,Y,Z,R");
+  r.center = Vec3(v[0], v[1], v[2]);
+  r.radius = v[3];
+  return r;
+}
 
 // Defaults of --min-edge / --max-edge for --sizing curvature, times D's mean edge length.
 constexpr double kDefaultMinEdge = 0.5, kDefaultMaxEdge = 5.0;
@@ -101,6 +128,7 @@ void run_remesh(const RemeshOptions& o) {
   params.sizing = sizing_from(o, probe, has_targets(o) ? &params.targets : nullptr);
   if (!has_targets(o)) params.targets = EdgeTargets::from_length(params.sizing->median());
   params.lambda = o.lambda;
+  params.region = region_from(o.region_ball);
   params.weights = o.weights == "uniform"        ? RelaxationWeights::Uniform
                    : o.weights == "covered-area" ? RelaxationWeights::CoveredArea
                                                  : RelaxationWeights::AreaRatio;
@@ -230,6 +258,9 @@ void setup_remesh(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   sub->add_option("--sizing-file", o->sizing_file,
                   "Target edge length per input vertex: text (one number per line) or JSON");
+  sub->add_option("--region-ball", o->region_ball,
+                  "Remesh only inside the ball X,Y,Z,R; the rest stays unchanged, the region's "
+                  "border vertices fixed");
   sub->callback([o] { run_remesh(*o); });
 }
 

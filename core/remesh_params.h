@@ -7,6 +7,7 @@
 #include "core/domain_skeleton.h"
 #include "core/link.h"
 #include "core/local_param.h"
+#include "core/region.h"
 
 namespace dynremesh {
 
@@ -56,6 +57,8 @@ struct RemeshParams {
   std::shared_ptr<const SizingField> sizing;
   // Feature edges and corners of D to preserve (thesis 3.3.3); D's boundary is always added.
   SkeletonSpec skeleton;
+  // Region-restricted remeshing (thesis 4.1, region.h): only inside the region; empty: all of D.
+  RegionSpec region;
 };
 
 }  // namespace dynremesh

@@ -94,6 +94,11 @@ void Remesher::register_clients() {
   // (LinkUpkeep records nothing in pre). Otherwise order does not matter.
   hub_.register_callee(&link_upkeep_);
   hub_.register_callee(skeleton_.get());
+  // The region's vetoes, like the skeleton's, come before any client that records state.
+  if (!params_.region.empty()) {
+    region_ = std::make_unique<RegionGuard>(mesh_, domain_, link_, params_.region);
+    hub_.register_callee(region_.get());
+  }
   hub_.register_callee(valence_.get());
   hub_.register_callee(coverage_.get());
   hub_.register_callee(cache_.get());

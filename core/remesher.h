@@ -95,6 +95,7 @@ class Remesher {
   LinkUpkeep link_upkeep_;
   std::unique_ptr<DomainSkeleton> domain_skeleton_;
   std::unique_ptr<Skeleton> skeleton_;
+  std::unique_ptr<RegionGuard> region_;  // with params.region only
   std::unique_ptr<ValenceStore> valence_;
   std::unique_ptr<CoverageStore> coverage_;
   std::unique_ptr<LocalParamCache> cache_;

@@ -1,0 +1,53 @@
+#pragma once
+// Region-restricted remeshing (thesis 4.1): only a region of D is remeshed, the rest of M stays
+// bit-for-bit unchanged, and the remeshed part stays connected to it with no stitching, because
+// nothing outside is ever touched. A Hub client enforces it with vetoes, so every strategy (DCM,
+// sliver mending, snapping) obeys it without knowing about it:
+//   - an M vertex is *inside* when its point lies in the region (a set of D faces: its link face
+//     is one of them; a ball: its position is within the radius);
+//   - it is *free* when it and all its neighbours are inside; an inside vertex with a neighbour
+//     outside is a border vertex and stays fixed, like the vertices outside;
+//   - moves: only free vertices, and only to points inside; flips and splits: all four vertices
+//     of the edge's two triangles inside (so a new vertex is free); collapses: `from` free and
+//     `to` inside; face splits: the three corners inside.
+// Not done: the faster path of one parameterization for a whole small region (4.1, last part).
+#include <optional>
+#include <vector>
+
+#include "core/domain.h"
+#include "core/dynamic.h"
+
+namespace dynremesh {
+
+struct RegionSpec {
+  std::vector<int> faces;      // D face indices (empty: no face set)
+  std::optional<Vec3> center;  // a ball (with radius)
+  double radius = 0;
+  bool empty() const { return faces.empty() && !center; }
+  // Throws InputError for a face index out of range, a bad radius, or both kinds at once.
+  void validate(const Domain& d) const;
+};
+
+class RegionGuard : public InfoBase {
+ public:
+  RegionGuard(const Mesh& m, const Domain& d, LinkProperty link, const RegionSpec& spec);
+
+  bool inside(VertexHandle v) const;
+  bool is_free(VertexHandle v) const;
+
+  bool pre_flip(const OpData& d) override;
+  bool pre_split(const OpData& d) override;
+  bool pre_collapse(const OpData& d) override;
+  bool pre_face_split(const OpData& d) override;
+  bool pre_move(const OpData& d) override;
+
+ private:
+  bool contains(const LinkPoint& lp, const Vec3& p) const;
+  bool quad_inside(const OpData& d) const;
+  const Mesh& m_;
+  LinkProperty link_;
+  RegionSpec spec_;
+  std::vector<char> face_in_;  // per D face, for a face set
+};
+
+}  // namespace dynremesh

@@ -1,0 +1,113 @@
+// Region-restricted remeshing (core/region.h, thesis 4.1): outside the region nothing changes to
+// the bit, inside the remesh follows the target, the mesh stays manifold and connected.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "core/domain.h"
+#include "core/io.h"
+#include "core/quality.h"
+#include "core/remesher.h"
+#include "tests/remesh_checks.h"
+#include "tests/test_mesh_fixtures.h"
+
+using namespace dynremesh;
+
+namespace {
+
+struct Snapshot {
+  std::vector<VertexHandle> vertices;
+  std::vector<Vec3> points;
+};
+
+// The vertices of M outside the ball (they must never change).
+Snapshot outside_ball(const Remesher& r, const Vec3& c, double radius) {
+  Snapshot s;
+  for (auto v : r.mesh().vertices())
+    if ((r.mesh().point(v) - c).norm() > radius) {
+      s.vertices.push_back(v);
+      s.points.push_back(r.mesh().point(v));
+    }
+  return s;
+}
+
+void expect_unchanged(const Remesher& r, const Snapshot& s) {
+  std::size_t changed = 0;
+  for (std::size_t i = 0; i < s.vertices.size(); ++i) {
+    const auto v = s.vertices[i];
+    if (r.mesh().status(v).deleted() || std::memcmp(&r.mesh().point(v), &s.points[i], sizeof(Vec3)))
+      ++changed;
+  }
+  EXPECT_EQ(changed, 0u) << "of " << s.vertices.size() << " vertices outside the region";
+}
+
+}  // namespace
+
+TEST(Region, BallRefinesInsideAndLeavesTheRestBitForBit) {
+  Mesh kitten = load_mesh(test::shared_mesh("kitten.off")).mesh;
+  const Domain d(kitten);
+  const Vec3 c = kitten.point(VertexHandle(0));
+  const double radius = 0.15 * d.bbox_diagonal();
+  RemeshParams p;
+  p.targets = EdgeTargets::from_length(0.5 * d.mean_edge_length());  // refine inside
+  p.region.center = c;
+  p.region.radius = radius;
+  Remesher r(kitten, p);
+  const Snapshot before = outside_ball(r, c, radius);
+  ASSERT_GT(before.vertices.size(), 100u);
+  const std::size_t faces_before = r.num_faces();
+  Remesher::RunOptions run;
+  run.max_iterations = 4;
+  r.run(run);
+  expect_unchanged(r, before);
+  EXPECT_GT(r.num_faces(), faces_before + 100);  // the region was refined
+  test::expect_manifold(r.result(), "region remesh");
+  const TopologySummary a = topology_summary(kitten), b = topology_summary(r.result());
+  EXPECT_EQ(a.euler_characteristic, b.euler_characteristic);
+  EXPECT_EQ(a.components, b.components);
+  EXPECT_EQ(a.boundary_loops, b.boundary_loops);
+}
+
+TEST(Region, FaceSetCoarsensInsideOnly) {
+  Mesh g = test::grid(16, 1.0, [](double x, double y) { return 0.1 * std::sin(3 * x + y); });
+  const Domain d(g);
+  RemeshParams p;
+  p.targets = EdgeTargets::from_length(2.5 * d.mean_edge_length());  // coarsen inside
+  for (int f = 0; f < d.num_faces(); ++f)
+    if (d.centroid(f)[0] < 0.5) p.region.faces.push_back(f);
+  Remesher r(g, p);
+  std::vector<Vec3> right;
+  std::vector<VertexHandle> right_v;
+  for (auto v : r.mesh().vertices())
+    if (r.mesh().point(v)[0] > 0.5 + 1e-9) right_v.push_back(v), right.push_back(r.mesh().point(v));
+  Remesher::RunOptions run;
+  run.max_iterations = 4;
+  r.run(run);
+  for (std::size_t i = 0; i < right_v.size(); ++i) {
+    ASSERT_FALSE(r.mesh().status(right_v[i]).deleted());
+    EXPECT_EQ(r.mesh().point(right_v[i]), right[i]);
+  }
+  EXPECT_LT(r.num_faces(), std::size_t(d.num_faces()));
+  test::expect_manifold(r.result(), "face-set region");
+}
+
+TEST(Region, BadRegionsAreRefused) {
+  Mesh g = test::flat_grid(2);
+  RemeshParams p;
+  p.targets = EdgeTargets::from_length(0.5);
+  p.region.faces = {0, 99};
+  EXPECT_NE(test::error_of([&] { Remesher r(g, p); }).find("region face 99"), std::string::npos);
+  p.region.faces.clear();
+  p.region.center = Vec3(0, 0, 0);
+  p.region.radius = -1;
+  EXPECT_NE(test::error_of([&] { Remesher r(g, p); }).find("radius"), std::string::npos);
+  const std::string in = test::shared_mesh("kitten.off");
+  EXPECT_EQ(
+      test::run_cli("remesh " + in + " /tmp/region_bad.off --target-edge 1 --region-ball 1,2,x,4")
+          .first,
+      2);
+  EXPECT_EQ(
+      test::run_cli("remesh " + in + " /tmp/region_bad.off --target-edge 1 --region-ball 1,2,3")
+          .first,
+      2);
+}
