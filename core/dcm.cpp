@@ -287,7 +287,11 @@ void remove_slivers(RemeshContext& ctx, double min_angle_degrees) {
   // Mending moves vertices, which can make new slivers next to the mended ones (and collapses
   // make faces the pass has not seen): repeat while a pass mends something, a few times at most.
   std::size_t stuck = 0;
-  for (int pass = 0; pass < kSliverPasses; ++pass)
+  // With a sizing field, triangles where the size grades are legitimately less regular, and
+  // repeated mending there collapses the fine side (measured on bunny with the curvature field:
+  // rank correlation of edge length with the field 0.88 with one pass, 0.79 with three).
+  const int passes = ctx.params.sizing && !ctx.params.sizing->is_uniform() ? 1 : kSliverPasses;
+  for (int pass = 0; pass < passes; ++pass)
     if (mend_slivers(ctx, threshold, stuck) == 0) break;
   if (stuck) spdlog::debug("{} slivers could not be mended", stuck);
   ctx.dynamic.end(Op::Collapse);

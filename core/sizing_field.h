@@ -1,4 +1,6 @@
 #pragma once
+#include <algorithm>
+#include <functional>
 // Sizing fields (the thesis' "user-defined scalar field", abstract and 4.1): one target edge
 // length per vertex of D, interpolated linearly through the link (the barycentrics of an M
 // vertex's link point). The remesher uses it twice (RemeshParams::sizing):
@@ -43,6 +45,11 @@ class SizingField {
   // the three are equal).
   double at(const Domain& d, const LinkPoint& lp) const;
   double median() const;
+  // True when every vertex has the same value (the field then changes nothing but the target).
+  bool is_uniform() const {
+    return std::adjacent_find(values_.begin(), values_.end(), std::not_equal_to<>()) ==
+           values_.end();
+  }
 
  private:
   std::vector<double> values_;
