@@ -22,4 +22,12 @@ using FaceHandle = OpenMesh::FaceHandle;
 using EdgeHandle = OpenMesh::EdgeHandle;
 using HalfedgeHandle = OpenMesh::HalfedgeHandle;
 
+// The mean length of m's (non-deleted) edges, 0 without edges.
+inline double mean_edge_length(const Mesh& m) {
+  double sum = 0;
+  std::size_t n = 0;
+  for (auto e : m.edges()) sum += m.calc_edge_length(e), ++n;
+  return n ? sum / static_cast<double>(n) : 0.0;
+}
+
 }  // namespace dynremesh

@@ -4,6 +4,16 @@
 
 namespace dynremesh::service {
 
+wire::Quantization quantization_for(const Mesh& mesh) {
+  std::array<double, 3> lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  for (auto v : mesh.vertices())
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], mesh.point(v)[k]);
+      hi[k] = std::max(hi[k], mesh.point(v)[k]);
+    }
+  return wire::Quantization::for_box(lo, hi);
+}
+
 MeshState capture(const Mesh& mesh, const wire::Quantization& quant) {
   MeshState s;
   s.q.resize(mesh.n_vertices());

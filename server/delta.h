@@ -23,6 +23,9 @@ struct MeshState {
   std::size_t num_vertices = 0, num_faces = 0;
 };
 
+// The session's fixed quantization box for a mesh: its bounding box grown by 5 %.
+wire::Quantization quantization_for(const Mesh& mesh);
+
 // The quantized picture of `mesh` (deleted elements skipped; ids are handle indices).
 MeshState capture(const Mesh& mesh, const wire::Quantization& quant);
 

@@ -326,16 +326,6 @@ LoadedMesh load_draco(std::string_view bytes, const std::string& name, const Loa
   return build_mesh(soup, opt);
 }
 
-double mean_edge_length(const Mesh& m) {
-  double sum = 0;
-  std::size_t n = 0;
-  for (auto e : m.edges()) {
-    sum += m.calc_edge_length(e);
-    ++n;
-  }
-  return n ? sum / static_cast<double>(n) : 0;
-}
-
 double surface_area(const Mesh& m) {
   double a = 0;
   for (auto f : m.faces()) {

@@ -35,16 +35,6 @@ Mesh sheet(int nx, int ny) {
   return m;
 }
 
-wire::Quantization quant_of(const Mesh& m) {
-  std::array<double, 3> lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
-  for (auto v : m.vertices())
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = std::min(lo[k], m.point(v)[k]);
-      hi[k] = std::max(hi[k], m.point(v)[k]);
-    }
-  return wire::Quantization::for_box(lo, hi);
-}
-
 v1::Frame frame_for(const service::MeshState& s, service::SubscriberView& view,
                     const wire::Quantization& q, bool keyframe) {
   v1::Frame f;
@@ -69,7 +59,7 @@ void expect_same(const client::Replica& r, const Mesh& m, const wire::Quantizati
 
 TEST(DeltaCodec, KeepsIdsAndOrientation) {
   const Mesh m = sheet(6, 5);
-  const auto q = quant_of(m);
+  const auto q = service::quantization_for(m);
   wire::Geometry g;
   for (auto v : m.vertices()) {
     const auto& p = m.point(v);
@@ -137,7 +127,7 @@ TEST(DeltaCodec, GarbageIsACodecError) {
 
 TEST(Delta, ReplicaFollowsEveryStepAndSkippedSteps) {
   Mesh domain = sheet(12, 10);
-  const auto q = quant_of(domain);
+  const auto q = service::quantization_for(domain);
   RemeshParams params;
   params.targets = EdgeTargets::from_length(0.06);
   Remesher remesher(std::move(domain), params);

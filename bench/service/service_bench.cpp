@@ -42,26 +42,6 @@ double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-double mean_edge(const Mesh& m) {
-  double sum = 0;
-  std::size_t n = 0;
-  for (auto e : m.edges()) {
-    sum += m.calc_edge_length(e);
-    ++n;
-  }
-  return n ? sum / static_cast<double>(n) : 0;
-}
-
-wire::Quantization quantization_of(const Mesh& m) {
-  std::array<double, 3> lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
-  for (auto v : m.vertices())
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = std::min(lo[k], m.point(v)[k]);
-      hi[k] = std::max(hi[k], m.point(v)[k]);
-    }
-  return wire::Quantization::for_box(lo, hi);
-}
-
 struct CodecFigures {
   std::size_t faces = 0, keyframe_bytes = 0;
   double keyframe_ms = 0, delta_ms_mean = 0;
@@ -97,8 +77,8 @@ std::pair<double, double> local_change(Remesher& engine, service::SubscriberView
 
 CodecFigures bench_codec(const Mesh& input, double rel, int iterations) {
   RemeshParams p;
-  p.targets = EdgeTargets::from_length(rel * mean_edge(input));
-  const wire::Quantization q = quantization_of(input);
+  p.targets = EdgeTargets::from_length(rel * mean_edge_length(input));
+  const wire::Quantization q = service::quantization_for(input);
   Remesher engine(input, p);
   service::SubscriberView view;
   v1::MeshPatch first;
