@@ -56,15 +56,12 @@ CurvatureField::CurvatureField(const Domain& d, int filter_levels) : d_(d) {
   levels_.push_back(level);
   for (int l = 0; l < filter_levels; ++l) {
     std::vector<double> next(level.size(), 0.0);
-    double top = 0;
     for (auto v : fine.vertices()) {
       double sum = level[v.idx()];
       int n = 1;
       for (auto w : fine.vv_range(v)) sum += level[w.idx()], ++n;
       next[v.idx()] = sum / n;
-      top = std::max(top, next[v.idx()]);
     }
-    (void)top;
     truncate(next);
     level = std::move(next);
     levels_.push_back(level);

@@ -268,13 +268,15 @@ std::size_t mend_slivers(RemeshContext& ctx, double threshold, std::size_t& stuc
     if (mended) ++mended_total;
     if (!mended) {
       ++stuck;
-      spdlog::trace(
-          "sliver {} ({:.2f} deg) kept: longest edge bone {} boundary {} flip_ok {} "
-          "improves {} keeps_geometry {}",
-          f.idx(), face_min_angle(ctx.mesh, f) * 180 / M_PI,
-          ctx.skeleton && ctx.skeleton->is_bone(e), ctx.mesh.is_boundary(e), ctx.mesh.is_flip_ok(e),
-          ctx.mesh.is_flip_ok(e) && flip_improves_angles(ctx, e),
-          ctx.mesh.is_flip_ok(e) && flip_keeps_geometry(ctx, e));
+      // The reasons cost two more geometric tests: only when someone reads them.
+      if (spdlog::should_log(spdlog::level::trace))
+        spdlog::trace(
+            "sliver {} ({:.2f} deg) kept: longest edge bone {} boundary {} flip_ok {} "
+            "improves {} keeps_geometry {}",
+            f.idx(), face_min_angle(ctx.mesh, f) * 180 / M_PI,
+            ctx.skeleton && ctx.skeleton->is_bone(e), ctx.mesh.is_boundary(e),
+            ctx.mesh.is_flip_ok(e), ctx.mesh.is_flip_ok(e) && flip_improves_angles(ctx, e),
+            ctx.mesh.is_flip_ok(e) && flip_keeps_geometry(ctx, e));
     }
   }
   ctx.strict_fold_test = true;

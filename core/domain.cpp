@@ -38,9 +38,7 @@ Domain::Domain(Mesh mesh) : mesh_(std::move(mesh)) {
     hi.maximize(mesh_.point(v));
   }
   diagonal_ = mesh_.n_vertices() ? (hi - lo).norm() : 0.0;
-  double sum = 0;
-  for (auto e : mesh_.edges()) sum += mesh_.calc_edge_length(e);
-  mean_edge_ = mesh_.n_edges() ? sum / mesh_.n_edges() : 0.0;
+  mean_edge_ = dynremesh::mean_edge_length(mesh_);
 }
 
 Vec3 Domain::centroid(int f) const {

@@ -7,10 +7,10 @@ namespace dynremesh {
 
 Skeleton::Skeleton(Mesh& m, const Domain& d, DomainSkeleton& ds, LinkProperty link)
     : m_(m), d_(d), ds_(&ds), link_(link) {
-  grow(VertexHandle());
+  grow();
 }
 
-void Skeleton::grow(VertexHandle) {
+void Skeleton::grow() {
   bone_.resize(m_.n_edges(), 0);
   role_.resize(m_.n_vertices(), SkeletonRole::Free);
   user_corner_.resize(m_.n_vertices(), 0);
@@ -65,7 +65,7 @@ void Skeleton::update_role(VertexHandle v) {
 }
 
 void Skeleton::init_identity() {
-  grow(VertexHandle());
+  grow();
   const Mesh& dm = d_.mesh();
   for (auto e : m_.edges()) {
     const auto h = m_.halfedge_handle(e, 0);
@@ -89,7 +89,7 @@ struct SkeletonIndex {
 }  // namespace
 
 void Skeleton::classify_from_link() {
-  grow(VertexHandle());
+  grow();
   const Mesh& dm = d_.mesh();
   SkeletonIndex index;
   std::vector<std::pair<VertexHandle, BonePoint>> candidates;
@@ -210,7 +210,7 @@ bool Skeleton::pre_split(const OpData& d) {
 
 void Skeleton::post_split(const OpData& d) {
   const bool was_bone = bone_[d.edge.idx()];
-  grow(VertexHandle());
+  grow();
   for (int k = 0; k < 2; ++k) {
     const auto h = m_.find_halfedge(d.new_vertex, d.quad[k]);
     if (h.is_valid()) bone_[m_.edge_handle(h).idx()] = was_bone;
@@ -218,6 +218,6 @@ void Skeleton::post_split(const OpData& d) {
   update_role(d.new_vertex);
 }
 
-void Skeleton::post_face_split(const OpData&) { grow(VertexHandle()); }
+void Skeleton::post_face_split(const OpData&) { grow(); }
 
 }  // namespace dynremesh

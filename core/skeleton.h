@@ -60,7 +60,7 @@ class Skeleton : public InfoBase {
   void post_face_split(const OpData& d) override;
 
  private:
-  void grow(VertexHandle v);
+  void grow();  // sizes the per-element arrays to M (after operators add elements)
   void update_role(VertexHandle v);
   bool on_domain_skeleton(VertexHandle v) const;
   Mesh& m_;
