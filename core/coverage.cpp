@@ -64,7 +64,8 @@ double CoverageStore::ring_area(VertexHandle v) const {
   return sum;
 }
 
-void CoverageStore::ring_faces(VertexHandle v, std::vector<int>& out) const {
+void CoverageStore::ring_faces(VertexHandle v,
+                               boost::container::small_vector_base<int>& out) const {
   for (auto f : mesh_.vf_range(v)) {
     const auto& c = coverage(f).faces;
     out.insert(out.end(), c.begin(), c.end());
@@ -72,7 +73,7 @@ void CoverageStore::ring_faces(VertexHandle v, std::vector<int>& out) const {
 }
 
 void CoverageStore::post_move(const OpData&) {
-  for (auto& [f, c] : pending_) set(f, std::move(c));
+  for (const auto& [f, c] : pending_) set(f, c);
   pending_.clear();
 }
 

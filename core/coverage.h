@@ -8,6 +8,7 @@
 // Delta in the parameter plane), not the whole area of every touched domain triangle, so the
 // weights do not jump when a corner of Delta crosses a domain edge.
 #include <boost/container/small_vector.hpp>
+#include <span>
 #include <vector>
 
 #include "core/dynamic.h"
@@ -37,12 +38,13 @@ class CoverageStore : public InfoBase {
   // Sum of A over the faces around v: the relaxation weight of neighbour v.
   double ring_area(VertexHandle v) const;
   // C(Delta) of all faces around v, merged (seeds of v's minimal local domain).
-  void ring_faces(VertexHandle v, std::vector<int>& out) const;
+  void ring_faces(VertexHandle v, boost::container::small_vector_base<int>& out) const;
 
   // The moved vertex's faces get the coverage the relaxation measured (pending_ is filled by it
   // just before Dynamic::move).
-  void set_pending(std::vector<std::pair<FaceHandle, Coverage>> pending) {
-    pending_ = std::move(pending);
+  // (Copied into a buffer kept between moves: a move happens for every vertex every iteration.)
+  void set_pending(std::span<const std::pair<FaceHandle, Coverage>> pending) {
+    pending_.assign(pending.begin(), pending.end());
   }
   void post_move(const OpData& d) override;
   bool pre_split(const OpData& d) override;

@@ -96,12 +96,15 @@ bool flip_keeps_geometry(const RemeshContext& ctx, EdgeHandle e) {
 }
 
 bool try_flip(RemeshContext& ctx, EdgeHandle e) {
-  if (ctx.mesh.is_boundary(e) || !ctx.mesh.is_flip_ok(e)) return false;
+  if (ctx.mesh.is_boundary(e)) return false;
   // The thesis' criterion is the valence excess; beyond it, a flip that leaves the excess
   // unchanged but raises the smaller minimum angle of the pair is taken too (a Delaunay-like
-  // tie-break that removes slivers the valence test cannot see).
+  // tie-break that removes slivers the valence test cannot see). The cheap valence test runs
+  // first: most edges fail it, and OpenMesh's is_flip_ok walks a 1-ring.
   const int change = valence_excess_change(ctx, e);
-  if (change > 0 || (change == 0 && !flip_improves_angles(ctx, e))) return false;
+  if (change > 0) return false;
+  if (!ctx.mesh.is_flip_ok(e)) return false;
+  if (change == 0 && !flip_improves_angles(ctx, e)) return false;
   if (!flip_keeps_geometry(ctx, e)) return false;
   if (!ctx.dynamic.flip(e)) return false;
   ++ctx.counts.flips;
@@ -142,7 +145,6 @@ bool collapse_allowed(RemeshContext& ctx, HalfedgeHandle h, double max_edge_fact
   // The skeleton's rules (its Hub veto enforces them; asking first lets the caller try the other
   // direction instead).
   if (ctx.skeleton && !ctx.skeleton->collapse_ok(h)) return false;
-  if (!m.is_collapse_ok(h)) return false;
   const Vec3& pt = m.point(to);
   const double eps_max = ctx.params.targets.eps_max * max_edge_factor;
   // No edge may become longer than eps_max, unless it was already that long (a vertex that sits
@@ -154,6 +156,9 @@ bool collapse_allowed(RemeshContext& ctx, HalfedgeHandle h, double max_edge_fact
     const double limit = eps_max * edge_scale(ctx, n, to);  // the local band (sizing field)
     if (now > limit && now > (m.point(n) - pf).norm()) return false;
   }
+  // The link condition last among the cheap tests: OpenMesh's check is several times the cost of
+  // the length test above, which rejects most candidates.
+  if (!m.is_collapse_ok(h)) return false;
   // Every face that survives around `from` must keep facing like D with `to` in its place.
   for (auto hh : m.voh_range(from)) {
     if (m.is_boundary(hh)) continue;

@@ -46,7 +46,7 @@ LinkPoint link_on_domain_edge(const Domain& d, int a, int b, double t) {
 // The neighbour of v whose direction from v is closest to `dir` (< 90 degrees), among those
 // `allowed` accepts.
 template <class Allowed>
-int best_aligned(const Mesh& m, VertexHandle v, const std::vector<VertexHandle>& neighbors,
+int best_aligned(const Mesh& m, VertexHandle v, std::span<const VertexHandle> neighbors,
                  const Vec3& dir, Allowed allowed) {
   int best = -1;
   double best_cos = 0;

@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <queue>
-#include <unordered_map>
-#include <unordered_set>
 
 #include "core/shape_preserving.h"
 
@@ -12,6 +10,36 @@ namespace dynremesh {
 
 namespace {
 constexpr double kInsideTol = 1e-12;
+
+// A set of D faces with O(1) insert and no allocation per use: one stamp per face, and a new
+// stamp for every local domain grown. Per thread, so that vertices may later be relaxed in
+// parallel.
+class FaceMarks {
+ public:
+  void reset(int num_faces) {
+    if (static_cast<int>(stamps_.size()) < num_faces) stamps_.resize(num_faces, 0);
+    if (++current_ == 0) {  // wrapped around: forget every old stamp
+      std::fill(stamps_.begin(), stamps_.end(), 0);
+      current_ = 1;
+    }
+  }
+  // True when f was not in the set yet.
+  bool insert(int f) {
+    if (stamps_[f] == current_) return false;
+    stamps_[f] = current_;
+    return true;
+  }
+
+ private:
+  std::vector<unsigned> stamps_;
+  unsigned current_ = 0;
+};
+
+FaceMarks& face_marks(const Domain& d) {
+  thread_local FaceMarks marks;
+  marks.reset(d.num_faces());
+  return marks;
+}
 
 int sorted_index(const std::vector<int>& sorted, int key) {
   auto it = std::lower_bound(sorted.begin(), sorted.end(), key);
@@ -80,7 +108,7 @@ std::optional<LinkPoint> LocalParam::locate(const Domain& d, const Vec2& p) cons
   return normalized(LinkPoint{faces_[best], Vec3(best_b[0], best_b[1], best_b[2])});
 }
 
-std::vector<int> faces_containing(const Domain& d, const LinkPoint& lp) {
+FaceList faces_containing(const Domain& d, const LinkPoint& lp) {
   int nonzero = 0, last = -1, zero = -1;
   for (int k = 0; k < 3; ++k) {
     if (lp.bary[k] > 0) {
@@ -91,7 +119,10 @@ std::vector<int> faces_containing(const Domain& d, const LinkPoint& lp) {
     }
   }
   const auto& c = d.corners(lp.face);
-  if (nonzero == 1) return d.vertex_faces(c[last]);
+  if (nonzero == 1) {
+    const auto& ring = d.vertex_faces(c[last]);
+    return FaceList(ring.begin(), ring.end());
+  }
   if (nonzero == 2) {
     // The edge opposite the zero corner is (zero+1, zero+2), i.e. edge index zero+1.
     const int across = d.neighbor(lp.face, (zero + 1) % 3);
@@ -262,21 +293,24 @@ LocalParamResult build_local_param(const Domain& d, const Vec3& center, std::spa
                                    std::span<const int> required, std::span<const LinkPoint> points,
                                    const LocalParamOptions& opt) {
   // Requirements: each is a set of alternative faces, met when one of them is in the domain.
-  // A required face is its own single alternative.
-  std::vector<std::vector<int>> alternatives;
-  for (int f : required) alternatives.push_back({f});
-  for (const auto& lp : points) alternatives.push_back(faces_containing(d, lp));
-  std::unordered_map<int, std::vector<int>> meets;  // face -> requirements it meets
-  for (std::size_t r = 0; r < alternatives.size(); ++r)
-    for (int f : alternatives[r]) meets[f].push_back(static_cast<int>(r));
-  std::vector<char> met(alternatives.size(), 0);
-  std::size_t missing = alternatives.size();
+  // A required face is its own single alternative. (face, requirement) pairs sorted by face
+  // stand in for a face -> requirements map: a few dozen entries, looked up by binary search.
+  std::vector<std::pair<int, int>> meets;
+  int requirements = 0;
+  for (int f : required) meets.emplace_back(f, requirements++);
+  for (const auto& lp : points) {
+    for (int f : faces_containing(d, lp)) meets.emplace_back(f, requirements);
+    ++requirements;
+  }
+  std::sort(meets.begin(), meets.end());
+  std::vector<char> met(requirements, 0);
+  std::size_t missing = requirements;
 
   using Entry = std::pair<double, int>;  // (squared distance of centroid to center, face)
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> front;
-  std::unordered_set<int> queued;  // membership only: iteration order never depends on it
+  FaceMarks& queued = face_marks(d);
   for (int f : start)
-    if (queued.insert(f).second) front.push({-1.0, f});  // start faces first
+    if (queued.insert(f)) front.push({-1.0, f});  // start faces first
 
   std::vector<int> faces;
   LocalParamBuilder builder(d, opt);
@@ -287,15 +321,15 @@ LocalParamResult build_local_param(const Domain& d, const Vec3& center, std::spa
     const int f = front.top().second;
     front.pop();
     faces.push_back(f);
-    if (auto it = meets.find(f); it != meets.end())
-      for (int r : it->second)
-        if (!met[r]) {
-          met[r] = 1;
-          --missing;
-        }
+    for (auto it = std::lower_bound(meets.begin(), meets.end(), std::pair{f, -1});
+         it != meets.end() && it->first == f; ++it)
+      if (!met[it->second]) {
+        met[it->second] = 1;
+        --missing;
+      }
     for (int k = 0; k < 3; ++k) {
       const int g = d.neighbor(f, k);
-      if (g >= 0 && queued.insert(g).second) front.push({(d.centroid(g) - center).sqrnorm(), g});
+      if (g >= 0 && queued.insert(g)) front.push({(d.centroid(g) - center).sqrnorm(), g});
     }
     if (static_cast<int>(faces.size()) > opt.max_faces)
       return {nullptr, LocalParamStatus::TooLarge};

@@ -6,6 +6,7 @@
 // A LocalParam is immutable once built and shared (std::shared_ptr) between the vertices that use
 // it, so caching costs one pointer per vertex and a split vertex inherits its parent's map.
 #include <array>
+#include <boost/container/small_vector.hpp>
 #include <memory>
 #include <optional>
 #include <span>
@@ -82,6 +83,7 @@ LocalParamResult build_local_param(const Domain& d, const Vec3& center, std::spa
 
 // The faces of D that contain a link point: one face inside, two on an edge, the 1-ring on a
 // vertex (D_L^v in the thesis, Fig. 3.1).
-std::vector<int> faces_containing(const Domain& d, const LinkPoint& lp);
+using FaceList = boost::container::small_vector<int, 8>;  // inline: a D vertex has ~6 faces
+FaceList faces_containing(const Domain& d, const LinkPoint& lp);
 
 }  // namespace dynremesh

@@ -58,11 +58,15 @@ struct RingFace {
   Vec2 pa, pb;
 };
 
+// Inline storage throughout: one of these is built for every vertex move.
+template <typename T>
+using RingList = boost::container::small_vector<T, 12>;
+
 struct RingInParam {
   Vec2 p;
-  std::vector<RingFace> faces;
-  std::vector<VertexHandle> neighbors;
-  std::vector<Vec2> neighbor_uv;
+  RingList<RingFace> faces;
+  RingList<VertexHandle> neighbors;
+  RingList<Vec2> neighbor_uv;
 };
 
 bool map_ring(const RemeshContext& ctx, const LocalParam& param, VertexHandle v, RingInParam& r) {
@@ -89,9 +93,10 @@ bool map_ring(const RemeshContext& ctx, const LocalParam& param, VertexHandle v,
   return true;
 }
 
-std::vector<int> required_faces(const RemeshContext& ctx, VertexHandle v,
-                                const std::vector<int>& start) {
-  std::vector<int> req(start);
+using RequiredFaces = boost::container::small_vector<int, 48>;
+
+RequiredFaces required_faces(const RemeshContext& ctx, VertexHandle v, const FaceList& start) {
+  RequiredFaces req(start.begin(), start.end());
   ctx.coverage.ring_faces(v, req);
   std::sort(req.begin(), req.end());
   req.erase(std::unique(req.begin(), req.end()), req.end());
@@ -136,8 +141,7 @@ double sizing_density(const RemeshContext& ctx, VertexHandle n) {
 }
 
 // The umbrella vector U(p) (thesis 3.1) over the given neighbours.
-Vec2 umbrella(const RemeshContext& ctx, const RingInParam& r,
-              const std::vector<std::size_t>& which) {
+Vec2 umbrella(const RemeshContext& ctx, const RingInParam& r, std::span<const std::size_t> which) {
   Vec2 sum(0, 0);
   double total = 0;
   for (std::size_t i : which) {
@@ -203,9 +207,9 @@ std::optional<Candidate> accept(RemeshContext& ctx, VertexHandle v, const RingIn
 // A free vertex: the 2D umbrella in its local parameterization, halved while it folds.
 std::optional<Candidate> find_free_move(RemeshContext& ctx, const LocalParam& param, VertexHandle v,
                                         const RingInParam& r) {
-  std::vector<std::size_t> which;
+  RingList<std::size_t> which;
   for (std::size_t i = 0; i < r.neighbors.size(); ++i) which.push_back(i);
-  const Vec2 u = umbrella(ctx, r, which);
+  const Vec2 u = umbrella(ctx, r, {which.data(), which.size()});
   double t = ctx.params.lambda;
   for (int attempt = 0; attempt <= ctx.params.max_step_halvings; ++attempt, t *= 0.5) {
     const Vec2 q = r.p + u * t;
@@ -243,8 +247,10 @@ std::optional<Candidate> find_bone_move(RemeshContext& ctx, const LocalParam& pa
 }
 
 // Measures C(Delta) of the moved 1-ring. Returns false when the local domain does not cover it.
+using RingCoverage = RingList<std::pair<FaceHandle, Coverage>>;
+
 bool measure_ring(const RemeshContext& ctx, const LocalParam& param, const RingInParam& r,
-                  const Vec2& q, std::vector<std::pair<FaceHandle, Coverage>>& out) {
+                  const Vec2& q, RingCoverage& out) {
   bool complete = true;
   for (const auto& f : r.faces) {
     const Vec2 tri[3] = {q, f.pa, f.pb};
@@ -264,15 +270,17 @@ using MoveFinder = std::function<std::optional<Candidate>(const LocalParam&, con
 // 1-ring in the plane, the move `find` proposes, C(Delta) of the moved ring, and the move itself
 // through Dynamic.
 RelaxOutcome move_with(RemeshContext& ctx, VertexHandle v, const MoveFinder& find) {
-  const std::vector<int> start = faces_containing(ctx.domain, ctx.link_of(v));
-  const std::vector<int> required = required_faces(ctx, v, start);
-  std::vector<LinkPoint> points;
+  const FaceList start = faces_containing(ctx.domain, ctx.link_of(v));
+  const RequiredFaces required = required_faces(ctx, v, start);
+  RingList<LinkPoint> points;
   for (auto n : ctx.mesh.vv_range(v)) points.push_back(ctx.link_of(n));
 
   for (int attempt = 0; attempt < 2; ++attempt) {
     const auto misses_before = ctx.cache.stats().misses;
     const LocalParam* param =
-        ctx.cache.get(v, ctx.mesh.point(v), start, required, points, /*force_rebuild=*/attempt > 0);
+        ctx.cache.get(v, ctx.mesh.point(v), {start.data(), start.size()},
+                      {required.data(), required.size()}, {points.data(), points.size()},
+                      /*force_rebuild=*/attempt > 0);
     if (!param) {
       ++ctx.counts.skipped_vertices;
       return RelaxOutcome::Skipped;
@@ -289,11 +297,11 @@ RelaxOutcome move_with(RemeshContext& ctx, VertexHandle v, const MoveFinder& fin
       ++ctx.counts.vetoed_moves;
       return RelaxOutcome::Vetoed;
     }
-    std::vector<std::pair<FaceHandle, Coverage>> coverage;
+    RingCoverage coverage;
     if (!measure_ring(ctx, *param, ring, move->uv, coverage) && attempt == 0) continue;
     const double distance = (move->position - ctx.mesh.point(v)).norm();
     if (distance == 0) return RelaxOutcome::Unmoved;
-    ctx.coverage.set_pending(std::move(coverage));
+    ctx.coverage.set_pending({coverage.data(), coverage.size()});
     if (!ctx.dynamic.move(v, move->link, move->position, param)) {
       ctx.coverage.set_pending({});
       ++ctx.counts.vetoed_moves;
@@ -324,7 +332,10 @@ RelaxOutcome move_vertex(RemeshContext& ctx, VertexHandle v, const MoveChooser& 
   if (ctx.mesh.status(v).deleted() || ctx.mesh.is_isolated(v)) return RelaxOutcome::Unmoved;
   return move_with(ctx, v, [&](const LocalParam& param, const RingInParam& ring) {
     std::optional<Candidate> out;
-    auto lp = choose(RingView{param, ring.p, ring.neighbors, ring.neighbor_uv});
+    auto lp = choose(RingView{param,
+                              ring.p,
+                              {ring.neighbors.data(), ring.neighbors.size()},
+                              {ring.neighbor_uv.data(), ring.neighbor_uv.size()}});
     if (!lp) return out;
     if (auto q = param.map(ctx.domain, *lp)) out = accept(ctx, v, ring, *lp, *q);
     return out;

@@ -3,6 +3,7 @@
 // local parameterization and lifted back to D through the link.
 #include <functional>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "core/remesh_context.h"
@@ -21,8 +22,8 @@ RelaxOutcome relax_vertex(RemeshContext& ctx, VertexHandle v);
 struct RingView {
   const LocalParam& param;
   Vec2 p;
-  const std::vector<VertexHandle>& neighbors;
-  const std::vector<Vec2>& neighbor_uv;
+  std::span<const VertexHandle> neighbors;
+  std::span<const Vec2> neighbor_uv;
 };
 using MoveChooser = std::function<std::optional<LinkPoint>(const RingView&)>;
 
