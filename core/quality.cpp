@@ -382,7 +382,12 @@ QualityReport quality(const Mesh& original, const Mesh& result, std::optional<do
       weighted_deviation += area * deviation;
       total_weight += area;
       r.max_normal_deviation = std::max(r.max_normal_deviation, deviation);
-      if (dot(n, m) < 0.0) ++r.fold_overs;
+      if (dot(n, m) < 0.0) {
+        ++r.fold_overs;
+        const Vec3 at = (c[0] + c[1] + c[2]) / 3.0;
+        spdlog::debug("fold-over: result face {} at ({}, {}, {}) opposes original face {}", f.idx(),
+                      at[0], at[1], at[2], hit.face.idx());
+      }
     }
   }
   r.mean_normal_deviation = total_weight > 0.0 ? weighted_deviation / total_weight : 0.0;
