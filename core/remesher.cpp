@@ -9,6 +9,7 @@
 #include "core/errors.h"
 #include "core/relaxation.h"
 #include "core/sizing_field.h"
+#include "core/skeleton_recovery.h"
 
 namespace dynremesh {
 
@@ -161,6 +162,12 @@ void Remesher::edit_skeleton(const SkeletonSpec& add, const SkeletonSpec& remove
   for (int v : add.corners) domain_skeleton_->set_user_corner(v, true);
   params_.skeleton = domain_skeleton_->feature_spec();
   skeleton_->classify_from_link();
+  // Put vertices on the parts of the new skeleton M does not follow yet (skeleton_recovery.h).
+  RemeshContext ctx = context();
+  const RecoveryReport recovered = recover_skeleton(ctx, *skeleton_);
+  spdlog::debug("skeleton edit: {} corners, {} bone vertices placed, {} alignment flips",
+                recovered.corners_placed, recovered.bone_vertices_placed,
+                recovered.alignment_flips);
   converged_ = false;
 }
 

@@ -360,13 +360,15 @@ TEST(FeatureSnapping, RecoversCubeCreasesFromAFeaturesOffRemesh) {
   for (int i = 0; i < 3; ++i) r.step();
   QualityOptions qo;
   qo.feature_angle = 40;
-  const double before = quality(cube, r.result(), std::nullopt, qo).feature_fidelity->percent_missed;
+  const double before =
+      quality(cube, r.result(), std::nullopt, qo).feature_fidelity->percent_missed;
   const SnapReport report = r.snap_features();
   test::expect_link_valid(r, "after snapping");
   test::expect_manifold(r.mesh(), "after snapping");
   const QualityReport after = quality(cube, r.result(), std::nullopt, qo);
   EXPECT_GT(before, 90.0);
-  EXPECT_LT(after.feature_fidelity->percent_missed, 40.0);  // measured: 19.6 %
+  // Measured: 19.6 % before skeleton recovery joined the snapping (its skeleton seeding is an edit).
+  EXPECT_LT(after.feature_fidelity->percent_missed, 40.0);
   EXPECT_GT(report.snapped_to_edge, 40u);
   EXPECT_GE(report.snapped_to_corner, 4u);
   EXPECT_GT(r.skeleton().num_bone_edges(), 0u);
@@ -378,4 +380,36 @@ TEST(FeatureSnapping, RecoversCubeCreasesFromAFeaturesOffRemesh) {
     if (r.skeleton().role(v) == SkeletonRole::Corner) corners.emplace_back(v, r.mesh().point(v));
   r.step();
   for (const auto& [v, at] : corners) EXPECT_EQ(r.mesh().point(v), at);
+}
+
+// A skeleton added by an edit to a remesh that does not follow it (features off: M cuts the
+// cube's edges) takes effect everywhere: recovery puts vertices on D's corners and bones, and
+// the remesh keeps them there.
+TEST(SkeletonRecovery, EditOnAFeaturesOffRemeshTakesEffectEverywhere) {
+  const Mesh cube = test::cube(10);
+  RemeshParams p = feature_params(cube, 1.3);
+  const SkeletonSpec features = p.skeleton;
+  p.skeleton = {};
+  Remesher r(cube, p);
+  for (int i = 0; i < 3; ++i) r.step();
+  QualityOptions qo;
+  qo.feature_angle = 40;
+  const double before =
+      quality(cube, r.result(), std::nullopt, qo).feature_fidelity->percent_missed;
+  r.edit_skeleton(features, {});
+  test::expect_link_valid(r, "after recovery");
+  test::expect_manifold(r.mesh(), "after recovery");
+  expect_corners_kept(r, "after recovery");
+  for (int i = 0; i < 3; ++i) r.step();
+  expect_corners_kept(r, "after three more steps");
+  test::expect_link_valid(r, "after three more steps");
+  const QualityReport after = quality(cube, r.result(), std::nullopt, qo);
+  EXPECT_GT(before, 90.0);
+  // Measured: 1.47 % right after the edit, 0 % after two steps, 1.45 % after three (one gap: two
+  // vertices whose move onto the bone was refused by the fold test leave a chain end). Features
+  // off: > 90 %; snapping on the same start: 19.6 %.
+  EXPECT_LT(after.feature_fidelity->percent_missed, 2.0);
+  EXPECT_EQ(after.fold_overs, 0u);
+  EXPECT_TRUE(after.topology_matches);
+  EXPECT_GE(after.result.min_angle, 20.0);
 }
