@@ -26,3 +26,10 @@ if(TARGET OpenMeshTools)
 else()
   message(STATUS "OpenMeshTools not found: the simplification benchmark is not built")
 endif()
+
+# Modeling (thesis 4.4): hierarchy build, incremental remesh after an edit vs a rebuild, igea
+# handle updates per second.
+add_executable(dynremesh_bench_modeling bench_modeling.cpp)
+target_link_libraries(dynremesh_bench_modeling PRIVATE dynremesh_core CLI11::CLI11)
+target_compile_definitions(dynremesh_bench_modeling PRIVATE
+  DYNREMESH_BENCH_MESH_DIR="${DYNREMESH_BENCH_MESH_DIR}")

@@ -28,7 +28,8 @@ struct EditOptions {
   bool freeform = false;
   bool repair = false;
   int repeat = 0;
-  double remesh_rel = 0;  // > 0: remesh the edited mesh (4.4.5 approach 1) at this x mean edge
+  std::string remesh;     // none | approach1 | approach2 (empty: approach1 when remesh_rel is set)
+  double remesh_rel = 0;  // the remesh target, x the unedited mean edge (default 1)
   int remesh_iterations = EditRemeshOptions{}.iterations;
 };
 
@@ -74,12 +75,15 @@ void check_handle_in_roi(const VertexSet& roi, const VertexSet& handle, std::siz
 // --repeat N: N further edits on the same factorization, the transform blended from the
 // identity to `t` as an interactive drag would send it. Returns updates per wall and per CPU
 // second (the CPU figure is the fairer one on a shared machine).
-nlohmann::json time_updates(MultiresEdit& edit, const Eigen::Matrix4d& t, int n) {
+// With a remesher, an update is the edit, D moved under M and one incremental step.
+nlohmann::json time_updates(MultiresEdit& edit, const Eigen::Matrix4d& t, int n,
+                            EditRemesher* remesher) {
   const auto start = std::chrono::steady_clock::now();
   const std::clock_t cpu = std::clock();
   for (int k = 1; k <= n; ++k) {
     const double s = double(k) / n;
-    edit.edit((1 - s) * Eigen::Matrix4d::Identity() + s * t);
+    const std::vector<Vec3>& p = edit.edit((1 - s) * Eigen::Matrix4d::Identity() + s * t);
+    if (remesher) remesher->update(p, 1);
   }
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -87,9 +91,20 @@ nlohmann::json time_updates(MultiresEdit& edit, const Eigen::Matrix4d& t, int n)
   return {{"wall", n / wall}, {"cpu", n / cpu_seconds}};
 }
 
+// The remeshing approach the options ask for; false: none.
+bool remesh_approach(const EditOptions& o, EditRemeshApproach& approach) {
+  if (o.remesh.empty()) return o.remesh_rel > 0;  // the older spelling: a target alone
+  const bool on = parse_edit_remesh_approach(o.remesh, approach);
+  if (!on && o.remesh_rel > 0)
+    throw InputError("--remesh-target-edge-rel needs --remesh approach1 or approach2");
+  return on;
+}
+
 void run_edit(const EditOptions& o) {
   if (o.freeform && o.repeat > 0)
     throw InputError("--repeat times multi-band edits, not --freeform");
+  EditRemeshApproach approach = EditRemeshApproach::Approach1;
+  const bool remesh = remesh_approach(o, approach);
   const Eigen::Matrix4d t = parse_transform(o.transform);
   LoadOptions load;
   load.repair = o.repair;
@@ -103,6 +118,18 @@ void run_edit(const EditOptions& o) {
   fairing.weights = o.weights == "uniform" ? FairingWeights::Uniform : FairingWeights::Cotangent;
   const EditRegion region{roi.indices, handle.indices};
 
+  // The remesher over the unedited mesh (thesis 4.4.5: M starts as a copy of D), kept while the
+  // edits move D; the target follows the unedited resolution, so stretched parts get more
+  // triangles.
+  std::unique_ptr<EditRemesher> remesher;
+  EditRemeshOptions ro;
+  if (remesh) {
+    ro.approach = approach;
+    ro.target_edge =
+        (o.remesh_rel > 0 ? o.remesh_rel : 1.0) * Domain(loaded.mesh).mean_edge_length();
+    ro.iterations = o.remesh_iterations;
+    remesher = std::make_unique<EditRemesher>(mesh, region, ro);
+  }
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<Vec3> result;
   nlohmann::json levels;
@@ -114,11 +141,11 @@ void run_edit(const EditOptions& o) {
     mo.levels = o.levels;
     mo.base = fairing;
     MultiresEdit edit(mesh, region, mo);
+    if (o.repeat > 0) updates_per_second = time_updates(edit, t, o.repeat, remesher.get());
     result = edit.edit(t);
     levels = {{"kept_per_level", edit.stats().kept_per_level},
               {"walked", edit.stats().walked},
               {"max_abs_h", edit.stats().max_abs_h}};
-    if (o.repeat > 0) updates_per_second = time_updates(edit, t, o.repeat);
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -142,14 +169,20 @@ void run_edit(const EditOptions& o) {
                         {"levels", levels},
                         {"seconds", seconds},
                         {"updates_per_second", updates_per_second}}}};
-  if (o.remesh_rel > 0) {
-    // The target follows the unedited mesh's resolution, so stretched parts get more triangles.
-    EditRemeshOptions ro;
-    ro.target_edge = o.remesh_rel * Domain(loaded.mesh).mean_edge_length();
-    ro.iterations = o.remesh_iterations;
-    const Mesh remeshed = remesh_edited(mesh, ro);
+  if (remesher) {
+    const auto r0 = std::chrono::steady_clock::now();
+    const EditRemesher::Update u = remesher->update(result);
+    const double remesh_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
+    const Mesh remeshed = remesher->remesher().result();
     const QualityReport q = quality(mesh, remeshed, ro.target_edge);
     j["remesh"] = q.to_json();
+    j["remesh"]["approach"] = approach == EditRemeshApproach::Approach1 ? "approach1" : "approach2";
+    j["remesh"]["relifted_vertices"] = u.move.changes.vertices_moved.size();
+    j["remesh"]["changed_domain_faces"] = u.move.changed_faces;
+    j["remesh"]["steps"] = u.steps.size();
+    j["remesh"]["focus_vertices"] = remesher->remesher().focus_vertices().size();
+    j["remesh"]["seconds"] = remesh_seconds;
     write_mesh(remeshed, o.output);
   } else {
     write_mesh(mesh, o.output);
@@ -184,10 +217,16 @@ void setup_edit(CLI::App& app) {
                   "Benchmark: N more edits on the same factorization, print updates per second "
                   "(multi-band edits only)")
       ->check(CLI::NonNegativeNumber);
+  sub->add_option("--remesh", o->remesh,
+                  "Remesh after the edit (thesis 4.4.5): approach1 (local maps of the edited "
+                  "mesh), approach2 (one map of the region, made before the edit) or none")
+      ->check(CLI::IsMember({"none", "approach1", "approach2"}));
   sub->add_option("--remesh-target-edge-rel", o->remesh_rel,
-                  "Remesh the edited mesh (thesis 4.4.5, approach 1) at F x the input's mean edge")
+                  "Remesh target: F x the input's mean edge (default 1; alone it means "
+                  "--remesh approach1)")
       ->check(CLI::PositiveNumber);
-  sub->add_option("--remesh-iterations", o->remesh_iterations, "Iterations of that remesh")
+  sub->add_option("--remesh-iterations", o->remesh_iterations,
+                  "Incremental steps after the edit (with --repeat: one per repeated edit)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   sub->add_flag("--repair", o->repair, "Repair input defects instead of refusing the file");

@@ -48,6 +48,10 @@ void ChangeRecorder::post_move(const OpData& d) {
   v_moved_.push_back(d.vertex.idx());
 }
 
+void ChangeRecorder::domain_moved(const DomainChange& change) {
+  for (auto v : change.relifted) v_moved_.push_back(v.idx());
+}
+
 namespace {
 void sort_unique(std::vector<int>& ids) {
   std::sort(ids.begin(), ids.end());

@@ -40,6 +40,7 @@ class ChangeRecorder : public InfoBase {
   void post_collapse(const OpData& d) override;
   void post_face_split(const OpData& d) override;
   void post_move(const OpData& d) override;
+  void domain_moved(const DomainChange& change) override;  // re-lifted vertices moved
 
  private:
   void face_changed(FaceHandle f);

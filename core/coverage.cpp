@@ -157,4 +157,12 @@ void CoverageStore::post_face_split(const OpData& d) {
   }
 }
 
+void CoverageStore::domain_moved(const DomainChange& change) {
+  for (auto f : mesh_.faces()) {
+    const auto& faces = coverage(f).faces;
+    if (std::any_of(faces.begin(), faces.end(), [&](int g) { return change.changed(g); }))
+      stale_.push_back(f);
+  }
+}
+
 }  // namespace dynremesh

@@ -8,6 +8,7 @@
 // Delta in the parameter plane), not the whole area of every touched domain triangle, so the
 // weights do not jump when a corner of Delta crosses a domain edge.
 #include <boost/container/small_vector.hpp>
+#include <utility>
 #include <vector>
 
 #include "core/dynamic.h"
@@ -52,12 +53,17 @@ class CoverageStore : public InfoBase {
   bool pre_flip(const OpData& d) override;
   void post_flip(const OpData& d) override;
   void post_face_split(const OpData& d) override;
+  // D moved: the areas of the M faces over a moved D face are stale. They are listed for the
+  // owner to measure again (measuring needs a parameterization, which the store does not own).
+  void domain_moved(const DomainChange& change) override;
+  std::vector<FaceHandle> take_stale() { return std::exchange(stale_, {}); }
 
  private:
   Mesh& mesh_;
   OpenMesh::FPropHandleT<Coverage> prop_;
   std::vector<std::pair<FaceHandle, Coverage>> pending_;
   std::array<Coverage, 2> saved_;  // coverage of the faces an operation replaces
+  std::vector<FaceHandle> stale_;
 };
 
 }  // namespace dynremesh

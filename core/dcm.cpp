@@ -96,7 +96,7 @@ bool flip_keeps_geometry(const RemeshContext& ctx, EdgeHandle e) {
 }
 
 bool try_flip(RemeshContext& ctx, EdgeHandle e) {
-  if (ctx.mesh.is_boundary(e) || !ctx.mesh.is_flip_ok(e)) return false;
+  if (!ctx.is_active(e) || ctx.mesh.is_boundary(e) || !ctx.mesh.is_flip_ok(e)) return false;
   // The thesis' criterion is the valence excess; beyond it, a flip that leaves the excess
   // unchanged but raises the smaller minimum angle of the pair is taken too (a Delaunay-like
   // tie-break that removes slivers the valence test cannot see).
@@ -115,7 +115,8 @@ void split_long_edges(RemeshContext& ctx) {
   const std::size_t edges_before = ctx.mesh.n_edges();
   for (std::size_t i = 0; i < edges_before; ++i) {
     const EdgeHandle e(static_cast<int>(i));
-    if (ctx.mesh.status(e).deleted() || edge_length(ctx.mesh, e) <= eps_max * edge_scale(ctx, e))
+    if (ctx.mesh.status(e).deleted() || !ctx.is_active(e) ||
+        edge_length(ctx.mesh, e) <= eps_max * edge_scale(ctx, e))
       continue;
     const auto h = ctx.mesh.halfedge_handle(e, 0);
     const VertexHandle parent = ctx.mesh.from_vertex_handle(h);
@@ -170,7 +171,8 @@ void collapse_short_edges(RemeshContext& ctx) {
   const std::size_t edges_before = ctx.mesh.n_edges();
   for (std::size_t i = 0; i < edges_before; ++i) {
     const EdgeHandle e(static_cast<int>(i));
-    if (ctx.mesh.status(e).deleted() || edge_length(ctx.mesh, e) >= eps_min * edge_scale(ctx, e))
+    if (ctx.mesh.status(e).deleted() || !ctx.is_active(e) ||
+        edge_length(ctx.mesh, e) >= eps_min * edge_scale(ctx, e))
       continue;
     // Remove the endpoint whose removal helps the valences most: the lower-valence one keeps the
     // fan balanced (its neighbours move to the other endpoint).
@@ -221,6 +223,12 @@ std::pair<HalfedgeHandle, HalfedgeHandle> longest_and_shortest(const Mesh& m, Fa
   return {longest, shortest};
 }
 
+bool face_active(const RemeshContext& ctx, FaceHandle f) {
+  for (auto v : ctx.mesh.fv_range(f))
+    if (!ctx.is_active(v)) return false;
+  return true;
+}
+
 double face_min_angle(const Mesh& m, FaceHandle f) {
   std::array<Vec3, 3> p;
   int k = 0;
@@ -240,7 +248,9 @@ std::size_t mend_slivers(RemeshContext& ctx, double threshold, std::size_t& stuc
   const std::size_t faces_before = ctx.mesh.n_faces();
   for (std::size_t i = 0; i < faces_before; ++i) {
     const FaceHandle f(static_cast<int>(i));
-    if (ctx.mesh.status(f).deleted() || face_min_angle(ctx.mesh, f) >= threshold) continue;
+    if (ctx.mesh.status(f).deleted() || !face_active(ctx, f) ||
+        face_min_angle(ctx.mesh, f) >= threshold)
+      continue;
     const auto [longest, shortest] = longest_and_shortest(ctx.mesh, f);
     bool mended = false;
     ctx.strict_fold_test = false;

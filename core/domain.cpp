@@ -1,7 +1,11 @@
 #include "core/domain.h"
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
+#include <string>
 
+#include "core/errors.h"
 #include "core/geometry.h"
 
 namespace dynremesh {
@@ -22,16 +26,23 @@ Domain::Domain(Mesh mesh) : mesh_(std::move(mesh)) {
       neighbors_[f.idx()][k] = opposite.is_valid() ? opposite.idx() : -1;
       ++k;
     }
-    const auto& c = corners_[f.idx()];
-    const Vec3 n = triangle_normal_unnormalized(point(c[0]), point(c[1]), point(c[2]));
-    const double len = n.norm();
-    areas_[f.idx()] = 0.5 * len;
-    normals_[f.idx()] = len > 0 ? Vec3(n / len) : Vec3(0, 0, 0);
+    update_face(f.idx());
   }
   vertex_faces_.resize(mesh_.n_vertices());
   for (auto v : mesh_.vertices())
     for (auto f : v.faces()) vertex_faces_[v.idx()].push_back(f.idx());
+  update_extent();
+}
 
+void Domain::update_face(int f) {
+  const auto& c = corners_[f];
+  const Vec3 n = triangle_normal_unnormalized(point(c[0]), point(c[1]), point(c[2]));
+  const double len = n.norm();
+  areas_[f] = 0.5 * len;
+  normals_[f] = len > 0 ? Vec3(n / len) : Vec3(0, 0, 0);
+}
+
+void Domain::update_extent() {
   Vec3 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
   for (auto v : mesh_.vertices()) {
     lo.minimize(mesh_.point(v));
@@ -39,6 +50,41 @@ Domain::Domain(Mesh mesh) : mesh_(std::move(mesh)) {
   }
   diagonal_ = mesh_.n_vertices() ? (hi - lo).norm() : 0.0;
   mean_edge_ = dynremesh::mean_edge_length(mesh_);
+}
+
+std::vector<int> Domain::move_vertices(std::span<const int> vertices,
+                                       std::span<const Vec3> positions) {
+  if (vertices.size() != positions.size())
+    throw InputError("moving D: " + std::to_string(vertices.size()) + " vertices but " +
+                     std::to_string(positions.size()) + " positions");
+  const int nv = static_cast<int>(mesh_.n_vertices());
+  std::vector<char> seen(nv, 0);
+  for (std::size_t i = 0; i < vertices.size(); ++i) {
+    const int v = vertices[i];
+    if (v < 0 || v >= nv)
+      throw InputError("moving D: vertex index " + std::to_string(v) + " (entry " +
+                       std::to_string(i) + ") is out of range [0, " + std::to_string(nv) + ")");
+    if (seen[v]) throw InputError("moving D: vertex " + std::to_string(v) + " is listed twice");
+    seen[v] = 1;
+    const Vec3& p = positions[i];
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
+      throw InputError("moving D: the new position of vertex " + std::to_string(v) +
+                       " is not finite");
+  }
+  std::vector<int> changed;
+  for (std::size_t i = 0; i < vertices.size(); ++i) {
+    const VertexHandle v(vertices[i]);
+    if (mesh_.point(v) == positions[i]) continue;
+    mesh_.set_point(v, positions[i]);
+    const auto& faces = vertex_faces_[v.idx()];
+    changed.insert(changed.end(), faces.begin(), faces.end());
+  }
+  if (changed.empty()) return changed;
+  std::sort(changed.begin(), changed.end());
+  changed.erase(std::unique(changed.begin(), changed.end()), changed.end());
+  for (int f : changed) update_face(f);
+  update_extent();
+  return changed;
 }
 
 Vec3 Domain::centroid(int f) const {

@@ -1,8 +1,11 @@
 #pragma once
-// The domain D: the input mesh, fixed while M is remeshed over it. Flat per-face arrays (corners,
+// The domain D: the input mesh, over which M is remeshed. Flat per-face arrays (corners,
 // neighbours across edges, normals, areas) make the hot paths (link lifting, local domain growth)
-// cheap and keep D's handles stable: D is never garbage collected.
+// cheap and keep D's handles stable: D is never garbage collected. D's connectivity is fixed;
+// its vertex positions may change (an edit, thesis 4.4.5 approach 1) through move_vertices, which
+// refreshes the derived data.
 #include <array>
+#include <span>
 #include <vector>
 
 #include "core/mesh.h"
@@ -30,7 +33,17 @@ class Domain {
   double bbox_diagonal() const { return diagonal_; }
   double mean_edge_length() const { return mean_edge_; }
 
+  // Moves D vertices to new positions (parallel spans) and refreshes what derives from them:
+  // the normals and areas of their faces, the bounding box diagonal and the mean edge length.
+  // A position equal to the current one is no move. Returns the faces with a moved corner,
+  // sorted. Throws InputError (nothing changed) for an index out of range, a repeated index, a
+  // non-finite position or spans of different sizes.
+  std::vector<int> move_vertices(std::span<const int> vertices, std::span<const Vec3> positions);
+
  private:
+  void update_face(int f);
+  void update_extent();
+
   Mesh mesh_;
   std::vector<std::array<int, 3>> corners_;
   std::vector<std::array<int, 3>> neighbors_;

@@ -40,6 +40,17 @@ struct OpData {
   std::array<FaceHandle, 2> removed_faces;
 };
 
+// D's geometry changed under M (thesis 4.4.5, approach 1: an edit moved D's vertices; D's
+// connectivity is the same). M keeps its link, so every M vertex whose link face has a moved
+// corner was re-lifted to its link point before the call. Clients drop or mark what they derived
+// from D's old geometry (the parameterization cache its maps, the coverage store its areas).
+struct DomainChange {
+  std::vector<int> changed_faces;      // D faces with a moved corner, sorted
+  std::vector<char> face_changed;      // by D face: 1 when in changed_faces
+  std::vector<VertexHandle> relifted;  // M vertices whose position was re-lifted
+  bool changed(int d_face) const { return face_changed[d_face] != 0; }
+};
+
 // The client interface. Defaults accept every operation and ignore it.
 class InfoBase {
  public:
@@ -56,6 +67,8 @@ class InfoBase {
   virtual void post_move(const OpData&) {}
   // Called after a batch of operations of one kind (thesis A.5: the iterator concept).
   virtual void end(Op) {}
+  // Called after D's vertices moved and M was re-lifted (see DomainChange).
+  virtual void domain_moved(const DomainChange&) {}
 };
 
 // Forwards every call to its callees in registration order. A pre call is vetoed as soon as one
@@ -78,6 +91,9 @@ class Hub : public InfoBase {
   void post_move(const OpData& d) override { each(&InfoBase::post_move, d); }
   void end(Op op) override {
     for (auto* c : callees_) c->end(op);
+  }
+  void domain_moved(const DomainChange& change) override {
+    for (auto* c : callees_) c->domain_moved(change);
   }
 
  private:
@@ -110,6 +126,8 @@ class Dynamic {
   std::vector<VertexHandle> split_1to4(FaceHandle f);
   bool move(VertexHandle v, const LinkPoint& link, const Vec3& position, const LocalParam* param);
   void end(Op op) { info_->end(op); }
+  // Tells the clients that D moved under M (the caller moved D and re-lifted M first).
+  void domain_moved(const DomainChange& change) { info_->domain_moved(change); }
 
   // The record of the operation in progress (for clients that need it outside the callbacks).
   const OpData& data() const { return data_; }

@@ -1,23 +1,88 @@
 #include "core/edit_remesh.h"
 
+#include <algorithm>
+
 #include "core/errors.h"
 #include "core/feature_detection.h"
-#include "core/remesher.h"
 
 namespace dynremesh {
 
-Mesh remesh_edited(const Mesh& edited, const EditRemeshOptions& options) {
+bool parse_edit_remesh_approach(const std::string& text, EditRemeshApproach& out) {
+  if (text == "none") return false;
+  if (text == "approach1") {
+    out = EditRemeshApproach::Approach1;
+    return true;
+  }
+  if (text == "approach2") {
+    out = EditRemeshApproach::Approach2;
+    return true;
+  }
+  throw InputError("--remesh: '" + text + "' is not one of none, approach1, approach2");
+}
+
+namespace {
+// The faces an edit of the region can move: every face with a corner in it.
+std::vector<int> faces_touching(const Mesh& mesh, const std::vector<int>& roi) {
+  std::vector<int> faces;
+  for (int v : roi)
+    for (auto f : mesh.vf_range(VertexHandle(v))) faces.push_back(f.idx());
+  std::sort(faces.begin(), faces.end());
+  faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+  return faces;
+}
+
+// The faces with every corner in the region: approach 2 remeshes only over these, so a vertex
+// free to move (it and its neighbours over such faces) has its whole ring inside the region map,
+// which spans the faces touching the region (one face more all around).
+std::vector<int> faces_inside(const Mesh& mesh, const std::vector<int>& roi) {
+  std::vector<char> in(mesh.n_vertices(), 0);
+  for (int v : roi) in[v] = 1;
+  std::vector<int> faces;
+  for (int f : faces_touching(mesh, roi)) {
+    bool all = true;
+    for (auto v : mesh.fv_range(FaceHandle(f))) all = all && in[v.idx()];
+    if (all) faces.push_back(f);
+  }
+  return faces;
+}
+}  // namespace
+
+EditRemesher::EditRemesher(const Mesh& original, const EditRegion& region,
+                           const EditRemeshOptions& options)
+    : options_(options), roi_(region.roi) {
   if (!(options.target_edge > 0)) throw InputError("the remesh target edge must be positive");
   if (options.iterations < 0) throw InputError("the remesh iterations must not be negative");
+  validate_region(original, region);
+  region_faces_ = faces_touching(original, roi_);
   RemeshParams params;
   params.targets = EdgeTargets::from_length(options.target_edge);
   params.skeleton =
-      select_features(edited, FeatureOptions::parse(options.features, options.feature_angle));
-  Remesher remesher(edited, params);
-  Remesher::RunOptions run;
-  run.max_iterations = options.iterations;
-  remesher.run(run);
-  return remesher.result();
+      select_features(original, FeatureOptions::parse(options.features, options.feature_angle));
+  if (options.approach == EditRemeshApproach::Approach2) {
+    params.region.faces = faces_inside(original, roi_);
+    if (params.region.faces.empty())
+      throw InputError("approach 2: the region of influence holds no whole face");
+  }
+  remesher_ = std::make_unique<Remesher>(original, params);
+  // No step before the first edit: M is the unedited mesh and stays so until D moves.
+  remesher_->focus_on({});
+  if (options.approach == EditRemeshApproach::Approach2)
+    remesher_->use_region_parameterization(region_faces_);
+}
+
+EditRemesher::Update EditRemesher::update(const std::vector<Vec3>& positions, int steps) {
+  if (positions.size() != remesher_->domain().mesh().n_vertices())
+    throw InputError("edit update: " + std::to_string(positions.size()) +
+                     " positions for a mesh of " +
+                     std::to_string(remesher_->domain().mesh().n_vertices()) + " vertices");
+  std::vector<Vec3> moved;
+  moved.reserve(roi_.size());
+  for (int v : roi_) moved.push_back(positions[v]);
+  Update u;
+  u.move = remesher_->move_domain(roi_, moved);
+  const int n = steps < 0 ? options_.iterations : steps;
+  for (int k = 0; k < n; ++k) u.steps.push_back(remesher_->step());
+  return u;
 }
 
 }  // namespace dynremesh

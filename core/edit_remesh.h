@@ -1,22 +1,64 @@
 #pragma once
-// Modeling with changing connectivity, approach 1 of thesis 4.4.5: the mesh coming out of the
-// multiresolution edit becomes the domain D and is remeshed, so triangles stretched or squeezed
-// by the edit get a fresh, well-shaped connectivity. Here the remesh starts from M0 = the edited
-// D (one edit, as the CLI does); the thesis' interactive loop, which keeps one M and only
-// re-relaxes where D changed, needs a Remesher that accepts new D positions (not built).
+// Modeling with changing connectivity (thesis 4.4.5): a remesh M kept across the edits of a
+// multiresolution modeling session, its connectivity adapting to what the edits stretch or
+// squeeze. Both of the thesis' approaches start from M = a copy of the unedited mesh D with the
+// one-to-one link and feed every edit to the same Remesher as new D positions
+// (Remesher::move_domain): M follows D through its link and the incremental steps after the edit
+// work only near the edited region (the rest of M stays as it was, bit for bit).
+//   - Approach 1: relaxation in the usual small local parameterizations of the edited D. Even a
+//     small edit re-relaxes its region, which can change its triangulation completely.
+//   - Approach 2: one parameterization of the modeling region (the faces touching the region of
+//     influence) made before the first edit (region_param.h) and kept; remeshing is restricted to
+//     the faces with every corner in the region (RegionGuard), one face inside the map's border. M
+//     sits at the relaxation's equilibrium in that map, so it does not move until an edit changes
+//     D's areas or stretches its edges.
 #include <string>
+#include <vector>
 
-#include "core/mesh.h"
+#include "core/fairing.h"
+#include "core/remesher.h"
 
 namespace dynremesh {
 
+enum class EditRemeshApproach { Approach1, Approach2 };
+
 struct EditRemeshOptions {
+  EditRemeshApproach approach = EditRemeshApproach::Approach1;
   double target_edge = 0;  // absolute L (the band 4/5 L .. 4/3 L); must be > 0
-  int iterations = 5;
+  int iterations = 5;      // steps after each edit
   std::string features = "auto";
   double feature_angle = 40;  // kDefaultFeatureAngle
 };
 
-Mesh remesh_edited(const Mesh& edited, const EditRemeshOptions& options);
+// "none", "approach1", "approach2" (none: no remesher; returns false and leaves `out` alone);
+// throws InputError naming the value otherwise.
+bool parse_edit_remesh_approach(const std::string& text, EditRemeshApproach& out);
+
+class EditRemesher {
+ public:
+  // `original` is D before any edit; `region` the edit's region of influence and handle (D vertex
+  // indices). Throws InputError for bad options or (approach 2) a region whose faces are no disk.
+  EditRemesher(const Mesh& original, const EditRegion& region, const EditRemeshOptions& options);
+
+  struct Update {
+    Remesher::DomainMoveReport move;
+    std::vector<ChangeSet> steps;
+  };
+  // Applies an edit: `positions` holds every D vertex's new position (what MultiresEdit::edit or
+  // FreeformEdit::deform return); only the region's vertices can change. Then runs `steps`
+  // incremental steps (default: the options' iterations).
+  Update update(const std::vector<Vec3>& positions, int steps = -1);
+
+  Remesher& remesher() { return *remesher_; }
+  const Remesher& remesher() const { return *remesher_; }
+  // D faces with a corner in the region of influence (approach 2's map spans them).
+  const std::vector<int>& region_faces() const { return region_faces_; }
+
+ private:
+  EditRemeshOptions options_;
+  std::vector<int> roi_;
+  std::vector<int> region_faces_;  // D faces with a corner in the region of influence
+  std::unique_ptr<Remesher> remesher_;
+};
 
 }  // namespace dynremesh

@@ -105,7 +105,7 @@ class LocalParamBuilder {
  public:
   LocalParamBuilder(const Domain& d, const LocalParamOptions& opt) : d_(d), opt_(opt) {}
 
-  LocalParamResult build(std::vector<int> faces) {
+  LocalParamResult build(std::vector<int> faces, const UvPlacer* place = nullptr) {
     auto p = std::make_shared<LocalParam>();
     std::sort(faces.begin(), faces.end());
     p->faces_ = std::move(faces);
@@ -122,7 +122,13 @@ class LocalParamBuilder {
     std::vector<int> loop;
     if (!boundary_loop(*p, loop)) return {nullptr, LocalParamStatus::NotDisk};
     p->uv_.assign(p->vertices_.size(), Vec2(0, 0));
-    if (!parameterize(*p, loop)) return {nullptr, LocalParamStatus::Folded};
+    if (place) {
+      p->kind_ = LocalParam::Kind::Region;
+      if (!(*place)(p->vertices_, p->local_corners_, loop, p->uv_) || !is_valid(*p))
+        return {nullptr, LocalParamStatus::Folded};
+    } else if (!parameterize(*p, loop)) {
+      return {nullptr, LocalParamStatus::Folded};
+    }
     compute_boxes(*p);
     return {std::move(p), LocalParamStatus::Ok};
   }
@@ -257,6 +263,11 @@ class LocalParamBuilder {
   const Domain& d_;
   const LocalParamOptions& opt_;
 };
+
+LocalParamResult build_param_with(const Domain& d, std::vector<int> faces, const UvPlacer& place) {
+  const LocalParamOptions opt;
+  return LocalParamBuilder(d, opt).build(std::move(faces), &place);
+}
 
 LocalParamResult build_local_param(const Domain& d, const Vec3& center, std::span<const int> start,
                                    std::span<const int> required, std::span<const LinkPoint> points,

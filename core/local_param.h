@@ -6,6 +6,7 @@
 // A LocalParam is immutable once built and shared (std::shared_ptr) between the vertices that use
 // it, so caching costs one pointer per vertex and a split vertex inherits its parent's map.
 #include <array>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
@@ -19,7 +20,7 @@ namespace dynremesh {
 
 class LocalParam {
  public:
-  enum class Kind { Projection, ShapePreserving, Circle };
+  enum class Kind { Projection, ShapePreserving, Circle, Region };
 
   Kind kind() const { return kind_; }
   const std::vector<int>& faces() const { return faces_; }  // D faces, sorted
@@ -79,6 +80,16 @@ struct LocalParamResult {
 LocalParamResult build_local_param(const Domain& d, const Vec3& center, std::span<const int> start,
                                    std::span<const int> required, std::span<const LinkPoint> points,
                                    const LocalParamOptions& opt);
+
+// A map of the given D faces (a topological disk) with 2D positions chosen by the caller (the
+// region parameterization of thesis 4.4.5, approach 2). `place` gets the sorted D vertices of the
+// faces, each face's corners as indices into them, and the boundary loop (indices,
+// counter-clockwise), and fills uv (one per vertex); it returns false when it cannot.
+// Status NotDisk when the faces are no disk, Folded when `place` fails or a triangle folds.
+using UvPlacer = std::function<bool(const std::vector<int>& vertices,
+                                    const std::vector<std::array<int, 3>>& corners,
+                                    const std::vector<int>& loop, std::vector<Vec2>& uv)>;
+LocalParamResult build_param_with(const Domain& d, std::vector<int> faces, const UvPlacer& place);
 
 // The faces of D that contain a link point: one face inside, two on an edge, the 1-ring on a
 // vertex (D_L^v in the thesis, Fig. 3.1).

@@ -11,25 +11,30 @@ LocalParamCache::LocalParamCache(Mesh& mesh, const Domain& domain, LocalParamOpt
 
 LocalParamCache::~LocalParamCache() { mesh_.remove_property(prop_); }
 
+bool LocalParamCache::serves(const LocalParam& param, std::span<const int> start,
+                             std::span<const int> required,
+                             std::span<const LinkPoint> points) const {
+  for (int f : required)
+    if (!param.contains_face(f)) return false;
+  for (int f : start)
+    if (!param.contains_face(f)) return false;
+  for (const auto& lp : points)
+    if (!param.map(domain_, lp)) return false;
+  return true;
+}
+
 const LocalParam* LocalParamCache::get(VertexHandle v, const Vec3& center,
                                        std::span<const int> start, std::span<const int> required,
                                        std::span<const LinkPoint> points, bool force_rebuild) {
+  if (fixed_ && serves(*fixed_, start, required, points)) {
+    ++stats_.hits;
+    ++stats_.fixed_hits;
+    return fixed_.get();
+  }
   Entry& entry = mesh_.property(prop_, v);
-  if (entry.param && !force_rebuild) {
-    bool covers = true;
-    for (int f : required)
-      if (!entry.param->contains_face(f)) {
-        covers = false;
-        break;
-      }
-    for (int f : start)
-      if (covers && !entry.param->contains_face(f)) covers = false;
-    for (const auto& lp : points)
-      if (covers && !entry.param->map(domain_, lp)) covers = false;
-    if (covers) {
-      ++stats_.hits;
-      return entry.param.get();
-    }
+  if (entry.param && !force_rebuild && serves(*entry.param, start, required, points)) {
+    ++stats_.hits;
+    return entry.param.get();
   }
   ++stats_.misses;
   LocalParamOptions opt = options_;
@@ -74,6 +79,22 @@ void LocalParamCache::post_collapse(const OpData& d) { drop(d.vertex); }
 
 void LocalParamCache::post_face_split(const OpData& d) {
   mesh_.property(prop_, d.new_vertex) = Entry{};
+}
+
+void LocalParamCache::domain_moved(const DomainChange& change) {
+  // A map is a flattening of D's old geometry wherever it holds a moved face; elsewhere D did
+  // not change and the map stays exact. Shared maps are tested once per holder (cheap: a map
+  // holds a few dozen faces).
+  for (auto v : mesh_.vertices()) {
+    Entry& entry = mesh_.property(prop_, v);
+    if (!entry.param) continue;
+    for (int f : entry.param->faces())
+      if (change.changed(f)) {
+        entry = Entry{};
+        ++stats_.dropped_maps;
+        break;
+      }
+  }
 }
 
 }  // namespace dynremesh

@@ -2,7 +2,12 @@
 // The cache of local parameterizations (thesis 3.1): each vertex of M keeps the map it was last
 // relaxed in, and a new one is built only when the vertex needs domain triangles the cached map
 // does not contain. A Hub client: a split vertex inherits its parent's map (it sits on the
-// parent), a removed vertex drops its map.
+// parent), a removed vertex drops its map, and when D moves (an edit) every map holding a moved
+// face is dropped, so only vertices near the edit rebuild theirs.
+//
+// A fixed map (thesis 4.4.5, approach 2: one parameterization of the modeling region, computed
+// before the edits) is tried first for every vertex and is kept when D moves: its 2D positions
+// are the point of it.
 #include <vector>
 
 #include "core/dynamic.h"
@@ -12,6 +17,8 @@ namespace dynremesh {
 
 struct ParamCacheStats {
   std::size_t hits = 0, misses = 0, failures = 0, circle_fallbacks = 0;
+  std::size_t fixed_hits = 0;    // served by the fixed map
+  std::size_t dropped_maps = 0;  // maps dropped because D moved under them
 };
 
 class LocalParamCache : public InfoBase {
@@ -27,6 +34,9 @@ class LocalParamCache : public InfoBase {
                         std::span<const int> required, std::span<const LinkPoint> points,
                         bool force_rebuild = false);
   void drop(VertexHandle v) { mesh_.property(prop_, v).param.reset(); }
+  // Installs (or with nullptr removes) the fixed map.
+  void set_fixed(LocalParamPtr param) { fixed_ = std::move(param); }
+  const LocalParam* fixed() const { return fixed_.get(); }
 
   const ParamCacheStats& stats() const { return stats_; }
   void reset_stats() { stats_ = {}; }
@@ -34,6 +44,7 @@ class LocalParamCache : public InfoBase {
   void post_split(const OpData& d) override;
   void post_collapse(const OpData& d) override;
   void post_face_split(const OpData& d) override;
+  void domain_moved(const DomainChange& change) override;
 
   static constexpr int kCircleAfterFailures = 3;
 
@@ -45,7 +56,11 @@ class LocalParamCache : public InfoBase {
   Mesh& mesh_;
   const Domain& domain_;
   LocalParamOptions options_;
+  bool serves(const LocalParam& param, std::span<const int> start, std::span<const int> required,
+              std::span<const LinkPoint> points) const;
+
   OpenMesh::VPropHandleT<Entry> prop_;
+  LocalParamPtr fixed_;
   ParamCacheStats stats_;
 };
 

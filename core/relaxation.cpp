@@ -309,7 +309,8 @@ RelaxOutcome move_with(RemeshContext& ctx, VertexHandle v, const MoveFinder& fin
 }  // namespace
 
 RelaxOutcome relax_vertex(RemeshContext& ctx, VertexHandle v) {
-  if (ctx.mesh.status(v).deleted() || ctx.mesh.is_isolated(v)) return RelaxOutcome::Unmoved;
+  if (ctx.mesh.status(v).deleted() || ctx.mesh.is_isolated(v) || !ctx.is_active(v))
+    return RelaxOutcome::Unmoved;
   const SkeletonRole role = ctx.skeleton ? ctx.skeleton->role(v) : SkeletonRole::Free;
   if (role == SkeletonRole::Corner) return RelaxOutcome::Unmoved;
   // Without a skeleton nothing tells a boundary vertex where D's boundary goes: keep it.

@@ -1,6 +1,8 @@
 #pragma once
 // The pieces of engine state the relaxation and DCM modules work on, by reference. The Remesher
 // owns them; the free functions in relaxation.h and dcm.h only borrow them.
+#include <vector>
+
 #include "core/change_set.h"
 #include "core/coverage.h"
 #include "core/domain.h"
@@ -29,6 +31,21 @@ struct RemeshContext {
   bool strict_fold_test = true;
   // M's skeleton (corners fixed, bone vertices on D's bones); null: none, boundaries stay fixed.
   const Skeleton* skeleton = nullptr;
+  // The focus of an incremental update after D moved (Remesher::move_domain): per M vertex id,
+  // 1 where relaxation and DCM work; vertices created during the step (ids beyond the vector)
+  // are active, they come from active edges. Null: every vertex.
+  const std::vector<char>* active = nullptr;
+
+  bool is_active(VertexHandle v) const {
+    return !active || static_cast<std::size_t>(v.idx()) >= active->size() || (*active)[v.idx()];
+  }
+  // An edge is worked on when both endpoints are active, so no operation reaches past the
+  // focus' one-ring.
+  bool is_active(EdgeHandle e) const {
+    if (!active) return true;
+    const auto h = mesh.halfedge_handle(e, 0);
+    return is_active(mesh.from_vertex_handle(h)) && is_active(mesh.to_vertex_handle(h));
+  }
 
   const LinkPoint& link_of(VertexHandle v) const { return mesh.property(link, v); }
   // The unit normal of D under a link point (the face normal of its D triangle).

@@ -4,9 +4,11 @@
 
 #include <chrono>
 #include <sstream>
+#include <string>
 
 #include "core/dcm.h"
 #include "core/errors.h"
+#include "core/region_param.h"
 #include "core/relaxation.h"
 #include "core/sizing_field.h"
 
@@ -112,32 +114,158 @@ void Remesher::init_identity_coverage() {
 
 void Remesher::init_coverage_from_link() {
   // For a given M0, measure every triangle in a local parameterization around its corners.
-  for (auto f : mesh_.faces()) {
-    std::vector<VertexHandle> corners(f.vertices().begin(), f.vertices().end());
-    std::vector<LinkPoint> points;
-    Vec3 center(0, 0, 0);
-    for (auto v : corners) {
-      points.push_back(mesh_.property(link_, v));
-      center += mesh_.point(v) / 3.0;
+  for (auto f : mesh_.faces()) measure_face_coverage(f);
+}
+
+void Remesher::measure_face_coverage(FaceHandle f) {
+  std::vector<LinkPoint> points;
+  Vec3 center(0, 0, 0);
+  for (auto v : mesh_.fv_range(f)) {
+    points.push_back(mesh_.property(link_, v));
+    center += mesh_.point(v) / 3.0;
+  }
+  auto measure_in = [&](const LocalParam& param, Coverage& c) {
+    Vec2 tri[3];
+    for (int k = 0; k < 3; ++k) {
+      auto p = param.map(domain_, points[k]);
+      if (!p) return false;
+      tri[k] = *p;
     }
+    measure_coverage(domain_, param, tri, c);
+    return true;
+  };
+  Coverage c;
+  bool measured = cache_->fixed() && measure_in(*cache_->fixed(), c);
+  if (!measured) {
     const int start[1] = {points[0].face};
     auto built = build_local_param(domain_, center, start, {}, points, params_.local_param);
-    Coverage c;
-    if (built.param) {
-      Vec2 tri[3];
-      bool mapped = true;
-      for (int k = 0; k < 3; ++k) {
-        auto p = built.param->map(domain_, mesh_.property(link_, corners[k]));
-        if (!p)
-          mapped = false;
-        else
-          tri[k] = *p;
-      }
-      if (mapped) measure_coverage(domain_, *built.param, tri, c);
-    }
-    if (c.faces.empty()) c.area = mesh_.calc_face_area(f);  // fallback: M's own area
-    coverage_->set(f, std::move(c));
+    if (built.param) measured = measure_in(*built.param, c);
   }
+  if (c.faces.empty()) c.area = mesh_.calc_face_area(f);  // fallback: M's own area
+  coverage_->set(f, std::move(c));
+}
+
+Remesher::DomainMoveReport Remesher::move_domain(std::span<const int> vertices,
+                                                 std::span<const Vec3> positions) {
+  DomainMoveReport report;
+  std::size_t moved = 0;
+  for (std::size_t i = 0; i < vertices.size() && i < positions.size(); ++i)
+    if (vertices[i] >= 0 && std::size_t(vertices[i]) < domain_.mesh().n_vertices() &&
+        domain_.point(vertices[i]) != positions[i])
+      ++moved;
+  DomainChange change;
+  change.changed_faces = domain_.move_vertices(vertices, positions);  // validates first
+  focus_on({});  // an edit always puts the steps in focus mode, even an identity edit
+  recorder_.begin();
+  if (!change.changed_faces.empty()) {
+    change.face_changed.assign(domain_.num_faces(), 0);
+    for (int f : change.changed_faces) change.face_changed[f] = 1;
+    // The link is kept: the M vertices over moved faces follow D.
+    for (auto v : mesh_.vertices()) {
+      const LinkPoint& lp = mesh_.property(link_, v);
+      if (!change.changed(lp.face)) continue;
+      mesh_.set_point(v, lift(domain_, lp));
+      change.relifted.push_back(v);
+    }
+    const std::size_t dropped_before = cache_->stats().dropped_maps;
+    dynamic_.domain_moved(change);
+    report.dropped_maps = cache_->stats().dropped_maps - dropped_before;
+    const std::vector<FaceHandle> stale = coverage_->take_stale();
+    for (auto f : stale) measure_face_coverage(f);
+    report.remeasured_faces = stale.size();
+    focus_on(change.changed_faces);
+    converged_ = false;
+  }
+  report.changes = recorder_.finish();
+  report.changes.iteration = iteration_;
+  report.changes.num_vertices = num_vertices();
+  report.changes.num_faces = num_faces();
+  report.moved_vertices = moved;
+  report.changed_faces = change.changed_faces.size();
+  spdlog::debug(
+      "D moved: {} vertices, {} faces; {} M vertices re-lifted, {} maps dropped, {} "
+      "covered areas measured again",
+      moved, report.changed_faces, report.changes.vertices_moved.size(), report.dropped_maps,
+      report.remeasured_faces);
+  return report;
+}
+
+void Remesher::focus_on(std::span<const int> d_faces) {
+  focus_faces_.resize(domain_.num_faces(), 0);
+  for (int f : d_faces) {
+    if (f < 0 || f >= domain_.num_faces())
+      throw InputError("focus: D face " + std::to_string(f) + " is out of range [0, " +
+                       std::to_string(domain_.num_faces()) + ")");
+    focus_faces_[f] = 1;
+  }
+  if (!d_faces.empty()) converged_ = false;
+  focused_ = true;
+}
+
+void Remesher::clear_focus() {
+  focused_ = false;
+  focus_faces_.clear();
+  converged_ = false;
+}
+
+void Remesher::set_focus_rings(int rings) {
+  if (rings < 0) throw InputError("focus rings must not be negative");
+  focus_rings_ = rings;
+}
+
+std::vector<char> Remesher::active_vertices() const {
+  std::vector<char> active(mesh_.n_vertices(), 0);
+  std::vector<VertexHandle> front;
+  for (auto v : mesh_.vertices())
+    if (focus_faces_[mesh_.property(link_, v).face]) {
+      active[v.idx()] = 1;
+      front.push_back(v);
+    }
+  for (int ring = 0; ring < focus_rings_ && !front.empty(); ++ring) {
+    std::vector<VertexHandle> next;
+    for (auto v : front)
+      for (auto n : mesh_.vv_range(v))
+        if (!active[n.idx()]) {
+          active[n.idx()] = 1;
+          next.push_back(n);
+        }
+    front = std::move(next);
+  }
+  return active;
+}
+
+std::vector<VertexHandle> Remesher::focus_vertices() const {
+  std::vector<VertexHandle> out;
+  if (!focused_) {
+    for (auto v : mesh_.vertices()) out.push_back(v);
+    return out;
+  }
+  const std::vector<char> active = active_vertices();
+  for (auto v : mesh_.vertices())
+    if (active[v.idx()]) out.push_back(v);
+  return out;
+}
+
+double Remesher::weight_at_identity(int d_vertex) const {
+  // relaxation.cpp's neighbour weight with M = D: the covered area of a 1-ring is D's 1-ring
+  // area, and the area ratio is 1.
+  double w = 1.0;
+  if (params_.weights == RelaxationWeights::CoveredArea) {
+    w = 0;
+    for (int f : domain_.vertex_faces(d_vertex)) w += domain_.area(f);
+  }
+  const LinkPoint lp = link_of_domain_vertex(domain_, d_vertex);
+  if (params_.density) w *= params_.density(lp);
+  if (params_.sizing) {
+    const double s = band_scale(params_, domain_, lp);
+    w /= s * s;
+  }
+  return w;
+}
+
+void Remesher::use_region_parameterization(std::span<const int> d_faces) {
+  cache_->set_fixed(
+      build_region_param(domain_, d_faces, [this](int v) { return weight_at_identity(v); }));
 }
 
 RemeshContext Remesher::context() {
@@ -174,6 +302,11 @@ ChangeSet Remesher::step() {
   recorder_.begin();
   cache_->reset_stats();
   RemeshContext ctx = context();
+  std::vector<char> active;
+  if (focused_) {
+    active = active_vertices();
+    ctx.active = &active;
+  }
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   split_long_edges(ctx);

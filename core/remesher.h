@@ -1,10 +1,12 @@
 #pragma once
 // The dynamic remesher (thesis Chapter 3): M floats on the fixed domain D through the link, is
 // relaxed in local parameterizations and adapted by DCM, one iteration per step(). Everything a
-// session needs between iterations is held here, so targets may change between steps.
+// session needs between iterations is held here, so targets may change between steps, and so may
+// D's vertex positions (modeling with changing connectivity, thesis 4.4.5: move_domain).
 #include <atomic>
 #include <functional>
 #include <memory>
+#include <span>
 
 #include "core/change_set.h"
 #include "core/coverage.h"
@@ -77,6 +79,44 @@ class Remesher {
   // A compact copy of M with no deleted elements and no engine properties, for output.
   Mesh result() const;
 
+  // --- Modeling with changing connectivity (thesis 4.4.5) ---
+  struct DomainMoveReport {
+    ChangeSet changes;                 // the re-lifted M vertices, as vertices_moved
+    std::size_t moved_vertices = 0;    // D vertices whose position changed
+    std::size_t changed_faces = 0;     // D faces with a moved corner
+    std::size_t dropped_maps = 0;      // cached local maps that held a moved face
+    std::size_t remeasured_faces = 0;  // M faces whose covered area was measured again
+  };
+  // Approach 1: an edit of D's vertex positions, in place (D's connectivity stays). M keeps its
+  // link, so the M vertices over moved faces are re-lifted; D's normals, areas and extent are
+  // refreshed (Domain::move_vertices); the Hub clients drop what they derived from the old
+  // geometry (DomainChange: local maps holding a moved face, covered areas over one, which are
+  // measured again here). The moved faces join the focus, so the following steps relax and adapt
+  // only the M vertices within focus_rings() rings of them: only the edited region does real
+  // work. A position equal to the current one is no move, so an identity edit changes nothing.
+  // Throws InputError (nothing changed) for a bad index, a repeated index or a non-finite
+  // position.
+  DomainMoveReport move_domain(std::span<const int> vertices, std::span<const Vec3> positions);
+
+  // The focus of the steps: M vertices whose link face is a focus face of D, and focus_rings()
+  // rings of neighbours around them. focus_on adds D faces and turns focusing on (an empty focus
+  // means steps do nothing); clear_focus turns it off: steps work on all of M again.
+  void focus_on(std::span<const int> d_faces);
+  void clear_focus();
+  bool focused() const { return focused_; }
+  int focus_rings() const { return focus_rings_; }
+  void set_focus_rings(int rings);  // >= 0; default 2 (the moved faces' M vertices change shape
+                                    // up to two rings out: their faces, and those faces' angles)
+  // The M vertices the next step would work on (all live vertices when not focused).
+  std::vector<VertexHandle> focus_vertices() const;
+
+  // Approach 2: one parameterization of the modeling region (D faces forming a disk), made now
+  // on D's current geometry and kept when D moves, installed as the fixed map of the
+  // parameterization cache (region_param.h). Vertices whose ring lies in it relax there; with M
+  // still equal to D it is the relaxation's equilibrium, so M does not move until D does.
+  // Throws InputError when the faces are no disk or their map folds.
+  void use_region_parameterization(std::span<const int> d_faces);
+
  private:
   struct Private {};
   // The common part of both public constructors: D, a compact copy of M, validated parameters.
@@ -84,6 +124,12 @@ class Remesher {
   void register_clients();
   void init_identity_coverage();
   void init_coverage_from_link();
+  // Measures C(Delta) of M face f: in the fixed map when it holds the corners, otherwise in a
+  // local parameterization around them.
+  void measure_face_coverage(FaceHandle f);
+  std::vector<char> active_vertices() const;
+  // The relaxation weight of a D vertex as a neighbour while M = D (region_param.h).
+  double weight_at_identity(int d_vertex) const;
   RemeshContext context();
 
   Domain domain_;
@@ -102,6 +148,9 @@ class Remesher {
   ChangeRecorder recorder_;
   int iteration_ = 0;
   bool converged_ = false;
+  bool focused_ = false;
+  int focus_rings_ = 2;
+  std::vector<char> focus_faces_;  // per D face
 };
 
 // A compact copy of any mesh (live elements only, renumbered in order, points only).

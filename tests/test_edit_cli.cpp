@@ -59,6 +59,27 @@ TEST_F(EditCli, RemeshesAfterTheEdit) {
   EXPECT_GT(load_mesh(path("out.off")).mesh.n_faces(), 0u);
 }
 
+TEST_F(EditCli, RemeshApproachesAndNone) {
+  for (const char* approach : {"approach1", "approach2"}) {
+    const auto [code, out] = test::run_cli(args("roi.txt", "handle.json", kLift) + " --remesh " +
+                                           approach + " --remesh-iterations 3");
+    ASSERT_EQ(code, 0) << out;
+    EXPECT_NE(out.find(std::string("\"approach\": \"") + approach + "\""), std::string::npos)
+        << out;
+    EXPECT_NE(out.find("\"fold_overs\": 0"), std::string::npos) << out;
+    EXPECT_NE(out.find("\"relifted_vertices\""), std::string::npos) << out;
+  }
+  auto [code, out] = test::run_cli(args("roi.txt", "handle.json", kLift) + " --remesh none");
+  ASSERT_EQ(code, 0) << out;
+  EXPECT_EQ(out.find("\"remesh\""), std::string::npos) << out;
+  std::tie(code, out) = test::run_cli(args("roi.txt", "handle.json", kLift) +
+                                      " --remesh none --remesh-target-edge-rel 1");
+  EXPECT_EQ(code, 2) << out;
+  EXPECT_NE(out.find("--remesh-target-edge-rel"), std::string::npos) << out;
+  std::tie(code, out) = test::run_cli(args("roi.txt", "handle.json", kLift) + " --remesh both");
+  EXPECT_EQ(code, 2) << out;
+}
+
 TEST_F(EditCli, BadInputNamesTheFileAndLine) {
   std::ofstream(path("bad.txt")) << "60\n61\nsixty-two\n";
   auto [code, out] = test::run_cli(args("bad.txt", "handle.json", kLift));

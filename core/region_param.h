@@ -1,0 +1,30 @@
+#pragma once
+// The parameterization of a modeling region (thesis 4.4.5, approach 2). Instead of the small
+// local maps of approach 1, the region where the user edits gets one map, made before the edits
+// and kept while D moves: D's boundary of the region is projected to a 2D polygon (its fitting
+// plane), and the interior D vertices are placed with the same relaxation operator that then
+// remeshes M, i.e. at the fixed point p_i = sum_j w_j p_j / sum_j w_j of the weighted umbrella
+// over D's neighbours, solved directly (sparse LU) instead of by iterating. With M = D the
+// relaxation therefore finds every vertex at its equilibrium: M does not move until an edit
+// changes D's areas (the weights) or lengths (DCM).
+//
+// Where the thesis is silent: when the projected polygon is far from convex the map can fold;
+// then the boundary goes on a circle by chord length (always one-to-one for positive weights,
+// Tutte), as the local maps do.
+#include <functional>
+#include <span>
+
+#include "core/domain.h"
+#include "core/local_param.h"
+
+namespace dynremesh {
+
+// The relaxation weight of D vertex j as a neighbour while M = D (1 for the default weights).
+using VertexWeight = std::function<double(int d_vertex)>;
+
+// Throws InputError for a face out of range or listed twice, faces that are no topological disk,
+// or a map that folds even with the circle boundary.
+LocalParamPtr build_region_param(const Domain& d, std::span<const int> faces,
+                                 const VertexWeight& weight);
+
+}  // namespace dynremesh
