@@ -68,8 +68,8 @@ void hierarchy_build(const std::string& dir) {
   const Timer t;
   MultiresEdit edit(bunny, region);
   std::printf(
-      "1. hierarchy build, whole bunny (%zu vertices, %d levels): %.2f s wall, %.2f s CPU "
-      "(target < 3 s: %s)\n",
+      "1. hierarchy build, whole bunny (%zu vertices, %d levels): %.2f s wall, %.2f s CPU over "
+      "all threads (target < 3 s wall: %s)\n",
       bunny.n_vertices(), edit.num_levels(), t.wall_s(), t.cpu_s(),
       t.wall_s() < 3 ? "met" : "NOT met");
 }
@@ -139,10 +139,10 @@ void igea_updates(const std::string& dir, int n) {
       "build %.2f s):\n"
       "   multi-band edit alone: %.1f updates/s wall, %.1f per CPU s (target >= 20: %s)\n"
       "   edit + approach 1 (move D + 1 step): %.1f updates/s wall, %.1f per CPU s; after the "
-      "drag min angle %.1f deg, %zu fold-overs\n",
+      "drag min angle %.1f deg (the edited mesh itself: %.1f deg), %zu fold-overs\n",
       igea.n_vertices(), n, build_s, n / alone_wall, n / alone_cpu,
       n / alone_cpu >= 20 ? "met" : "NOT met", n / with_wall, n / with_cpu, q.result.min_angle,
-      q.fold_overs);
+      q.original.min_angle, q.fold_overs);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <future>
 #include <random>
 #include <string>
 
@@ -43,7 +44,6 @@ MultiresEdit::MultiresEdit(const Mesh& mesh, EditRegion region, MultiresOptions 
     throw InputError("--levels must be between 2 and 32 (got " + std::to_string(options.levels) +
                      ")");
   if (!(options.ratio > 1)) throw InputError("the level ratio must be greater than 1");
-  base_ = std::make_unique<FairingSystem>(mesh, free_, options.base);
   std::vector<char> mark(mesh.n_vertices(), 0);
   for (int v : region_.roi)
     for (int f : topology_.vertex_faces(v))
@@ -62,22 +62,35 @@ void MultiresEdit::build_levels(const MultiresOptions& options) {
   const std::vector<int> order = deterministic_order(free_);
   stats_.free_vertices = nf;
   levels_.assign(options.levels, original);
-  base_->solve(levels_[0]);  // S_0: the fair surface with the handle where it is
   stats_.kept_per_level.assign(options.levels, 0);
   stats_.kept_per_level[m] = nf;
   FairingOptions bending = options.base;
   bending.energy = FairingEnergy::ThinPlate;
+  // The base and the intermediate levels are independent systems, and factoring them is most of
+  // the build: they run concurrently. Each task writes only its own level (or base_), so the
+  // result is the one of a sequential build.
+  std::vector<std::future<void>> tasks;
+  tasks.push_back(std::async(std::launch::async, [&] {
+    base_ = std::make_unique<FairingSystem>(mesh, free_, options.base);
+    base_->solve(levels_[0]);  // S_0: the fair surface with the handle where it is
+  }));
+  std::vector<int> copies_of_base;
   for (int i = 1; i < m; ++i) {
     const int kept = static_cast<int>(std::lround(nf / std::pow(options.ratio, m - i)));
     stats_.kept_per_level[i] = kept;
     if (kept == 0) {
-      levels_[i] = levels_[0];
+      copies_of_base.push_back(i);
       continue;
     }
-    const std::vector<int> released(order.begin() + kept, order.end());
-    if (released.empty()) continue;
-    FairingSystem(mesh, released, bending).solve(levels_[i]);
+    if (kept >= nf) continue;
+    tasks.push_back(std::async(std::launch::async, [&, i, kept] {
+      const std::vector<int> released(order.begin() + kept, order.end());
+      FairingSystem(mesh, released, bending).solve(levels_[i]);
+    }));
   }
+  for (auto& t : tasks) t.wait();
+  for (auto& t : tasks) t.get();  // rethrows the first failure, after every task has ended
+  for (int i : copies_of_base) levels_[i] = levels_[0];
   level_normals_.assign(options.levels, std::vector<Vec3>(original.size()));
   std::vector<int> all(original.size());
   for (std::size_t v = 0; v < all.size(); ++v) all[v] = static_cast<int>(v);
