@@ -40,9 +40,9 @@ double measure_coverage(const Domain& d, const LocalParam& param, const Vec2 (&t
   const double y0 = std::min({tri[0].y(), tri[1].y(), tri[2].y()});
   const double x1 = std::max({tri[0].x(), tri[1].x(), tri[2].x()});
   const double y1 = std::max({tri[0].y(), tri[1].y(), tri[2].y()});
-  for (int i = 0; i < param.num_faces(); ++i) {
-    const auto& b = param.box(i);
-    if (b[2] < x0 || x1 < b[0] || b[3] < y0 || y1 < b[1]) continue;
+  thread_local std::vector<int> near;  // the hot path: no allocation per measured triangle
+  param.faces_near({x0, y0, x1, y1}, near);
+  for (int i : near) {
     Vec2 t[3];
     param.triangle(i, t);
     const double a = overlap_area(t, tri);

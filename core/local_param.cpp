@@ -57,13 +57,46 @@ std::optional<Vec2> LocalParam::map(const Domain& d, const LinkPoint& lp) const 
   return p;
 }
 
+void LocalParam::faces_near(const std::array<double, 4>& box, std::vector<int>& out) const {
+  out.clear();
+  if (cells_.empty()) {
+    for (int i = 0; i < num_faces(); ++i) {
+      const auto& b = boxes_[i];
+      if (!(b[2] < box[0] || box[2] < b[0] || b[3] < box[1] || box[3] < b[1])) out.push_back(i);
+    }
+    return;
+  }
+  auto cell = [&](double x, double x0, int n) {
+    return std::clamp(static_cast<int>(std::floor((x - x0) / grid_cell_)), 0, n - 1);
+  };
+  const int i0 = cell(box[0], grid_x0_, grid_nx_), i1 = cell(box[2], grid_x0_, grid_nx_);
+  const int j0 = cell(box[1], grid_y0_, grid_ny_), j1 = cell(box[3], grid_y0_, grid_ny_);
+  for (int j = j0; j <= j1; ++j)
+    for (int i = i0; i <= i1; ++i)
+      for (int f : cells_[j * grid_nx_ + i]) {
+        const auto& b = boxes_[f];
+        if (!(b[2] < box[0] || box[2] < b[0] || b[3] < box[1] || box[3] < b[1])) out.push_back(f);
+      }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+}
+
 std::optional<LinkPoint> LocalParam::locate(const Domain& d, const Vec2& p) const {
   // Pick the triangle in which p is "most inside" (largest minimum barycentric coordinate): robust
-  // for points on shared edges and vertices.
+  // for points on shared edges and vertices. A face containing p (within the tolerance) has p in
+  // its box grown by the tolerance's reach, so faces_near finds every candidate, in the order of
+  // a full scan.
+  std::vector<int> candidates;
+  if (!cells_.empty()) {
+    const double e = 1e-9 * grid_cell_;
+    faces_near({p[0] - e, p[1] - e, p[0] + e, p[1] + e}, candidates);
+  }
   int best = -1;
   double best_min = -kInsideTol;
   Eigen::Vector3d best_b = Eigen::Vector3d::Zero();
-  for (int i = 0; i < num_faces(); ++i) {
+  const int n = cells_.empty() ? num_faces() : static_cast<int>(candidates.size());
+  for (int k = 0; k < n; ++k) {
+    const int i = cells_.empty() ? k : candidates[k];
     Vec2 t[3];
     triangle(i, t);
     if (orient2d(t[0], t[1], t[2]) <= 0) continue;
@@ -238,7 +271,7 @@ class LocalParamBuilder {
     }
   }
 
-  // Per-face boxes: coverage measurement tests every local face against each moved triangle.
+  // Per-face boxes: coverage measurement tests the local faces against each moved triangle.
   static void compute_boxes(LocalParam& p) {
     p.boxes_.resize(p.faces_.size());
     for (int i = 0; i < p.num_faces(); ++i) {
@@ -248,7 +281,38 @@ class LocalParamBuilder {
           std::min({t[0].x(), t[1].x(), t[2].x()}), std::min({t[0].y(), t[1].y(), t[2].y()}),
           std::max({t[0].x(), t[1].x(), t[2].x()}), std::max({t[0].y(), t[1].y(), t[2].y()})};
     }
+    if (p.num_faces() >= kGridFaces) build_grid(p);
   }
+
+  // About two faces per cell; face boxes grown slightly so that a point on a cell's border finds
+  // the faces of both sides.
+  static void build_grid(LocalParam& p) {
+    std::array<double, 4> all = p.boxes_[0];
+    for (const auto& b : p.boxes_)
+      all = {std::min(all[0], b[0]), std::min(all[1], b[1]), std::max(all[2], b[2]),
+             std::max(all[3], b[3])};
+    const double w = all[2] - all[0], h = all[3] - all[1];
+    if (!(w > 0 && h > 0)) return;
+    p.grid_cell_ = std::sqrt(2.0 * w * h / p.num_faces());
+    p.grid_nx_ = std::max(1, static_cast<int>(std::ceil(w / p.grid_cell_)));
+    p.grid_ny_ = std::max(1, static_cast<int>(std::ceil(h / p.grid_cell_)));
+    p.grid_x0_ = all[0];
+    p.grid_y0_ = all[1];
+    p.cells_.assign(static_cast<std::size_t>(p.grid_nx_) * p.grid_ny_, {});
+    const double e = 1e-6 * p.grid_cell_;
+    auto cell = [&](double x, double x0, int n) {
+      return std::clamp(static_cast<int>(std::floor((x - x0) / p.grid_cell_)), 0, n - 1);
+    };
+    for (int f = 0; f < p.num_faces(); ++f) {
+      const auto& b = p.boxes_[f];
+      for (int j = cell(b[1] - e, p.grid_y0_, p.grid_ny_);
+           j <= cell(b[3] + e, p.grid_y0_, p.grid_ny_); ++j)
+        for (int i = cell(b[0] - e, p.grid_x0_, p.grid_nx_);
+             i <= cell(b[2] + e, p.grid_x0_, p.grid_nx_); ++i)
+          p.cells_[j * p.grid_nx_ + i].push_back(f);
+    }
+  }
+  static constexpr int kGridFaces = 256;
 
   // A parameterization is usable when no triangle folds over (all keep counter-clockwise order).
   bool is_valid(const LocalParam& p) const {

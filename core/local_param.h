@@ -34,6 +34,10 @@ class LocalParam {
   // The parameter-plane bounding box of local face i (min x, min y, max x, max y).
   const std::array<double, 4>& box(int i) const { return boxes_[i]; }
 
+  // The local faces whose parameter box overlaps the box (min x, min y, max x, max y), ascending.
+  // Large maps (a modeling region's, approach 2) answer from a uniform grid; small ones list all.
+  void faces_near(const std::array<double, 4>& box, std::vector<int>& out) const;
+
   // Phi of a link point; nullopt when the point is outside the local domain. A point on an edge
   // or vertex of D maps through any local triangle that shares that edge or vertex.
   std::optional<Vec2> map(const Domain& d, const LinkPoint& lp) const;
@@ -48,6 +52,11 @@ class LocalParam {
   std::vector<int> vertices_;                      // D vertex indices, sorted
   std::vector<Vec2> uv_;                           // parallel to vertices_
   std::vector<std::array<double, 4>> boxes_;       // parallel to faces_, filled once mapped
+  // A uniform grid of face boxes for large maps (empty cells_: none): cell (i, j) at
+  // grid_x0_ + i grid_cell_, grid_y0_ + j grid_cell_ lists the faces overlapping it.
+  double grid_x0_ = 0, grid_y0_ = 0, grid_cell_ = 0;
+  int grid_nx_ = 0, grid_ny_ = 0;
+  std::vector<std::vector<int>> cells_;
 };
 
 using LocalParamPtr = std::shared_ptr<const LocalParam>;
