@@ -7,6 +7,7 @@
 // it, so caching costs one pointer per vertex and a split vertex inherits its parent's map.
 #include <array>
 #include <boost/container/small_vector.hpp>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
@@ -20,7 +21,7 @@ namespace dynremesh {
 
 class LocalParam {
  public:
-  enum class Kind { Projection, ShapePreserving, Circle };
+  enum class Kind { Projection, ShapePreserving, Circle, Region };
 
   Kind kind() const { return kind_; }
   const std::vector<int>& faces() const { return faces_; }  // D faces, sorted
@@ -33,6 +34,10 @@ class LocalParam {
   int domain_face(int i) const { return faces_[i]; }
   // The parameter-plane bounding box of local face i (min x, min y, max x, max y).
   const std::array<double, 4>& box(int i) const { return boxes_[i]; }
+
+  // The local faces whose parameter box overlaps the box (min x, min y, max x, max y), ascending.
+  // Large maps (a modeling region's, approach 2) answer from a uniform grid; small ones list all.
+  void faces_near(const std::array<double, 4>& box, std::vector<int>& out) const;
 
   // Phi of a link point; nullopt when the point is outside the local domain. A point on an edge
   // or vertex of D maps through any local triangle that shares that edge or vertex.
@@ -48,6 +53,11 @@ class LocalParam {
   std::vector<int> vertices_;                      // D vertex indices, sorted
   std::vector<Vec2> uv_;                           // parallel to vertices_
   std::vector<std::array<double, 4>> boxes_;       // parallel to faces_, filled once mapped
+  // A uniform grid of face boxes for large maps (empty cells_: none): cell (i, j) at
+  // grid_x0_ + i grid_cell_, grid_y0_ + j grid_cell_ lists the faces overlapping it.
+  double grid_x0_ = 0, grid_y0_ = 0, grid_cell_ = 0;
+  int grid_nx_ = 0, grid_ny_ = 0;
+  std::vector<std::vector<int>> cells_;
 };
 
 using LocalParamPtr = std::shared_ptr<const LocalParam>;
@@ -80,6 +90,16 @@ struct LocalParamResult {
 LocalParamResult build_local_param(const Domain& d, const Vec3& center, std::span<const int> start,
                                    std::span<const int> required, std::span<const LinkPoint> points,
                                    const LocalParamOptions& opt);
+
+// A map of the given D faces (a topological disk) with 2D positions chosen by the caller (the
+// region parameterization of thesis 4.4.5, approach 2). `place` gets the sorted D vertices of the
+// faces, each face's corners as indices into them, and the boundary loop (indices,
+// counter-clockwise), and fills uv (one per vertex); it returns false when it cannot.
+// Status NotDisk when the faces are no disk, Folded when `place` fails or a triangle folds.
+using UvPlacer = std::function<bool(const std::vector<int>& vertices,
+                                    const std::vector<std::array<int, 3>>& corners,
+                                    const std::vector<int>& loop, std::vector<Vec2>& uv)>;
+LocalParamResult build_param_with(const Domain& d, std::vector<int> faces, const UvPlacer& place);
 
 // The faces of D that contain a link point: one face inside, two on an edge, the 1-ring on a
 // vertex (D_L^v in the thesis, Fig. 3.1).
