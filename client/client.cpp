@@ -107,6 +107,38 @@ v1::EditResponse RemeshClient::step(std::uint32_t count) {
   return call("Step", &v1::Remesh::Stub::Step, r);
 }
 
+v1::EditResponse RemeshClient::edit_skeleton(const v1::SkeletonElements& add,
+                                             const v1::SkeletonElements& remove) {
+  v1::EditSkeletonRequest r;
+  *r.mutable_session() = ref_;
+  r.set_seq(++seq_);
+  *r.mutable_add() = add;
+  *r.mutable_remove() = remove;
+  return call("EditSkeleton", &v1::Remesh::Stub::EditSkeleton, r);
+}
+
+v1::EditResponse RemeshClient::set_region(const v1::Region& region) {
+  v1::SetRegionRequest r;
+  *r.mutable_session() = ref_;
+  r.set_seq(++seq_);
+  *r.mutable_region() = region;
+  return call("SetRegion", &v1::Remesh::Stub::SetRegion, r);
+}
+
+v1::EditResponse RemeshClient::transform_handle(const std::vector<std::uint32_t>& roi,
+                                                const std::vector<std::uint32_t>& handle,
+                                                const std::vector<double>& transform,
+                                                v1::FairingEnergy energy) {
+  v1::TransformHandleRequest r;
+  *r.mutable_session() = ref_;
+  r.set_seq(++seq_);
+  r.mutable_roi()->Add(roi.begin(), roi.end());
+  r.mutable_handle()->Add(handle.begin(), handle.end());
+  r.mutable_transform()->Add(transform.begin(), transform.end());
+  r.set_energy(energy);
+  return call("TransformHandle", &v1::Remesh::Stub::TransformHandle, r);
+}
+
 #define DYNREMESH_PLAIN_EDIT(fn, Rpc)             \
   v1::EditResponse RemeshClient::fn() {           \
     v1::EditRequest r;                            \

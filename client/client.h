@@ -6,6 +6,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "client/replica.h"
 #include "dynremesh/v1/remesh.grpc.pb.h"
@@ -58,6 +59,16 @@ class RemeshClient {
   v1::EditResponse resume();
   v1::EditResponse cancel();
   v1::EditResponse close();
+  // EditSkeleton: `remove` first, then `add` (D vertex indices).
+  v1::EditResponse edit_skeleton(const v1::SkeletonElements& add,
+                                 const v1::SkeletonElements& remove);
+  // SetRegion; a Region without a shape lifts the restriction.
+  v1::EditResponse set_region(const v1::Region& region);
+  // TransformHandle: `transform` is 16 values, row-major.
+  v1::EditResponse transform_handle(const std::vector<std::uint32_t>& roi,
+                                    const std::vector<std::uint32_t>& handle,
+                                    const std::vector<double>& transform,
+                                    v1::FairingEnergy energy = v1::FAIRING_ENERGY_THIN_PLATE);
   v1::SnapshotResponse snapshot(v1::SnapshotFormat format);
   std::uint64_t last_seq() const { return seq_; }
   void set_next_seq(std::uint64_t next) { seq_ = next - 1; }

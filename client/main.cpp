@@ -11,7 +11,9 @@
 #include <sstream>
 
 #include "client/client.h"
+#include "client/edit_options.h"
 #include "client/loadtest.h"
+#include "client/session_options.h"
 #include "core/errors.h"
 #include "core/io.h"
 #include "core/sample_part.h"
@@ -27,14 +29,6 @@ std::string read_file(const std::string& path) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
-}
-
-std::string lower_ext(const std::string& path) {
-  const auto dot = path.rfind('.');
-  if (dot == std::string::npos) return "";
-  std::string e = path.substr(dot + 1);
-  for (auto& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return e == "drc" ? "draco" : e;
 }
 
 std::string g_tls_ca_file;  // --tls-ca: TLS with these CA certificates; empty: plaintext
@@ -58,6 +52,7 @@ void print_frame(const v1::Frame& f, std::size_t bytes) {
       f.quality().percent_valence_6(), bytes, f.patch().faces_draco().size(),
       f.patch().face_id_deltas_size(), f.patch().moved_draco().size(), f.patch().num_moved(),
       v1::SessionState_Name(f.state()).c_str() + std::strlen("SESSION_STATE_"));
+  if (!f.message().empty()) std::printf("  note: %s\n", f.message().c_str());
   std::fflush(stdout);
 }
 
@@ -66,31 +61,12 @@ bool terminal(v1::SessionState s) {
          s == v1::SESSION_STATE_FAILED || s == v1::SESSION_STATE_CLOSED;
 }
 
-// The parameters of a session or job: the upload's format and name, the iteration cap and exactly
-// one of the two target forms (checked by the caller).
-v1::SessionParams session_params(const std::string& in, std::uint32_t iterations,
-                                 const std::optional<double>& target_edge,
-                                 const std::optional<double>& target_edge_rel) {
-  v1::SessionParams params;
-  params.set_format(lower_ext(in));
-  params.set_name(in);
-  params.set_iterations(iterations);
-  if (target_edge)
-    params.mutable_targets()->set_target_edge(*target_edge);
-  else
-    params.mutable_targets()->set_target_edge_rel(*target_edge_rel);
-  return params;
-}
-
 int run_remesh(const std::string& server, const std::string& in, const std::string& out,
-               std::optional<double> target_edge, std::optional<double> target_edge_rel,
-               std::uint32_t iterations, bool quiet) {
-  if (target_edge.has_value() == target_edge_rel.has_value())
-    throw InputError("give exactly one of --target-edge L or --target-edge-rel F");
+               const RemeshFlags& flags, bool quiet) {
   const std::string out_format = format_from_path(out);
   if (out_format != "obj" && out_format != "off" && out_format != "ply")
     throw InputError(out + ": output format must be .obj, .off or .ply");
-  const v1::SessionParams params = session_params(in, iterations, target_edge, target_edge_rel);
+  const v1::SessionParams params = session_params(in, flags);
 
   RemeshClient client(channel(server));
   const auto t0 = std::chrono::steady_clock::now();
@@ -133,10 +109,7 @@ int run_remesh(const std::string& server, const std::string& in, const std::stri
 
 // Batch: SubmitJob, follow WatchJob, GetResult.
 int run_job(const std::string& server, const std::string& in, const std::string& out,
-            std::optional<double> target_edge, std::optional<double> target_edge_rel,
-            std::uint32_t iterations, bool quiet) {
-  if (target_edge.has_value() == target_edge_rel.has_value())
-    throw InputError("give exactly one of --target-edge L or --target-edge-rel F");
+            const RemeshFlags& flags, bool quiet) {
   const std::string out_format = format_from_path(out);
   v1::SnapshotFormat format = v1::SNAPSHOT_FORMAT_OBJ;
   if (out_format == "ply")
@@ -145,7 +118,7 @@ int run_job(const std::string& server, const std::string& in, const std::string&
     format = v1::SNAPSHOT_FORMAT_DRACO;
   else if (out_format != "obj")
     throw InputError(out + ": output format must be .obj, .ply or .drc");
-  const v1::SessionParams params = session_params(in, iterations, target_edge, target_edge_rel);
+  const v1::SessionParams params = session_params(in, flags);
   RemeshClient client(channel(server));
   const auto job = client.submit_job(read_file(in), params);
   if (!quiet) std::printf("job %s token %s\n", job.session_id().c_str(), job.token().c_str());
@@ -193,16 +166,19 @@ struct EditArgs {
   std::optional<double> target_edge, target_edge_rel;
   std::optional<std::uint32_t> step;
   bool pause = false, resume = false, cancel = false;
+  StructuralEditFlags structural;
 };
 
 int run_edit(const std::string& server, const std::string& session, const std::string& token,
              const EditArgs& a) {
   const int chosen = a.target_edge.has_value() + a.target_edge_rel.has_value() +
-                     a.step.has_value() + a.pause + a.resume + a.cancel;
+                     a.step.has_value() + a.pause + a.resume + a.cancel + a.structural.skeleton() +
+                     a.structural.region() + a.structural.handle_edit();
   if (chosen != 1)
     throw InputError(
         "give exactly one of --target-edge, --target-edge-rel, --step, --pause, --resume, "
-        "--cancel");
+        "--cancel, the skeleton flags (--add-bone ...), the region flags (--region-ball ...) or "
+        "the handle flags (--roi --handle --transform)");
   RemeshClient client(channel(server));
   client.use(session, token);
   client.set_next_seq(a.seq);
@@ -216,6 +192,8 @@ int run_edit(const std::string& server, const std::string& session, const std::s
     r = client.set_targets(t);
   } else if (a.step) {
     r = client.step(*a.step);
+  } else if (a.structural.skeleton() || a.structural.region() || a.structural.handle_edit()) {
+    r = send_structural_edit(client, a.structural);
   } else if (a.pause) {
     r = client.pause();
   } else if (a.resume) {
@@ -239,7 +217,7 @@ int run_loadtest_command(LoadtestOptions o, const std::string& mesh) {
     o.mesh_name = "bracket.off";
   } else {
     o.mesh_bytes = read_file(mesh);
-    o.mesh_format = lower_ext(mesh);
+    o.mesh_format = format_of(mesh);
     o.mesh_name = mesh;
   }
   std::printf("loadtest: %d sessions on %s for %.1f s, an edit every %.2f s per session\n",
@@ -264,22 +242,13 @@ int main(int argc, char** argv) {
 
   auto* remesh = app.add_subcommand("remesh", "Upload IN, remesh it on the server, save OUT");
   std::string in, out;
-  std::optional<double> target_edge, target_edge_rel;
-  std::uint32_t iterations = 10;
+  RemeshFlags flags;
   bool quiet = false;
   remesh->add_option("--server", server, "Server address host:port");
   remesh->add_option("--tls-ca", g_tls_ca_file, "CA certificates (PEM) for TLS");
   remesh->add_option("input", in, "Input mesh (obj, off, ply, stl, drc)")->required();
   remesh->add_option("output", out, "Output mesh (obj, off, ply)")->required();
-  remesh->add_option("--target-edge", target_edge, "Target edge length L")
-      ->check(CLI::PositiveNumber);
-  remesh
-      ->add_option("--target-edge-rel", target_edge_rel,
-                   "Target edge length as a multiple of the input's mean edge length")
-      ->check(CLI::PositiveNumber);
-  remesh->add_option("--iterations", iterations, "Iterations to run")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
+  add_remesh_flags(remesh, flags);
   remesh->add_flag("--quiet", quiet, "Print nothing but errors");
 
   auto* job = app.add_subcommand("job", "Batch: submit IN as a job, wait, save the result OUT");
@@ -287,13 +256,7 @@ int main(int argc, char** argv) {
   job->add_option("--tls-ca", g_tls_ca_file, "CA certificates (PEM) for TLS");
   job->add_option("input", in, "Input mesh (obj, off, ply, stl, drc)")->required();
   job->add_option("output", out, "Output mesh (obj, ply, drc)")->required();
-  job->add_option("--target-edge", target_edge, "Target edge length L")->check(CLI::PositiveNumber);
-  job->add_option("--target-edge-rel", target_edge_rel,
-                  "Target edge length as a multiple of the input's mean edge length")
-      ->check(CLI::PositiveNumber);
-  job->add_option("--iterations", iterations, "Iteration cap")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
+  add_remesh_flags(job, flags);
   job->add_flag("--quiet", quiet, "Print nothing but errors");
 
   auto* health = app.add_subcommand("health", "grpc.health.v1 check; exit 0 when SERVING");
@@ -329,6 +292,7 @@ int main(int argc, char** argv) {
   edit->add_flag("--pause", edit_args.pause, "Pause");
   edit->add_flag("--resume", edit_args.resume, "Resume (run to the cap or convergence)");
   edit->add_flag("--cancel", edit_args.cancel, "Cancel");
+  add_structural_edit_flags(edit, edit_args.structural);
 
   auto* loadtest = app.add_subcommand("loadtest", "N concurrent edited sessions; prints figures");
   LoadtestOptions lt;
@@ -364,16 +328,14 @@ int main(int argc, char** argv) {
       lt.tls_ca_pem = tls_ca_pem();
       return run_loadtest_command(lt, lt_mesh);
     }
-    if (remesh->parsed())
-      return run_remesh(server, in, out, target_edge, target_edge_rel, iterations, quiet);
+    if (remesh->parsed()) return run_remesh(server, in, out, flags, quiet);
     if (health->parsed()) {
       const auto status = check_health(channel(server), health_service);
       std::printf("%s\n",
                   grpc::health::v1::HealthCheckResponse::ServingStatus_Name(status).c_str());
       return status == grpc::health::v1::HealthCheckResponse::SERVING ? 0 : 1;
     }
-    if (job->parsed())
-      return run_job(server, in, out, target_edge, target_edge_rel, iterations, quiet);
+    if (job->parsed()) return run_job(server, in, out, flags, quiet);
     return run_watch(server, session, token, watch_out);
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);

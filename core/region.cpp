@@ -21,8 +21,14 @@ void RegionSpec::validate(const Domain& d) const {
 }
 
 RegionGuard::RegionGuard(const Mesh& m, const Domain& d, LinkProperty link, const RegionSpec& spec)
-    : m_(m), link_(link), spec_(spec) {
+    : m_(m), link_(link) {
+  set_spec(d, spec);
+}
+
+void RegionGuard::set_spec(const Domain& d, const RegionSpec& spec) {
   spec.validate(d);
+  spec_ = spec;
+  face_in_.clear();
   if (!spec.faces.empty()) {
     face_in_.assign(d.num_faces(), 0);
     for (int f : spec.faces) face_in_[f] = 1;
@@ -30,6 +36,7 @@ RegionGuard::RegionGuard(const Mesh& m, const Domain& d, LinkProperty link, cons
 }
 
 bool RegionGuard::contains(const LinkPoint& lp, const Vec3& p) const {
+  if (spec_.empty()) return true;
   if (spec_.center) return (p - *spec_.center).norm() <= spec_.radius;
   return face_in_[lp.face] != 0;
 }
@@ -39,6 +46,7 @@ bool RegionGuard::inside(VertexHandle v) const {
 }
 
 bool RegionGuard::is_free(VertexHandle v) const {
+  if (spec_.empty()) return true;
   if (!inside(v)) return false;
   for (auto n : m_.vv_range(v))
     if (!inside(n)) return false;

@@ -30,7 +30,13 @@ struct RegionSpec {
 
 class RegionGuard : public InfoBase {
  public:
+  // An empty spec vetoes nothing (the whole of D is the region).
   RegionGuard(const Mesh& m, const Domain& d, LinkProperty link, const RegionSpec& spec);
+
+  // Replaces the region between steps (the service's SetRegion); validated first, nothing changes
+  // on an InputError. Empty: vetoes nothing.
+  void set_spec(const Domain& d, const RegionSpec& spec);
+  const RegionSpec& spec() const { return spec_; }
 
   bool inside(VertexHandle v) const;
   bool is_free(VertexHandle v) const;

@@ -94,11 +94,10 @@ void Remesher::register_clients() {
   // (LinkUpkeep records nothing in pre). Otherwise order does not matter.
   hub_.register_callee(&link_upkeep_);
   hub_.register_callee(skeleton_.get());
-  // The region's vetoes, like the skeleton's, come before any client that records state.
-  if (!params_.region.empty()) {
-    region_ = std::make_unique<RegionGuard>(mesh_, domain_, link_, params_.region);
-    hub_.register_callee(region_.get());
-  }
+  // The region's vetoes, like the skeleton's, come before any client that records state. It is
+  // registered even without a region so that set_region() can add one later in this place.
+  region_ = std::make_unique<RegionGuard>(mesh_, domain_, link_, params_.region);
+  hub_.register_callee(region_.get());
   hub_.register_callee(valence_.get());
   hub_.register_callee(coverage_.get());
   hub_.register_callee(cache_.get());
@@ -161,6 +160,12 @@ void Remesher::edit_skeleton(const SkeletonSpec& add, const SkeletonSpec& remove
   for (int v : add.corners) domain_skeleton_->set_user_corner(v, true);
   params_.skeleton = domain_skeleton_->feature_spec();
   skeleton_->classify_from_link();
+  converged_ = false;
+}
+
+void Remesher::set_region(const RegionSpec& region) {
+  region_->set_spec(domain_, region);
+  params_.region = region;
   converged_ = false;
 }
 

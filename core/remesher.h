@@ -52,6 +52,9 @@ class Remesher {
   bool converged() const { return converged_; }
   int iteration() const { return iteration_; }
   void set_targets(const EdgeTargets& targets);  // validated; takes effect at the next step
+  // Replaces the region (thesis 4.1) between steps; empty: all of D. Throws InputError (from
+  // RegionSpec::validate) and changes nothing for a bad region.
+  void set_region(const RegionSpec& region);
   const RemeshParams& params() const { return params_; }
 
   const Domain& domain() const { return domain_; }
@@ -95,7 +98,7 @@ class Remesher {
   LinkUpkeep link_upkeep_;
   std::unique_ptr<DomainSkeleton> domain_skeleton_;
   std::unique_ptr<Skeleton> skeleton_;
-  std::unique_ptr<RegionGuard> region_;  // with params.region only
+  std::unique_ptr<RegionGuard> region_;  // always there; vetoes nothing when empty
   std::unique_ptr<ValenceStore> valence_;
   std::unique_ptr<CoverageStore> coverage_;
   std::unique_ptr<LocalParamCache> cache_;

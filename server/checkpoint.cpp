@@ -106,6 +106,43 @@ class Reader {
   std::size_t pos_ = 0;
 };
 
+template <class T>
+void write_ints(Writer& w, const std::vector<T>& v) {
+  w.pod<std::uint64_t>(v.size());
+  for (const auto& x : v) w.pod<std::int32_t>(static_cast<std::int32_t>(x));
+}
+
+void write_v2(Writer& w, const CheckpointData& c) {
+  w.pod<std::uint64_t>(c.skeleton.bone_edges.size());
+  for (const auto& [a, b] : c.skeleton.bone_edges) {
+    w.pod<std::int32_t>(a);
+    w.pod<std::int32_t>(b);
+  }
+  write_ints(w, c.skeleton.corners);
+  w.pod<std::uint64_t>(c.sizing.size());
+  for (double x : c.sizing) w.pod(x);
+  write_ints(w, c.region.faces);
+  w.pod<std::uint8_t>(c.region.center.has_value());
+  w.vec3(c.region.center.value_or(Vec3(0, 0, 0)));
+  w.pod(c.region.radius);
+  w.pod<std::uint8_t>(c.snap_pending);
+  w.pod<std::uint64_t>(c.pending_edits.size());
+  for (const auto& e : c.pending_edits) {
+    w.pod(e.seq);
+    w.pod(e.kind);
+    w.str(e.request);
+  }
+  w.pod<std::uint8_t>(c.handle.has_value());
+  if (c.handle) {
+    write_ints(w, c.handle->roi);
+    write_ints(w, c.handle->handle);
+    w.pod(c.handle->energy);
+    w.pod(c.handle->weights);
+    w.pod<std::uint64_t>(c.handle->rest.size());
+    for (const auto& p : c.handle->rest) w.vec3(p);
+  }
+}
+
 void write_payload(Writer& w, const CheckpointData& c) {
   w.str(c.session_id);
   w.str(c.token);
@@ -145,6 +182,7 @@ void write_payload(Writer& w, const CheckpointData& c) {
     w.pod<std::int32_t>(lp.face);
     w.vec3(lp.bary);
   }
+  write_v2(w, c);
 }
 
 void check_faces(const std::vector<std::array<std::int32_t, 3>>& faces, std::size_t vertices,
@@ -156,7 +194,48 @@ void check_faces(const std::vector<std::array<std::int32_t, 3>>& faces, std::siz
                               " has vertex index " + std::to_string(v) + " out of range");
 }
 
-void read_payload(Reader& r, CheckpointData& c) {
+std::vector<std::int32_t> read_ints(Reader& r, const char* what) {
+  std::vector<std::int32_t> v(r.count(4, what));
+  for (auto& x : v) x = r.pod<std::int32_t>(what);
+  return v;
+}
+
+void read_v2(Reader& r, CheckpointData& c) {
+  c.skeleton.bone_edges.resize(r.count(8, "skeleton bone edges"));
+  for (auto& [a, b] : c.skeleton.bone_edges) {
+    a = r.pod<std::int32_t>("skeleton bone edge");
+    b = r.pod<std::int32_t>("skeleton bone edge");
+  }
+  const auto corners = read_ints(r, "skeleton corners");
+  c.skeleton.corners.assign(corners.begin(), corners.end());
+  c.sizing.resize(r.count(8, "sizing"));
+  for (double& x : c.sizing) x = r.finite("sizing value");
+  const auto faces = read_ints(r, "region faces");
+  c.region.faces.assign(faces.begin(), faces.end());
+  const bool ball = r.pod<std::uint8_t>("region") != 0;
+  const Vec3 centre = r.vec3("region centre");
+  if (ball) c.region.center = centre;
+  c.region.radius = r.finite("region radius");
+  c.snap_pending = r.pod<std::uint8_t>("snap pending") != 0;
+  c.pending_edits.resize(r.count(20, "pending edits"));
+  for (auto& e : c.pending_edits) {
+    e.seq = r.pod<std::uint64_t>("pending edit seq");
+    e.kind = r.pod<std::uint32_t>("pending edit kind");
+    e.request = r.str("pending edit");
+  }
+  if (r.pod<std::uint8_t>("handle") != 0) {
+    CheckpointHandle h;
+    h.roi = read_ints(r, "handle roi");
+    h.handle = read_ints(r, "handle vertices");
+    h.energy = r.pod<std::int32_t>("handle energy");
+    h.weights = r.pod<std::int32_t>("handle weights");
+    h.rest.resize(r.count(24, "handle rest pose"));
+    for (auto& p : h.rest) p = r.vec3("handle rest pose");
+    c.handle = std::move(h);
+  }
+}
+
+void read_payload(Reader& r, CheckpointData& c, std::uint32_t version) {
   c.session_id = r.str("session id");
   c.token = r.str("token");
   c.state = r.pod<std::uint32_t>("state");
@@ -196,7 +275,34 @@ void read_payload(Reader& r, CheckpointData& c) {
     lp.face = r.pod<std::int32_t>("link face");
     lp.bary = r.vec3("link barycentrics");
   }
+  if (version >= 2) read_v2(r, c);
   if (!r.done()) throw CheckpointError("trailing bytes after the payload");
+}
+
+// The version 2 fields: indices in range, sizes matching D. (The skeleton's edges and the region
+// are validated again when the engine is built; the pending requests when they are applied.)
+void validate_v2(const CheckpointData& c) {
+  const auto nv = static_cast<std::int64_t>(c.domain_points.size());
+  const auto nf = static_cast<std::int64_t>(c.domain_faces.size());
+  auto vertex_ok = [&](std::int64_t v) { return v >= 0 && v < nv; };
+  for (const auto& [a, b] : c.skeleton.bone_edges)
+    if (!vertex_ok(a) || !vertex_ok(b)) throw CheckpointError("skeleton vertex out of range");
+  for (int v : c.skeleton.corners)
+    if (!vertex_ok(v)) throw CheckpointError("skeleton corner out of range");
+  if (!c.sizing.empty() && c.sizing.size() != c.domain_points.size())
+    throw CheckpointError("the sizing field does not have one value per D vertex");
+  for (int f : c.region.faces)
+    if (f < 0 || f >= nf) throw CheckpointError("region face out of range");
+  for (const auto& e : c.pending_edits)
+    if (e.kind < 1 || e.kind > 3) throw CheckpointError("bad pending edit kind");
+  if (c.handle) {
+    for (int v : c.handle->roi)
+      if (!vertex_ok(v)) throw CheckpointError("handle roi vertex out of range");
+    for (int v : c.handle->handle)
+      if (!vertex_ok(v)) throw CheckpointError("handle vertex out of range");
+    if (c.handle->rest.size() != c.handle->roi.size())
+      throw CheckpointError("the handle's rest pose does not match its roi");
+  }
 }
 
 // Semantic checks: everything the restore relies on is in range.
@@ -216,6 +322,7 @@ void validate(const CheckpointData& c) {
     if (c.link[i].face < 0 || static_cast<std::size_t>(c.link[i].face) >= c.domain_faces.size())
       throw CheckpointError("link point " + std::to_string(i) + " names D face " +
                             std::to_string(c.link[i].face) + " out of range");
+  validate_v2(c);
 }
 
 }  // namespace
@@ -241,9 +348,9 @@ CheckpointData decode_checkpoint(std::string_view bytes) {
     throw CheckpointError("not a dynremesh checkpoint (bad magic)");
   Reader head(bytes.substr(sizeof kMagic, kHeaderBytes - sizeof kMagic));
   const auto version = head.pod<std::uint32_t>("version");
-  if (version != kCheckpointVersion)
+  if (version < 1 || version > kCheckpointVersion)
     throw CheckpointError("unsupported version " + std::to_string(version) +
-                          " (this server reads " + std::to_string(kCheckpointVersion) + ")");
+                          " (this server reads 1 to " + std::to_string(kCheckpointVersion) + ")");
   const auto size = head.pod<std::uint64_t>("size");
   const auto hash = head.pod<std::uint64_t>("hash");
   const std::string_view body = bytes.substr(kHeaderBytes);
@@ -253,7 +360,7 @@ CheckpointData decode_checkpoint(std::string_view bytes) {
   if (fnv1a(body) != hash) throw CheckpointError("checksum mismatch (corrupt payload)");
   CheckpointData c;
   Reader r(body);
-  read_payload(r, c);
+  read_payload(r, c, version);
   validate(c);
   return c;
 }

@@ -3,10 +3,12 @@
 // link (a D face and barycentrics per M vertex), the engine parameters, the iteration, the edit
 // sequence numbers, the session's state, id and token.
 //
-// File format (version 1, little-endian, one file per session named <session id>.ckpt):
+// File format (version 2, little-endian, one file per session named <session id>.ckpt):
 //   "DRMCKPT1" (8 bytes) | u32 version | u64 payload bytes | u64 FNV-1a hash of the payload |
 //   payload (the fields of CheckpointData in declaration order; strings and arrays are a u64
-//   count followed by the elements).
+//   count followed by the elements). Version 1 files (without the fields marked "version 2")
+//   are still read: they restore with only D's boundary as the skeleton and no sizing or region,
+//   which is what every version 1 session had.
 // Files are written to a temporary name, flushed and renamed, so a reader sees either the old or
 // the new checkpoint, never half of one. read_checkpoint() checks the magic, the version, the
 // sizes (before anything is allocated), the hash and every index, and throws CheckpointError.
@@ -29,7 +31,22 @@ class CheckpointError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-inline constexpr std::uint32_t kCheckpointVersion = 1;
+inline constexpr std::uint32_t kCheckpointVersion = 2;
+
+// An accepted structural edit the engine had not applied yet (server/session.h PendingEdit).
+struct CheckpointEdit {
+  std::uint64_t seq = 0;
+  std::uint32_t kind = 0;
+  std::string request;
+};
+
+// The rest pose of the cached handle edit (server/session.h HandleCache): only the roi's
+// positions are kept, the other vertices have not moved since.
+struct CheckpointHandle {
+  std::vector<std::int32_t> roi, handle;
+  std::int32_t energy = 0, weights = 0;
+  std::vector<Vec3> rest;  // per roi entry
+};
 
 struct CheckpointData {
   std::string session_id, token;
@@ -54,6 +71,15 @@ struct CheckpointData {
   // M, compact: faces as vertex indices, one link point per vertex.
   std::vector<std::array<std::int32_t, 3>> faces;
   std::vector<LinkPoint> link;
+  // Version 2: the skeleton (D's bone edges but the boundary, user corners), the sizing field
+  // (empty: none), the region, whether FEATURES_MODE_SNAP has yet to snap, the structural edits
+  // not applied yet, and the handle edit's rest pose. D above is the edited D.
+  SkeletonSpec skeleton;
+  std::vector<double> sizing;
+  RegionSpec region;
+  bool snap_pending = false;
+  std::vector<CheckpointEdit> pending_edits;
+  std::optional<CheckpointHandle> handle;
 };
 
 std::string encode_checkpoint(const CheckpointData& c);

@@ -17,8 +17,10 @@
 #include "core/remesher.h"
 #include "core/validation.h"
 #include "server/delta.h"
+#include "server/engine_params.h"
 #include "server/session.h"
 #include "server/session_checkpoint.h"
+#include "server/session_edits.h"
 #include "server/worker_pool.h"
 
 namespace dynremesh::service {
@@ -349,6 +351,33 @@ void fill_quality(v1::Frame& h, const Mesh& mesh, double target) {
 
 std::string state_name(v1::SessionState s) { return v1::SessionState_Name(s); }
 
+// The engine parameters of a new session: targets (optional with a sizing field: its median),
+// features, sizing, region. *snap: FEATURES_MODE_SNAP (the session snaps later).
+Status engine_params(const v1::SessionParams& params, const Mesh& d, double mean_edge,
+                     RemeshParams* out, bool* snap) {
+  const bool sizing = params.sizing().mode() != v1::SIZING_MODE_UNSPECIFIED;
+  const bool targets =
+      params.has_targets() && params.targets().choice_case() != v1::Targets::CHOICE_NOT_SET;
+  if (targets || !sizing)
+    if (Status st = to_edge_targets(params.targets(), mean_edge, &out->targets); !st.ok())
+      return st;
+  const double target = out->targets.target();
+  if (Status st = to_sizing(params.sizing(), d, targets ? &target : nullptr, &out->sizing);
+      !st.ok())
+    return st;
+  if (!targets) {
+    try {
+      out->targets = EdgeTargets::from_length(out->sizing->median());
+      out->targets.validate();
+    } catch (const InputError& e) {
+      return Status(StatusCode::INVALID_ARGUMENT, std::string("sizing: ") + e.what());
+    }
+  }
+  if (Status st = to_features(params.features(), d, &out->skeleton, snap); !st.ok()) return st;
+  if (Status st = to_region(params.region(), d, "region", &out->region); !st.ok()) return st;
+  return Status::OK;
+}
+
 // Publishes the first state of a new or restored session (nobody else holds it yet) and returns
 // that header.
 v1::Frame publish_first(Session& s) {
@@ -368,26 +397,57 @@ v1::Frame publish_first(Session& s) {
 }
 
 // One round of a session on the pool: apply pending edits, maybe run one iteration, publish.
-// With s.engine_m held: hands the engine the accepted edits it has not seen (new targets take
-// effect at its next step) and returns the last accepted seq, which it has now taken into account.
-std::uint64_t apply_edits(Session& s, std::string* failure, bool* targets_changed) {
+// What apply_edits did.
+struct Applied {
+  std::uint64_t seq = 0;         // the last accepted seq, now taken into account
+  bool targets_changed = false;  // new targets (take effect at the next step)
+  bool changed = false;          // anything changed (for the checkpoint)
+  bool geometry = false;         // M's positions changed (capture a new picture)
+  std::string notes;             // edits skipped, and why (for the frame's message)
+};
+
+// With s.engine_m held: hands the engine the accepted edits it has not seen, in seq order (new
+// targets take effect at its next step). A failure to set targets fails the session (*failure);
+// a structural edit that fails is skipped with a note.
+Applied apply_edits(Session& s, std::string* failure) {
+  Applied a;
   std::optional<EdgeTargets> targets;
-  std::uint64_t seq = 0;
+  std::deque<PendingEdit> edits;
   {
     std::lock_guard lock(s.m);
     targets = std::exchange(s.pending_targets, std::nullopt);
-    seq = s.seq_to_apply;
+    edits.swap(s.pending_edits);
+    a.seq = s.seq_to_apply;
   }
   if (targets) {
-    *targets_changed = true;
+    a.targets_changed = a.changed = true;
     try {
       s.engine->set_targets(*targets);
     } catch (const std::exception& e) {
       *failure = e.what();
     }
   }
-  s.engine_seq = seq;
-  return seq;
+  for (const PendingEdit& e : edits) {
+    const std::string why = apply_structural_edit(s, e, &a.geometry);
+    a.changed = true;
+    if (why.empty()) continue;
+    spdlog::warn("session {}: edit {} not applied: {}", s.id, e.seq, why);
+    if (!a.notes.empty()) a.notes += "; ";
+    a.notes += "edit " + std::to_string(e.seq) + " not applied: " + why;
+  }
+  s.engine_seq = a.seq;
+  return a;
+}
+
+// FEATURES_MODE_SNAP: once the session has run its features-off iterations, snap (with
+// s.engine_m held). Returns whether it snapped (M moved).
+bool snap_if_due(Session& s) {
+  if (!s.snap_pending || s.iteration() < kSnapAfterIterations) return false;
+  s.snap_pending = false;
+  const SnapReport r = s.engine->snap_features();
+  spdlog::info("session {}: snapped {} vertices to edges, {} to corners; {} bone edges", s.id,
+               r.snapped_to_edge, r.snapped_to_corner, r.bone_edges);
+  return true;
 }
 
 // Sets the state after a failure. Call with s.m held.
@@ -405,11 +465,16 @@ void publish_edits(std::shared_ptr<Session> s) {
   if (!elock.owns_lock()) return;
   {
     std::lock_guard lock(s->m);
-    if (s->closed || (s->seq_to_apply == s->engine_seq && !s->pending_targets)) return;
+    if (s->closed ||
+        (s->seq_to_apply == s->engine_seq && !s->pending_targets && s->pending_edits.empty()))
+      return;
+    // A handle transform solves a linear system and rebuilds the engine: it waits for the
+    // session's own round on the iteration pool (already scheduled) instead of holding up frames.
+    for (const auto& e : s->pending_edits)
+      if (e.kind == PendingEdit::Handle) return;
   }
   std::string failure;
-  bool targets_changed = false;
-  const std::uint64_t seq = apply_edits(*s, &failure, &targets_changed);
+  const Applied a = apply_edits(*s, &failure);
   const auto iteration = s->iteration();
   const EdgeTargets band = s->engine->params().targets;
   elock.unlock();
@@ -417,15 +482,20 @@ void publish_edits(std::shared_ptr<Session> s) {
     std::lock_guard lock(s->m);
     if (s->closed) return;
     if (!failure.empty()) fail_locked(*s);
-    if (targets_changed) s->dirty = true;
+    if (a.changed) s->dirty = true;
     const auto state = s->state;
     s->publish_locked([&](v1::Frame& h) {
       h.set_iteration(iteration);
-      h.set_last_applied_seq(seq);
+      h.set_last_applied_seq(a.seq);
       h.set_state(state);
       h.set_eps_min(band.eps_min);
       h.set_eps_max(band.eps_max);
-      if (!failure.empty()) h.set_message(failure);
+      // Notes stay in later frames until replaced: a subscriber that skips a version still sees
+      // them (they name their seq).
+      if (!failure.empty())
+        h.set_message(failure);
+      else if (!a.notes.empty())
+        h.set_message(a.notes);
     });
   }
   if (!failure.empty()) spdlog::warn("session {}: {}", s->id, failure);
@@ -444,8 +514,17 @@ void run_session(std::shared_ptr<Session> s, RemeshService& svc) {
     }
   }
   std::string failure;
-  bool targets_changed = false;
-  std::uint64_t seq = apply_edits(*s, &failure, &targets_changed);
+  Applied edits = apply_edits(*s, &failure);
+  // Merges a later apply_edits into `edits` (the frame reports both).
+  auto merge = [&](const Applied& later) {
+    edits.seq = later.seq;
+    edits.targets_changed |= later.targets_changed;
+    edits.changed |= later.changed;
+    edits.geometry |= later.geometry;
+    if (later.notes.empty()) return;
+    if (!edits.notes.empty()) edits.notes += "; ";
+    edits.notes += later.notes;
+  };
   bool do_step = false;
   {
     std::lock_guard lock(s->m);
@@ -454,27 +533,29 @@ void run_session(std::shared_ptr<Session> s, RemeshService& svc) {
               (s->pending_steps > 0 || s->run_to_cap) && s->iteration() < s->cap;
   }
   ChangeSet cs;
-  bool stepped = false;
+  bool stepped = false, snapped = false;
   if (do_step && failure.empty()) {
     try {
       cs = s->engine->step();
       stepped = true;
       svc.metrics().add_iteration();
+      snapped = snap_if_due(*s);
     } catch (const std::exception& e) {
       failure = std::string("iteration failed: ") + e.what();
     }
     // Edits that arrived during the step go out with this frame, not a round later.
-    if (failure.empty()) seq = apply_edits(*s, &failure, &targets_changed);
+    if (failure.empty()) merge(apply_edits(*s, &failure));
   }
   std::shared_ptr<const MeshState> mesh;
   v1::Frame fig;
-  if (stepped) {
+  if (stepped || snapped || edits.geometry) {
     mesh = std::make_shared<MeshState>(capture(s->engine->mesh(), s->quant));
     fill_quality(fig, s->engine->mesh(), s->engine->params().targets.target());
-    if (cs.num_faces > opt.max_faces)
-      failure = "max-faces: the mesh has " + std::to_string(cs.num_faces) +
+    if (fig.num_faces() > opt.max_faces)
+      failure = "max-faces: the mesh has " + std::to_string(fig.num_faces()) +
                 " faces, more than the server's --max-faces " + std::to_string(opt.max_faces);
   }
+  const std::uint64_t seq = edits.seq;
   const auto iteration = s->iteration();
   const bool converged = s->engine->converged();
   const EdgeTargets band = s->engine->params().targets;
@@ -507,11 +588,16 @@ void run_session(std::shared_ptr<Session> s, RemeshService& svc) {
           h.set_converged(converged);
           h.set_eps_min(band.eps_min);
           h.set_eps_max(band.eps_max);
-          if (!failure.empty()) h.set_message(failure);
-          if (stepped) {
+          if (!failure.empty())
+            h.set_message(failure);
+          else if (!edits.notes.empty())
+            h.set_message(edits.notes);
+          if (mesh) {
             *h.mutable_quality() = fig.quality();
             h.set_num_vertices(fig.num_vertices());
             h.set_num_faces(fig.num_faces());
+          }
+          if (stepped) {
             auto* c = h.mutable_counts();
             c->set_splits(static_cast<std::uint32_t>(cs.counts.splits));
             c->set_collapses(static_cast<std::uint32_t>(cs.counts.collapses));
@@ -521,10 +607,10 @@ void run_session(std::shared_ptr<Session> s, RemeshService& svc) {
         },
         mesh);
     again = !draining && (s->state == v1::SESSION_STATE_RUNNING || s->pending_targets.has_value() ||
-                          s->seq_to_apply != seq);
+                          !s->pending_edits.empty() || s->seq_to_apply != seq);
     s->scheduled = again;
     if (stepped) ++s->iterations_since_checkpoint;
-    if (stepped || targets_changed) s->dirty = true;
+    if (stepped || edits.changed) s->dirty = true;
     // Checkpoint every N iterations, and whenever the session comes to rest after a change.
     checkpoint =
         !draining && s->dirty && (s->iterations_since_checkpoint >= opt.checkpoint_every || !again);
@@ -877,14 +963,16 @@ Status RemeshService::create_session(const v1::SessionParams& params, std::strin
     bytes.shrink_to_fit();
     s->mean_edge = mean_edge_length(loaded.mesh);
     s->area = surface_area(loaded.mesh);
-    EdgeTargets targets;
-    if (Status st = to_edge_targets(params.targets(), s->mean_edge, &targets); !st.ok()) return st;
-    if (Status st = check_face_estimate(s->area, targets, options_.max_faces); !st.ok()) return st;
+    RemeshParams rp;
+    if (Status st = engine_params(params, loaded.mesh, s->mean_edge, &rp, &s->snap_pending);
+        !st.ok())
+      return st;
+    if (Status st = check_face_estimate(s->area, rp.targets, options_.max_faces); !st.ok())
+      return st;
     const auto& r = loaded.report;
     s->quant = wire::Quantization::for_box({r.bbox_min[0], r.bbox_min[1], r.bbox_min[2]},
                                            {r.bbox_max[0], r.bbox_max[1], r.bbox_max[2]});
-    RemeshParams rp;
-    rp.targets = targets;
+    s->topology = std::make_shared<const Mesh>(loaded.mesh);
     s->engine = std::make_unique<Remesher>(std::move(loaded.mesh), rp);
   } catch (const LimitError& e) {
     return Status(StatusCode::RESOURCE_EXHAUSTED, std::string("max-faces: ") + e.what());
@@ -963,11 +1051,41 @@ grpc::ServerWriteReactor<v1::Frame>* RemeshService::subscribe(const v1::AttachRe
   return reactor;
 }
 
+namespace {
+// A structural edit's request checked against D (indices, edges, matrix); nothing is changed.
+Status validate_structural(const Session& s, PendingEdit::Kind kind,
+                           const google::protobuf::Message& request) {
+  const Mesh& d = *s.topology;
+  switch (kind) {
+    case PendingEdit::Skeleton: {
+      const auto& r = static_cast<const v1::EditSkeletonRequest&>(request);
+      SkeletonSpec spec;
+      if (Status st = to_skeleton_spec(r.remove(), d, "remove", &spec); !st.ok()) return st;
+      return to_skeleton_spec(r.add(), d, "add", &spec);
+    }
+    case PendingEdit::Region: {
+      RegionSpec spec;
+      return to_region(static_cast<const v1::SetRegionRequest&>(request).region(), d, "region",
+                       &spec);
+    }
+    case PendingEdit::Handle: {
+      EditRegion region;
+      Eigen::Matrix4d t;
+      FairingOptions options;
+      return to_handle_edit(static_cast<const v1::TransformHandleRequest&>(request), d, &region, &t,
+                            &options);
+    }
+  }
+  return Status(StatusCode::INVALID_ARGUMENT, "unknown edit");
+}
+}  // namespace
+
 grpc::ServerUnaryReactor* RemeshService::edit(grpc::CallbackServerContext* ctx,
                                               const v1::SessionRef& ref, std::uint64_t seq,
                                               EditKind kind, std::uint32_t count,
                                               const v1::Targets* targets,
-                                              v1::EditResponse* response) {
+                                              v1::EditResponse* response,
+                                              const StructuralRequest* structural) {
   const auto arrived = Clock::now();
   auto* reactor = ctx->DefaultReactor();
   std::shared_ptr<Session> s;
@@ -995,6 +1113,14 @@ grpc::ServerUnaryReactor* RemeshService::edit(grpc::CallbackServerContext* ctx,
   }
   if (kind == EditKind::Step && count == 0)
     return fail(StatusCode::INVALID_ARGUMENT, "Step: count must be >= 1");
+  std::optional<PendingEdit> pending;
+  if (kind == EditKind::Structural) {
+    if (Status st = validate_structural(*s, structural->kind, *structural->request); !st.ok()) {
+      reactor->Finish(st);
+      return reactor;
+    }
+    pending = PendingEdit{seq, structural->kind, structural->request->SerializeAsString()};
+  }
   bool closed_now = false;
   {
     std::lock_guard lock(s->m);
@@ -1041,6 +1167,12 @@ grpc::ServerUnaryReactor* RemeshService::edit(grpc::CallbackServerContext* ctx,
                       std::string("session is ") + state_name(state));
         s->pending_targets = new_targets;
         break;
+      case EditKind::Structural:
+        if (terminal)
+          return fail(StatusCode::FAILED_PRECONDITION,
+                      std::string("session is ") + state_name(state));
+        s->pending_edits.push_back(std::move(*pending));
+        break;
       case EditKind::Close:
         s->closed = true;
         s->state = v1::SESSION_STATE_CLOSED;
@@ -1076,6 +1208,24 @@ grpc::ServerUnaryReactor* RemeshService::SetTargets(grpc::CallbackServerContext*
                                                     const v1::SetTargetsRequest* r,
                                                     v1::EditResponse* response) {
   return edit(ctx, r->session(), r->seq(), EditKind::SetTargets, 0, &r->targets(), response);
+}
+grpc::ServerUnaryReactor* RemeshService::EditSkeleton(grpc::CallbackServerContext* ctx,
+                                                      const v1::EditSkeletonRequest* r,
+                                                      v1::EditResponse* response) {
+  const StructuralRequest sr{PendingEdit::Skeleton, r};
+  return edit(ctx, r->session(), r->seq(), EditKind::Structural, 0, nullptr, response, &sr);
+}
+grpc::ServerUnaryReactor* RemeshService::SetRegion(grpc::CallbackServerContext* ctx,
+                                                   const v1::SetRegionRequest* r,
+                                                   v1::EditResponse* response) {
+  const StructuralRequest sr{PendingEdit::Region, r};
+  return edit(ctx, r->session(), r->seq(), EditKind::Structural, 0, nullptr, response, &sr);
+}
+grpc::ServerUnaryReactor* RemeshService::TransformHandle(grpc::CallbackServerContext* ctx,
+                                                         const v1::TransformHandleRequest* r,
+                                                         v1::EditResponse* response) {
+  const StructuralRequest sr{PendingEdit::Handle, r};
+  return edit(ctx, r->session(), r->seq(), EditKind::Structural, 0, nullptr, response, &sr);
 }
 grpc::ServerUnaryReactor* RemeshService::Pause(grpc::CallbackServerContext* ctx,
                                                const v1::EditRequest* r,

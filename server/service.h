@@ -16,6 +16,7 @@
 
 #include "dynremesh/v1/remesh.grpc.pb.h"
 #include "server/metrics.h"
+#include "server/session.h"
 
 namespace dynremesh {
 class Remesher;
@@ -79,6 +80,15 @@ class RemeshService final : public v1::Remesh::CallbackService {
   grpc::ServerUnaryReactor* SetTargets(grpc::CallbackServerContext* ctx,
                                        const v1::SetTargetsRequest* request,
                                        v1::EditResponse* response) override;
+  grpc::ServerUnaryReactor* EditSkeleton(grpc::CallbackServerContext* ctx,
+                                         const v1::EditSkeletonRequest* request,
+                                         v1::EditResponse* response) override;
+  grpc::ServerUnaryReactor* SetRegion(grpc::CallbackServerContext* ctx,
+                                      const v1::SetRegionRequest* request,
+                                      v1::EditResponse* response) override;
+  grpc::ServerUnaryReactor* TransformHandle(grpc::CallbackServerContext* ctx,
+                                            const v1::TransformHandleRequest* request,
+                                            v1::EditResponse* response) override;
   grpc::ServerUnaryReactor* Pause(grpc::CallbackServerContext* ctx, const v1::EditRequest* request,
                                   v1::EditResponse* response) override;
   grpc::ServerUnaryReactor* Resume(grpc::CallbackServerContext* ctx, const v1::EditRequest* request,
@@ -113,10 +123,16 @@ class RemeshService final : public v1::Remesh::CallbackService {
   Metrics& metrics() { return metrics_; }
 
  private:
-  enum class EditKind { Pause, Resume, Step, Cancel, Close, SetTargets };
+  enum class EditKind { Pause, Resume, Step, Cancel, Close, SetTargets, Structural };
+  // EditSkeleton, SetRegion, TransformHandle: validated on arrival, queued for the engine.
+  struct StructuralRequest {
+    PendingEdit::Kind kind;
+    const google::protobuf::Message* request;
+  };
   grpc::ServerUnaryReactor* edit(grpc::CallbackServerContext* ctx, const v1::SessionRef& ref,
                                  std::uint64_t seq, EditKind kind, std::uint32_t count,
-                                 const v1::Targets* targets, v1::EditResponse* response);
+                                 const v1::Targets* targets, v1::EditResponse* response,
+                                 const StructuralRequest* structural = nullptr);
   void ticker();
   void restore_checkpoints();
   void restore_checkpoint(const std::string& path);

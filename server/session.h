@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "codec/codec.h"
+#include "core/fairing.h"
 #include "core/remesher.h"
 #include "dynremesh/v1/remesh.pb.h"
 #include "server/delta.h"
@@ -29,6 +30,29 @@ struct Published {
 
 class Subscriber;
 
+// An accepted structural edit waiting for the engine (EditSkeleton, SetRegion, TransformHandle):
+// the validated request, serialized, so that a checkpoint can keep it as it is.
+struct PendingEdit {
+  enum Kind : std::uint32_t { Skeleton = 1, Region = 2, Handle = 3 };
+  std::uint64_t seq = 0;
+  Kind kind = Skeleton;
+  std::string request;  // the serialized v1 request message
+};
+
+// The factored fairing system of the last TransformHandle (thesis 4.4.1), reused while roi,
+// handle and energy stay the same. Transforms are relative to `rest`, D's positions when this
+// roi + handle were first used.
+struct HandleCache {
+  EditRegion region;
+  FairingOptions options;
+  std::vector<Vec3> rest;              // every D vertex (outside the roi: unchanged since)
+  std::unique_ptr<FreeformEdit> edit;  // built on first use (null after a restore)
+  bool same(const EditRegion& r, const FairingOptions& o) const {
+    return r.roi == region.roi && r.handle == region.handle && o.energy == options.energy &&
+           o.weights == options.weights;
+  }
+};
+
 class Session {
  public:
   std::string id, token;
@@ -36,8 +60,14 @@ class Session {
   std::uint32_t cap = 0;
   double mean_edge = 0, area = 0;
 
+  // D's connectivity (and input positions) for validating edits on gRPC threads; never changes.
+  std::shared_ptr<const Mesh> topology;
+
   std::mutex engine_m;  // held while the engine is used; taken before `m`
   std::unique_ptr<Remesher> engine;
+  // FEATURES_MODE_SNAP: snap once the session reaches kSnapAfterIterations (guarded by engine_m).
+  bool snap_pending = false;
+  std::optional<HandleCache> handle_cache;  // guarded by engine_m
   // A restored engine counts iterations from 0; the session's iteration is base + engine's.
   std::uint32_t iteration_base = 0;
   std::uint64_t engine_seq = 0;  // last edit the engine has applied (guarded by engine_m)
@@ -53,7 +83,8 @@ class Session {
   v1::EditResponse last_response;
   std::uint64_t seq_to_apply = 0;  // last accepted edit not yet seen by the engine
   std::optional<EdgeTargets> pending_targets;
-  bool scheduled = false;  // a worker task is queued or running
+  std::deque<PendingEdit> pending_edits;  // in seq order
+  bool scheduled = false;                 // a worker task is queued or running
   bool closed = false;
   std::shared_ptr<const Published> published;
   std::vector<std::weak_ptr<Subscriber>> subscribers;

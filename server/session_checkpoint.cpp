@@ -2,6 +2,8 @@
 
 #include <string>
 
+#include "core/sizing_field.h"
+
 namespace dynremesh::service {
 
 namespace {
@@ -74,6 +76,20 @@ CheckpointData checkpoint_of(Session& s) {
   c.convergence_tolerance = p.convergence_tolerance;
   c.iteration = s.iteration();
   c.applied_seq = s.engine_seq;
+  c.skeleton = e.domain_skeleton().feature_spec();
+  if (p.sizing) c.sizing = p.sizing->values();
+  c.region = p.region;
+  c.snap_pending = s.snap_pending;
+  if (s.handle_cache) {
+    const HandleCache& h = *s.handle_cache;
+    CheckpointHandle ch;
+    ch.roi.assign(h.region.roi.begin(), h.region.roi.end());
+    ch.handle.assign(h.region.handle.begin(), h.region.handle.end());
+    ch.energy = static_cast<std::int32_t>(h.options.energy);
+    ch.weights = static_cast<std::int32_t>(h.options.weights);
+    for (int v : h.region.roi) ch.rest.push_back(h.rest[v]);
+    c.handle = std::move(ch);
+  }
 
   std::lock_guard lock(s.m);
   c.session_id = s.id;
@@ -85,6 +101,8 @@ CheckpointData checkpoint_of(Session& s) {
   c.last_seq = s.last_seq;
   c.last_response = s.last_response.SerializeAsString();
   c.pending_targets = s.pending_targets;
+  for (const PendingEdit& pe : s.pending_edits)
+    c.pending_edits.push_back({pe.seq, static_cast<std::uint32_t>(pe.kind), pe.request});
   c.mean_edge = s.mean_edge;
   c.area = s.area;
   c.quant = s.quant;
@@ -101,7 +119,12 @@ std::shared_ptr<Session> session_from(const CheckpointData& c) {
   p.local_param = c.local_param;
   p.sliver_angle = c.sliver_angle;
   p.convergence_tolerance = c.convergence_tolerance;
-  s->engine = std::make_unique<Remesher>(domain_mesh(c), remesh_mesh(c), c.link, p);
+  p.skeleton = c.skeleton;
+  if (!c.sizing.empty()) p.sizing = std::make_shared<SizingField>(c.sizing);
+  p.region = c.region;
+  Mesh dm = domain_mesh(c);
+  s->topology = std::make_shared<const Mesh>(dm);
+  s->engine = std::make_unique<Remesher>(std::move(dm), remesh_mesh(c), c.link, p);
   const Domain& d = s->engine->domain();
   for (int f = 0; f < d.num_faces(); ++f) {
     const auto& k = d.corners(f);
@@ -125,6 +148,22 @@ std::shared_ptr<Session> session_from(const CheckpointData& c) {
   if (!s->last_response.ParseFromString(c.last_response))
     throw CheckpointError("the last edit response does not parse");
   s->pending_targets = c.pending_targets;
+  s->snap_pending = c.snap_pending;
+  for (const auto& e : c.pending_edits)
+    s->pending_edits.push_back({e.seq, static_cast<PendingEdit::Kind>(e.kind), e.request});
+  if (c.handle) {
+    // The rest pose: D now, with the roi back where the handle edit started; the system is
+    // factored again on the next transform.
+    HandleCache h;
+    h.region.roi.assign(c.handle->roi.begin(), c.handle->roi.end());
+    h.region.handle.assign(c.handle->handle.begin(), c.handle->handle.end());
+    h.options.energy = static_cast<FairingEnergy>(c.handle->energy);
+    h.options.weights = static_cast<FairingWeights>(c.handle->weights);
+    h.rest = c.domain_points;
+    for (std::size_t i = 0; i < h.region.roi.size(); ++i)
+      h.rest[h.region.roi[i]] = c.handle->rest[i];
+    s->handle_cache = std::move(h);
+  }
   return s;
 }
 
