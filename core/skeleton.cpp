@@ -64,6 +64,16 @@ void Skeleton::update_role(VertexHandle v) {
   role_[v.idx()] = r;
 }
 
+namespace {
+// A D corner that M's bone count alone would not make one: on a bone line (degree 2: tagged or a
+// sharp bend), or a vertex the user tagged away from any bone (degree 0, which would otherwise
+// stay free).
+bool is_tagged_corner(const DomainSkeleton& ds, int v) {
+  const int degree = ds.bone_degree(v);
+  return ds.is_corner(v) && (degree == 2 || degree == 0);
+}
+}  // namespace
+
 void Skeleton::init_identity() {
   grow();
   const Mesh& dm = d_.mesh();
@@ -74,7 +84,7 @@ void Skeleton::init_identity() {
     bone_[e.idx()] = dh.is_valid() && ds_->is_bone(dh);
   }
   for (auto v : m_.vertices()) {
-    user_corner_[v.idx()] = ds_->is_corner(v.idx()) && ds_->bone_degree(v.idx()) == 2;
+    user_corner_[v.idx()] = is_tagged_corner(*ds_, v.idx());
     update_role(v);
   }
 }
@@ -139,7 +149,7 @@ void Skeleton::classify_from_link() {
   }
   for (auto v : m_.vertices()) {
     const int dv = domain_vertex_of(d_, m_.property(link_, v));
-    user_corner_[v.idx()] = dv >= 0 && ds_->is_corner(dv) && ds_->bone_degree(dv) == 2;
+    user_corner_[v.idx()] = dv >= 0 && is_tagged_corner(*ds_, dv);
     update_role(v);
   }
 }
