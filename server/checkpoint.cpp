@@ -300,6 +300,9 @@ void validate_v2(const CheckpointData& c) {
       if (!vertex_ok(v)) throw CheckpointError("handle roi vertex out of range");
     for (int v : c.handle->handle)
       if (!vertex_ok(v)) throw CheckpointError("handle vertex out of range");
+    if (c.handle->energy < 0 || c.handle->energy > 1 || c.handle->weights < 0 ||
+        c.handle->weights > 1)
+      throw CheckpointError("bad handle fairing options");
     if (c.handle->rest.size() != c.handle->roi.size())
       throw CheckpointError("the handle's rest pose does not match its roi");
   }

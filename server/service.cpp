@@ -423,6 +423,7 @@ Applied apply_edits(Session& s, std::string* failure) {
     a.targets_changed = a.changed = true;
     try {
       s.engine->set_targets(*targets);
+      s.engine->clear_focus();  // new targets concern all of M, not only an edited spot
     } catch (const std::exception& e) {
       *failure = e.what();
     }

@@ -20,6 +20,7 @@ std::string apply_skeleton(Session& s, const std::string& bytes) {
   if (auto st = to_skeleton_spec(r.remove(), d, "remove", &remove); !st.ok())
     return st.error_message();
   s.engine->edit_skeleton(add, remove);
+  s.engine->clear_focus();  // a skeleton edit concerns all of M, not only an edited spot
   return {};
 }
 
@@ -30,6 +31,7 @@ std::string apply_region(Session& s, const std::string& bytes) {
   if (auto st = to_region(r.region(), *s.topology, "region", &spec); !st.ok())
     return st.error_message();
   s.engine->set_region(spec);
+  s.engine->clear_focus();
   return {};
 }
 
@@ -73,38 +75,47 @@ std::string apply_handle(Session& s, const std::string& bytes, bool* geometry_ch
   if (auto st = to_handle_edit(r, *s.topology, &region, &t, &options); !st.ok())
     return st.error_message();
   std::vector<Vec3> points;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto t1 = t0;
   try {
-    points = handle_system(s, region, options).deform(t);
+    const FreeformEdit& system = handle_system(s, region, options);
+    t1 = std::chrono::steady_clock::now();
+    points = system.deform(t);
   } catch (const InputError& e) {
     s.handle_cache.reset();
     return e.what();
   }
-  for (std::size_t v = 0; v < points.size(); ++v)
+  for (int v : region.roi)
     if (!inside_box(s.quant, points[v]))
       return "D vertex " + std::to_string(v) +
              " would leave the session's quantization box (the input's bounding box grown by 5 %)";
-  move_domain(s, points);
+  // Only the roi moves (the rest is held by the fairing).
+  std::vector<Vec3> moved;
+  moved.reserve(region.roi.size());
+  for (int v : region.roi) moved.push_back(points[v]);
+  const auto t2 = std::chrono::steady_clock::now();
+  move_domain(s, region.roi, moved);
+  auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+  spdlog::debug(
+      "session {}: handle edit, {} roi vertices: system {:.2f} ms, solve {:.2f} ms, D moved and M "
+      "re-lifted {:.2f} ms",
+      s.id, region.roi.size(), ms(t0, t1), ms(t1, t2), ms(t2, std::chrono::steady_clock::now()));
   *geometry_changed = true;
   return {};
 }
 
 }  // namespace
 
-// Approach 1 of thesis 4.4.5 with what the engine offers today: a new Remesher on the moved D,
-// starting from the current M and its link. D's connectivity (and each face's corner order) is
-// kept, so every link point stays valid and M follows D exactly; the engine's caches and the
-// coverage are rebuilt, and M is renumbered compactly (stable ids change where M had deleted
-// elements, which subscribers receive as a larger delta, still exact).
-void move_domain(Session& s, const std::vector<Vec3>& points) {
-  Mesh d = s.engine->domain().mesh();
-  for (auto v : d.vertices()) d.set_point(v, points[v.idx()]);
-  const Mesh& m = s.engine->mesh();
-  std::vector<LinkPoint> link;
-  link.reserve(m.n_vertices());
-  for (auto v : m.vertices()) link.push_back(s.engine->link(v));
-  auto next = std::make_unique<Remesher>(std::move(d), compact_copy(m), link, s.engine->params());
-  s.iteration_base += static_cast<std::uint32_t>(s.engine->iteration());
-  s.engine = std::move(next);
+// Approach 1 of thesis 4.4.5, incremental: D's vertices move in place (Remesher::move_domain),
+// M keeps its link and so follows D, and the engine's caches drop only what the moved faces
+// invalidate. The engine then focuses its steps on the moved faces; a session still remeshing
+// (not converged) goes on over all of M, a converged one re-adapts only around the edit.
+void move_domain(Session& s, const std::vector<int>& vertices, const std::vector<Vec3>& points) {
+  const bool was_converged = s.engine->converged();
+  const auto report = s.engine->move_domain(vertices, points);
+  if (!was_converged) s.engine->clear_focus();
+  spdlog::debug("session {}: D moved: {} vertices, {} faces; {} M vertices re-lifted", s.id,
+                report.moved_vertices, report.changed_faces, report.changes.vertices_moved.size());
 }
 
 std::string apply_structural_edit(Session& s, const PendingEdit& e, bool* geometry_changed) {

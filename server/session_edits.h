@@ -14,8 +14,8 @@ namespace dynremesh::service {
 // Sets *geometry_changed when M's positions changed (a new picture must be captured).
 std::string apply_structural_edit(Session& s, const PendingEdit& e, bool* geometry_changed);
 
-// Moves D's vertices to `points` (one per D vertex, same connectivity) and lets M follow through
-// its link (thesis 4.4.5, approach 1).
-void move_domain(Session& s, const std::vector<Vec3>& points);
+// Moves D's `vertices` to `points` (same connectivity) and lets M follow through its link
+// (thesis 4.4.5, approach 1). Throws InputError (nothing changed) for a bad position.
+void move_domain(Session& s, const std::vector<int>& vertices, const std::vector<Vec3>& points);
 
 }  // namespace dynremesh::service

@@ -19,6 +19,7 @@
 #include "core/io.h"
 #include "core/sample_part.h"
 #include "core/sizing_field.h"
+#include "server/checkpoint.h"
 #include "tests/service_fixture.h"
 
 namespace dynremesh {
@@ -410,6 +411,63 @@ TEST_F(EditServer, ClientCommandTakesTheNewFlags) {
   probe.set_next_seq(4);
   EXPECT_EQ(probe.step(1).seq(), 4u);  // seq 4 was the last accepted one
   fs::remove_all(dir);
+}
+
+// The version 2 fields round-trip; a version 1 file (no such fields) still reads.
+TEST(CheckpointFormatV2, RoundTripsTheEditStateAndReadsVersion1) {
+  service::CheckpointData c;
+  c.session_id = "00ff";
+  c.token = "secret";
+  c.state = 1;
+  c.targets = EdgeTargets::from_length(0.5);
+  c.domain_points = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)};
+  c.domain_faces = {{0, 1, 2}};
+  c.faces = {{0, 1, 2}};
+  c.link = {LinkPoint{0, Vec3(1, 0, 0)}, LinkPoint{0, Vec3(0, 1, 0)}, LinkPoint{0, Vec3(0, 0, 1)}};
+  const std::string v1_like = service::encode_checkpoint(c);  // v2 with empty v2 fields
+  c.skeleton.bone_edges = {{0, 1}};
+  c.skeleton.corners = {2};
+  c.sizing = {0.5, 0.6, 0.7};
+  c.region.center = Vec3(0.1, 0.2, 0.3);
+  c.region.radius = 2;
+  c.snap_pending = true;
+  c.pending_edits = {{7, 3, std::string("\x01\x02", 2)}};
+  c.handle = service::CheckpointHandle{{0, 1}, {1}, 1, 0, {Vec3(0, 0, 0), Vec3(1, 0, 0)}};
+  const service::CheckpointData d = service::decode_checkpoint(service::encode_checkpoint(c));
+  EXPECT_EQ(d.skeleton.bone_edges, c.skeleton.bone_edges);
+  EXPECT_EQ(d.skeleton.corners, c.skeleton.corners);
+  EXPECT_EQ(d.sizing, c.sizing);
+  ASSERT_TRUE(d.region.center.has_value());
+  EXPECT_EQ(*d.region.center, *c.region.center);
+  EXPECT_TRUE(d.snap_pending);
+  ASSERT_EQ(d.pending_edits.size(), 1u);
+  EXPECT_EQ(d.pending_edits[0].request, c.pending_edits[0].request);
+  ASSERT_TRUE(d.handle.has_value());
+  EXPECT_EQ(d.handle->rest[1], Vec3(1, 0, 0));
+  service::CheckpointData bad = c;
+  bad.sizing.pop_back();
+  EXPECT_THROW(service::decode_checkpoint(service::encode_checkpoint(bad)),
+               service::CheckpointError);
+
+  // Version 1: the same payload without the v2 trailer (75 bytes when its fields are empty),
+  // with the header's version, size and FNV-1a hash of version 1.
+  constexpr std::size_t kHeader = 28, kTrailer = 75;
+  const std::string body = v1_like.substr(kHeader, v1_like.size() - kHeader - kTrailer);
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char ch : body) h = (h ^ ch) * 1099511628211ull;
+  std::string v1 = v1_like.substr(0, 8);
+  const std::uint32_t version = 1;
+  const std::uint64_t size = body.size();
+  v1.append(reinterpret_cast<const char*>(&version), 4);
+  v1.append(reinterpret_cast<const char*>(&size), 8);
+  v1.append(reinterpret_cast<const char*>(&h), 8);
+  v1 += body;
+  const service::CheckpointData old = service::decode_checkpoint(v1);
+  EXPECT_EQ(old.session_id, "00ff");
+  EXPECT_TRUE(old.skeleton.bone_edges.empty());
+  EXPECT_TRUE(old.sizing.empty());
+  EXPECT_TRUE(old.region.empty());
+  EXPECT_FALSE(old.handle.has_value());
 }
 
 // Checkpoints keep the edited D, the skeleton, the sizing field, the region and the handle's
