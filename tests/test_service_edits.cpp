@@ -170,6 +170,33 @@ TEST_F(EditServer, SessionParamsReachTheEngine) {
   EXPECT_EQ(server->service().num_sessions(), 3u);
 }
 
+TEST_F(EditServer, SnapSessionsSnapAfterTheirFeaturesOffIterations) {
+  v1::SessionParams p;
+  p.set_format("obj");
+  p.set_iterations(5);
+  p.mutable_targets()->set_target_edge_rel(1.5);
+  p.mutable_features()->set_mode(v1::FEATURES_MODE_SNAP);
+  RemeshClient c = make_client();
+  std::ifstream in(DYNREMESH_MESH_DIR "/fandisk.obj", std::ios::binary);
+  std::ostringstream fandisk;
+  fandisk << in.rdbuf();
+  const auto created = c.create_session(fandisk.str(), p);
+  auto stream = c.attach(kStreamDeadline);
+  Replica r;
+  auto bones = [&] {
+    std::size_t n = 0;
+    server->service().inspect(created.session_id(), [&](const Remesher& rm) {
+      n = rm.domain_skeleton().num_bone_edges();
+    });
+    return n;
+  };
+  wait_seq(*stream, r, c.step(2).seq());
+  EXPECT_EQ(bones(), 0u);  // features off so far (closed: no boundary)
+  wait_seq(*stream, r, c.step(1).seq());
+  EXPECT_GT(bones(), 50u);  // snapped after iteration 3: fandisk's ridges seed D's skeleton
+  expect_matches_server(r, created.session_id());
+}
+
 TEST_F(EditServer, EditsAreReflectedWithTheirSeqAndTheReplicaFollows) {
   RemeshClient c = make_client();
   const auto created = c.create_session(bytes, params_rel(1.3, 50));
