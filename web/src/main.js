@@ -92,7 +92,7 @@ function enableSessionControls(on) {
 
 function resetStats() {
   for (const p of Object.values(plots)) p.clear();
-  for (const id of ["faces", "vertices", "frameRate", "bytesPerFrame", "band"]) show(id, "–");
+  for (const id of ["faces", "vertices", "frameRate", "bytesPerFrame", "band", "workerTime"]) show(id, "–");
   show("frames", "0");
   show("iteration", "–");
   show("seqInfo", "");
@@ -155,6 +155,7 @@ async function start() {
       frames: 0,
       frameTimes: [],
       bytes: [],
+      timings: [],
       abort: new AbortController(),
     };
     view.reset();
@@ -220,7 +221,11 @@ function onFrame(s, frame) {
 // frame's counts).
 function onApplied(s, m) {
   s.frames += 1;
-  s.timing = { applyMs: m.applyMs, drawMs: m.drawMs };
+  s.timing = { applyMs: m.applyMs, bufferMs: m.bufferMs, uploadBytes: m.uploadBytes, slots: m.slots, full: m.full };
+  s.timings.push(s.timing);
+  if (s.timings.length > 20) s.timings.shift();
+  const mean = (k) => s.timings.reduce((a, t) => a + t[k], 0) / s.timings.length;
+  show("workerTime", `apply ${mean("applyMs").toFixed(1)} ms, buffer ${mean("bufferMs").toFixed(1)} ms, upload ${(mean("uploadBytes") / 1024).toFixed(0)} kB`);
   show("frames", String(s.frames));
   show("faces", String(m.numFaces));
   show("vertices", String(m.numVertices));
@@ -348,6 +353,7 @@ setInterval(() => {
   lastCount = view.renderCount;
   lastTime = now;
   show("renderRate", rate.toFixed(0));
+  show("drawTime", view.drawMs === null ? "(redraw every frame to measure)" : `${view.drawMs.toFixed(1)} ms`);
   show("lag", `${maxLag.toFixed(0)} ms`);
   window.dynremesh.renderRate = rate;
   window.dynremesh.lagHistory.push(maxLag);
@@ -359,11 +365,14 @@ window.dynremesh = {
   ready: false,
   renderRate: 0,
   lagHistory: [],
-  session: () => current && { ...current.ref, cap: current.cap, frames: current.frames, state: current.state, timing: current.timing },
+  session: () => current && { ...current.ref, cap: current.cap, frames: current.frames, state: current.state, timing: current.timing, timings: current.timings },
+  drawMs: () => view.drawMs,
   renderer: () => view.renderer,
   // The replica as OBJ text with its grid: {text, halfStep, quant}.
   replicaObj: () => view.request("obj"),
   renderCount: () => view.renderCount,
+  // Wrong slots of the incrementally updated triangle buffer against the replica (0 = right).
+  verifyView: () => view.request("verifyView"),
 };
 
 legend();

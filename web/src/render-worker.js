@@ -30,8 +30,9 @@ function applyFrame(bytes) {
     generation,
     numFaces: replica.numFaces,
     numVertices: replica.numVertices,
-    applyMs: t1 - t0,
-    drawMs: performance.now() - t1,
+    applyMs: t1 - t0, // protobuf + Draco decoding and the replica
+    bufferMs: performance.now() - t1, // rewriting the view's buffer (the upload happens at the draw)
+    ...view.lastUpdate,
   });
 }
 
@@ -39,7 +40,7 @@ const handlers = {
   async init(m) {
     await initDraco();
     view = new MeshView(m.canvas, m.width, m.height);
-    setInterval(() => postMessage({ type: "renders", count: view.renderCount }), 500);
+    setInterval(() => postMessage({ type: "renders", count: view.renderCount, drawMs: view.takeDrawMs() }), 500);
     postMessage({ type: "ready", renderer: view.rendererInfo() });
   },
   resize: (m) => view.resize(m.width, m.height),
@@ -56,6 +57,9 @@ const handlers = {
     view.setWireframe(m.wire);
     view.continuous = m.continuous;
     if (m.colour !== view.colourMode) view.setColourMode(m.colour);
+  },
+  verifyView(m) {
+    postMessage({ type: "reply", id: m.id, value: replica && view.replica === replica ? view.verify(replica) : -1 });
   },
   obj(m) {
     postMessage({

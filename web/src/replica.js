@@ -40,6 +40,13 @@ export class Replica {
     this.numFaces = 0;
     this.quant = { origin: [0, 0, 0], range: 1, bits: 16 };
     this.lastFrame = null;
+    this.changes = Replica.noChanges(true);
+  }
+
+  // What the last applied frame changed, for the view's incremental update: face ids written
+  // (new, or corners changed), face ids removed, vertex ids whose grid position was set.
+  static noChanges(keyframe) {
+    return { keyframe, faces: [], removedFaces: [], vertices: [] };
   }
 
   hasVertex(id) {
@@ -94,6 +101,7 @@ export class Replica {
     this.q[3 * id] = this.quantize(x, 0); // exact: the point is on the grid
     this.q[3 * id + 1] = this.quantize(y, 1);
     this.q[3 * id + 2] = this.quantize(z, 2);
+    this.changes.vertices.push(id);
   }
 
   apply(frame) {
@@ -105,6 +113,8 @@ export class Replica {
       this.quant = { origin: [q.originX, q.originY, q.originZ], range: q.range, bits: q.bits };
     } else if (!this.started) {
       throw new ReplicaError("the first frame is not a keyframe");
+    } else {
+      this.changes = Replica.noChanges(false);
     }
     const p = frame.patch;
     if (p) {
@@ -126,6 +136,7 @@ export class Replica {
       if (!this.hasFace(f)) throw new ReplicaError(`removed face ${f} is unknown`);
       this.faces[3 * f] = NONE;
       --this.numFaces;
+      this.changes.removedFaces.push(f);
     }
   }
 
@@ -182,6 +193,7 @@ export class Replica {
       this.faces[3 * next] = tris[t];
       this.faces[3 * next + 1] = tris[t + 1];
       this.faces[3 * next + 2] = tris[t + 2];
+      this.changes.faces.push(next);
     }
   }
 
@@ -198,6 +210,7 @@ export class Replica {
         if (v < 0 || v > maxQ) throw new ReplicaError(`moved vertex ${id} leaves the box`);
         this.q[3 * id + k] = v;
       }
+      this.changes.vertices.push(id);
     }
   }
 

@@ -2,7 +2,8 @@
 // the orbit camera (kept here, where the pointer events are; its matrices go to the worker) and
 // the messages to and from the worker.
 //   to the worker:   init, resize, camera, reset, frame {bytes}, mode, obj {id}, glb {id, drc}
-//   from the worker: ready, applied {numFaces, numVertices, applyMs, drawMs}, error, renders, reply
+//   from the worker: ready, applied {numFaces, numVertices, applyMs, bufferMs, full, slots,
+//                    ranges, uploadBytes}, error, renders {count, drawMs}, reply
 import * as THREE from "three";
 import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
 
@@ -14,6 +15,7 @@ export class Viewport {
     this.controls.addEventListener("change", () => this.sendCamera());
     this.worker = new Worker(new URL("./render-worker.js", import.meta.url), { type: "module" });
     this.renderCount = 0;
+    this.drawMs = null; // mean render + finish time, measured while redrawing every frame
     this.renderer = "";
     this.pending = new Map();
     this.nextId = 1;
@@ -50,7 +52,10 @@ export class Viewport {
       this.onError(`The page could not apply frame ${m.frameNumber}: ${m.message}`);
     }
     else if (m.type === "error") this.onError(m.message);
-    else if (m.type === "renders") this.renderCount = m.count;
+    else if (m.type === "renders") {
+      this.renderCount = m.count;
+      if (m.drawMs !== null) this.drawMs = m.drawMs;
+    }
     else if (m.type === "reply") {
       const p = this.pending.get(m.id);
       this.pending.delete(m.id);

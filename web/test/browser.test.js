@@ -33,7 +33,11 @@ let context, page;
 let failures = 0;
 const results = [];
 
+// ONLY=regex runs just the matching checks (when developing; later checks expect earlier ones).
+const only = process.env.ONLY ? new RegExp(process.env.ONLY, "i") : null;
+
 async function check(name, fn) {
+  if (only && !only.test(name)) return;
   const t0 = Date.now();
   try {
     await fn();
@@ -137,6 +141,26 @@ async function main() {
     await shot("00-upload-error");
   });
 
+  await check("a limit hit mid-upload (max-upload-bytes) is shown next to the upload; the page keeps working", async () => {
+    // scripts/test-web starts the server with DYNREMESH_MAX_UPLOAD_BYTES=8 MiB: this 12 MB file
+    // is refused after the first 8 MiB have streamed through the gateway.
+    const limit = Number(process.env.MAX_UPLOAD_BYTES ?? 8 << 20);
+    const big = Buffer.alloc(limit + (4 << 20), "# padding line of a too large OFF file\n");
+    Buffer.from("OFF\n").copy(big);
+    await page.setInputFiles("#file", { name: "huge.off", mimeType: "text/plain", buffer: big });
+    await page.click("#start");
+    const msg = await waitFor("an upload error", async () => (await text("uploadError")).trim(), 120000);
+    assert.match(msg, /server limit/i, msg);
+    assert.match(msg, /max-upload-bytes/, msg);
+    assert.doesNotMatch(msg, /network error/i, msg);
+    assert.equal(await page.$eval("#start", (e) => e.disabled), false, "Start is usable again");
+    await shot("00-upload-limit");
+    // The same page then opens a session normally.
+    await startWith(join(meshDir, "kitten.off"), { rel: 1, cap: 3 });
+    await waitFor("kitten frames", async () => (await num("frames")) >= 2, 60000);
+    assert.equal((await text("uploadError")).trim(), "", "the old error is cleared");
+  });
+
   const fandisk = join(meshDir, "fandisk.obj");
   await check("upload fandisk.obj: progress reaches 100 %, frames arrive", async () => {
     await startWith(fandisk, { rel: 1, cap: 400 });
@@ -163,6 +187,8 @@ async function main() {
     const err = comparePositions(server, replica);
     assert.deepEqual(canonicalFaces(replica), canonicalFaces(server), "replica connectivity equals the server's");
     assert.ok(err <= halfStep + ulps, `max position error ${err} > half a grid step ${halfStep} + ${ulps}`);
+    // The drawn triangles, kept up to date slot by slot, are the replica's faces.
+    assert.equal(await page.evaluate(() => window.dynremesh.verifyView()), 0, "wrong slots in the view's buffer");
     console.log(`     ${shown} faces; max |replica - server| = ${err.toExponential(2)} (half step ${halfStep.toExponential(2)})`);
   });
 
@@ -323,7 +349,8 @@ async function main() {
       `${await num("faces")} faces, bytes/frame ${await text("bytesPerFrame")}, longest page stall ${lag.toFixed(0)} ms`);
     await shot("06-bunny-streaming");
     await page.uncheck("#continuous");
-    await page.click("#pause");
+    await pauseAndSettle();
+    assert.equal(await page.evaluate(() => window.dynremesh.verifyView()), 0, "wrong slots in the view's buffer");
   });
 
   await check("the page over gRPC-web (?transport=grpc-web): kitten.off streams", async () => {

@@ -46,11 +46,15 @@ try {
     const r1 = await page.evaluate(() => window.dynremesh.renderCount());
     const f1 = Number(await text("frames"));
     const s = (Date.now() - t0) / 1000;
-    const timing = (await page.evaluate(() => window.dynremesh.session().timing)) ?? {};
+    const timings = (await page.evaluate(() => window.dynremesh.session().timings)) ?? [];
+    const mean = (k) => timings.length ? timings.reduce((a, t) => a + t[k], 0) / timings.length : NaN;
+    const drawMs = await page.evaluate(() => window.dynremesh.drawMs());
+    if (process.env.DEBUG) console.log(JSON.stringify(timings.map((t) => [t.full, +t.applyMs.toFixed(1), +t.bufferMs.toFixed(1), t.slots])));
     const lag = await page.evaluate(() => Math.max(...window.dynremesh.lagHistory));
     const longTasks = await page.evaluate(() => window.__longTasks.slice(0, 20).join(" "));
     console.log(`${label}: ${((r1 - r0) / s).toFixed(1)} rendered frames/s, ${((f1 - f0) / s).toFixed(2)} session frames/s, ` +
-      `${await text("faces")} faces, bytes/frame ${await text("bytesPerFrame")}, last frame: apply ${timing.applyMs?.toFixed(0)} ms, buffer ${timing.drawMs?.toFixed(0)} ms, max page lag ${lag.toFixed(0)} ms; long tasks (ms): ${longTasks || "none"}`);
+      `${await text("faces")} faces, bytes/frame ${await text("bytesPerFrame")}, worker per frame (mean of the last ${timings.length}): apply ${mean("applyMs").toFixed(1)} ms, buffer ${mean("bufferMs").toFixed(1)} ms, ` +
+      `upload ${(mean("uploadBytes") / 1024).toFixed(0)} kB (${mean("slots").toFixed(0)} slots); draw (render + finish) ${drawMs === null ? "not measured" : drawMs.toFixed(1) + " ms"}, max page lag ${lag.toFixed(0)} ms; long tasks (ms): ${longTasks || "none"}`);
   };
   await measure("streaming, drawn on change      ");
   await page.check("#continuous");
