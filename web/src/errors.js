@@ -10,6 +10,7 @@ const LEAD = {
   [Code.Unavailable]: "The remesh server cannot be reached",
   [Code.DeadlineExceeded]: "The server took too long to answer",
   [Code.Canceled]: "Cancelled",
+  [Code.Unimplemented]: "This server does not offer that (yet)",
 };
 
 export function plainWords(e) {

@@ -9,6 +9,8 @@ import {
   SessionState,
   SnapshotFormat,
 } from "../gen/dynremesh/v1/remesh_pb.js";
+import { Domain } from "./domain.js";
+import { EditTools, featuresParam } from "./edit-tools.js";
 import { plainWords } from "./errors.js";
 import { Plot } from "./plots.js";
 import { createSession } from "./upload.js";
@@ -87,7 +89,7 @@ async function chosenMesh() {
 }
 
 function enableSessionControls(on) {
-  for (const id of ["pause", "resume", "step", "downloadObj", "downloadPly", "downloadGlb"]) $(id).disabled = !on;
+  for (const id of ["pause", "resume", "step", "downloadObj", "downloadPly", "downloadGlb", "regionClear"]) $(id).disabled = !on;
 }
 
 function resetStats() {
@@ -111,7 +113,7 @@ async function closeCurrent() {
 }
 
 async function start() {
-  for (const id of ["uploadError", "targetError", "runError", "downloadError", "streamError"]) setError(id, null);
+  for (const id of ["uploadError", "targetError", "runError", "downloadError", "streamError", "editError"]) setError(id, null);
   let mesh;
   try {
     mesh = await chosenMesh();
@@ -139,6 +141,7 @@ async function start() {
         name: mesh.name,
         iterations: Number($("iterations").value) || 0,
         targets: { choice: { case: "targetEdgeRel", value: rel } },
+        features: featuresParam($("features").value, Number($("featureAngle").value)),
       },
       (f) => ($("uploadProgress").value = f),
     );
@@ -159,6 +162,7 @@ async function start() {
       abort: new AbortController(),
     };
     view.reset();
+    await resetTools(mesh, format);
     targetSent = rel; // the session starts with the slider's value
     enableSessionControls(true);
     follow(current);
@@ -169,6 +173,19 @@ async function start() {
   } finally {
     $("start").disabled = false;
   }
+}
+
+// The editing tools need D's vertices, read here from the uploaded bytes.
+async function resetTools(mesh, format) {
+  let domain = null;
+  let note = "";
+  try {
+    domain = Domain.parse(format, new Uint8Array(await mesh.body.arrayBuffer()));
+    if (!domain) note = `Editing by picking needs the input's vertices, which this page reads from OBJ and OFF files only (not ${format.toUpperCase()}).`;
+  } catch (e) {
+    note = `The page could not read ${mesh.name} for picking: ${e.message}`;
+  }
+  tools.reset(domain, note);
 }
 
 // The Attach stream: every frame is applied to the replica by stable id, then drawn.
@@ -294,6 +311,8 @@ async function download(format, ext) {
   }
 }
 
+const tools = new EditTools({ edit, view, $ });
+
 function legend() {
   const m = $("colour").value;
   const sw = (c, t) => `<span class="swatch" style="background:${c}"></span>${t}`;
@@ -371,8 +390,20 @@ window.dynremesh = {
   // The replica as OBJ text with its grid: {text, halfStep, quant}.
   replicaObj: () => view.request("obj"),
   renderCount: () => view.renderCount,
+  tools: () => ({ lastSeq: String(tools.lastSeq), counts: tools.counts, bones: [...tools.bones.values()], corners: [...tools.corners], region: tools.region, roi: tools.roi?.length ?? 0, handle: tools.handle?.length ?? 0, total: tools.total }),
+  appliedSeq: () => current && String(current.appliedSeq ?? 0n),
+  // The canvas position (client pixels) of model point p, for the tests' clicks.
+  project: (p) => view.project(p),
   // Wrong slots of the incrementally updated triangle buffer against the replica (0 = right).
   verifyView: () => view.request("verifyView"),
+  overlayPixels: () => view.request("overlayPixels"),
+  nearestVertexDistance: (point) => view.request("nearest", { point }),
+  // The handle's centroid now and the diagonal of D (for the drag test).
+  handleCentroid: () => tools.handle && tools.centroid(),
+  diagonal: () => tools.diagonal,
+  sharpEdges: (degrees) => view.request("sharpEdges", { degrees }),
+  // Whether a click at client (x, y) hits D.
+  hits: (x, y) => tools.domain && !!tools.pick({ clientX: x, clientY: y }),
 };
 
 legend();

@@ -48,6 +48,7 @@ const handlers = {
   reset(m) {
     generation = m.generation;
     replica = newReplica();
+    view.setOverlay({});
   },
   frame(m) {
     if (replica) applyFrame(m.bytes);
@@ -57,6 +58,16 @@ const handlers = {
     view.setWireframe(m.wire);
     view.continuous = m.continuous;
     if (m.colour !== view.colourMode) view.setColourMode(m.colour);
+  },
+  overlay: (m) => view.setOverlay(m),
+  overlayPixels(m) {
+    postMessage({ type: "reply", id: m.id, value: view.overlayPixels() });
+  },
+  nearest(m) {
+    postMessage({ type: "reply", id: m.id, value: replica ? view.nearestVertexDistance(replica, m.point) : -1 });
+  },
+  sharpEdges(m) {
+    postMessage({ type: "reply", id: m.id, value: replica ? view.sharpEdges(replica, m.degrees) : -1 });
   },
   verifyView(m) {
     postMessage({ type: "reply", id: m.id, value: replica && view.replica === replica ? view.verify(replica) : -1 });

@@ -131,6 +131,8 @@ export class MeshView {
     this.camera.matrixWorldAutoUpdate = false;
     this.material = new THREE.ShaderMaterial({
       vertexShader, fragmentShader, side: THREE.DoubleSide,
+      // Pushed back a little, so that the overlay's lines on the surface stay visible.
+      polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,
       uniforms: { wire: { value: 1 }, gridOrigin: { value: new THREE.Vector3() }, gridStep: { value: 1 } },
     });
     this.geometry = null;
@@ -168,6 +170,93 @@ export class MeshView {
       requestAnimationFrame(loop);
     };
     requestAnimationFrame(loop);
+  }
+
+  // Edit overlays in model coordinates (Float32Arrays): skeleton bones (segment pairs) and
+  // corners, the handle's region of influence and the handle (points), the region ball.
+  setOverlay({ bones, corners, roi, handle, ball }) {
+    if (this.overlay) {
+      this.scene.remove(this.overlay);
+      this.overlay.traverse((o) => o.geometry?.dispose());
+    }
+    const group = new THREE.Group();
+    const geo = (a) => new THREE.BufferGeometry().setAttribute("position", new THREE.BufferAttribute(a, 3));
+    const points = (a, color, size) => {
+      if (a?.length) group.add(new THREE.Points(geo(a), new THREE.PointsMaterial({ color, size, sizeAttenuation: false })));
+    };
+    if (bones?.length) group.add(new THREE.LineSegments(geo(bones), new THREE.LineBasicMaterial({ color: 0xff8c1a })));
+    points(roi, 0x4fc3f7, 3);
+    points(handle, 0xff3d6e, 5);
+    points(corners, 0xffe14d, 8);
+    if (ball) {
+      // Three great circles of the region ball.
+      const [x, y, z, r] = ball;
+      const n = 96;
+      const a = new Float32Array(3 * 2 * 3 * n);
+      let o = 0;
+      for (let c = 0; c < 3; ++c)
+        for (let i = 0; i < n; ++i)
+          for (const j of [i, i + 1]) {
+            const t = (2 * Math.PI * j) / n;
+            const u = r * Math.cos(t), v = r * Math.sin(t);
+            const p = c === 0 ? [u, v, 0] : c === 1 ? [u, 0, v] : [0, u, v];
+            a[o++] = x + p[0]; a[o++] = y + p[1]; a[o++] = z + p[2];
+          }
+      group.add(new THREE.LineSegments(geo(a), new THREE.LineBasicMaterial({ color: 0x7bd88f })));
+    }
+    group.traverse((o) => (o.frustumCulled = false));
+    this.overlay = group;
+    this.scene.add(group);
+    this.requestRender();
+  }
+
+  // Draws now and counts the pixels of each overlay colour (for the tests: is the overlay seen).
+  overlayPixels() {
+    this.renderer.render(this.scene, this.camera);
+    const gl = this.renderer.getContext();
+    const w = gl.drawingBufferWidth, h = gl.drawingBufferHeight;
+    const px = new Uint8Array(4 * w * h);
+    gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
+    const want = { bones: [0xff, 0x8c, 0x1a], corners: [0xff, 0xe1, 0x4d], handle: [0xff, 0x3d, 0x6e], roi: [0x4f, 0xc3, 0xf7], ball: [0x7b, 0xd8, 0x8f] };
+    const counts = Object.fromEntries(Object.keys(want).map((k) => [k, 0]));
+    for (let i = 0; i < px.length; i += 4)
+      for (const [k, c] of Object.entries(want))
+        if (Math.abs(px[i] - c[0]) < 8 && Math.abs(px[i + 1] - c[1]) < 8 && Math.abs(px[i + 2] - c[2]) < 8) ++counts[k];
+    return counts;
+  }
+
+  // The distance from model point x to the nearest live M vertex.
+  nearestVertexDistance(r, x) {
+    const step = r.step(), o = r.quant.origin;
+    let best = Infinity;
+    for (let v = 0; v < r.vertexBound; ++v) {
+      if (!r.has[v]) continue;
+      let d = 0;
+      for (let k = 0; k < 3; ++k) d += (o[k] + r.q[3 * v + k] * step - x[k]) ** 2;
+      best = Math.min(best, d);
+    }
+    return Math.sqrt(best);
+  }
+
+  // M edges whose dihedral angle exceeds `degrees` (a crease the remesh kept shows as many).
+  sharpEdges(r, degrees) {
+    const normals = new Map();
+    const cos = Math.cos((degrees * Math.PI) / 180);
+    const p = r.q;
+    let sharp = 0;
+    const key = (a, b) => (a < b ? a * 4294967296 + b : b * 4294967296 + a);
+    for (const f of r.liveFaces()) {
+      const v = [r.faces[3 * f], r.faces[3 * f + 1], r.faces[3 * f + 2]];
+      const n = new Float64Array(9);
+      faceNormal(p, 3 * v[0], 3 * v[1], 3 * v[2], n, 0);
+      for (let k = 0; k < 3; ++k) {
+        const e = key(v[k], v[(k + 1) % 3]);
+        const other = normals.get(e);
+        if (!other) normals.set(e, n);
+        else if ((other[0] * n[0] + other[1] * n[1] + other[2] * n[2]) / (32767 * 32767) < cos) ++sharp;
+      }
+    }
+    return sharp;
   }
 
   // The mean draw time since the last call (null when none was measured).

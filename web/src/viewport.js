@@ -133,6 +133,39 @@ export class Viewport {
     this.worker.postMessage({ type: "frame", bytes: own.buffer }, [own.buffer]);
   }
 
+  // Edit overlays (see MeshView.setOverlay); the arrays are transferred.
+  overlay(o) {
+    const transfer = ["bones", "corners", "roi", "handle"].map((k) => o[k]?.buffer).filter(Boolean);
+    this.worker.postMessage({ type: "overlay", ...o }, transfer);
+  }
+
+  // A pick ray through the canvas point (clientX, clientY): {origin, direction} as arrays.
+  ray(clientX, clientY) {
+    const r = this.canvas.getBoundingClientRect();
+    const ndc = new THREE.Vector2(((clientX - r.left) / r.width) * 2 - 1, -((clientY - r.top) / r.height) * 2 + 1);
+    const caster = new THREE.Raycaster();
+    caster.setFromCamera(ndc, this.camera);
+    return { origin: caster.ray.origin.toArray(), direction: caster.ray.direction.toArray() };
+  }
+
+  // The client pixel position of model point p.
+  project(p) {
+    const r = this.canvas.getBoundingClientRect();
+    const v = new THREE.Vector3(...p).project(this.camera);
+    return { x: r.left + ((v.x + 1) / 2) * r.width, y: r.top + ((1 - v.y) / 2) * r.height };
+  }
+
+  // World units per CSS pixel at the distance of `point` (for dragging in the view plane),
+  // and the camera's right and up axes.
+  dragFrame(point) {
+    const r = this.canvas.getBoundingClientRect();
+    const dist = this.camera.position.distanceTo(new THREE.Vector3(...point));
+    const perPixel = (2 * dist * Math.tan((this.camera.fov * Math.PI) / 360)) / r.height;
+    const right = new THREE.Vector3().setFromMatrixColumn(this.camera.matrixWorld, 0);
+    const up = new THREE.Vector3().setFromMatrixColumn(this.camera.matrixWorld, 1);
+    return { perPixel, right: right.toArray(), up: up.toArray() };
+  }
+
   mode(colour, wire, continuous) {
     this.worker.postMessage({ type: "mode", colour, wire, continuous });
   }

@@ -269,6 +269,141 @@ async function main() {
     assert.equal((await text("downloadError")).trim(), "");
   });
 
+  // The upload's SessionParams as the page sent them (the params query of POST /upload).
+  const uploadParams = () => page.waitForRequest((r) => r.url().includes("/upload?"), { timeout: 30000 })
+    .then((r) => JSON.parse(new URL(r.url()).searchParams.get("params")));
+  const rpc = (name) => page.waitForRequest((r) => r.url().endsWith(`/dynremesh.v1.Remesh/${name}`), { timeout: 30000 });
+  // The tools' last accepted edit shows in a frame's last_applied_seq (or its refusal is shown).
+  // `act` makes an edit with the tools; then a newer seq than before must be accepted and show
+  // in a frame's last_applied_seq (a refusal shown next to the tools fails at once).
+  async function echoed(act) {
+    const before = BigInt((await tools()).lastSeq);
+    await act();
+    await waitFor("the edit's seq echoed by a frame", async () => {
+      const err = (await text("editError")).trim();
+      if (err) throw new Error(`the page shows: ${err}`);
+      const seq = BigInt((await tools()).lastSeq);
+      const applied = BigInt(await page.evaluate(() => window.dynremesh.appliedSeq()));
+      return seq > before && applied >= seq;
+    }, 90000);
+  }
+  const finished = () => waitFor("the cap", async () => ["finished", "paused"].includes(await text("state")), 180000);
+  const tools = () => page.evaluate(() => window.dynremesh.tools());
+  const overlay = () => page.evaluate(() => window.dynremesh.overlayPixels());
+
+  // A point of the canvas over the mesh (the centre first, then a spiral).
+  async function pointOnMesh() {
+    const box = await page.locator("#view").boundingBox();
+    for (let i = 0; i < 40; ++i) {
+      const r = i * 6, a = i * 0.9;
+      const x = box.x + box.width / 2 + r * Math.cos(a), y = box.y + box.height / 2 + r * Math.sin(a);
+      if (await page.evaluate(([x, y]) => window.dynremesh.hits(x, y), [x, y])) return { x, y };
+    }
+    throw new Error("no point of the canvas shows the mesh");
+  }
+
+  await check("features at session creation: none vs auto at 40 deg (params sent, creases kept only with auto)", async () => {
+    const sharp = {};
+    for (const mode of ["none", "auto"]) {
+      await page.selectOption("#features", mode);
+      await page.fill("#featureAngle", "40");
+      const params = uploadParams();
+      await startWith(fandisk, { rel: 1, cap: 8 });
+      const sent = await params;
+      assert.equal(sent.features?.mode, mode === "auto" ? "FEATURES_MODE_AUTO" : "FEATURES_MODE_NONE", JSON.stringify(sent));
+      if (mode === "auto") assert.equal(sent.features.featureAngle, 40);
+      await finished();
+      await waitQuiet();
+      sharp[mode] = await page.evaluate(() => window.dynremesh.sharpEdges(40));
+      assert.equal((await text("uploadError")).trim(), "");
+      await shot(`10-features-${mode}`);
+    }
+    console.log(`     M edges sharper than 40 deg after 8 iterations: none ${sharp.none}, auto ${sharp.auto}`);
+    assert.ok(sharp.auto > 1.5 * sharp.none, `auto keeps the creases: ${sharp.auto} vs ${sharp.none}`);
+  });
+
+  await check("skeleton editing: clicking an edge toggles a bone, a vertex toggles a corner (EditSkeleton echoed, drawn)", async () => {
+    await startWith(fandisk, { rel: 1, cap: 400 });
+    await waitFor("frames", async () => (await num("frames")) >= 2);
+    await page.selectOption("#tool", "bone");
+    const at = await pointOnMesh();
+    await echoed(() => Promise.all([rpc("EditSkeleton"), page.mouse.click(at.x, at.y)]));
+    let t = await tools();
+    assert.equal(t.bones.length, 1, "one bone added");
+    assert.ok((await overlay()).bones > 0, "the bone is drawn");
+    await shot("11-bone-added");
+    await echoed(() => Promise.all([rpc("EditSkeleton"), page.mouse.click(at.x, at.y)]));
+    t = await tools();
+    assert.equal(t.bones.length, 0, "the bone removed again");
+    assert.equal((await overlay()).bones, 0, "no bone drawn");
+    await page.selectOption("#tool", "corner");
+    await echoed(() => Promise.all([rpc("EditSkeleton"), page.mouse.click(at.x, at.y)]));
+    t = await tools();
+    assert.equal(t.corners.length, 1, "one corner added");
+    assert.ok((await overlay()).corners > 0, "the corner is drawn");
+    assert.equal((await text("editError")).trim(), "");
+    await shot("12-corner-added");
+  });
+
+  await check("region: a ball from a picked point and the radius (SetRegion echoed, drawn, lifted)", async () => {
+    await page.selectOption("#tool", "region");
+    await page.$eval("#radius", (el) => { el.value = "0.15"; el.dispatchEvent(new Event("input")); });
+    const at = await pointOnMesh();
+    let req;
+    await echoed(async () => ([req] = await Promise.all([rpc("SetRegion"), page.mouse.click(at.x, at.y)])));
+    assert.ok((await tools()).region, "the region is set");
+    assert.ok((await overlay()).ball > 0, "the ball is drawn");
+    assert.ok(req.postDataBuffer().length > 20, "the request carries the ball");
+    await shot("13-region");
+    await echoed(() => Promise.all([rpc("SetRegion"), page.click("#regionClear")]));
+    assert.equal((await tools()).region, null);
+    assert.equal((await overlay()).ball, 0, "the ball is gone");
+    assert.equal((await text("editError")).trim(), "");
+  });
+
+  await check("handle: pick roi and handle, drag -> throttled TransformHandle calls, echoed, the mesh follows", async () => {
+    await page.$eval("#radius", (el) => { el.value = "0.2"; el.dispatchEvent(new Event("input")); });
+    await page.selectOption("#tool", "roi");
+    const at = await pointOnMesh();
+    await page.mouse.click(at.x, at.y);
+    await page.$eval("#radius", (el) => { el.value = "0.05"; el.dispatchEvent(new Event("input")); });
+    await page.selectOption("#tool", "handle");
+    await page.mouse.click(at.x, at.y);
+    const t0 = await tools();
+    assert.ok(t0.roi > t0.handle && t0.handle > 0, `roi ${t0.roi} and handle ${t0.handle} vertices`);
+    const start = await page.evaluate(() => window.dynremesh.handleCentroid());
+    const diag = await page.evaluate(() => window.dynremesh.diagonal());
+    await page.selectOption("#tool", "drag");
+    const calls = [];
+    const listener = (r) => r.url().endsWith("/TransformHandle") && calls.push(Date.now());
+    page.on("request", listener);
+    await echoed(async () => {
+      await page.mouse.move(at.x, at.y);
+      await page.mouse.down();
+      for (let i = 1; i <= 20; ++i) {
+        await page.mouse.move(at.x, at.y - 4 * i);
+        await page.waitForTimeout(25);
+      }
+      await page.mouse.up();
+    });
+    page.off("request", listener);
+    const end = await page.evaluate(() => window.dynremesh.handleCentroid());
+    const offset = Math.hypot(end[0] - start[0], end[1] - start[1], end[2] - start[2]);
+    assert.ok(calls.length >= 2 && calls.length <= 20, `${calls.length} TransformHandle calls for 20 pointer moves`);
+    const gaps = calls.slice(1).map((c, i) => c - calls[i]);
+    assert.ok(Math.min(...gaps) >= 80, `calls at least ~100 ms apart: ${gaps}`);
+    assert.ok(offset > 0.02 * diag, `the handle moved ${offset}`);
+    assert.equal((await text("editError")).trim(), "");
+    // The remesh follows D: M has vertices where the handle went.
+    const near = await waitFor("M near the moved handle", async () => {
+      const d = await page.evaluate((p) => window.dynremesh.nearestVertexDistance(p), end);
+      return d < 0.3 * offset ? { d } : null;
+    }, 60000).then((r) => r.d);
+    console.log(`     ${calls.length} calls, handle offset ${offset.toPrecision(3)}, nearest M vertex to its new centroid ${near.toPrecision(3)}`);
+    await shot("14-handle-dragged");
+    await page.selectOption("#tool", "orbit");
+  });
+
   await check("stepping past the cap is refused in plain words next to the run controls", async () => {
     await startWith(join(meshDir, "kitten.off"), { rel: 1, cap: 2 });
     await waitFor("the cap", async () => (await text("state")) === "finished");
