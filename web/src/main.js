@@ -311,7 +311,14 @@ async function download(format, ext) {
   }
 }
 
-const tools = new EditTools({ edit, view, $ });
+// The tools' edits take effect between iterations: a session that stopped because it converged
+// runs again (as after the slider).
+async function editAndRun(method, fields, errorId) {
+  const r = await edit(method, fields, errorId);
+  if (r && r.state === SessionState.FINISHED && current && r.iteration < current.cap) await edit("resume", {}, errorId);
+  return r;
+}
+const tools = new EditTools({ edit: editAndRun, view, $ });
 
 function legend() {
   const m = $("colour").value;

@@ -401,6 +401,8 @@ async function main() {
     }, 60000).then((r) => r.d);
     console.log(`     ${calls.length} calls, handle offset ${offset.toPrecision(3)}, nearest M vertex to its new centroid ${near.toPrecision(3)}`);
     await shot("14-handle-dragged");
+    // Frames that move only the roi take the view's incremental path; its buffer is still right.
+    assert.equal(await page.evaluate(() => window.dynremesh.verifyView()), 0, "wrong slots in the view's buffer");
     await page.selectOption("#tool", "orbit");
   });
 
