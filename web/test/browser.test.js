@@ -11,6 +11,7 @@ import assert from "node:assert/strict";
 import { Remesh, SnapshotFormat } from "../gen/dynremesh/v1/remesh_pb.js";
 import { Upstream } from "../gateway/upstream.js";
 import { canonicalFaces, comparePositions, parseObj } from "./obj.js";
+import { verticesOnCreases } from "./creases.js";
 import { readGlb } from "./glb.js";
 
 const url = process.env.WEB_URL;
@@ -302,8 +303,9 @@ async function main() {
     throw new Error("no point of the canvas shows the mesh");
   }
 
-  await check("features at session creation: none vs auto at 40 deg (params sent, creases kept only with auto)", async () => {
-    const sharp = {};
+  await check("features at session creation: none vs auto at 40 deg (params sent; only auto keeps vertices on the creases)", async () => {
+    const domain = parseObj(readFileSync(fandisk, "utf8"));
+    const on = {};
     for (const mode of ["none", "auto"]) {
       await page.selectOption("#features", mode);
       await page.fill("#featureAngle", "40");
@@ -314,12 +316,14 @@ async function main() {
       if (mode === "auto") assert.equal(sent.features.featureAngle, 40);
       await finished();
       await waitQuiet();
-      sharp[mode] = await page.evaluate(() => window.dynremesh.sharpEdges(40));
       assert.equal((await text("uploadError")).trim(), "");
+      const snap = await snapshot(SnapshotFormat.OBJ);
+      assert.equal(await num("faces"), snap.numFaces, "the view shows the server's mesh");
+      on[mode] = verticesOnCreases(domain, parseObj(new TextDecoder().decode(snap.data)), { degrees: 40, tolerance: 1e-4 });
       await shot(`10-features-${mode}`);
     }
-    console.log(`     M edges sharper than 40 deg after 8 iterations: none ${sharp.none}, auto ${sharp.auto}`);
-    assert.ok(sharp.auto > 1.5 * sharp.none, `auto keeps the creases: ${sharp.auto} vs ${sharp.none}`);
+    console.log(`     remesh vertices on fandisk's 40 deg creases after 8 iterations: none ${on.none.onCrease} / ${on.none.vertices}, auto ${on.auto.onCrease} / ${on.auto.vertices}`);
+    assert.ok(on.auto.onCrease > 5 * Math.max(on.none.onCrease, 20), `auto keeps the creases: ${on.auto.onCrease} vs ${on.none.onCrease}`);
   });
 
   await check("skeleton editing: clicking an edge toggles a bone, a vertex toggles a corner (EditSkeleton echoed, drawn)", async () => {
