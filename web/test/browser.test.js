@@ -346,6 +346,7 @@ async function main() {
     assert.equal(t.corners.length, 1, "one corner added");
     assert.ok((await overlay()).corners > 0, "the corner is drawn");
     assert.equal((await text("editError")).trim(), "");
+    assert.equal((await text("streamError")).trim(), "", "no frame says an edit was skipped");
     await shot("12-corner-added");
   });
 
@@ -398,6 +399,7 @@ async function main() {
     assert.ok(Math.min(...gaps) >= 80, `calls at least ~100 ms apart: ${gaps}`);
     assert.ok(offset > 0.02 * diag, `the handle moved ${offset}`);
     assert.equal((await text("editError")).trim(), "");
+    assert.equal((await text("streamError")).trim(), "", "no frame says an edit was skipped");
     // The remesh follows D: M has vertices where the handle went.
     const near = await waitFor("M near the moved handle", async () => {
       const d = await page.evaluate((p) => window.dynremesh.nearestVertexDistance(p), end);
