@@ -2,17 +2,16 @@
 // frame. Reads the two payloads of dynremesh.v1 (see proto/dynremesh/v1/remesh.proto): meshes
 // with a per-point UINT32 id attribute, and point clouds of INT32x3 grid displacements with ids.
 import createDecoderModule from "draco3d/draco_decoder_nodejs.js";
-import wasmUrl from "draco3d/draco_decoder.wasm?url";
 
 export class CodecError extends Error {}
 
 let draco = null;
 let decoder = null;
 
-export async function initDraco() {
+// `wasmBinary`: the decoder's WASM (the worker fetches it; in Node the module reads its own).
+export async function initDraco(wasmBinary) {
   if (draco) return;
-  const wasmBinary = await (await fetch(wasmUrl)).arrayBuffer();
-  draco = await createDecoderModule({ wasmBinary });
+  draco = await createDecoderModule(wasmBinary ? { wasmBinary } : {});
   decoder = new draco.Decoder();
 }
 

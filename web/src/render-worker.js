@@ -3,6 +3,7 @@
 // large mesh with software GL never hold up the page's controls. Messages: see viewport.js.
 import { fromBinary } from "@bufbuild/protobuf";
 import { FrameSchema } from "../gen/dynremesh/v1/remesh_pb.js";
+import wasmUrl from "draco3d/draco_decoder.wasm?url";
 import { decodeDisplacements, decodeMeshWithIds, initDraco } from "./draco.js";
 import { dracoToGlb } from "./gltf.js";
 import { Replica } from "./replica.js";
@@ -38,7 +39,7 @@ function applyFrame(bytes) {
 
 const handlers = {
   async init(m) {
-    await initDraco();
+    await initDraco(await (await fetch(wasmUrl)).arrayBuffer());
     view = new MeshView(m.canvas, m.width, m.height);
     setInterval(() => postMessage({ type: "renders", count: view.renderCount, drawMs: view.takeDrawMs() }), 500);
     postMessage({ type: "ready", renderer: view.rendererInfo() });

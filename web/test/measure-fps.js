@@ -62,6 +62,16 @@ try {
   await page.uncheck("#wire");
   await measure("streaming, every frame, no wire ");
   await page.check("#wire");
+  // A region ball (0.1 x the diagonal) at the canvas centre: then frames change only the faces
+  // inside it, the view's incremental path.
+  const box = await page.locator("#view").boundingBox();
+  await page.$eval("#radius", (el) => { el.value = "0.1"; el.dispatchEvent(new Event("input")); });
+  await page.selectOption("#tool", "region");
+  await page.mouse.click(box.x + box.width / 2, box.y + box.height / 2);
+  await page.waitForFunction(() => window.dynremesh.tools().region, null, { timeout: 30000 });
+  await page.waitForTimeout(3000);
+  await page.evaluate(() => (window.dynremesh.session().timings.length = 0));
+  await measure("region ball, every frame      ");
   await page.click("#pause");
   await page.waitForFunction(() => ["paused", "finished"].includes(document.getElementById("state").textContent), null, { timeout: 60000 });
   await page.waitForTimeout(1000);
