@@ -77,6 +77,13 @@ export async function handleUpload(upstream, req, res, url) {
     sendJson(res, 200, toJson(CreateSessionResponseSchema, response));
   } catch (e) {
     const err = ConnectError.from(e);
+    if (!req.complete) {
+      // Answered before the body was read (a limit hit mid-upload): the connection cannot carry
+      // another request, since the rest of this body is still on its way. Read the rest (so the
+      // browser, still sending, sees the answer instead of a reset), then close.
+      res.setHeader("connection", "close");
+      req.resume();
+    }
     if (!res.headersSent) sendJson(res, HTTP_STATUS[err.code] ?? 500, { code: codeName(err.code), message: err.rawMessage });
   }
 }

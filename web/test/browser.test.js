@@ -149,8 +149,10 @@ async function main() {
     const big = Buffer.alloc(limit + (4 << 20), "# padding line of a too large OFF file\n");
     Buffer.from("OFF\n").copy(big);
     await page.setInputFiles("#file", { name: "huge.off", mimeType: "text/plain", buffer: big });
+    const t0 = Date.now();
     await page.click("#start");
     const msg = await waitFor("an upload error", async () => (await text("uploadError")).trim(), 120000);
+    const refusedMs = Date.now() - t0;
     assert.match(msg, /server limit/i, msg);
     assert.match(msg, /max-upload-bytes/, msg);
     assert.doesNotMatch(msg, /network error/i, msg);
@@ -158,8 +160,10 @@ async function main() {
     await shot("00-upload-limit");
     // The same page then opens a session normally.
     await startWith(join(meshDir, "kitten.off"), { rel: 1, cap: 3 });
+    const t1 = Date.now();
     await waitFor("kitten frames", async () => (await num("frames")) >= 2, 60000);
     assert.equal((await text("uploadError")).trim(), "", "the old error is cleared");
+    console.log(`     refused after ${refusedMs} ms; the next session's frames ${Date.now() - t1} ms after its start`);
   });
 
   const fandisk = join(meshDir, "fandisk.obj");
