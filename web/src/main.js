@@ -96,6 +96,7 @@ function resetStats() {
   for (const p of Object.values(plots)) p.clear();
   for (const id of ["faces", "vertices", "frameRate", "bytesPerFrame", "band", "workerTime"]) show(id, "–");
   show("frames", "0");
+  show("state", "opening");
   show("iteration", "–");
   show("seqInfo", "");
 }
@@ -314,6 +315,10 @@ async function download(format, ext) {
 // The tools' edits take effect between iterations: a session that stopped because it converged
 // runs again (as after the slider).
 async function editAndRun(method, fields, errorId) {
+  if (!current) {
+    $(errorId).textContent = "No session to edit (start one, or wait for it to open).";
+    return null;
+  }
   const r = await edit(method, fields, errorId);
   if (r && r.state === SessionState.FINISHED && current && r.iteration < current.cap) await edit("resume", {}, errorId);
   return r;
@@ -397,6 +402,8 @@ window.dynremesh = {
   // The replica as OBJ text with its grid: {text, halfStep, quant}.
   replicaObj: () => view.request("obj"),
   renderCount: () => view.renderCount,
+  // Frames handed to the worker and not yet applied.
+  framesInFlight: () => view.inFlight,
   tools: () => ({ lastSeq: String(tools.lastSeq), counts: tools.counts, bones: [...tools.bones.values()], corners: [...tools.corners], region: tools.region, roi: tools.roi?.length ?? 0, handle: tools.handle?.length ?? 0, total: tools.total }),
   appliedSeq: () => current && String(current.appliedSeq ?? 0n),
   // The canvas position (client pixels) of model point p, for the tests' clicks.

@@ -98,7 +98,13 @@ async function startWith(file, { rel = 1, cap = 400 } = {}) {
     el.value = String(v);
     el.dispatchEvent(new Event("input"));
   }, rel);
+  const previous = (await session())?.sessionId;
   await page.click("#start");
+  // The new session is open (until then the page still shows the previous one's state).
+  await waitFor("the new session", async () => {
+    const s = await session();
+    return s && s.sessionId !== previous;
+  }, 120000);
 }
 
 async function setSlider(v) {
@@ -112,7 +118,10 @@ async function setSlider(v) {
 async function pauseAndSettle() {
   await page.click("#pause");
   await waitFor("state paused", async () => (await text("state")) === "paused");
-  return waitQuiet();
+  const frames = await waitQuiet();
+  // A loaded machine may still be applying the last frames in the worker.
+  await waitFor("the worker to apply every frame", () => page.evaluate(() => window.dynremesh.framesInFlight() === 0));
+  return frames;
 }
 
 async function main() {
@@ -277,7 +286,10 @@ async function main() {
   // The upload's SessionParams as the page sent them (the params query of POST /upload).
   const uploadParams = () => page.waitForRequest((r) => r.url().includes("/upload?"), { timeout: 30000 })
     .then((r) => JSON.parse(new URL(r.url()).searchParams.get("params")));
-  const rpc = (name) => page.waitForRequest((r) => r.url().endsWith(`/dynremesh.v1.Remesh/${name}`), { timeout: 30000 });
+  const rpc = (name) => page.waitForRequest((r) => r.url().endsWith(`/dynremesh.v1.Remesh/${name}`), { timeout: 30000 })
+    .catch(async (e) => {
+      throw new Error(`no ${name} request (the tools say: "${await text("editInfo")}" / "${await text("editError")}"): ${e.message}`);
+    });
   // The tools' last accepted edit shows in a frame's last_applied_seq (or its refusal is shown).
   // `act` makes an edit with the tools; then a newer seq than before must be accepted and show
   // in a frame's last_applied_seq (a refusal shown next to the tools fails at once).
