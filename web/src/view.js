@@ -71,8 +71,8 @@ export class MeshView {
     this.triangles.onChange = () => this.requestRender();
     this.scene.add(this.triangles.object);
     this.renderCount = 0;
-    // Draw time (render + reading back a pixel), measured only while redrawing continuously: that stalls
-    // the worker, which is fine when measuring and wasteful otherwise.
+    // Draw time (render + reading back a pixel), measured while redrawing continuously, on every
+    // 8th draw: the read-back stalls the worker, fine when measuring and wasteful otherwise.
     this.drawMs = [];
     // Draw only when something changed (a frame, the camera, the view), unless `continuous`
     // (for measuring the renderer): software GL takes most of a core for a large mesh.
@@ -86,7 +86,9 @@ export class MeshView {
         this.dirty = false;
         const t0 = performance.now();
         this.renderer.render(this.scene, this.camera);
-        if (this.continuous) {
+        // Every 8th draw only: the read-back waits for the GPU process, which would otherwise
+        // lower the rate being measured.
+        if (this.continuous && this.renderCount % 8 === 0) {
           // finish() does not wait here (Chromium's WebGL in a worker); reading a pixel does.
           gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, this.pixel);
           this.drawMs.push(performance.now() - t0);
