@@ -74,6 +74,7 @@ export class EditTools {
     this.drag = null;
     this.counts = { editSkeleton: 0, setRegion: 0, transformHandle: 0 };
     this.lastSeq = 0n; // of the last accepted edit made here
+    this.sendTimes = []; // of the TransformHandle calls (page clock, ms)
     this.diagonal = domain ? domain.diagonal() : 1;
     this.$("tool").disabled = !domain;
     this.$("editInfo").textContent = note;
@@ -215,34 +216,38 @@ export class EditTools {
       delta = rotationAbout(d.centre, axis, dx * 0.01);
     } else delta = translation([0, 1, 2].map((k) => (right[k] * dx - up[k] * dy) * perPixel));
     d.latest = mul(delta, d.base);
-    this.sendDrag(false);
+    this.sendDrag(d);
   }
 
-  async pointerUp() {
-    const d = this.drag;
-    if (!d) return;
+  // The release's transform goes out like the others (throttled, after the one in flight).
+  pointerUp() {
     this.drag = null;
-    d.final = true;
-    if (d.latest) await this.sendTransform(d.latest);
+  }
+
+  // Whether a drag still has a transform to send or one unanswered.
+  dragBusy() {
+    const d = this.lastDrag;
+    return !!d && (d.inFlight || !!d.latest);
   }
 
   // At most one TransformHandle in flight and one every THROTTLE_MS; the latest transform wins.
-  sendDrag() {
-    const d = this.drag;
-    if (!d || d.inFlight || !d.latest) return;
+  sendDrag(d) {
+    this.lastDrag = d;
+    if (d.inFlight || !d.latest) return;
     const wait = d.sentAt + THROTTLE_MS - performance.now();
     if (wait > 0) {
       clearTimeout(d.timer);
-      d.timer = setTimeout(() => this.sendDrag(), wait);
+      d.timer = setTimeout(() => this.sendDrag(d), wait);
       return;
     }
     const m = d.latest;
     d.latest = null;
     d.inFlight = true;
     d.sentAt = performance.now();
+    this.sendTimes.push(d.sentAt);
     this.sendTransform(m).finally(() => {
       d.inFlight = false;
-      if (this.drag === d) this.sendDrag();
+      this.sendDrag(d);
     });
   }
 

@@ -404,7 +404,7 @@ window.dynremesh = {
   renderCount: () => view.renderCount,
   // Frames handed to the worker and not yet applied.
   framesInFlight: () => view.inFlight,
-  tools: () => ({ lastSeq: String(tools.lastSeq), counts: tools.counts, bones: [...tools.bones.values()], corners: [...tools.corners], region: tools.region, roi: tools.roi?.length ?? 0, handle: tools.handle?.length ?? 0, total: tools.total }),
+  tools: () => ({ lastSeq: String(tools.lastSeq), sendTimes: tools.sendTimes, counts: tools.counts, bones: [...tools.bones.values()], corners: [...tools.corners], region: tools.region, roi: tools.roi?.length ?? 0, handle: tools.handle?.length ?? 0, total: tools.total }),
   appliedSeq: () => current && String(current.appliedSeq ?? 0n),
   // The canvas position (client pixels) of model point p, for the tests' clicks.
   project: (p) => view.project(p),
@@ -414,6 +414,7 @@ window.dynremesh = {
   nearestVertexDistance: (point) => view.request("nearest", { point }),
   // The handle's centroid now and the diagonal of D (for the drag test).
   handleCentroid: () => tools.handle && tools.centroid(),
+  dragBusy: () => tools.dragBusy(),
   diagonal: () => tools.diagonal,
   sharpEdges: (degrees) => view.request("sharpEdges", { degrees }),
   // Whether a click at client (x, y) hits D.

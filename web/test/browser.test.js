@@ -406,13 +406,17 @@ async function main() {
         await page.waitForTimeout(25);
       }
       await page.mouse.up();
+      await waitFor("every transform of the drag answered", () => page.evaluate(() => !window.dynremesh.dragBusy()));
     });
     page.off("request", listener);
     const end = await page.evaluate(() => window.dynremesh.handleCentroid());
     const offset = Math.hypot(end[0] - start[0], end[1] - start[1], end[2] - start[2]);
     assert.ok(calls.length >= 2 && calls.length <= 20, `${calls.length} TransformHandle calls for 20 pointer moves`);
-    const gaps = calls.slice(1).map((c, i) => c - calls[i]);
-    assert.ok(Math.min(...gaps) >= 80, `calls at least ~100 ms apart: ${gaps}`);
+    // Send times on the page's clock (Playwright's request events can arrive in bursts).
+    const sent = (await tools()).sendTimes;
+    assert.equal(calls.length, sent.length, "every TransformHandle the page sent reached the network");
+    const gaps = sent.slice(1).map((c, i) => c - sent[i]);
+    assert.ok(Math.min(...gaps) >= 99, `calls at least 100 ms apart: ${gaps.map((g) => g.toFixed(0))}`);
     assert.ok(offset > 0.02 * diag, `the handle moved ${offset}`);
     assert.equal((await text("editError")).trim(), "");
     assert.equal((await text("streamError")).trim(), "", "no frame says an edit was skipped");
