@@ -9,6 +9,8 @@ import {
   SessionState,
   SnapshotFormat,
 } from "../gen/dynremesh/v1/remesh_pb.js";
+import { Domain } from "./domain.js";
+import { EditTools, featuresParam } from "./edit-tools.js";
 import { plainWords } from "./errors.js";
 import { Plot } from "./plots.js";
 import { createSession } from "./upload.js";
@@ -87,13 +89,14 @@ async function chosenMesh() {
 }
 
 function enableSessionControls(on) {
-  for (const id of ["pause", "resume", "step", "downloadObj", "downloadPly", "downloadGlb"]) $(id).disabled = !on;
+  for (const id of ["pause", "resume", "step", "downloadObj", "downloadPly", "downloadGlb", "regionClear"]) $(id).disabled = !on;
 }
 
 function resetStats() {
   for (const p of Object.values(plots)) p.clear();
-  for (const id of ["faces", "vertices", "frameRate", "bytesPerFrame", "band"]) show(id, "–");
+  for (const id of ["faces", "vertices", "frameRate", "bytesPerFrame", "band", "workerTime"]) show(id, "–");
   show("frames", "0");
+  show("state", "opening");
   show("iteration", "–");
   show("seqInfo", "");
 }
@@ -111,7 +114,7 @@ async function closeCurrent() {
 }
 
 async function start() {
-  for (const id of ["uploadError", "targetError", "runError", "downloadError", "streamError"]) setError(id, null);
+  for (const id of ["uploadError", "targetError", "runError", "downloadError", "streamError", "editError"]) setError(id, null);
   let mesh;
   try {
     mesh = await chosenMesh();
@@ -139,6 +142,7 @@ async function start() {
         name: mesh.name,
         iterations: Number($("iterations").value) || 0,
         targets: { choice: { case: "targetEdgeRel", value: rel } },
+        features: featuresParam($("features").value, Number($("featureAngle").value)),
       },
       (f) => ($("uploadProgress").value = f),
     );
@@ -155,9 +159,11 @@ async function start() {
       frames: 0,
       frameTimes: [],
       bytes: [],
+      timings: [],
       abort: new AbortController(),
     };
     view.reset();
+    await resetTools(mesh, format);
     targetSent = rel; // the session starts with the slider's value
     enableSessionControls(true);
     follow(current);
@@ -168,6 +174,19 @@ async function start() {
   } finally {
     $("start").disabled = false;
   }
+}
+
+// The editing tools need D's vertices, read here from the uploaded bytes.
+async function resetTools(mesh, format) {
+  let domain = null;
+  let note = "";
+  try {
+    domain = Domain.parse(format, new Uint8Array(await mesh.body.arrayBuffer()));
+    if (!domain) note = `Editing by picking needs the input's vertices, which this page reads from OBJ and OFF files only (not ${format.toUpperCase()}).`;
+  } catch (e) {
+    note = `The page could not read ${mesh.name} for picking: ${e.message}`;
+  }
+  tools.reset(domain, note);
 }
 
 // The Attach stream: every frame is applied to the replica by stable id, then drawn.
@@ -220,7 +239,11 @@ function onFrame(s, frame) {
 // frame's counts).
 function onApplied(s, m) {
   s.frames += 1;
-  s.timing = { applyMs: m.applyMs, drawMs: m.drawMs };
+  s.timing = { applyMs: m.applyMs, bufferMs: m.bufferMs, uploadBytes: m.uploadBytes, slots: m.slots, full: m.full };
+  s.timings.push(s.timing);
+  if (s.timings.length > 20) s.timings.shift();
+  const mean = (k) => s.timings.reduce((a, t) => a + t[k], 0) / s.timings.length;
+  show("workerTime", `apply ${mean("applyMs").toFixed(1)} ms, buffer ${mean("bufferMs").toFixed(1)} ms, upload ${(mean("uploadBytes") / 1024).toFixed(0)} kB`);
   show("frames", String(s.frames));
   show("faces", String(m.numFaces));
   show("vertices", String(m.numVertices));
@@ -289,6 +312,19 @@ async function download(format, ext) {
   }
 }
 
+// The tools' edits take effect between iterations: a session that stopped because it converged
+// runs again (as after the slider).
+async function editAndRun(method, fields, errorId) {
+  if (!current) {
+    $(errorId).textContent = "No session to edit (start one, or wait for it to open).";
+    return null;
+  }
+  const r = await edit(method, fields, errorId);
+  if (r && r.state === SessionState.FINISHED && current && r.iteration < current.cap) await edit("resume", {}, errorId);
+  return r;
+}
+const tools = new EditTools({ edit: editAndRun, view, $ });
+
 function legend() {
   const m = $("colour").value;
   const sw = (c, t) => `<span class="swatch" style="background:${c}"></span>${t}`;
@@ -348,6 +384,7 @@ setInterval(() => {
   lastCount = view.renderCount;
   lastTime = now;
   show("renderRate", rate.toFixed(0));
+  show("drawTime", view.drawMs === null ? "(redraw every frame to measure)" : `${view.drawMs.toFixed(1)} ms`);
   show("lag", `${maxLag.toFixed(0)} ms`);
   window.dynremesh.renderRate = rate;
   window.dynremesh.lagHistory.push(maxLag);
@@ -359,11 +396,29 @@ window.dynremesh = {
   ready: false,
   renderRate: 0,
   lagHistory: [],
-  session: () => current && { ...current.ref, cap: current.cap, frames: current.frames, state: current.state, timing: current.timing },
+  session: () => current && { ...current.ref, cap: current.cap, frames: current.frames, state: current.state, timing: current.timing, timings: current.timings },
+  drawMs: () => view.drawMs,
   renderer: () => view.renderer,
   // The replica as OBJ text with its grid: {text, halfStep, quant}.
   replicaObj: () => view.request("obj"),
   renderCount: () => view.renderCount,
+  // Frames handed to the worker and not yet applied.
+  framesInFlight: () => view.inFlight,
+  tools: () => ({ lastSeq: String(tools.lastSeq), sendTimes: tools.sendTimes, counts: tools.counts, bones: [...tools.bones.values()], corners: [...tools.corners], region: tools.region, roi: tools.roi?.length ?? 0, handle: tools.handle?.length ?? 0, total: tools.total }),
+  appliedSeq: () => current && String(current.appliedSeq ?? 0n),
+  // The canvas position (client pixels) of model point p, for the tests' clicks.
+  project: (p) => view.project(p),
+  // Wrong slots of the incrementally updated triangle buffer against the replica (0 = right).
+  verifyView: () => view.request("verifyView"),
+  overlayPixels: () => view.request("overlayPixels"),
+  nearestVertexDistance: (point) => view.request("nearest", { point }),
+  // The handle's centroid now and the diagonal of D (for the drag test).
+  handleCentroid: () => tools.handle && tools.centroid(),
+  dragBusy: () => tools.dragBusy(),
+  diagonal: () => tools.diagonal,
+  sharpEdges: (degrees) => view.request("sharpEdges", { degrees }),
+  // Whether a click at client (x, y) hits D.
+  hits: (x, y) => tools.domain && !!tools.pick({ clientX: x, clientY: y }),
 };
 
 legend();

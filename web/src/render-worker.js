@@ -3,6 +3,7 @@
 // large mesh with software GL never hold up the page's controls. Messages: see viewport.js.
 import { fromBinary } from "@bufbuild/protobuf";
 import { FrameSchema } from "../gen/dynremesh/v1/remesh_pb.js";
+import wasmUrl from "draco3d/draco_decoder.wasm?url";
 import { decodeDisplacements, decodeMeshWithIds, initDraco } from "./draco.js";
 import { dracoToGlb } from "./gltf.js";
 import { Replica } from "./replica.js";
@@ -30,16 +31,17 @@ function applyFrame(bytes) {
     generation,
     numFaces: replica.numFaces,
     numVertices: replica.numVertices,
-    applyMs: t1 - t0,
-    drawMs: performance.now() - t1,
+    applyMs: t1 - t0, // protobuf + Draco decoding and the replica
+    bufferMs: performance.now() - t1, // rewriting the view's buffer (the upload happens at the draw)
+    ...view.lastUpdate,
   });
 }
 
 const handlers = {
   async init(m) {
-    await initDraco();
+    await initDraco(await (await fetch(wasmUrl)).arrayBuffer());
     view = new MeshView(m.canvas, m.width, m.height);
-    setInterval(() => postMessage({ type: "renders", count: view.renderCount }), 500);
+    setInterval(() => postMessage({ type: "renders", count: view.renderCount, drawMs: view.takeDrawMs() }), 500);
     postMessage({ type: "ready", renderer: view.rendererInfo() });
   },
   resize: (m) => view.resize(m.width, m.height),
@@ -47,6 +49,7 @@ const handlers = {
   reset(m) {
     generation = m.generation;
     replica = newReplica();
+    view.setOverlay({});
   },
   frame(m) {
     if (replica) applyFrame(m.bytes);
@@ -56,6 +59,19 @@ const handlers = {
     view.setWireframe(m.wire);
     view.continuous = m.continuous;
     if (m.colour !== view.colourMode) view.setColourMode(m.colour);
+  },
+  overlay: (m) => view.setOverlay(m),
+  overlayPixels(m) {
+    postMessage({ type: "reply", id: m.id, value: view.overlayPixels() });
+  },
+  nearest(m) {
+    postMessage({ type: "reply", id: m.id, value: replica ? view.nearestVertexDistance(replica, m.point) : -1 });
+  },
+  sharpEdges(m) {
+    postMessage({ type: "reply", id: m.id, value: replica ? view.sharpEdges(replica, m.degrees) : -1 });
+  },
+  verifyView(m) {
+    postMessage({ type: "reply", id: m.id, value: replica && view.replica === replica ? view.verify(replica) : -1 });
   },
   obj(m) {
     postMessage({

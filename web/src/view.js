@@ -1,11 +1,18 @@
 // The three.js view of a Replica, run in the render worker on an OffscreenCanvas: one
-// non-indexed triangle buffer (three corners per live face) that is rewritten in place after
-// every frame, flat shading from per-face normals, and the wireframe drawn in the same pass from
-// barycentric coordinates, so a 100k-face mesh is one draw call. Colours: plain, triangle
-// quality Q, or vertex valence. The camera is set from outside (the page's orbit controls).
+// non-indexed triangle buffer (three corners per live face, each face in a fixed slot, see
+// face-slots.js), flat shading from per-face normals, and the wireframe drawn in the same pass
+// from barycentric coordinates, so a 100k-face mesh is one draw call. After a frame only the
+// slots of changed faces and of faces around moved vertices are rewritten and uploaded.
+// Positions travel as the session's 16-bit grid coordinates (dequantized in the vertex shader),
+// normals as 16-bit and colours as 8-bit normalized integers: 15 bytes per corner instead of 36.
+// Colours: plain, triangle quality Q, or vertex valence. The camera is set from outside (the
+// page's orbit controls).
 import * as THREE from "three";
+import { TriangleBuffer, faceNormal } from "./triangle-buffer.js";
 
 const vertexShader = /* glsl */ `
+  uniform vec3 gridOrigin;
+  uniform float gridStep;
   attribute vec3 color;
   attribute vec3 bary;
   attribute vec3 faceNormal;
@@ -16,7 +23,7 @@ const vertexShader = /* glsl */ `
     vColor = color;
     vBary = bary;
     vNormal = normalMatrix * faceNormal;
-    gl_Position = projectionMatrix * modelViewMatrix * vec4(position, 1.0);
+    gl_Position = projectionMatrix * modelViewMatrix * vec4(gridOrigin + position * gridStep, 1.0);
   }`;
 
 // Face normals come from the CPU (computed while the buffer is rewritten): with software GL
@@ -45,70 +52,6 @@ const fragmentShader = /* glsl */ `
     gl_FragColor = vec4(c, 1.0);
   }`;
 
-const BASE = [0.72, 0.74, 0.78];
-
-// Q = (6/sqrt 3) A / (s h): 1 for an equilateral triangle, 0 for a degenerate one.
-function triangleQuality(p, a, b, c) {
-  const ux = p[b] - p[a], uy = p[b + 1] - p[a + 1], uz = p[b + 2] - p[a + 2];
-  const vx = p[c] - p[a], vy = p[c + 1] - p[a + 1], vz = p[c + 2] - p[a + 2];
-  const wx = p[c] - p[b], wy = p[c + 1] - p[b + 1], wz = p[c + 2] - p[b + 2];
-  const cx = uy * vz - uz * vy, cy = uz * vx - ux * vz, cz = ux * vy - uy * vx;
-  const area = 0.5 * Math.sqrt(cx * cx + cy * cy + cz * cz);
-  const la = Math.sqrt(ux * ux + uy * uy + uz * uz);
-  const lb = Math.sqrt(vx * vx + vy * vy + vz * vz);
-  const lc = Math.sqrt(wx * wx + wy * wy + wz * wz);
-  const s = 0.5 * (la + lb + lc);
-  const h = Math.max(la, lb, lc);
-  return s > 0 && h > 0 ? (6 / Math.sqrt(3)) * area / (s * h) : 0;
-}
-
-// The unit normal of triangle (a, b, c), written to the three corners at out[o..o+8].
-function faceNormal(p, a, b, c, out, o) {
-  const ux = p[b] - p[a], uy = p[b + 1] - p[a + 1], uz = p[b + 2] - p[a + 2];
-  const vx = p[c] - p[a], vy = p[c + 1] - p[a + 1], vz = p[c + 2] - p[a + 2];
-  let x = uy * vz - uz * vy, y = uz * vx - ux * vz, z = ux * vy - uy * vx;
-  const len = Math.sqrt(x * x + y * y + z * z) || 1;
-  x /= len; y /= len; z /= len;
-  out[o] = out[o + 3] = out[o + 6] = x;
-  out[o + 1] = out[o + 4] = out[o + 7] = y;
-  out[o + 2] = out[o + 5] = out[o + 8] = z;
-}
-
-// Red (Q <= 0.4) through yellow (0.7) to green (Q = 1): remeshed triangles sit between 0.6 and 1.
-function ramp(q, out, o) {
-  const t = Math.min(1, Math.max(0, (q - 0.4) / 0.6));
-  out[o] = t < 0.5 ? 0.85 : 0.85 - (t - 0.5) * 1.3;
-  out[o + 1] = t < 0.5 ? 0.15 + t * 1.4 : 0.85;
-  out[o + 2] = 0.15;
-}
-
-// Deviation from the regular valence (6 inside, 4 on the boundary).
-const VALENCE_COLOURS = {
-  "-3": [0.45, 0.1, 0.55], "-2": [0.2, 0.25, 0.85], "-1": [0.35, 0.65, 0.95], "0": [0.3, 0.75, 0.35],
-  "1": [0.95, 0.75, 0.2], "2": [0.9, 0.35, 0.15], "3": [0.7, 0.05, 0.1],
-};
-
-// Valence of every vertex id and whether it is on the boundary (a directed edge without its twin).
-function valences(r) {
-  const faceCount = new Uint32Array(r.vertexBound);
-  const directed = new Set();
-  const key = (a, b) => a * 4294967296 + b;
-  for (const f of r.liveFaces()) {
-    const a = r.faces[3 * f], b = r.faces[3 * f + 1], c = r.faces[3 * f + 2];
-    ++faceCount[a]; ++faceCount[b]; ++faceCount[c];
-    directed.add(key(a, b)); directed.add(key(b, c)); directed.add(key(c, a));
-  }
-  const boundary = new Uint8Array(r.vertexBound);
-  for (const k of directed) {
-    const a = Math.floor(k / 4294967296), b = k % 4294967296;
-    if (!directed.has(key(b, a))) boundary[a] = boundary[b] = 1;
-  }
-  // A boundary vertex has one more edge than faces.
-  const valence = new Uint32Array(r.vertexBound);
-  for (let v = 0; v < r.vertexBound; ++v) valence[v] = faceCount[v] + boundary[v];
-  return { valence, boundary };
-}
-
 export class MeshView {
   constructor(canvas, width, height) {
     this.renderer = new THREE.WebGLRenderer({ canvas, antialias: false });
@@ -119,29 +62,136 @@ export class MeshView {
     this.camera.matrixAutoUpdate = false;
     this.camera.matrixWorldAutoUpdate = false;
     this.material = new THREE.ShaderMaterial({
-      vertexShader, fragmentShader, uniforms: { wire: { value: 1 } }, side: THREE.DoubleSide,
+      vertexShader, fragmentShader, side: THREE.DoubleSide,
+      // Pushed back a little, so that the overlay's lines on the surface stay visible.
+      polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,
+      uniforms: { wire: { value: 1 }, gridOrigin: { value: new THREE.Vector3() }, gridStep: { value: 1 } },
     });
-    this.geometry = null;
-    this.mesh = null;
-    this.capacity = 0;
-    this.colourMode = "plain";
-    this.positionsScratch = null;
-    this.replica = null;
+    this.triangles = new TriangleBuffer(this.material);
+    this.triangles.onChange = () => this.requestRender();
+    this.scene.add(this.triangles.object);
     this.renderCount = 0;
+    // Draw time (render + reading back a pixel), measured while redrawing continuously, on every
+    // 8th draw: the read-back stalls the worker, fine when measuring and wasteful otherwise.
+    this.drawMs = [];
     // Draw only when something changed (a frame, the camera, the view), unless `continuous`
     // (for measuring the renderer): software GL takes most of a core for a large mesh.
     this.dirty = true;
     this.continuous = false;
     this.resize(width, height);
+    const gl = this.renderer.getContext();
+    this.pixel = new Uint8Array(4);
     const loop = () => {
       if (this.dirty || this.continuous) {
         this.dirty = false;
+        const t0 = performance.now();
         this.renderer.render(this.scene, this.camera);
+        // Every 8th draw only: the read-back waits for the GPU process, which would otherwise
+        // lower the rate being measured.
+        if (this.continuous && this.renderCount % 8 === 0) {
+          // finish() does not wait here (Chromium's WebGL in a worker); reading a pixel does.
+          gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, this.pixel);
+          this.drawMs.push(performance.now() - t0);
+        }
         ++this.renderCount;
       }
       requestAnimationFrame(loop);
     };
     requestAnimationFrame(loop);
+  }
+
+  // Edit overlays in model coordinates (Float32Arrays): skeleton bones (segment pairs) and
+  // corners, the handle's region of influence and the handle (points), the region ball.
+  setOverlay({ bones, corners, roi, handle, ball }) {
+    if (this.overlay) {
+      this.scene.remove(this.overlay);
+      this.overlay.traverse((o) => o.geometry?.dispose());
+    }
+    const group = new THREE.Group();
+    const geo = (a) => new THREE.BufferGeometry().setAttribute("position", new THREE.BufferAttribute(a, 3));
+    const points = (a, color, size) => {
+      if (a?.length) group.add(new THREE.Points(geo(a), new THREE.PointsMaterial({ color, size, sizeAttenuation: false })));
+    };
+    if (bones?.length) group.add(new THREE.LineSegments(geo(bones), new THREE.LineBasicMaterial({ color: 0xff8c1a })));
+    points(roi, 0x4fc3f7, 3);
+    points(handle, 0xff3d6e, 5);
+    points(corners, 0xffe14d, 8);
+    if (ball) {
+      // Three great circles of the region ball.
+      const [x, y, z, r] = ball;
+      const n = 96;
+      const a = new Float32Array(3 * 2 * 3 * n);
+      let o = 0;
+      for (let c = 0; c < 3; ++c)
+        for (let i = 0; i < n; ++i)
+          for (const j of [i, i + 1]) {
+            const t = (2 * Math.PI * j) / n;
+            const u = r * Math.cos(t), v = r * Math.sin(t);
+            const p = c === 0 ? [u, v, 0] : c === 1 ? [u, 0, v] : [0, u, v];
+            a[o++] = x + p[0]; a[o++] = y + p[1]; a[o++] = z + p[2];
+          }
+      group.add(new THREE.LineSegments(geo(a), new THREE.LineBasicMaterial({ color: 0x7bd88f })));
+    }
+    group.traverse((o) => (o.frustumCulled = false));
+    this.overlay = group;
+    this.scene.add(group);
+    this.requestRender();
+  }
+
+  // Draws now and counts the pixels of each overlay colour (for the tests: is the overlay seen).
+  overlayPixels() {
+    this.renderer.render(this.scene, this.camera);
+    const gl = this.renderer.getContext();
+    const w = gl.drawingBufferWidth, h = gl.drawingBufferHeight;
+    const px = new Uint8Array(4 * w * h);
+    gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
+    const want = { bones: [0xff, 0x8c, 0x1a], corners: [0xff, 0xe1, 0x4d], handle: [0xff, 0x3d, 0x6e], roi: [0x4f, 0xc3, 0xf7], ball: [0x7b, 0xd8, 0x8f] };
+    const counts = Object.fromEntries(Object.keys(want).map((k) => [k, 0]));
+    for (let i = 0; i < px.length; i += 4)
+      for (const [k, c] of Object.entries(want))
+        if (Math.abs(px[i] - c[0]) < 8 && Math.abs(px[i + 1] - c[1]) < 8 && Math.abs(px[i + 2] - c[2]) < 8) ++counts[k];
+    return counts;
+  }
+
+  // The distance from model point x to the nearest live M vertex.
+  nearestVertexDistance(r, x) {
+    const step = r.step(), o = r.quant.origin;
+    let best = Infinity;
+    for (let v = 0; v < r.vertexBound; ++v) {
+      if (!r.has[v]) continue;
+      let d = 0;
+      for (let k = 0; k < 3; ++k) d += (o[k] + r.q[3 * v + k] * step - x[k]) ** 2;
+      best = Math.min(best, d);
+    }
+    return Math.sqrt(best);
+  }
+
+  // M edges whose dihedral angle exceeds `degrees` (a crease the remesh kept shows as many).
+  sharpEdges(r, degrees) {
+    const normals = new Map();
+    const cos = Math.cos((degrees * Math.PI) / 180);
+    const p = r.q;
+    let sharp = 0;
+    const key = (a, b) => (a < b ? a * 4294967296 + b : b * 4294967296 + a);
+    for (const f of r.liveFaces()) {
+      const v = [r.faces[3 * f], r.faces[3 * f + 1], r.faces[3 * f + 2]];
+      const n = new Float64Array(9);
+      faceNormal(p, 3 * v[0], 3 * v[1], 3 * v[2], n, 0);
+      for (let k = 0; k < 3; ++k) {
+        const e = key(v[k], v[(k + 1) % 3]);
+        const other = normals.get(e);
+        if (!other) normals.set(e, n);
+        else if ((other[0] * n[0] + other[1] * n[1] + other[2] * n[2]) / (32767 * 32767) < cos) ++sharp;
+      }
+    }
+    return sharp;
+  }
+
+  // The mean draw time since the last call (null when none was measured).
+  takeDrawMs() {
+    const d = this.drawMs;
+    this.drawMs = [];
+    return d.length ? d.reduce((a, b) => a + b, 0) / d.length : null;
   }
 
   // The WebGL implementation (software rendering shows as SwiftShader).
@@ -175,76 +225,28 @@ export class MeshView {
     this.requestRender();
   }
 
+  get colourMode() {
+    return this.triangles.colourMode;
+  }
+
   setColourMode(mode) {
-    this.colourMode = mode;
-    if (this.replica) this.update(this.replica);
+    this.triangles.setColourMode(mode);
   }
 
-  ensureCapacity(faces) {
-    if (faces <= this.capacity) return;
-    const cap = Math.max(1024, Math.ceil(faces * 1.5));
-    if (this.mesh) {
-      this.scene.remove(this.mesh);
-      this.geometry.dispose();
-    }
-    const g = new THREE.BufferGeometry();
-    const pos = new THREE.BufferAttribute(new Float32Array(9 * cap), 3);
-    const col = new THREE.BufferAttribute(new Float32Array(9 * cap), 3);
-    const nrm = new THREE.BufferAttribute(new Float32Array(9 * cap), 3);
-    for (const a of [pos, col, nrm]) a.setUsage(THREE.DynamicDrawUsage);
-    const bary = new Uint8Array(9 * cap);
-    for (let i = 0; i < 9 * cap; i += 9) bary[i] = bary[i + 4] = bary[i + 8] = 1;
-    g.setAttribute("position", pos);
-    g.setAttribute("color", col);
-    g.setAttribute("faceNormal", nrm);
-    g.setAttribute("bary", new THREE.BufferAttribute(bary, 3, true));
-    // The box never changes within a session; no per-frame bounds computation.
-    g.boundingSphere = new THREE.Sphere(new THREE.Vector3(), Infinity);
-    this.geometry = g;
-    this.mesh = new THREE.Mesh(g, this.material);
-    this.mesh.frustumCulled = false;
-    this.scene.add(this.mesh);
-    this.capacity = cap;
+  get replica() {
+    return this.triangles.replica;
   }
 
-  // Rewrites the triangle buffer from the replica (after every applied frame).
+  get lastUpdate() {
+    return this.triangles.lastUpdate;
+  }
+
   update(r) {
-    this.replica = r;
-    this.ensureCapacity(r.numFaces);
-    const p = (this.positionsScratch = r.positions(this.positionsScratch));
-    const pos = this.geometry.attributes.position.array;
-    const col = this.geometry.attributes.color.array;
-    const nrm = this.geometry.attributes.faceNormal.array;
-    const val = this.colourMode === "valence" ? valences(r) : null;
-    let o = 0;
-    for (const f of r.liveFaces()) {
-      const a = 3 * r.faces[3 * f], b = 3 * r.faces[3 * f + 1], c = 3 * r.faces[3 * f + 2];
-      pos[o] = p[a]; pos[o + 1] = p[a + 1]; pos[o + 2] = p[a + 2];
-      pos[o + 3] = p[b]; pos[o + 4] = p[b + 1]; pos[o + 5] = p[b + 2];
-      pos[o + 6] = p[c]; pos[o + 7] = p[c + 1]; pos[o + 8] = p[c + 2];
-      faceNormal(p, a, b, c, nrm, o);
-      if (this.colourMode === "quality") {
-        ramp(triangleQuality(p, a, b, c), col, o);
-        col[o + 3] = col[o + 6] = col[o]; col[o + 4] = col[o + 7] = col[o + 1]; col[o + 5] = col[o + 8] = col[o + 2];
-      } else if (val) {
-        for (let k = 0; k < 3; ++k) {
-          const v = r.faces[3 * f + k];
-          const dev = Math.max(-3, Math.min(3, val.valence[v] - (val.boundary[v] ? 4 : 6)));
-          const c3 = VALENCE_COLOURS[dev];
-          col[o + 3 * k] = c3[0]; col[o + 3 * k + 1] = c3[1]; col[o + 3 * k + 2] = c3[2];
-        }
-      } else {
-        for (let k = 0; k < 9; k += 3) { col[o + k] = BASE[0]; col[o + k + 1] = BASE[1]; col[o + k + 2] = BASE[2]; }
-      }
-      o += 9;
-    }
-    for (const name of ["position", "color", "faceNormal"]) {
-      const attr = this.geometry.attributes[name];
-      attr.clearUpdateRanges();
-      attr.addUpdateRange(0, o);
-      attr.needsUpdate = true;
-    }
-    this.geometry.setDrawRange(0, o / 3);
-    this.requestRender();
+    this.triangles.update(r);
   }
+
+  verify(r) {
+    return this.triangles.verify(r);
+  }
+
 }

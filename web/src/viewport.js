@@ -2,7 +2,8 @@
 // the orbit camera (kept here, where the pointer events are; its matrices go to the worker) and
 // the messages to and from the worker.
 //   to the worker:   init, resize, camera, reset, frame {bytes}, mode, obj {id}, glb {id, drc}
-//   from the worker: ready, applied {numFaces, numVertices, applyMs, drawMs}, error, renders, reply
+//   from the worker: ready, applied {numFaces, numVertices, applyMs, bufferMs, full, slots,
+//                    ranges, uploadBytes}, error, renders {count, drawMs}, reply
 import * as THREE from "three";
 import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
 
@@ -14,6 +15,7 @@ export class Viewport {
     this.controls.addEventListener("change", () => this.sendCamera());
     this.worker = new Worker(new URL("./render-worker.js", import.meta.url), { type: "module" });
     this.renderCount = 0;
+    this.drawMs = null; // mean render + finish time, measured while redrawing every frame
     this.renderer = "";
     this.pending = new Map();
     this.nextId = 1;
@@ -50,7 +52,10 @@ export class Viewport {
       this.onError(`The page could not apply frame ${m.frameNumber}: ${m.message}`);
     }
     else if (m.type === "error") this.onError(m.message);
-    else if (m.type === "renders") this.renderCount = m.count;
+    else if (m.type === "renders") {
+      this.renderCount = m.count;
+      if (m.drawMs !== null) this.drawMs = m.drawMs;
+    }
     else if (m.type === "reply") {
       const p = this.pending.get(m.id);
       this.pending.delete(m.id);
@@ -126,6 +131,39 @@ export class Viewport {
     ++this.inFlight;
     const own = bytes.byteOffset === 0 && bytes.byteLength === bytes.buffer.byteLength ? bytes : bytes.slice();
     this.worker.postMessage({ type: "frame", bytes: own.buffer }, [own.buffer]);
+  }
+
+  // Edit overlays (see MeshView.setOverlay); the arrays are transferred.
+  overlay(o) {
+    const transfer = ["bones", "corners", "roi", "handle"].map((k) => o[k]?.buffer).filter(Boolean);
+    this.worker.postMessage({ type: "overlay", ...o }, transfer);
+  }
+
+  // A pick ray through the canvas point (clientX, clientY): {origin, direction} as arrays.
+  ray(clientX, clientY) {
+    const r = this.canvas.getBoundingClientRect();
+    const ndc = new THREE.Vector2(((clientX - r.left) / r.width) * 2 - 1, -((clientY - r.top) / r.height) * 2 + 1);
+    const caster = new THREE.Raycaster();
+    caster.setFromCamera(ndc, this.camera);
+    return { origin: caster.ray.origin.toArray(), direction: caster.ray.direction.toArray() };
+  }
+
+  // The client pixel position of model point p.
+  project(p) {
+    const r = this.canvas.getBoundingClientRect();
+    const v = new THREE.Vector3(...p).project(this.camera);
+    return { x: r.left + ((v.x + 1) / 2) * r.width, y: r.top + ((1 - v.y) / 2) * r.height };
+  }
+
+  // World units per CSS pixel at the distance of `point` (for dragging in the view plane),
+  // and the camera's right and up axes.
+  dragFrame(point) {
+    const r = this.canvas.getBoundingClientRect();
+    const dist = this.camera.position.distanceTo(new THREE.Vector3(...point));
+    const perPixel = (2 * dist * Math.tan((this.camera.fov * Math.PI) / 360)) / r.height;
+    const right = new THREE.Vector3().setFromMatrixColumn(this.camera.matrixWorld, 0);
+    const up = new THREE.Vector3().setFromMatrixColumn(this.camera.matrixWorld, 1);
+    return { perPixel, right: right.toArray(), up: up.toArray() };
   }
 
   mode(colour, wire, continuous) {

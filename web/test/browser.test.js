@@ -11,6 +11,7 @@ import assert from "node:assert/strict";
 import { Remesh, SnapshotFormat } from "../gen/dynremesh/v1/remesh_pb.js";
 import { Upstream } from "../gateway/upstream.js";
 import { canonicalFaces, comparePositions, parseObj } from "./obj.js";
+import { verticesOnCreases } from "./creases.js";
 import { readGlb } from "./glb.js";
 
 const url = process.env.WEB_URL;
@@ -33,7 +34,11 @@ let context, page;
 let failures = 0;
 const results = [];
 
+// ONLY=regex runs just the matching checks (when developing; later checks expect earlier ones).
+const only = process.env.ONLY ? new RegExp(process.env.ONLY, "i") : null;
+
 async function check(name, fn) {
+  if (only && !only.test(name)) return;
   const t0 = Date.now();
   try {
     await fn();
@@ -93,7 +98,13 @@ async function startWith(file, { rel = 1, cap = 400 } = {}) {
     el.value = String(v);
     el.dispatchEvent(new Event("input"));
   }, rel);
+  const previous = (await session())?.sessionId;
   await page.click("#start");
+  // The new session is open (until then the page still shows the previous one's state).
+  await waitFor("the new session", async () => {
+    const s = await session();
+    return s && s.sessionId !== previous;
+  }, 120000);
 }
 
 async function setSlider(v) {
@@ -107,7 +118,10 @@ async function setSlider(v) {
 async function pauseAndSettle() {
   await page.click("#pause");
   await waitFor("state paused", async () => (await text("state")) === "paused");
-  return waitQuiet();
+  const frames = await waitQuiet();
+  // A loaded machine may still be applying the last frames in the worker.
+  await waitFor("the worker to apply every frame", () => page.evaluate(() => window.dynremesh.framesInFlight() === 0));
+  return frames;
 }
 
 async function main() {
@@ -137,6 +151,30 @@ async function main() {
     await shot("00-upload-error");
   });
 
+  await check("a limit hit mid-upload (max-upload-bytes) is shown next to the upload; the page keeps working", async () => {
+    // scripts/test-web starts the server with DYNREMESH_MAX_UPLOAD_BYTES=8 MiB: this 12 MB file
+    // is refused after the first 8 MiB have streamed through the gateway.
+    const limit = Number(process.env.MAX_UPLOAD_BYTES ?? 8 << 20);
+    const big = Buffer.alloc(limit + (4 << 20), "# padding line of a too large OFF file\n");
+    Buffer.from("OFF\n").copy(big);
+    await page.setInputFiles("#file", { name: "huge.off", mimeType: "text/plain", buffer: big });
+    const t0 = Date.now();
+    await page.click("#start");
+    const msg = await waitFor("an upload error", async () => (await text("uploadError")).trim(), 120000);
+    const refusedMs = Date.now() - t0;
+    assert.match(msg, /server limit/i, msg);
+    assert.match(msg, /max-upload-bytes/, msg);
+    assert.doesNotMatch(msg, /network error/i, msg);
+    assert.equal(await page.$eval("#start", (e) => e.disabled), false, "Start is usable again");
+    await shot("00-upload-limit");
+    // The same page then opens a session normally.
+    await startWith(join(meshDir, "kitten.off"), { rel: 1, cap: 3 });
+    const t1 = Date.now();
+    await waitFor("kitten frames", async () => (await num("frames")) >= 2, 60000);
+    assert.equal((await text("uploadError")).trim(), "", "the old error is cleared");
+    console.log(`     refused after ${refusedMs} ms; the next session's frames ${Date.now() - t1} ms after its start`);
+  });
+
   const fandisk = join(meshDir, "fandisk.obj");
   await check("upload fandisk.obj: progress reaches 100 %, frames arrive", async () => {
     await startWith(fandisk, { rel: 1, cap: 400 });
@@ -163,6 +201,8 @@ async function main() {
     const err = comparePositions(server, replica);
     assert.deepEqual(canonicalFaces(replica), canonicalFaces(server), "replica connectivity equals the server's");
     assert.ok(err <= halfStep + ulps, `max position error ${err} > half a grid step ${halfStep} + ${ulps}`);
+    // The drawn triangles, kept up to date slot by slot, are the replica's faces.
+    assert.equal(await page.evaluate(() => window.dynremesh.verifyView()), 0, "wrong slots in the view's buffer");
     console.log(`     ${shown} faces; max |replica - server| = ${err.toExponential(2)} (half step ${halfStep.toExponential(2)})`);
   });
 
@@ -241,6 +281,155 @@ async function main() {
     const g = await readGlb(readFileSync(glbPath));
     assert.equal(g.faces, shown, "faces in the glTF's Draco mesh");
     assert.equal((await text("downloadError")).trim(), "");
+  });
+
+  // The upload's SessionParams as the page sent them (the params query of POST /upload).
+  const uploadParams = () => page.waitForRequest((r) => r.url().includes("/upload?"), { timeout: 30000 })
+    .then((r) => JSON.parse(new URL(r.url()).searchParams.get("params")));
+  const rpc = (name) => page.waitForRequest((r) => r.url().endsWith(`/dynremesh.v1.Remesh/${name}`), { timeout: 30000 })
+    .catch(async (e) => {
+      throw new Error(`no ${name} request (the tools say: "${await text("editInfo")}" / "${await text("editError")}"): ${e.message}`);
+    });
+  // The tools' last accepted edit shows in a frame's last_applied_seq (or its refusal is shown).
+  // `act` makes an edit with the tools; then a newer seq than before must be accepted and show
+  // in a frame's last_applied_seq (a refusal shown next to the tools fails at once).
+  async function echoed(act) {
+    const before = BigInt((await tools()).lastSeq);
+    await act();
+    await waitFor("the edit's seq echoed by a frame", async () => {
+      const err = (await text("editError")).trim();
+      if (err) throw new Error(`the page shows: ${err}`);
+      const seq = BigInt((await tools()).lastSeq);
+      const applied = BigInt(await page.evaluate(() => window.dynremesh.appliedSeq()));
+      return seq > before && applied >= seq;
+    }, 90000);
+  }
+  const finished = () => waitFor("the cap", async () => ["finished", "paused"].includes(await text("state")), 180000);
+  const tools = () => page.evaluate(() => window.dynremesh.tools());
+  const overlay = () => page.evaluate(() => window.dynremesh.overlayPixels());
+
+  // A point of the canvas over the mesh (the centre first, then a spiral).
+  async function pointOnMesh() {
+    const box = await page.locator("#view").boundingBox();
+    for (let i = 0; i < 40; ++i) {
+      const r = i * 6, a = i * 0.9;
+      const x = box.x + box.width / 2 + r * Math.cos(a), y = box.y + box.height / 2 + r * Math.sin(a);
+      if (await page.evaluate(([x, y]) => window.dynremesh.hits(x, y), [x, y])) return { x, y };
+    }
+    throw new Error("no point of the canvas shows the mesh");
+  }
+
+  await check("features at session creation: none vs auto at 40 deg (params sent; only auto keeps vertices on the creases)", async () => {
+    const domain = parseObj(readFileSync(fandisk, "utf8"));
+    const on = {};
+    for (const mode of ["none", "auto"]) {
+      await page.selectOption("#features", mode);
+      await page.fill("#featureAngle", "40");
+      const params = uploadParams();
+      await startWith(fandisk, { rel: 1, cap: 8 });
+      const sent = await params;
+      assert.equal(sent.features?.mode, mode === "auto" ? "FEATURES_MODE_AUTO" : "FEATURES_MODE_NONE", JSON.stringify(sent));
+      if (mode === "auto") assert.equal(sent.features.featureAngle, 40);
+      await finished();
+      await waitQuiet();
+      assert.equal((await text("uploadError")).trim(), "");
+      const snap = await snapshot(SnapshotFormat.OBJ);
+      assert.equal(await num("faces"), snap.numFaces, "the view shows the server's mesh");
+      on[mode] = verticesOnCreases(domain, parseObj(new TextDecoder().decode(snap.data)), { degrees: 40, tolerance: 1e-4 });
+      await shot(`10-features-${mode}`);
+    }
+    console.log(`     remesh vertices on fandisk's 40 deg creases after 8 iterations: none ${on.none.onCrease} / ${on.none.vertices}, auto ${on.auto.onCrease} / ${on.auto.vertices}`);
+    assert.ok(on.auto.onCrease > 5 * Math.max(on.none.onCrease, 20), `auto keeps the creases: ${on.auto.onCrease} vs ${on.none.onCrease}`);
+  });
+
+  await check("skeleton editing: clicking an edge toggles a bone, a vertex toggles a corner (EditSkeleton echoed, drawn)", async () => {
+    await startWith(fandisk, { rel: 1, cap: 400 });
+    await waitFor("frames", async () => (await num("frames")) >= 2);
+    await page.selectOption("#tool", "bone");
+    const at = await pointOnMesh();
+    await echoed(() => Promise.all([rpc("EditSkeleton"), page.mouse.click(at.x, at.y)]));
+    let t = await tools();
+    assert.equal(t.bones.length, 1, "one bone added");
+    assert.ok((await overlay()).bones > 0, "the bone is drawn");
+    await shot("11-bone-added");
+    await echoed(() => Promise.all([rpc("EditSkeleton"), page.mouse.click(at.x, at.y)]));
+    t = await tools();
+    assert.equal(t.bones.length, 0, "the bone removed again");
+    assert.equal((await overlay()).bones, 0, "no bone drawn");
+    await page.selectOption("#tool", "corner");
+    await echoed(() => Promise.all([rpc("EditSkeleton"), page.mouse.click(at.x, at.y)]));
+    t = await tools();
+    assert.equal(t.corners.length, 1, "one corner added");
+    assert.ok((await overlay()).corners > 0, "the corner is drawn");
+    assert.equal((await text("editError")).trim(), "");
+    assert.equal((await text("streamError")).trim(), "", "no frame says an edit was skipped");
+    await shot("12-corner-added");
+  });
+
+  await check("region: a ball from a picked point and the radius (SetRegion echoed, drawn, lifted)", async () => {
+    await page.selectOption("#tool", "region");
+    await page.$eval("#radius", (el) => { el.value = "0.15"; el.dispatchEvent(new Event("input")); });
+    const at = await pointOnMesh();
+    let req;
+    await echoed(async () => ([req] = await Promise.all([rpc("SetRegion"), page.mouse.click(at.x, at.y)])));
+    assert.ok((await tools()).region, "the region is set");
+    assert.ok((await overlay()).ball > 0, "the ball is drawn");
+    assert.ok(req.postDataBuffer().length > 20, "the request carries the ball");
+    await shot("13-region");
+    await echoed(() => Promise.all([rpc("SetRegion"), page.click("#regionClear")]));
+    assert.equal((await tools()).region, null);
+    assert.equal((await overlay()).ball, 0, "the ball is gone");
+    assert.equal((await text("editError")).trim(), "");
+  });
+
+  await check("handle: pick roi and handle, drag -> throttled TransformHandle calls, echoed, the mesh follows", async () => {
+    await page.$eval("#radius", (el) => { el.value = "0.2"; el.dispatchEvent(new Event("input")); });
+    await page.selectOption("#tool", "roi");
+    const at = await pointOnMesh();
+    await page.mouse.click(at.x, at.y);
+    await page.$eval("#radius", (el) => { el.value = "0.05"; el.dispatchEvent(new Event("input")); });
+    await page.selectOption("#tool", "handle");
+    await page.mouse.click(at.x, at.y);
+    const t0 = await tools();
+    assert.ok(t0.roi > t0.handle && t0.handle > 0, `roi ${t0.roi} and handle ${t0.handle} vertices`);
+    const start = await page.evaluate(() => window.dynremesh.handleCentroid());
+    const diag = await page.evaluate(() => window.dynremesh.diagonal());
+    await page.selectOption("#tool", "drag");
+    const calls = [];
+    const listener = (r) => r.url().endsWith("/TransformHandle") && calls.push(Date.now());
+    page.on("request", listener);
+    await echoed(async () => {
+      await page.mouse.move(at.x, at.y);
+      await page.mouse.down();
+      for (let i = 1; i <= 20; ++i) {
+        await page.mouse.move(at.x, at.y - 4 * i);
+        await page.waitForTimeout(25);
+      }
+      await page.mouse.up();
+      await waitFor("every transform of the drag answered", () => page.evaluate(() => !window.dynremesh.dragBusy()));
+    });
+    page.off("request", listener);
+    const end = await page.evaluate(() => window.dynremesh.handleCentroid());
+    const offset = Math.hypot(end[0] - start[0], end[1] - start[1], end[2] - start[2]);
+    assert.ok(calls.length >= 2 && calls.length <= 20, `${calls.length} TransformHandle calls for 20 pointer moves`);
+    // Send times on the page's clock (Playwright's request events can arrive in bursts).
+    const sent = (await tools()).sendTimes;
+    assert.equal(calls.length, sent.length, "every TransformHandle the page sent reached the network");
+    const gaps = sent.slice(1).map((c, i) => c - sent[i]);
+    assert.ok(Math.min(...gaps) >= 99, `calls at least 100 ms apart: ${gaps.map((g) => g.toFixed(0))}`);
+    assert.ok(offset > 0.02 * diag, `the handle moved ${offset}`);
+    assert.equal((await text("editError")).trim(), "");
+    assert.equal((await text("streamError")).trim(), "", "no frame says an edit was skipped");
+    // The remesh follows D: M has vertices where the handle went.
+    const near = await waitFor("M near the moved handle", async () => {
+      const d = await page.evaluate((p) => window.dynremesh.nearestVertexDistance(p), end);
+      return d < 0.3 * offset ? { d } : null;
+    }, 60000).then((r) => r.d);
+    console.log(`     ${calls.length} calls, handle offset ${offset.toPrecision(3)}, nearest M vertex to its new centroid ${near.toPrecision(3)}`);
+    await shot("14-handle-dragged");
+    // Frames that move only the roi take the view's incremental path; its buffer is still right.
+    assert.equal(await page.evaluate(() => window.dynremesh.verifyView()), 0, "wrong slots in the view's buffer");
+    await page.selectOption("#tool", "orbit");
   });
 
   await check("stepping past the cap is refused in plain words next to the run controls", async () => {
@@ -323,7 +512,8 @@ async function main() {
       `${await num("faces")} faces, bytes/frame ${await text("bytesPerFrame")}, longest page stall ${lag.toFixed(0)} ms`);
     await shot("06-bunny-streaming");
     await page.uncheck("#continuous");
-    await page.click("#pause");
+    await pauseAndSettle();
+    assert.equal(await page.evaluate(() => window.dynremesh.verifyView()), 0, "wrong slots in the view's buffer");
   });
 
   await check("the page over gRPC-web (?transport=grpc-web): kitten.off streams", async () => {

@@ -46,11 +46,15 @@ try {
     const r1 = await page.evaluate(() => window.dynremesh.renderCount());
     const f1 = Number(await text("frames"));
     const s = (Date.now() - t0) / 1000;
-    const timing = (await page.evaluate(() => window.dynremesh.session().timing)) ?? {};
+    const timings = (await page.evaluate(() => window.dynremesh.session().timings)) ?? [];
+    const mean = (k) => timings.length ? timings.reduce((a, t) => a + t[k], 0) / timings.length : NaN;
+    const drawMs = await page.evaluate(() => window.dynremesh.drawMs());
+    if (process.env.DEBUG) console.log(JSON.stringify(timings.map((t) => [t.full, +t.applyMs.toFixed(1), +t.bufferMs.toFixed(1), t.slots])));
     const lag = await page.evaluate(() => Math.max(...window.dynremesh.lagHistory));
     const longTasks = await page.evaluate(() => window.__longTasks.slice(0, 20).join(" "));
     console.log(`${label}: ${((r1 - r0) / s).toFixed(1)} rendered frames/s, ${((f1 - f0) / s).toFixed(2)} session frames/s, ` +
-      `${await text("faces")} faces, bytes/frame ${await text("bytesPerFrame")}, last frame: apply ${timing.applyMs?.toFixed(0)} ms, buffer ${timing.drawMs?.toFixed(0)} ms, max page lag ${lag.toFixed(0)} ms; long tasks (ms): ${longTasks || "none"}`);
+      `${await text("faces")} faces, bytes/frame ${await text("bytesPerFrame")}, worker per frame (mean of the last ${timings.length}): apply ${mean("applyMs").toFixed(1)} ms, buffer ${mean("bufferMs").toFixed(1)} ms, ` +
+      `upload ${(mean("uploadBytes") / 1024).toFixed(0)} kB (${mean("slots").toFixed(0)} slots); draw (render + finish) ${drawMs === null ? "not measured" : drawMs.toFixed(1) + " ms"}, max page lag ${lag.toFixed(0)} ms; long tasks (ms): ${longTasks || "none"}`);
   };
   await measure("streaming, drawn on change      ");
   await page.check("#continuous");
@@ -58,6 +62,16 @@ try {
   await page.uncheck("#wire");
   await measure("streaming, every frame, no wire ");
   await page.check("#wire");
+  // A region ball (0.1 x the diagonal) at the canvas centre: then frames change only the faces
+  // inside it, the view's incremental path.
+  const box = await page.locator("#view").boundingBox();
+  await page.$eval("#radius", (el) => { el.value = "0.1"; el.dispatchEvent(new Event("input")); });
+  await page.selectOption("#tool", "region");
+  await page.mouse.click(box.x + box.width / 2, box.y + box.height / 2);
+  await page.waitForFunction(() => window.dynremesh.tools().region, null, { timeout: 30000 });
+  await page.waitForTimeout(3000);
+  await page.evaluate(() => (window.dynremesh.session().timings.length = 0));
+  await measure("region ball, every frame      ");
   await page.click("#pause");
   await page.waitForFunction(() => ["paused", "finished"].includes(document.getElementById("state").textContent), null, { timeout: 60000 });
   await page.waitForTimeout(1000);
