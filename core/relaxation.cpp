@@ -260,9 +260,39 @@ bool measure_ring(const RemeshContext& ctx, const LocalParam& param, const RingI
 namespace {
 using MoveFinder = std::function<std::optional<Candidate>(const LocalParam&, const RingInParam&)>;
 
-// The frame of every move: v's cached local map (grown once if the moved 1-ring leaves it), the
-// 1-ring in the plane, the move `find` proposes, C(Delta) of the moved ring, and the move itself
-// through Dynamic.
+// One move of v in `param`: the 1-ring in the plane, the move `find` proposes, C(Delta) of the
+// moved ring, and the move itself through Dynamic. nullopt: try again in a rebuilt map (the ring
+// does not map into a cached map, or the moved ring leaves it and `may_retry`).
+std::optional<RelaxOutcome> move_in(RemeshContext& ctx, VertexHandle v, const LocalParam& param,
+                                    const MoveFinder& find, bool fresh, bool may_retry) {
+  RingInParam ring;
+  if (!map_ring(ctx, param, v, ring)) {
+    if (!fresh) return std::nullopt;
+    ++ctx.counts.skipped_vertices;
+    return RelaxOutcome::Skipped;
+  }
+  auto move = find(param, ring);
+  if (!move) {
+    ++ctx.counts.vetoed_moves;
+    return RelaxOutcome::Vetoed;
+  }
+  std::vector<std::pair<FaceHandle, Coverage>> coverage;
+  if (!measure_ring(ctx, param, ring, move->uv, coverage) && may_retry) return std::nullopt;
+  const double distance = (move->position - ctx.mesh.point(v)).norm();
+  if (distance == 0) return RelaxOutcome::Unmoved;
+  ctx.coverage.set_pending(std::move(coverage));
+  if (!ctx.dynamic.move(v, move->link, move->position, &param)) {
+    ctx.coverage.set_pending({});
+    ++ctx.counts.vetoed_moves;
+    return RelaxOutcome::Vetoed;
+  }
+  ++ctx.counts.moves;
+  ctx.max_relaxation = std::max(ctx.max_relaxation, distance);
+  return RelaxOutcome::Moved;
+}
+
+// The frame of every move: v's cached local map (grown once if the moved 1-ring leaves it), then
+// move_in.
 RelaxOutcome move_with(RemeshContext& ctx, VertexHandle v, const MoveFinder& find) {
   const std::vector<int> start = faces_containing(ctx.domain, ctx.link_of(v));
   const std::vector<int> required = required_faces(ctx, v, start);
@@ -278,57 +308,66 @@ RelaxOutcome move_with(RemeshContext& ctx, VertexHandle v, const MoveFinder& fin
       return RelaxOutcome::Skipped;
     }
     const bool fresh = ctx.cache.stats().misses != misses_before;
-    RingInParam ring;
-    if (!map_ring(ctx, *param, v, ring)) {
-      if (!fresh) continue;
-      ++ctx.counts.skipped_vertices;
-      return RelaxOutcome::Skipped;
-    }
-    auto move = find(*param, ring);
-    if (!move) {
-      ++ctx.counts.vetoed_moves;
-      return RelaxOutcome::Vetoed;
-    }
-    std::vector<std::pair<FaceHandle, Coverage>> coverage;
-    if (!measure_ring(ctx, *param, ring, move->uv, coverage) && attempt == 0) continue;
-    const double distance = (move->position - ctx.mesh.point(v)).norm();
-    if (distance == 0) return RelaxOutcome::Unmoved;
-    ctx.coverage.set_pending(std::move(coverage));
-    if (!ctx.dynamic.move(v, move->link, move->position, param)) {
-      ctx.coverage.set_pending({});
-      ++ctx.counts.vetoed_moves;
-      return RelaxOutcome::Vetoed;
-    }
-    ++ctx.counts.moves;
-    ctx.max_relaxation = std::max(ctx.max_relaxation, distance);
-    return RelaxOutcome::Moved;
+    if (auto out = move_in(ctx, v, *param, find, fresh, attempt == 0)) return *out;
   }
   ++ctx.counts.skipped_vertices;
   return RelaxOutcome::Skipped;
 }
-}  // namespace
 
-RelaxOutcome relax_vertex(RemeshContext& ctx, VertexHandle v) {
-  if (ctx.mesh.status(v).deleted() || ctx.mesh.is_isolated(v)) return RelaxOutcome::Unmoved;
-  const SkeletonRole role = ctx.skeleton ? ctx.skeleton->role(v) : SkeletonRole::Free;
-  if (role == SkeletonRole::Corner) return RelaxOutcome::Unmoved;
-  // Without a skeleton nothing tells a boundary vertex where D's boundary goes: keep it.
-  if (!ctx.skeleton && ctx.mesh.is_boundary(v)) return RelaxOutcome::Unmoved;
-  return move_with(ctx, v, [&](const LocalParam& param, const RingInParam& ring) {
+MoveFinder relaxation_finder(RemeshContext& ctx, VertexHandle v, SkeletonRole role) {
+  return [&ctx, v, role](const LocalParam& param, const RingInParam& ring) {
     return role == SkeletonRole::Bone ? find_bone_move(ctx, param, v, ring)
                                       : find_free_move(ctx, param, v, ring);
-  });
+  };
 }
 
-RelaxOutcome move_vertex(RemeshContext& ctx, VertexHandle v, const MoveChooser& choose) {
-  if (ctx.mesh.status(v).deleted() || ctx.mesh.is_isolated(v)) return RelaxOutcome::Unmoved;
-  return move_with(ctx, v, [&](const LocalParam& param, const RingInParam& ring) {
+MoveFinder chooser_finder(RemeshContext& ctx, VertexHandle v, const MoveChooser& choose) {
+  return [&ctx, v, &choose](const LocalParam& param, const RingInParam& ring) {
     std::optional<Candidate> out;
     auto lp = choose(RingView{param, ring.p, ring.neighbors, ring.neighbor_uv});
     if (!lp) return out;
     if (auto q = param.map(ctx.domain, *lp)) out = accept(ctx, v, ring, *lp, *q);
     return out;
-  });
+  };
+}
+
+// Corners stay; without a skeleton nothing tells a boundary vertex where D's boundary goes.
+bool stays(const RemeshContext& ctx, VertexHandle v, SkeletonRole role) {
+  return role == SkeletonRole::Corner || (!ctx.skeleton && ctx.mesh.is_boundary(v));
+}
+
+SkeletonRole role_of(const RemeshContext& ctx, VertexHandle v) {
+  return ctx.skeleton ? ctx.skeleton->role(v) : SkeletonRole::Free;
+}
+
+bool inert(const RemeshContext& ctx, VertexHandle v) {
+  return ctx.mesh.status(v).deleted() || ctx.mesh.is_isolated(v);
+}
+}  // namespace
+
+RelaxOutcome relax_vertex(RemeshContext& ctx, VertexHandle v) {
+  if (inert(ctx, v)) return RelaxOutcome::Unmoved;
+  const SkeletonRole role = role_of(ctx, v);
+  if (stays(ctx, v, role)) return RelaxOutcome::Unmoved;
+  return move_with(ctx, v, relaxation_finder(ctx, v, role));
+}
+
+RelaxOutcome relax_vertex_in(RemeshContext& ctx, VertexHandle v, const LocalParam& param) {
+  if (inert(ctx, v)) return RelaxOutcome::Unmoved;
+  const SkeletonRole role = role_of(ctx, v);
+  if (stays(ctx, v, role)) return RelaxOutcome::Unmoved;
+  return *move_in(ctx, v, param, relaxation_finder(ctx, v, role), true, false);
+}
+
+RelaxOutcome move_vertex(RemeshContext& ctx, VertexHandle v, const MoveChooser& choose) {
+  if (inert(ctx, v)) return RelaxOutcome::Unmoved;
+  return move_with(ctx, v, chooser_finder(ctx, v, choose));
+}
+
+RelaxOutcome move_vertex_in(RemeshContext& ctx, VertexHandle v, const LocalParam& param,
+                            const MoveChooser& choose) {
+  if (inert(ctx, v)) return RelaxOutcome::Unmoved;
+  return *move_in(ctx, v, param, chooser_finder(ctx, v, choose), true, false);
 }
 
 }  // namespace dynremesh

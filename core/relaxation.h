@@ -31,4 +31,11 @@ using MoveChooser = std::function<std::optional<LinkPoint>(const RingView&)>;
 // C(Delta) up to date and goes through Dynamic (so the skeleton's vetoes apply).
 RelaxOutcome move_vertex(RemeshContext& ctx, VertexHandle v, const MoveChooser& choose);
 
+// relax_vertex and move_vertex in a map the caller built instead of v's cached one (e.g. a disk
+// around v's 1-ring without C(Delta)'s faces, where the cached map's domain would not be a disk
+// on a coarse M); v and its neighbours must map into it, else Skipped.
+RelaxOutcome relax_vertex_in(RemeshContext& ctx, VertexHandle v, const LocalParam& param);
+RelaxOutcome move_vertex_in(RemeshContext& ctx, VertexHandle v, const LocalParam& param,
+                            const MoveChooser& choose);
+
 }  // namespace dynremesh

@@ -216,6 +216,23 @@ RelaxOutcome Remesher::relax(VertexHandle v) {
   return relax_vertex(ctx, v);
 }
 
+RelaxOutcome Remesher::move(VertexHandle v, const MoveChooser& choose) {
+  RemeshContext ctx = context();
+  return move_vertex(ctx, v, choose);
+}
+
+RelaxOutcome Remesher::relax(VertexHandle v, const LocalParam& param) {
+  RemeshContext ctx = context();
+  return relax_vertex_in(ctx, v, param);
+}
+
+RelaxOutcome Remesher::move(VertexHandle v, const MoveChooser& choose, const LocalParam& param,
+                            bool strict_fold_test) {
+  RemeshContext ctx = context();
+  ctx.strict_fold_test = strict_fold_test;
+  return move_vertex_in(ctx, v, param, choose);
+}
+
 int Remesher::run(const RunOptions& options) {
   int done = 0;
   while (done < options.max_iterations) {

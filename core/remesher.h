@@ -45,6 +45,17 @@ class Remesher {
   };
   // Relaxes one vertex now (the building block of step(); for tests and interactive tools).
   RelaxOutcome relax(VertexHandle v);
+  // The same in a given local map instead of v's cached one (relax_vertex_in).
+  RelaxOutcome relax(VertexHandle v, const LocalParam& param);
+  // Moves v to the link point `choose` picks in v's local map, checked like a relaxation move
+  // (kernel, fold test) and kept up to date in C(Delta); for tools that place vertices
+  // themselves, e.g. the subdivision points of semi-regular refinement.
+  RelaxOutcome move(VertexHandle v, const MoveChooser& choose);
+  // strict_fold_test = false: the fold test against the corners' mean normal (as the sliver
+  // mending uses), for a vertex that must leave a degenerate place where noisy D normals under a
+  // coarse triangle would refuse every point.
+  RelaxOutcome move(VertexHandle v, const MoveChooser& choose, const LocalParam& param,
+                    bool strict_fold_test = true);
 
   // Runs steps; returns the number of iterations done.
   int run(const RunOptions& options);

@@ -52,13 +52,20 @@ int settle(Remesher& r, int limit, int round, const SimplifyOptions& o) {
 
 SimplifyResult simplify(const Mesh& d, const SimplifyOptions& o) {
   validate(o);
-  SimplifyResult out;
-  const double area = surface_area(d);
-  out.target_edge = o.target_edge ? *o.target_edge : edge_for_faces(area, *o.faces);
   RemeshParams params;
-  params.targets = EdgeTargets::from_length(out.target_edge);
+  params.targets = EdgeTargets::from_length(
+      o.target_edge ? *o.target_edge : edge_for_faces(surface_area(d), *o.faces));
   params.skeleton = o.skeleton;
   Remesher r(d, params);
+  return simplify(r, o);
+}
+
+SimplifyResult simplify(Remesher& r, const SimplifyOptions& o) {
+  validate(o);
+  SimplifyResult out;
+  const double area = surface_area(r.domain().mesh());
+  out.target_edge = o.target_edge ? *o.target_edge : edge_for_faces(area, *o.faces);
+  r.set_targets(EdgeTargets::from_length(out.target_edge));
   if (o.target_edge) {
     out.iterations = settle(r, 4 * o.round_iterations, 0, o);
     out.rounds = 1;

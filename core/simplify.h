@@ -40,4 +40,10 @@ double edge_for_faces(double area, std::size_t n);
 // Throws InputError for bad options (neither or both targets, zero faces, non-positive length).
 SimplifyResult simplify(const Mesh& d, const SimplifyOptions& options);
 
+class Remesher;
+// Simplifies in place: coarsens the remesher `r` (started with M = D; its skeleton is the one
+// kept, options.skeleton is not read) and leaves it at the coarse M with its link, so that a
+// caller can go on from there (semi-regular refinement, thesis 4.3). The result's mesh is M.
+SimplifyResult simplify(Remesher& r, const SimplifyOptions& options);
+
 }  // namespace dynremesh

@@ -1,0 +1,65 @@
+// Semi-regular remeshing benchmark (thesis 4.3, core/semi_regular.h): the time of the whole
+// hierarchy (base mesh by simplification, then each refinement level with its relaxation) and
+// each level's quality against the input. Target (issue 5): bunny.off to 4 levels in under 5 s
+// (the thesis: a 77k-triangle sqrt3 hierarchy with 4-5 s response times in 2004).
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+
+#include "core/errors.h"
+#include "core/feature_detection.h"
+#include "core/io.h"
+#include "core/quality.h"
+#include "core/semi_regular.h"
+
+using namespace dynremesh;
+
+int main(int argc, char** argv) {
+  CLI::App app{"dynremesh_bench_semiregular: time and quality of a semi-regular hierarchy"};
+  std::string mesh = std::string(DYNREMESH_BENCH_MESH_DIR) + "/bunny.off";
+  std::string scheme = "midpoint", features = "auto";
+  std::size_t base_faces = 300;
+  int levels = 4, relax_sweeps = 3;
+  double target_seconds = 5.0;
+  app.add_option("--mesh", mesh, "Input mesh")->capture_default_str();
+  app.add_option("--base-faces", base_faces, "Faces of the base mesh")->capture_default_str();
+  app.add_option("--levels", levels, "Refinement steps")->capture_default_str();
+  app.add_option("--scheme", scheme, "midpoint or sqrt3")->capture_default_str();
+  app.add_option("--features", features, "auto, none or a skeleton file")->capture_default_str();
+  app.add_option("--relax-sweeps", relax_sweeps, "Sweeps per level")->capture_default_str();
+  app.add_option("--target-seconds", target_seconds, "Target total time")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  try {
+    const Mesh d = load_mesh(mesh).mesh;
+    SemiRegularOptions o;
+    o.base_faces = base_faces;
+    o.levels = levels;
+    o.scheme = parse_subdivision_scheme(scheme);
+    o.relax_sweeps = relax_sweeps;
+    o.skeleton = select_features(d, FeatureOptions::parse(features, kDefaultFeatureAngle));
+    const SemiRegularResult r = semi_regular(d, o);
+    std::printf("%s: %zu faces, scheme %s%s, base %zu faces requested\n", mesh.c_str(),
+                std::size_t(d.n_faces()), scheme.c_str(),
+                r.two_steps_at_once ? " (two steps at once)" : "", base_faces);
+    std::printf("%5s %8s %8s %8s %8s %6s %9s %9s %8s %7s %7s %6s %6s\n", "step", "faces", "time_s",
+                "refine_s", "relax_s", "sweeps", "unplaced", "hausd_rel", "rms_rel", "min_ang",
+                "mean_Q", "val6%", "folds");
+    double total = 0;
+    for (const auto& l : r.levels) {
+      total += l.seconds;
+      const QualityReport q = quality(d, l.mesh, std::nullopt);
+      std::printf("%5d %8zu %8.3f %8.3f %8.3f %6d %9zu %9.2e %8.2e %7.2f %7.3f %6.1f %6zu\n",
+                  l.step, std::size_t(l.mesh.n_faces()), l.seconds, l.refine_seconds,
+                  l.step == 0 ? 0.0 : l.seconds - l.refine_seconds, l.relax_sweeps, l.unplaced,
+                  q.hausdorff / q.bbox_diagonal, q.rms / q.bbox_diagonal, q.result.min_angle,
+                  q.result.mean_triangle_quality, q.result.percent_interior_valence_6,
+                  q.fold_overs);
+    }
+    std::printf("total %.3f s (target < %.1f s: %s)\n", total, target_seconds,
+                total < target_seconds ? "met" : "NOT met");
+  } catch (const InputError& e) {
+    std::cerr << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}

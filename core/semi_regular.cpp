@@ -1,0 +1,157 @@
+#include "core/semi_regular.h"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "core/errors.h"
+#include "core/remesher.h"
+#include "core/simplify.h"
+#include "core/uniform_refinement.h"
+
+namespace dynremesh {
+
+SubdivisionScheme parse_subdivision_scheme(const std::string& name) {
+  if (name == "midpoint") return SubdivisionScheme::Midpoint;
+  if (name == "sqrt3") return SubdivisionScheme::Sqrt3;
+  throw InputError("unknown subdivision scheme '" + name + "' (use midpoint or sqrt3)");
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+void validate(const SemiRegularOptions& o) {
+  if (o.base_faces < 4) throw InputError("--base-faces must be at least 4");
+  if (o.levels < 0) throw InputError("--levels must not be negative");
+  if (o.relax_sweeps < 0) throw InputError("the relaxation sweeps must not be negative");
+  const double factor = o.scheme == SubdivisionScheme::Midpoint ? 4.0 : 3.0;
+  const double faces = double(o.base_faces) * std::pow(factor, o.levels);
+  if (faces > double(o.max_faces)) {
+    std::ostringstream msg;
+    msg << "--base-faces " << o.base_faces << " with --levels " << o.levels << " would make "
+        << faces << " faces (at most " << o.max_faces << ")";
+    throw InputError(msg.str());
+  }
+}
+
+// With bone edges a sqrt3 step cannot flip them, so sqrt3 steps come in pairs (thesis 4.3).
+void validate_pairs(const SemiRegularOptions& o, bool bones) {
+  if (bones && o.scheme == SubdivisionScheme::Sqrt3 && o.levels % 2 != 0)
+    throw InputError(
+        "--levels must be even for --scheme sqrt3 on a mesh with a skeleton (features or a "
+        "boundary): bone edges may not flip, so two sqrt3 steps are applied at once (thesis 4.3)");
+}
+
+// M as a level: a compact copy with its link, skeleton and the parents of the added vertices.
+SemiRegularLevel snapshot(const Remesher& r, int step, const Refinement* refinement) {
+  const Mesh& m = r.mesh();
+  SemiRegularLevel level;
+  level.step = step;
+  level.mesh = r.result();
+  std::vector<int> index(m.n_vertices(), -1);
+  int next = 0;
+  for (auto v : m.vertices()) {
+    index[v.idx()] = next++;
+    level.link.push_back(r.link(v));
+  }
+  for (auto e : m.edges()) {
+    if (!r.skeleton().is_bone(e)) continue;
+    const auto h = m.halfedge_handle(e, 0);
+    level.bone_edges.emplace_back(index[m.from_vertex_handle(h).idx()],
+                                  index[m.to_vertex_handle(h).idx()]);
+  }
+  for (auto v : m.vertices())
+    if (r.skeleton().role(v) == SkeletonRole::Corner) level.corners.push_back(index[v.idx()]);
+  if (refinement) {
+    for (const auto& p : refinement->parents) {
+      std::array<int, 3> q{};
+      for (int k = 0; k < 3; ++k) q[k] = p[k] < 0 ? -1 : index[p[k]];
+      level.parents.push_back(q);
+    }
+    level.unplaced = refinement->unplaced;
+    level.refused = refinement->refused;
+  }
+  return level;
+}
+
+// Relaxation with connectivity fixed: sweeps of the umbrella over all vertices (thesis 4.3: the
+// hierarchy converges in a few sweeps since each level starts close to its rest state).
+void relax(Remesher& r, const SemiRegularOptions& o, SemiRegularLevel& level) {
+  const double tol = o.relax_tolerance * mean_edge_length(r.mesh());
+  for (int sweep = 0; sweep < o.relax_sweeps; ++sweep) {
+    double longest = 0;
+    for (std::size_t i = 0; i < r.mesh().n_vertices(); ++i) {
+      const VertexHandle v(static_cast<int>(i));
+      if (r.mesh().status(v).deleted()) continue;
+      const Vec3 before = r.mesh().point(v);
+      // In the ring's own map, not the cached one: that must hold C(Delta) of the whole ring,
+      // on a coarse M so much of D that it is often no disk, and failing to build it (growing
+      // it face by face) is what a coarse level's relaxation would spend its time on.
+      if (const LocalParamPtr map = ring_map(r, v)) r.relax(v, *map);
+      longest = std::max(longest, (r.mesh().point(v) - before).norm());
+    }
+    r.dynamic().end(Op::Move);
+    level.relax_sweeps = sweep + 1;
+    level.max_move = longest;
+    if (longest <= tol) break;
+  }
+}
+
+}  // namespace
+
+SemiRegularResult semi_regular(const Mesh& d, const SemiRegularOptions& o,
+                               const std::function<void(const SemiRegularLevel&)>& on_level) {
+  validate(o);
+  const auto t0 = Clock::now();
+  RemeshParams params;
+  params.targets = EdgeTargets::from_length(edge_for_faces(surface_area(d), o.base_faces));
+  params.skeleton = o.skeleton;
+  Remesher r(d, params);
+  validate_pairs(o, r.domain_skeleton().num_bone_edges() > 0);
+
+  SimplifyOptions so;
+  so.faces = o.base_faces;
+  const SimplifyResult base = simplify(r, so);
+  SemiRegularResult out;
+  out.base_reached = base.reached;
+  out.base_target_edge = base.target_edge;
+  // M's skeleton decides: bones that D has but M lost (none, by the skeleton's rules) would not
+  // need the paired steps.
+  const bool bones = r.skeleton().num_bone_edges() > 0;
+  out.two_steps_at_once = bones && o.scheme == SubdivisionScheme::Sqrt3;
+  const RefinementKind kind = o.scheme == SubdivisionScheme::Midpoint ? RefinementKind::Dyadic
+                              : out.two_steps_at_once                 ? RefinementKind::Triadic
+                                                                      : RefinementKind::Sqrt3;
+  const int per_level = out.two_steps_at_once ? 2 : 1;
+
+  out.levels.push_back(snapshot(r, 0, nullptr));
+  out.levels.back().seconds = seconds_since(t0);
+  if (on_level) on_level(out.levels.back());
+  for (int step = per_level; step <= o.levels; step += per_level) {
+    const auto t1 = Clock::now();
+    const Refinement refinement = refine_uniformly(r, kind);
+    const double refine_seconds = seconds_since(t1);
+    SemiRegularLevel pending;
+    relax(r, o, pending);
+    SemiRegularLevel level = snapshot(r, step, &refinement);
+    level.refine_seconds = refine_seconds;
+    level.relax_sweeps = pending.relax_sweeps;
+    level.max_move = pending.max_move;
+    level.seconds = seconds_since(t1);
+    spdlog::debug("semi-regular step {}: {} faces, {} flips, {} unplaced, {} refused, {:.2f} s",
+                  step, level.mesh.n_faces(), refinement.flips, refinement.unplaced,
+                  refinement.refused, level.seconds);
+    out.levels.push_back(std::move(level));
+    if (on_level) on_level(out.levels.back());
+  }
+  return out;
+}
+
+}  // namespace dynremesh

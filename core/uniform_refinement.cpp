@@ -1,0 +1,264 @@
+#include "core/uniform_refinement.h"
+
+#include <functional>
+#include <optional>
+
+#include "core/bone_slide.h"
+#include "core/errors.h"
+
+namespace dynremesh {
+
+namespace {
+
+std::optional<Vec2> uv_of(const RingView& ring, VertexHandle n) {
+  for (std::size_t i = 0; i < ring.neighbors.size(); ++i)
+    if (ring.neighbors[i] == n) return ring.neighbor_uv[i];
+  return std::nullopt;
+}
+
+// The point at fraction t from a to b along D's bones: the 1D umbrella with weights (1 - t, t),
+// which walks the arc length of the polyline from v's place (on a parent) to the weighted mean.
+std::optional<LinkPoint> bone_point_between(const Remesher& r, VertexHandle v, VertexHandle a,
+                                            VertexHandle b, double t) {
+  auto slide =
+      bone_slide(r.domain(), r.domain_skeleton(), r.link(v), r.link(a), r.link(b), 1.0 - t, t);
+  if (!slide) return std::nullopt;
+  const BonePoint bp = point_along(r.domain(), slide->path, slide->distance);
+  if (!bp.h.is_valid()) return std::nullopt;
+  return link_on_edge(r.domain(), bp.h, bp.t);
+}
+
+// Places v at the point `target` picks in a map of its 1-ring (ring_map): the subdivision point
+// first, then halfway back towards where v sits, as a relaxation move is halved while it folds.
+// Relaxation after the level moves whatever is left short of its point.
+bool place(Remesher& r, VertexHandle v,
+           const std::function<std::optional<Vec2>(const RingView&)>& target) {
+  const LocalParamPtr map = ring_map(r, v);
+  if (!map) return false;
+  auto at = [&](double s) {
+    return [&, s](const RingView& ring) -> std::optional<LinkPoint> {
+      auto q = target(ring);
+      if (!q) return std::nullopt;
+      return ring.param.locate(r.domain(), ring.p + (*q - ring.p) * s);
+    };
+  };
+  for (double s = 1.0; s > 0.2; s *= 0.5) {
+    const RelaxOutcome outcome = r.move(v, at(s), *map);
+    if (outcome == RelaxOutcome::Moved) return s == 1.0;
+    if (outcome == RelaxOutcome::Skipped) return false;
+  }
+  // Still on its parent, v would leave two degenerate triangles: take the subdivision point with
+  // the mean-normal fold test, which noisy D normals under a coarse triangle do not block.
+  return r.move(v, at(1.0), *map, /*strict_fold_test=*/false) == RelaxOutcome::Moved;
+}
+
+// Places the vertex just split off edge a-b at fraction t of a -> b.
+bool place_on_edge(Remesher& r, VertexHandle v, VertexHandle a, VertexHandle b, double t) {
+  if (r.skeleton().role(v) == SkeletonRole::Bone) {
+    auto lp = bone_point_between(r, v, a, b, t);
+    if (!lp) return false;
+    return place(r, v, [&](const RingView& ring) { return ring.param.map(r.domain(), *lp); });
+  }
+  return place(r, v, [&](const RingView& ring) -> std::optional<Vec2> {
+    auto ua = uv_of(ring, a), ub = uv_of(ring, b);
+    if (!ua || !ub) return std::nullopt;
+    return *ua + (*ub - *ua) * t;
+  });
+}
+
+// Places a face centre at the centroid of its three neighbours in the plane.
+bool place_at_centroid(Remesher& r, VertexHandle g) {
+  return place(r, g, [&](const RingView& ring) -> std::optional<Vec2> {
+    if (ring.neighbors.empty()) return std::nullopt;
+    Vec2 sum(0, 0);
+    for (const Vec2& uv : ring.neighbor_uv) sum += uv;
+    return sum / double(ring.neighbor_uv.size());
+  });
+}
+
+std::vector<EdgeHandle> live_edges(const Mesh& m) {
+  std::vector<EdgeHandle> out;
+  for (auto e : m.edges()) out.push_back(e);
+  return out;
+}
+
+std::vector<FaceHandle> live_faces(const Mesh& m) {
+  std::vector<FaceHandle> out;
+  for (auto f : m.faces()) out.push_back(f);
+  return out;
+}
+
+class Refiner {
+ public:
+  explicit Refiner(Remesher& r) : r_(r), m_(r.dynamic().mesh()) {}
+
+  // Splits the edge from a to b with the new vertex at a, then places it at fraction t.
+  VertexHandle split(VertexHandle a, VertexHandle b, double t) {
+    const auto h = m_.find_halfedge(a, b);
+    if (!h.is_valid() || !r_.dynamic().split(m_.edge_handle(h), a)) {
+      ++out_.refused;
+      return VertexHandle();
+    }
+    const VertexHandle v = r_.dynamic().data().new_vertex;
+    record(v, {a.idx(), b.idx(), -1});
+    if (!place_on_edge(r_, v, a, b, t)) ++out_.unplaced;
+    return v;
+  }
+
+  VertexHandle split_face(FaceHandle f) {
+    std::array<int, 3> corners{};
+    int k = 0;
+    for (auto v : m_.fv_range(f)) corners[k++] = v.idx();
+    const VertexHandle a(corners[0]);
+    if (!r_.dynamic().face_split(f, r_.link(a), m_.point(a))) {
+      ++out_.refused;
+      return VertexHandle();
+    }
+    const VertexHandle g = r_.dynamic().data().new_vertex;
+    record(g, corners);
+    if (!place_at_centroid(r_, g)) ++out_.unplaced;
+    return g;
+  }
+
+  void flip(EdgeHandle e) {
+    if (r_.dynamic().flip(e))
+      ++out_.flips;
+    else
+      ++out_.refused;
+  }
+
+  void flip(VertexHandle a, VertexHandle b) {
+    const auto h = m_.find_halfedge(a, b);
+    if (h.is_valid())
+      flip(m_.edge_handle(h));
+    else
+      ++out_.refused;
+  }
+
+  void dyadic();
+  void sqrt3();
+  void triadic();
+  Refinement take() { return std::move(out_); }
+
+ private:
+  void record(VertexHandle v, std::array<int, 3> parents) {
+    out_.added.push_back(v);
+    out_.parents.push_back(parents);
+  }
+  Remesher& r_;
+  Mesh& m_;
+  Refinement out_;
+};
+
+void Refiner::dyadic() {
+  const int old_vertices = static_cast<int>(m_.n_vertices());
+  for (auto e : live_edges(m_)) {
+    const auto h = m_.halfedge_handle(e, 0);
+    split(m_.from_vertex_handle(h), m_.to_vertex_handle(h), 0.5);
+  }
+  r_.dynamic().end(Op::Split);
+  // In every old face the first split vertex is joined to the opposite old corner (later splits
+  // of that face join the first split vertex): the one edge from a new vertex to an old vertex
+  // that is not one of its parents. Flipping it completes the 1-to-4 pattern.
+  std::vector<std::pair<VertexHandle, VertexHandle>> to_flip;
+  for (std::size_t i = 0; i < out_.added.size(); ++i) {
+    const VertexHandle v = out_.added[i];
+    for (auto n : m_.vv_range(v))
+      if (n.idx() < old_vertices && n.idx() != out_.parents[i][0] && n.idx() != out_.parents[i][1])
+        to_flip.emplace_back(v, n);
+  }
+  for (const auto& [a, b] : to_flip) flip(a, b);
+  r_.dynamic().end(Op::Flip);
+}
+
+void Refiner::sqrt3() {
+  const auto edges = live_edges(m_);
+  for (auto f : live_faces(m_)) split_face(f);
+  r_.dynamic().end(Op::FaceSplit);
+  for (auto e : edges)
+    if (!m_.is_boundary(e)) flip(e);
+  r_.dynamic().end(Op::Flip);
+}
+
+void Refiner::triadic() {
+  const auto edges = live_edges(m_);
+  std::vector<VertexHandle> centres;
+  for (auto f : live_faces(m_)) centres.push_back(split_face(f));
+  r_.dynamic().end(Op::FaceSplit);
+  for (auto e : edges) {
+    const auto h = m_.halfedge_handle(e, 0);
+    const VertexHandle a = m_.from_vertex_handle(h), b = m_.to_vertex_handle(h);
+    const VertexHandle first = split(a, b, 1.0 / 3.0);
+    if (!first.is_valid()) continue;
+    // The second point halves what is left of the edge: 2/3 of a -> b, recorded as 1/3 of b -> a.
+    const VertexHandle second = split(b, first, 0.5);
+    if (second.is_valid()) out_.parents.back() = {b.idx(), a.idx(), -1};
+  }
+  r_.dynamic().end(Op::Split);
+  // Each face is now a fan of nine triangles around its centre; flipping the centre's edges to
+  // the three old corners cuts off the corner triangles and leaves the hexagon around the centre.
+  std::vector<std::pair<VertexHandle, VertexHandle>> to_flip;
+  for (std::size_t i = 0; i < out_.added.size(); ++i) {
+    if (out_.parents[i][2] < 0) continue;
+    for (int k = 0; k < 3; ++k)
+      to_flip.emplace_back(out_.added[i], VertexHandle(out_.parents[i][k]));
+  }
+  for (const auto& [a, b] : to_flip) flip(a, b);
+  r_.dynamic().end(Op::Flip);
+}
+
+}  // namespace
+
+LocalParamPtr ring_map(const Remesher& r, VertexHandle v) {
+  const Mesh& m = r.mesh();
+  std::vector<LinkPoint> points{r.link(v)};
+  Vec3 center = m.point(v);
+  for (auto n : m.vv_range(v)) {
+    points.push_back(r.link(n));
+    center += m.point(n);
+  }
+  center /= double(points.size());
+  const std::vector<int> start = faces_containing(r.domain(), r.link(v));
+  LocalParamOptions options = r.params().local_param;
+  auto built = build_local_param(r.domain(), center, start, {}, points, options);
+  if (built.status == LocalParamStatus::Folded) {
+    // As the cache does: a circle boundary is always one-to-one.
+    options.circle_boundary = true;
+    built = build_local_param(r.domain(), center, start, {}, points, options);
+  }
+  return built.param;
+}
+
+int face_factor(RefinementKind kind) {
+  switch (kind) {
+    case RefinementKind::Dyadic:
+      return 4;
+    case RefinementKind::Sqrt3:
+      return 3;
+    case RefinementKind::Triadic:
+      return 9;
+  }
+  return 1;
+}
+
+Refinement refine_uniformly(Remesher& r, RefinementKind kind) {
+  if (kind == RefinementKind::Sqrt3 && r.skeleton().num_bone_edges() > 0)
+    throw InputError(
+        "a single sqrt3 step would flip bone edges (features or the boundary); apply two steps "
+        "at once (the triadic split)");
+  Refiner refiner(r);
+  switch (kind) {
+    case RefinementKind::Dyadic:
+      refiner.dyadic();
+      break;
+    case RefinementKind::Sqrt3:
+      refiner.sqrt3();
+      break;
+    case RefinementKind::Triadic:
+      refiner.triadic();
+      break;
+  }
+  return refiner.take();
+}
+
+}  // namespace dynremesh

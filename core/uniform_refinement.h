@@ -1,0 +1,54 @@
+#pragma once
+// Uniform topological refinement of a running remesh M (thesis 4.3), built from the Dynamic
+// operators of 3.2 so that every Hub client (link, skeleton, coverage, caches, recorders) follows:
+//   - dyadic: every edge split once, then in every old face the one edge from the first split
+//     vertex to the opposite old corner flipped: the 1-to-4 split as three splits and a flip
+//     (thesis Fig. 2.3). Bone edges are split (two bone halves), never flipped.
+//   - sqrt3: every face 1-to-3 split, then every old edge flipped (Kobbelt's sqrt3 step). A bone
+//     or boundary edge may not flip, so this step exists only for M without bones.
+//   - triadic: two sqrt3 steps at once (thesis 4.3, for M with a skeleton): every face 1-to-3
+//     split, every old edge split twice (trisected), then each centre-to-old-corner edge flipped,
+//     which gives the regular 1-to-9 split; old edges map to three collinear edges, so bones stay
+//     bones.
+// A new vertex starts at a parent (as every split does) and is placed at once at its subdivision
+// point on D through the link: the midpoint (or third) of its edge in its local map, along D's
+// bone polyline for a bone vertex, the centroid of the face for a sqrt3 centre. Connectivity is
+// never changed beyond the scheme (no DCM), so the result is exactly the uniform refinement.
+#include <array>
+#include <vector>
+
+#include "core/remesher.h"
+
+namespace dynremesh {
+
+enum class RefinementKind { Dyadic, Sqrt3, Triadic };
+
+// What one refinement did: the parents of every vertex it added (M handle indices), in the order
+// they were added. Edge vertices: {a, b, -1}, the vertex lying at fraction t of a -> b (1/2 for
+// dyadic, 1/3 for the first and, as {b, a}, the second point of a trisected edge); face centres:
+// the face's three corners in its orientation.
+struct Refinement {
+  std::vector<VertexHandle> added;
+  std::vector<std::array<int, 3>> parents;
+  std::size_t flips = 0;
+  // New vertices the placement could not put at their subdivision point (the fold test refused
+  // it); they were relaxed instead and may sit elsewhere in their 1-ring.
+  std::size_t unplaced = 0;
+  // Flips Dynamic refused (a topological impossibility or a client's veto): the result is then
+  // not the uniform refinement. Always 0 on a valid manifold M without bone flips required.
+  std::size_t refused = 0;
+};
+
+// One refinement step of every face of r's M. Throws InputError for Sqrt3 on an M with bone edges.
+Refinement refine_uniformly(Remesher& r, RefinementKind kind);
+
+// A local map of D around v's 1-ring: a disk grown from v's place towards the ring's centre until
+// it holds v's and every neighbour's link point. Unlike the relaxation's cached map it need not
+// hold C(Delta) of the ring, which on a coarse M covers so much of D that the domain is often no
+// disk. nullptr when none could be built.
+LocalParamPtr ring_map(const Remesher& r, VertexHandle v);
+
+// The factor by which the face count grows.
+int face_factor(RefinementKind kind);
+
+}  // namespace dynremesh
