@@ -32,5 +32,3 @@ add_executable(dynremesh_bench_semiregular bench_semiregular.cpp)
 target_link_libraries(dynremesh_bench_semiregular PRIVATE dynremesh_core CLI11::CLI11)
 target_compile_definitions(dynremesh_bench_semiregular PRIVATE
   DYNREMESH_BENCH_MESH_DIR="${DYNREMESH_BENCH_MESH_DIR}")
-add_executable(scratch_sr scratch_sr.cpp)
-target_link_libraries(scratch_sr PRIVATE dynremesh_core)
