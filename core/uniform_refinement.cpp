@@ -1,8 +1,11 @@
 #include "core/uniform_refinement.h"
 
+#include <cmath>
 #include <functional>
+#include <memory>
 #include <optional>
 
+#include "core/aabb_tree.h"
 #include "core/bone_slide.h"
 #include "core/errors.h"
 
@@ -34,7 +37,6 @@ std::optional<LinkPoint> bone_point_between(const Remesher& r, VertexHandle v, V
 bool place(Remesher& r, VertexHandle v,
            const std::function<std::optional<Vec2>(const RingView&)>& target) {
   const LocalParamPtr map = ring_map(r, v);
-  if (!map) return false;
   auto at = [&](double s) {
     return [&, s](const RingView& ring) -> std::optional<LinkPoint> {
       auto q = target(ring);
@@ -42,6 +44,11 @@ bool place(Remesher& r, VertexHandle v,
       return ring.param.locate(r.domain(), ring.p + (*q - ring.p) * s);
     };
   };
+  if (!map) {
+    // No disk around the ring (a thin part of D): the cached map, grown from C(Delta), may be one.
+    r.move(v, at(1.0));
+    return false;
+  }
   for (double s = 1.0; s > 0.2; s *= 0.5) {
     const RelaxOutcome outcome = r.move(v, at(s), *map);
     if (outcome == RelaxOutcome::Moved) return s == 1.0;
@@ -49,7 +56,20 @@ bool place(Remesher& r, VertexHandle v,
   }
   // Still on its parent, v would leave two degenerate triangles: take the subdivision point with
   // the mean-normal fold test, which noisy D normals under a coarse triangle do not block.
-  return r.move(v, at(1.0), *map, /*strict_fold_test=*/false) == RelaxOutcome::Moved;
+  std::optional<LinkPoint> wanted;
+  const RelaxOutcome outcome = r.move(
+      v,
+      [&](const RingView& ring) {
+        wanted = at(1.0)(ring);
+        return wanted;
+      },
+      *map, /*strict_fold_test=*/false);
+  if (outcome == RelaxOutcome::Moved) return true;
+  // Last resort: a degenerate triangle in a level is worse than a triangle that leans against
+  // D (it breaks every later map and is dropped by loaders), so the point is taken unchecked,
+  // still through Dynamic so every client follows.
+  if (wanted) r.dynamic().move(v, *wanted, lift(r.domain(), *wanted), map.get());
+  return false;
 }
 
 // Places the vertex just split off edge a-b at fraction t of a -> b.
@@ -74,6 +94,23 @@ bool place_at_centroid(Remesher& r, VertexHandle g) {
     for (const Vec2& uv : ring.neighbor_uv) sum += uv;
     return sum / double(ring.neighbor_uv.size());
   });
+}
+
+// The link point of point p on D face f.
+LinkPoint barycentric_link(const Domain& d, int f, const Vec3& p) {
+  const auto& c = d.corners(f);
+  const Vec3 a = d.point(c[0]), b = d.point(c[1]), q = d.point(c[2]);
+  const Vec3 v0 = b - a, v1 = q - a, v2 = p - a;
+  const double d00 = OpenMesh::dot(v0, v0), d01 = OpenMesh::dot(v0, v1),
+               d11 = OpenMesh::dot(v1, v1), d20 = OpenMesh::dot(v2, v0),
+               d21 = OpenMesh::dot(v2, v1);
+  const double den = d00 * d11 - d01 * d01;
+  LinkPoint lp;
+  lp.face = f;
+  if (!(std::abs(den) > 0)) return lp;  // degenerate D face: its first corner
+  const double y = (d11 * d20 - d01 * d21) / den, z = (d00 * d21 - d01 * d20) / den;
+  lp.bary = Vec3(1 - y - z, y, z);
+  return normalized(lp);
 }
 
 std::vector<EdgeHandle> live_edges(const Mesh& m) {
@@ -101,7 +138,10 @@ class Refiner {
     }
     const VertexHandle v = r_.dynamic().data().new_vertex;
     record(v, {a.idx(), b.idx(), -1});
-    if (!place_on_edge(r_, v, a, b, t)) ++out_.unplaced;
+    if (!place_on_edge(r_, v, a, b, t)) {
+      ++out_.unplaced;
+      if (m_.point(v) == m_.point(a)) project(v, m_.point(a) + (m_.point(b) - m_.point(a)) * t);
+    }
     return v;
   }
 
@@ -116,7 +156,14 @@ class Refiner {
     }
     const VertexHandle g = r_.dynamic().data().new_vertex;
     record(g, corners);
-    if (!place_at_centroid(r_, g)) ++out_.unplaced;
+    if (!place_at_centroid(r_, g)) {
+      ++out_.unplaced;
+      if (m_.point(g) == m_.point(a)) {
+        Vec3 c(0, 0, 0);
+        for (int k = 0; k < 3; ++k) c += m_.point(VertexHandle(corners[k])) / 3.0;
+        project(g, c);
+      }
+    }
     return g;
   }
 
@@ -135,6 +182,18 @@ class Refiner {
       ++out_.refused;
   }
 
+  // The very last resort for a vertex still on its parent (no local map of any kind): the point
+  // of D closest to its subdivision point in space. It may land on another sheet of a thin part,
+  // but a vertex on its parent leaves zero-area triangles, which break every later level.
+  void project(VertexHandle v, const Vec3& target) {
+    if (r_.skeleton().role(v) != SkeletonRole::Free) return;  // bones must stay on D's bones
+    if (!tree_) tree_ = std::make_unique<AabbTree>(r_.domain().mesh());
+    const AabbTree::Hit hit = tree_->closest_point(target);
+    if (!hit.face.is_valid()) return;
+    const LinkPoint lp = barycentric_link(r_.domain(), hit.face.idx(), hit.point);
+    r_.dynamic().move(v, lp, lift(r_.domain(), lp), nullptr);
+  }
+
   void dyadic();
   void sqrt3();
   void triadic();
@@ -148,6 +207,7 @@ class Refiner {
   Remesher& r_;
   Mesh& m_;
   Refinement out_;
+  std::unique_ptr<AabbTree> tree_;
 };
 
 void Refiner::dyadic() {

@@ -31,8 +31,9 @@ struct Refinement {
   std::vector<VertexHandle> added;
   std::vector<std::array<int, 3>> parents;
   std::size_t flips = 0;
-  // New vertices the placement could not put at their subdivision point (the fold test refused
-  // it); they were relaxed instead and may sit elsewhere in their 1-ring.
+  // New vertices no checked move could put at their subdivision point (the kernel or fold test
+  // refused it, halved too): they took the point unchecked (a degenerate triangle would be
+  // worse) or a point short of it, and are left to the relaxation.
   std::size_t unplaced = 0;
   // Flips Dynamic refused (a topological impossibility or a client's veto): the result is then
   // not the uniform refinement. Always 0 on a valid manifold M without bone flips required.

@@ -199,6 +199,7 @@ void expect_topology(const Mesh& d, const SemiRegularLevel& l) {
   EXPECT_EQ(a.boundary_loops, b.boundary_loops) << "step " << l.step;
   EXPECT_EQ(a.components, b.components) << "step " << l.step;
   test::expect_manifold(l.mesh, "step " + std::to_string(l.step));
+  EXPECT_EQ(element_quality(l.mesh, std::nullopt).degenerate_faces, 0u) << "step " << l.step;
 }
 
 std::set<Pair> undirected(const std::vector<Pair>& edges) {
