@@ -334,13 +334,13 @@ TEST(SemiRegular, BadArgumentsExitTwo) {
 }
 
 TEST(SemiRegular, CommandWritesEveryLevel) {
-  const std::string in = test::shared_mesh("kitten.off"), prefix = "/tmp/semireg_kitten";
+  const std::string in = test::shared_mesh("fandisk.obj"), prefix = "/tmp/semireg_fandisk";
   for (int k = 0; k <= 2; ++k) std::filesystem::remove(prefix + "_L" + std::to_string(k) + ".obj");
-  auto [code, output] =
-      test::run_cli("semiregular " + in + " " + prefix + " --base-faces 200 --levels 2");
+  auto [code, output] = test::run_cli("semiregular " + in + " " + prefix +
+                                      " --base-faces 400 --levels 2 --no-quality");
   ASSERT_EQ(code, 0) << output;
   const std::size_t base = load_mesh(prefix + "_L0.obj").mesh.n_faces();
-  EXPECT_NEAR(double(base), 200.0, 10.0);
+  EXPECT_NEAR(double(base), 400.0, 20.0);
   EXPECT_EQ(load_mesh(prefix + "_L1.obj").mesh.n_faces(), 4 * base);
   EXPECT_EQ(load_mesh(prefix + "_L2.obj").mesh.n_faces(), 16 * base);
   EXPECT_NE(output.find("\"levels\""), std::string::npos);
