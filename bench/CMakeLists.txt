@@ -33,3 +33,9 @@ add_executable(dynremesh_bench_modeling bench_modeling.cpp)
 target_link_libraries(dynremesh_bench_modeling PRIVATE dynremesh_core CLI11::CLI11)
 target_compile_definitions(dynremesh_bench_modeling PRIVATE
   DYNREMESH_BENCH_MESH_DIR="${DYNREMESH_BENCH_MESH_DIR}")
+
+# Semi-regular remeshing (thesis 4.3): time of the hierarchy and quality per level.
+add_executable(dynremesh_bench_semiregular bench_semiregular.cpp)
+target_link_libraries(dynremesh_bench_semiregular PRIVATE dynremesh_core CLI11::CLI11)
+target_compile_definitions(dynremesh_bench_semiregular PRIVATE
+  DYNREMESH_BENCH_MESH_DIR="${DYNREMESH_BENCH_MESH_DIR}")
