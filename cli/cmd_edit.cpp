@@ -14,6 +14,7 @@
 #include "core/fairing.h"
 #include "core/io.h"
 #include "core/multires.h"
+#include "core/number_list.h"
 #include "core/quality.h"
 #include "core/vertex_set_file.h"
 
@@ -35,28 +36,9 @@ struct EditOptions {
 
 // 16 comma-separated numbers, row by row (m00, m01, ..., m33); the last row must be 0 0 0 1.
 Eigen::Matrix4d parse_transform(const std::string& text) {
+  const std::vector<double> v = parse_numbers(text, "--transform", 16);
   Eigen::Matrix4d t;
-  std::istringstream in(text);
-  std::string item;
-  int k = 0;
-  while (std::getline(in, item, ',')) {
-    if (k == 16) throw InputError("--transform: more than 16 numbers");
-    std::size_t used = 0;
-    double value = 0;
-    try {
-      value = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    while (used < item.size() && std::isspace(static_cast<unsigned char>(item[used]))) ++used;
-    if (used == 0 || used != item.size() || !std::isfinite(value))
-      throw InputError("--transform: entry " + std::to_string(k) + " ('" + item +
-                       "') is not a finite number");
-    t(k / 4, k % 4) = value;
-    ++k;
-  }
-  if (k != 16)
-    throw InputError("--transform: expected 16 numbers m00,...,m33, got " + std::to_string(k));
+  for (int k = 0; k < 16; ++k) t(k / 4, k % 4) = v[k];
   if (t(3, 0) != 0 || t(3, 1) != 0 || t(3, 2) != 0 || t(3, 3) != 1)
     throw InputError("--transform: the last row must be 0,0,0,1 (an affine transform)");
   return t;

@@ -15,6 +15,7 @@
 #include "core/errors.h"
 #include "core/feature_detection.h"
 #include "core/io.h"
+#include "core/number_list.h"
 #include "core/quality.h"
 #include "core/remesher.h"
 #include "core/sizing_field.h"
@@ -45,21 +46,7 @@ struct RemeshOptions {
 RegionSpec region_from(const std::string& ball) {
   RegionSpec r;
   if (ball.empty()) return r;
-  std::vector<double> v;
-  std::istringstream in(ball);
-  for (std::string item; std::getline(in, item, ',');) {
-    std::size_t used = 0;
-    double x = 0;
-    try {
-      x = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size() || !std::isfinite(x))
-      throw InputError("--region-ball: '" + item + "' is not a number (want X,Y,Z,R)");
-    v.push_back(x);
-  }
-  if (v.size() != 4) throw InputError("--region-ball wants four numbers X,Y,Z,R");
+  const std::vector<double> v = parse_numbers(ball, "--region-ball", 4);
   r.center = Vec3(v[0], v[1], v[2]);
   r.radius = v[3];
   return r;

@@ -20,30 +20,6 @@ std::string format_of(const std::string& path) {
   return e == "drc" ? "draco" : e;
 }
 
-std::vector<double> parse_numbers(const std::string& text, const std::string& option,
-                                  std::size_t count) {
-  std::vector<double> out;
-  std::istringstream in(text);
-  for (std::string item; std::getline(in, item, ',');) {
-    std::size_t used = 0;
-    double x = 0;
-    try {
-      x = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    while (used < item.size() && std::isspace(static_cast<unsigned char>(item[used]))) ++used;
-    if (used == 0 || used != item.size() || !std::isfinite(x))
-      throw InputError(option + ": entry " + std::to_string(out.size()) + " ('" + item +
-                       "') is not a finite number");
-    out.push_back(x);
-  }
-  if (out.size() != count)
-    throw InputError(option + ": expected " + std::to_string(count) +
-                     " comma-separated numbers, got " + std::to_string(out.size()));
-  return out;
-}
-
 void add_remesh_flags(CLI::App* sub, RemeshFlags& f) {
   sub->add_option("--target-edge", f.target_edge, "Target edge length L (band 4/5 L .. 4/3 L)")
       ->check(CLI::PositiveNumber);

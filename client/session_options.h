@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/number_list.h"
 #include "dynremesh/v1/remesh.pb.h"
 
 namespace dynremesh::client {
@@ -30,10 +31,7 @@ void add_remesh_flags(CLI::App* sub, RemeshFlags& f);
 // The parameters for uploading `input`. Throws InputError naming the flag or file.
 v1::SessionParams session_params(const std::string& input, const RemeshFlags& f);
 
-// `count` comma-separated finite numbers (e.g. --region-ball X,Y,Z,R, --transform m00,...,m33).
-// Throws InputError naming `option` and the entry.
-std::vector<double> parse_numbers(const std::string& text, const std::string& option,
-                                  std::size_t count);
+using dynremesh::parse_numbers;  // core/number_list.h
 
 // The input's format from its extension (lower case; .drc is "draco").
 std::string format_of(const std::string& path);
