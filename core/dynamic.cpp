@@ -67,7 +67,8 @@ bool Dynamic::face_split(FaceHandle f, const LinkPoint& link, const Vec3& positi
   data_.link = link;
   data_.position = position;
   if (!info_->pre_face_split(data_)) return false;
-  data_.new_vertex = mesh_.add_vertex(position);
+  // From the copy: `position` may refer into M's own point array, which add_vertex can reallocate.
+  data_.new_vertex = mesh_.add_vertex(data_.position);
   mesh_.split(f, data_.new_vertex);
   info_->post_face_split(data_);
   return true;
