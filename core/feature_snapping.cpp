@@ -36,8 +36,6 @@ EdgePlace edge_place(const Domain& d, const LinkPoint& lp) {
   return p;  // inside a face: not on the edge graph
 }
 
-bool on_edge_graph(const EdgePlace& p) { return p.vertex >= 0 || p.a >= 0; }
-
 LinkPoint link_on_domain_edge(const Domain& d, int a, int b, double t) {
   const Mesh& m = d.mesh();
   return link_on_edge(d, m.find_halfedge(VertexHandle(a), VertexHandle(b)), t);
@@ -168,36 +166,6 @@ class Snapper {
     return false;
   }
 
-  // The D edges joining two neighbouring snapped vertices (empty if D offers no short path).
-  std::vector<std::pair<int, int>> domain_path(VertexHandle v, VertexHandle w) const {
-    const EdgePlace pv = edge_place(d_, ctx_.link_of(v)), pw = edge_place(d_, ctx_.link_of(w));
-    std::vector<std::pair<int, int>> edges;
-    if (!on_edge_graph(pv) || !on_edge_graph(pw)) return {};
-    if (pv.a >= 0 && pw.a >= 0 && std::minmax(pv.a, pv.b) == std::minmax(pw.a, pw.b))
-      return {{pv.a, pv.b}};
-    const Vec3& target = m_.point(w);
-    int at = pv.vertex;
-    if (at < 0) {
-      at = (d_.point(pv.a) - target).norm() < (d_.point(pv.b) - target).norm() ? pv.a : pv.b;
-      edges.emplace_back(pv.a, pv.b);
-    }
-    double length = (d_.point(at) - m_.point(v)).norm();
-    for (int steps = 0; steps < 64; ++steps) {
-      if (at == pw.vertex) break;
-      if (at == pw.a || at == pw.b) {
-        edges.emplace_back(pw.a, pw.b);
-        break;
-      }
-      const int next = step_towards(at, target);
-      if (next < 0) return {};
-      length += (d_.point(next) - d_.point(at)).norm();
-      edges.emplace_back(at, next);
-      at = next;
-    }
-    if (length > 1.5 * (target - m_.point(v)).norm() + 1e-12 * d_.bbox_diagonal()) return {};
-    return edges;
-  }
-
   SnapState state(VertexHandle v) const {
     return v.idx() < static_cast<int>(state_.size()) ? state_[v.idx()] : SnapState::Free;
   }
@@ -288,33 +256,16 @@ SnapReport Remesher::snap_features(const SnapOptions& options) {
       if (field.persistent_ridge(a, b)) ridges.bone_edges.emplace_back(a, b);
     }
   }
-  auto seed = [&] {
-    SkeletonSpec add = ridges;
-    for (auto v : mesh_.vertices())
-      if (live(v) && snapper.state(v) == SnapState::OnCorner) {
-        const int dv = domain_vertex_of(domain_, link(v));
-        if (dv >= 0) add.corners.push_back(dv);
-      }
-    edit_skeleton(add, {});
-  };
-  seed();
-  // Alignment flips: an edge between two free vertices whose opposite vertices are both on the
-  // skeleton and joined along D's bones crosses the feature; flipping it puts an edge on it.
-  for (auto e : mesh_.edges()) {
-    if (mesh_.status(e).deleted() || mesh_.is_boundary(e) || skeleton_->is_bone(e)) continue;
-    const auto h = mesh_.halfedge_handle(e, 0);
-    const VertexHandle a = mesh_.from_vertex_handle(h), b = mesh_.to_vertex_handle(h);
-    const VertexHandle c = mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h));
-    const VertexHandle dd =
-        mesh_.to_vertex_handle(mesh_.next_halfedge_handle(mesh_.opposite_halfedge_handle(h)));
-    if (snapper.state(a) != SnapState::Free || snapper.state(b) != SnapState::Free) continue;
-    if (snapper.state(c) == SnapState::Free || snapper.state(dd) == SnapState::Free) continue;
-    if (mesh_.find_halfedge(c, dd).is_valid() || snapper.domain_path(c, dd).empty()) continue;
-    if (!mesh_.is_flip_ok(e) || !flip_keeps_geometry(ctx, e)) continue;
-    if (dynamic_.flip(e)) ++report.alignment_flips;
-  }
-  dynamic_.end(Op::Flip);
-  if (report.alignment_flips) seed();
+  // Seeding is a skeleton edit: its recovery (skeleton_recovery.h) places vertices on ridges M
+  // does not follow yet and makes the alignment flips (edges crossing a ridge between two of its
+  // vertices flipped onto it).
+  SkeletonSpec add = ridges;
+  for (auto v : mesh_.vertices())
+    if (live(v) && snapper.state(v) == SnapState::OnCorner) {
+      const int dv = domain_vertex_of(domain_, link(v));
+      if (dv >= 0) add.corners.push_back(dv);
+    }
+  report.alignment_flips = edit_skeleton(add, {}).alignment_flips;
   report.bone_edges = domain_skeleton_->feature_spec().bone_edges.size();
   return report;
 }

@@ -275,7 +275,7 @@ RemeshContext Remesher::context() {
   return ctx;
 }
 
-void Remesher::edit_skeleton(const SkeletonSpec& add, const SkeletonSpec& remove) {
+RecoveryReport Remesher::edit_skeleton(const SkeletonSpec& add, const SkeletonSpec& remove) {
   // Validate both lists before changing anything.
   const DomainSkeleton added(domain_, add), removed(domain_, remove);
   const Mesh& dm = domain_.mesh();
@@ -296,6 +296,7 @@ void Remesher::edit_skeleton(const SkeletonSpec& add, const SkeletonSpec& remove
                 recovered.corners_placed, recovered.bone_vertices_placed,
                 recovered.alignment_flips);
   converged_ = false;
+  return recovered;
 }
 
 void Remesher::set_region(const RegionSpec& region) {

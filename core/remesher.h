@@ -19,6 +19,7 @@
 #include "core/remesh_context.h"
 #include "core/remesh_params.h"
 #include "core/skeleton.h"
+#include "core/skeleton_recovery.h"
 #include "core/valence_store.h"
 
 namespace dynremesh {
@@ -82,7 +83,8 @@ class Remesher {
   // M on D's bones are classified by reachability. A bone added where M has no vertices on it
   // takes effect only where M has (snapping would put them there). Throws InputError naming a
   // pair that is not an edge of D or an index out of range; nothing is changed then.
-  void edit_skeleton(const SkeletonSpec& add, const SkeletonSpec& remove);
+  // Returns what skeleton recovery (skeleton_recovery.h) placed and flipped.
+  RecoveryReport edit_skeleton(const SkeletonSpec& add, const SkeletonSpec& remove);
   // Threshold-free feature snapping (feature_snapping.h) on the current M; seeds the skeleton.
   SnapReport snap_features(const SnapOptions& options = {});
   Hub& hub() { return hub_; }  // register further clients (skeleton, delta recorder, ...)
