@@ -171,14 +171,14 @@ class Subscriber : public std::enable_shared_from_this<Subscriber> {
   // Frame counters, and the latency of every edit this frame is the first to carry.
   void record_metrics() {
     svc_.metrics().add_frame(frame_.kind(), frame_.ByteSizeLong());
-    // A keyframe is a subscriber's start, not an answer: the edits it covers waited for someone
-    // to attach, so they leave the histogram unobserved.
-    const bool answer = frame_.kind() != v1::Frame::KIND_KEYFRAME;
+    // A keyframe answers only the edits that arrived after this subscriber attached: the older
+    // ones waited for someone to attach, so they leave the histogram unobserved.
+    const bool keyframe = frame_.kind() == v1::Frame::KIND_KEYFRAME;
     const auto now = Clock::now();
     std::lock_guard lock(session_->m);
     auto& arrivals = session_->edit_arrivals;
     while (!arrivals.empty() && arrivals.front().first <= frame_.last_applied_seq()) {
-      if (answer)
+      if (!keyframe || arrivals.front().second >= attached_)
         svc_.metrics().observe_edit_to_frame(
             std::chrono::duration<double>(now - arrivals.front().second).count());
       arrivals.pop_front();
@@ -198,6 +198,7 @@ class Subscriber : public std::enable_shared_from_this<Subscriber> {
   SubscriberView view_;
   v1::Frame frame_;  // the write in flight (one at a time)
   Clock::time_point last_write_ = Clock::now();
+  const Clock::time_point attached_ = Clock::now();
 };
 
 class AttachReactor : public grpc::ServerWriteReactor<v1::Frame> {

@@ -76,6 +76,9 @@ TEST_F(MetricsServer, CountersMoveWithTheSession) {
   const auto created = c.create_session(bytes, params_rel(1.3, 10));
   auto stream = c.attach(kStreamDeadline);
   Replica r;
+  // The keyframe first: an edit that reaches the server before the attach does is not answered
+  // by it, and would leave the count one short.
+  read_until(*stream, r, [](const v1::Frame& f) { return f.kind() == v1::Frame::KIND_KEYFRAME; });
   const auto step = c.step(3);
   read_until(*stream, r, [&](const v1::Frame& f) { return settled(f, step.seq()); });
   v1::Targets t;
