@@ -240,6 +240,16 @@ double face_min_angle(const Mesh& m, FaceHandle f) {
   for (auto v : m.fv_range(f)) p[k++] = m.point(v);
   return min_angle(p[0], p[1], p[2]);
 }
+
+// "FBC" for a face's vertices in order: free, bone, corner (for the trace of kept slivers).
+std::string roles(const RemeshContext& ctx, FaceHandle f) {
+  std::string out;
+  for (auto v : ctx.mesh.fv_range(f)) {
+    const auto r = ctx.skeleton ? ctx.skeleton->role(v) : SkeletonRole::Free;
+    out += r == SkeletonRole::Free ? 'F' : r == SkeletonRole::Bone ? 'B' : 'C';
+  }
+  return out;
+}
 }  // namespace
 
 constexpr double kSliverEdgeFactor = 1.5;
@@ -287,11 +297,11 @@ std::size_t mend_slivers(RemeshContext& ctx, double threshold, std::size_t& stuc
       if (spdlog::should_log(spdlog::level::trace))
         spdlog::trace(
             "sliver {} ({:.2f} deg) kept: longest edge bone {} boundary {} flip_ok {} "
-            "improves {} keeps_geometry {}",
+            "improves {} keeps_geometry {} roles {}",
             f.idx(), face_min_angle(ctx.mesh, f) * 180 / M_PI,
             ctx.skeleton && ctx.skeleton->is_bone(e), ctx.mesh.is_boundary(e),
             ctx.mesh.is_flip_ok(e), ctx.mesh.is_flip_ok(e) && flip_improves_angles(ctx, e),
-            ctx.mesh.is_flip_ok(e) && flip_keeps_geometry(ctx, e));
+            ctx.mesh.is_flip_ok(e) && flip_keeps_geometry(ctx, e), roles(ctx, f));
     }
   }
   ctx.strict_fold_test = true;
