@@ -185,7 +185,8 @@ void run_remesh(const RemeshOptions& o) {
                                         {"rounds_2d", snapped->rounds_2d},
                                         {"rounds_1d", snapped->rounds_1d},
                                         {"alignment_flips", snapped->alignment_flips},
-                                        {"domain_bone_edges", snapped->bone_edges}}
+                                        {"domain_bone_edges", snapped->bone_edges},
+                                        {"domain_gap_edges", snapped->gap_edges}}
                        : nlohmann::json()},
       {"skeleton",
        {{"bone_edges", remesher.skeleton().num_bone_edges()},

@@ -1,5 +1,7 @@
 #include "core/feature_fidelity.h"
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -98,6 +100,8 @@ FeatureFidelity feature_fidelity(const Mesh& original, const Mesh& result, doubl
       if (nearest > tolerance) {
         ++r.missed;
         for (const auto& k : kept) nearest = std::min(nearest, distance_to_segment(p, k));
+        spdlog::trace("feature sample missed at ({}, {}, {}): {:.3g} from the result's creases",
+                      p[0], p[1], p[2], nearest);
       }
       worst = std::max(worst, nearest);
     }

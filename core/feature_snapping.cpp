@@ -8,6 +8,7 @@
 #include "core/dcm.h"
 #include "core/relaxation.h"
 #include "core/remesher.h"
+#include "core/ridge_closing.h"
 
 namespace dynremesh {
 
@@ -255,6 +256,7 @@ SnapReport Remesher::snap_features(const SnapOptions& options) {
       const int a = dm.from_vertex_handle(h).idx(), b = dm.to_vertex_handle(h).idx();
       if (field.persistent_ridge(a, b)) ridges.bone_edges.emplace_back(a, b);
     }
+    report.gap_edges = close_ridge_gaps(dm, field, ridges.bone_edges);
   }
   // Seeding is a skeleton edit: its recovery (skeleton_recovery.h) places vertices on ridges M
   // does not follow yet and makes the alignment flips (edges crossing a ridge between two of its

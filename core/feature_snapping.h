@@ -33,6 +33,7 @@ struct SnapReport {
   int rounds_2d = 0, rounds_1d = 0;
   std::size_t alignment_flips = 0;
   std::size_t bone_edges = 0;  // of D's skeleton seeded by the snapped vertices
+  std::size_t gap_edges = 0;   // of those, closing gaps between ridge chains (ridge_closing.h)
 };
 
 }  // namespace dynremesh

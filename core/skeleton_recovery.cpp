@@ -53,6 +53,50 @@ std::vector<std::vector<FaceHandle>> faces_over_domain(const RemeshContext& ctx)
   return over;
 }
 
+// The distance from p to the 3D triangle of M face f (to its plane when p projects inside it,
+// else to its nearest edge).
+double distance_to_face(const Mesh& m, FaceHandle f, const Vec3& p) {
+  std::array<Vec3, 3> t;
+  int k = 0;
+  for (auto v : m.fv_range(f)) t[k++] = m.point(v);
+  double best = std::numeric_limits<double>::max();
+  for (int i = 0; i < 3; ++i)
+    best = std::min(best, segment_distance(p, t[i], t[(i + 1) % 3]).first);
+  const Vec3 n = triangle_normal_unnormalized(t[0], t[1], t[2]);
+  const double len = n.norm();
+  if (!(len > 0)) return best;
+  bool inside = true;
+  for (int i = 0; i < 3; ++i)
+    inside &= OpenMesh::dot(OpenMesh::cross(t[(i + 1) % 3] - t[i], p - t[i]), n) >= 0;
+  return inside ? std::abs(OpenMesh::dot(p - t[0], n)) / len : best;
+}
+
+// No free vertex could move onto corner c (e.g. the M triangle over it has chain ends of three
+// creases for corners, all on the skeleton): split the nearest M triangle over c at c, when its
+// three children face like D.
+bool split_at_corner(RemeshContext& ctx, int c, const std::vector<std::vector<FaceHandle>>& over) {
+  const Vec3& p = ctx.domain.point(c);
+  FaceHandle best;
+  double nearest = std::numeric_limits<double>::max();
+  for (int g : ctx.domain.vertex_faces(c))
+    for (auto f : over[g])
+      if (!ctx.mesh.status(f).deleted())
+        if (const double dist = distance_to_face(ctx.mesh, f, p); dist < nearest)
+          nearest = dist, best = f;
+  if (!best.is_valid()) return false;
+  const LinkPoint target = link_at_vertex(ctx.domain, c);
+  std::array<VertexHandle, 3> v;
+  int k = 0;
+  for (auto w : ctx.mesh.fv_range(best)) v[k++] = w;
+  for (int i = 0; i < 3; ++i) {
+    const VertexHandle a = v[i], b = v[(i + 1) % 3];
+    if (!faces_like_domain(ctx.domain, ctx.mesh.point(a), ctx.mesh.point(b), p, ctx.link_of(a),
+                           ctx.link_of(b), target))
+      return false;
+  }
+  return ctx.dynamic.face_split(best, target, p);
+}
+
 std::size_t place_corners(RemeshContext& ctx, Skeleton& s) {
   const Domain& d = ctx.domain;
   const DomainSkeleton& ds = s.domain_skeleton();
@@ -74,15 +118,18 @@ std::size_t place_corners(RemeshContext& ctx, Skeleton& s) {
     std::sort(candidates.begin(), candidates.end());
     candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
     const LinkPoint target = link_at_vertex(d, c);
-    for (std::size_t i = 0; i < candidates.size() && i < 4; ++i) {
-      const auto outcome = move_vertex(ctx, candidates[i].second,
-                                       [&](const RingView&) { return std::optional(target); });
-      if (outcome == RelaxOutcome::Moved) {
-        ++placed;
-        break;
-      }
-    }
+    bool done = false;
+    for (std::size_t i = 0; i < candidates.size() && i < 4 && !done; ++i)
+      done = move_vertex(ctx, candidates[i].second, [&](const RingView&) {
+               return std::optional(target);
+             }) == RelaxOutcome::Moved;
+    if (!done) done = split_at_corner(ctx, c, over);
+    if (!done)
+      spdlog::debug("skeleton recovery: corner {} at ({}, {}, {}) left without a vertex", c,
+                    d.point(c)[0], d.point(c)[1], d.point(c)[2]);
+    placed += done;
   }
+  ctx.dynamic.end(Op::FaceSplit);
   return placed;
 }
 
@@ -152,6 +199,7 @@ std::size_t place_bone_vertices(RemeshContext& ctx, Skeleton& s) {
     const auto t = nearest_bone_point(ctx, ds, v);
     if (!t || !(t->distance > 0)) continue;
     if (t->distance >= 0.6 * mean_ring_edge(ctx.mesh, v)) {
+      spdlog::trace("recovery far at ({}, {}, {})", t->point[0], t->point[1], t->point[2]);
       ++far;
       continue;
     }
@@ -179,12 +227,16 @@ std::size_t place_bone_vertices(RemeshContext& ctx, Skeleton& s) {
         crowded = true;
     }
     if (crowded) {
+      spdlog::trace("recovery crowded at ({}, {}, {})", c.target.point[0], c.target.point[1],
+                    c.target.point[2]);
       ++crowded_out;
       continue;
     }
     const auto outcome =
         move_vertex(ctx, c.v, [&](const RingView&) { return std::optional(c.target.link); });
     if (outcome != RelaxOutcome::Moved) {
+      spdlog::trace("recovery refused at ({}, {}, {})", c.target.point[0], c.target.point[1],
+                    c.target.point[2]);
       ++refused;  // kernel or fold test (e.g. it would flatten a triangle along the bone)
       continue;
     }

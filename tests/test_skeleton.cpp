@@ -7,11 +7,14 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 
+#include "core/curvature_field.h"
 #include "core/feature_detection.h"
 #include "core/io.h"
 #include "core/quality.h"
 #include "core/remesher.h"
+#include "core/ridge_closing.h"
 #include "core/skeleton_file.h"
 #include "tests/remesh_checks.h"
 #include "tests/test_mesh_fixtures.h"
@@ -101,24 +104,39 @@ SkeletonTopology topology_of_remesh(const Remesher& r) {
   return t;
 }
 
-// Every corner of D has a vertex of M exactly on it.
-void expect_corners_kept(const Remesher& r, const std::string& where) {
+struct CornerCheck {
+  std::size_t corners = 0;
+  std::vector<int> missing;  // D corners with no corner vertex of M
+  std::size_t moved = 0;     // corner vertices of M not exactly at their D corner
+};
+
+CornerCheck check_corners(const Remesher& r) {
   std::map<int, VertexHandle> at_corner;
   for (auto v : r.mesh().vertices())
     if (r.skeleton().role(v) == SkeletonRole::Corner)
       at_corner[domain_vertex_of(r.domain(), r.link(v))] = v;
-  std::size_t missing = 0, moved = 0;
+  CornerCheck c;
   for (auto v : r.domain().mesh().vertices()) {
     if (!r.domain_skeleton().is_corner(v.idx())) continue;
+    ++c.corners;
     auto it = at_corner.find(v.idx());
-    if (it == at_corner.end()) {
-      ++missing;
-    } else if (r.mesh().point(it->second) != r.domain().point(v.idx())) {
-      ++moved;
-    }
+    if (it == at_corner.end())
+      c.missing.push_back(v.idx());
+    else if (r.mesh().point(it->second) != r.domain().point(v.idx()))
+      ++c.moved;
   }
-  EXPECT_EQ(missing, 0u) << where << ": corners of D without a vertex of M";
-  EXPECT_EQ(moved, 0u) << where << ": corner vertices not exactly at D's corner";
+  return c;
+}
+
+// Every corner of D has a vertex of M exactly on it.
+void expect_corners_kept(const Remesher& r, const std::string& where) {
+  const CornerCheck c = check_corners(r);
+  for (int v : c.missing) {
+    const Vec3& at = r.domain().point(v);
+    ADD_FAILURE() << where << ": D corner " << v << " at (" << at[0] << ", " << at[1] << ", "
+                  << at[2] << ") has no corner vertex of M";
+  }
+  EXPECT_EQ(c.moved, 0u) << where << ": corner vertices not exactly at D's corner";
 }
 
 // Bone edges of M lie on bone edges of D: both ends exactly on D's skeleton, and (with
@@ -367,7 +385,8 @@ TEST(FeatureSnapping, RecoversCubeCreasesFromAFeaturesOffRemesh) {
   test::expect_manifold(r.mesh(), "after snapping");
   const QualityReport after = quality(cube, r.result(), std::nullopt, qo);
   EXPECT_GT(before, 90.0);
-  // Measured: 19.6 % before skeleton recovery joined the snapping (its skeleton seeding is an edit).
+  // Measured: 19.6 % before skeleton recovery joined the snapping (its skeleton seeding is an
+  // edit).
   EXPECT_LT(after.feature_fidelity->percent_missed, 40.0);
   EXPECT_GT(report.snapped_to_edge, 40u);
   EXPECT_GE(report.snapped_to_corner, 4u);
@@ -380,6 +399,91 @@ TEST(FeatureSnapping, RecoversCubeCreasesFromAFeaturesOffRemesh) {
     if (r.skeleton().role(v) == SkeletonRole::Corner) corners.emplace_back(v, r.mesh().point(v));
   r.step();
   for (const auto& [v, at] : corners) EXPECT_EQ(r.mesh().point(v), at);
+}
+
+// Fandisk, remeshed with features off and then snapped: the creases meeting at a junction
+// reach it (ridge_closing.h), the junction becomes a corner of the seeded skeleton, and recovery
+// puts a vertex exactly on it, splitting M's triangle over it when its corners all lie on the
+// skeleton already. Measured: 0.6 % of the samples missed right after snapping (1.4 % before
+// gaps were closed and corners split; the target is at most 1 %).
+TEST(FeatureSnapping, FandiskCreasesReachTheirJunctions) {
+  const Mesh fandisk = load_mesh(test::shared_mesh("fandisk.obj")).mesh;
+  RemeshParams p = feature_params(fandisk, 1.0);
+  p.skeleton = {};
+  Remesher r(fandisk, p);
+  for (int i = 0; i < 3; ++i) r.step();
+  const SnapReport report = r.snap_features();
+  EXPECT_GT(report.gap_edges, 0u);
+  test::expect_link_valid(r, "after snapping");
+  test::expect_manifold(r.mesh(), "after snapping");
+  // Measured: 2 of the seeded skeleton's corners have a vertex of M on them but not as a corner
+  // (one of their creases is not followed by a bone edge of M there).
+  const CornerCheck corners = check_corners(r);
+  EXPECT_GT(corners.corners, 10u);
+  EXPECT_LE(corners.missing.size(), 2u);
+  EXPECT_EQ(corners.moved, 0u);
+  QualityOptions qo;
+  qo.feature_angle = 40;
+  const QualityReport after = quality(fandisk, r.result(), std::nullopt, qo);
+  EXPECT_LT(after.feature_fidelity->percent_missed, 1.0);
+  EXPECT_TRUE(after.topology_matches);
+}
+
+// Ridge chains cut short of a cube corner are joined again along the crease, and a short chain
+// in the middle of a crease, whose walks reach nothing within their reach, gains nothing.
+TEST(RidgeClosing, JoinsChainsCutShortOfACornerAndLeavesLoneChains) {
+  const Mesh cube = test::cube(10);
+  const Domain d(cube);
+  const CurvatureField field(d);
+  std::vector<std::pair<int, int>> all = detect_features(cube, 40).bone_edges;
+  auto key = [](std::pair<int, int> e) {
+    return std::pair<int, int>(std::min(e.first, e.second), std::max(e.first, e.second));
+  };
+  std::set<std::pair<int, int>> full;
+  for (auto e : all) full.insert(key(e));
+  // Cut the first two edges from one corner along each of its three creases.
+  const Mesh& m = d.mesh();
+  int corner = -1;
+  for (auto v : m.vertices()) {
+    int n = 0;
+    for (auto w : m.vv_range(v)) n += full.count(key({v.idx(), w.idx()}));
+    if (n == 3) {
+      corner = v.idx();
+      break;
+    }
+  }
+  ASSERT_GE(corner, 0);
+  std::set<int> near{corner};
+  for (auto w : m.vv_range(VertexHandle(corner)))
+    if (full.count(key({corner, w.idx()}))) near.insert(w.idx());
+  std::vector<std::pair<int, int>> cut;
+  for (auto e : all)
+    if (!(near.count(e.first) && near.count(e.second)) &&
+        !(e.first == corner || e.second == corner))
+      cut.push_back(e);
+  std::vector<std::pair<int, int>> bones;
+  for (auto e : cut)
+    if (!(near.count(e.first) || near.count(e.second))) bones.push_back(e);
+  ASSERT_EQ(bones.size() + 6, all.size());
+  const std::size_t added = close_ridge_gaps(m, field, bones);
+  EXPECT_EQ(added, 6u);
+  std::set<std::pair<int, int>> closed;
+  for (auto e : bones) closed.insert(key(e));
+  EXPECT_EQ(closed, full);
+
+  // A lone chain of two edges in the middle of a crease: the corner's first crease, walked to
+  // its fourth to sixth vertices (ten edges per crease on this cube).
+  std::vector<int> chain{corner};
+  while (chain.size() < 7) {
+    const int at = chain.back(), before = chain.size() > 1 ? chain[chain.size() - 2] : -1;
+    for (auto w : m.vv_range(VertexHandle(at)))
+      if (w.idx() != before && full.count(key({at, w.idx()}))) {
+        chain.push_back(w.idx());
+        break;
+      }
+  }
+  std::vector<std::pair<int, int>> lone{{chain[4], chain[5]}, {chain[5], chain[6]}};
+  EXPECT_EQ(close_ridge_gaps(m, field, lone, 3), 0u);
 }
 
 // A skeleton added by an edit to a remesh that does not follow it (features off: M cuts the
