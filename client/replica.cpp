@@ -84,6 +84,7 @@ void Replica::apply(const v1::Frame& frame) {
     throw ReplicaError(std::string("frame ") + std::to_string(frame.frame_number()) + ": " +
                        e.what());
   }
+  if (p.has_skeleton()) apply_skeleton(p.skeleton());
   if (num_vertices_ != frame.num_vertices() || num_faces_ != frame.num_faces())
     throw ReplicaError("after frame " + std::to_string(frame.frame_number()) + ": " +
                        std::to_string(num_vertices_) + " vertices / " + std::to_string(num_faces_) +
@@ -91,6 +92,27 @@ void Replica::apply(const v1::Frame& frame) {
                        std::to_string(frame.num_faces()));
   last_ = frame;
   last_.clear_patch();
+}
+
+void Replica::apply_skeleton(const v1::SkeletonState& s) {
+  if (s.bone_edges_size() % 2 != 0)
+    throw ReplicaError("skeleton: an odd number of bone edge ids (" +
+                       std::to_string(s.bone_edges_size()) + ")");
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> bones;
+  bones.reserve(static_cast<std::size_t>(s.bone_edges_size() / 2));
+  for (int i = 0; i < s.bone_edges_size(); i += 2) {
+    const std::uint32_t a = s.bone_edges(i), b = s.bone_edges(i + 1);
+    if (!has_vertex(a) || !has_vertex(b))
+      throw ReplicaError("skeleton: bone edge " + std::to_string(i / 2) + " (" + std::to_string(a) +
+                         ", " + std::to_string(b) + ") names an unknown vertex");
+    bones.emplace_back(a, b);
+  }
+  std::vector<std::uint32_t> corners(s.corners().begin(), s.corners().end());
+  for (std::uint32_t v : corners)
+    if (!has_vertex(v))
+      throw ReplicaError("skeleton: corner " + std::to_string(v) + " is an unknown vertex");
+  bones_ = std::move(bones);
+  corners_ = std::move(corners);
 }
 
 Mesh Replica::to_mesh() const {

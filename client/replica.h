@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include "codec/codec.h"
@@ -36,6 +37,9 @@ class Replica {
   std::size_t num_faces() const { return num_faces_; }
   const wire::Quantization& quantization() const { return quant_; }
   const v1::Frame& last_frame() const { return last_; }  // without its patch
+  // M's skeleton as the server last sent it: bone edges (smaller id first, sorted) and corners.
+  const std::vector<std::pair<std::uint32_t, std::uint32_t>>& bone_edges() const { return bones_; }
+  const std::vector<std::uint32_t>& corners() const { return corners_; }
 
   // A compact mesh (ids renumbered in id order) for saving.
   Mesh to_mesh() const;
@@ -43,11 +47,14 @@ class Replica {
  private:
   static constexpr std::uint32_t kNone = 0xffffffffu;
   void upsert_vertex(std::uint32_t id, const wire::Float3& p);
+  void apply_skeleton(const v1::SkeletonState& s);
   std::vector<wire::QPos> q_;  // positions on the session's grid
   std::vector<std::uint8_t> has_;
   std::vector<wire::Tri> faces_;
   std::size_t num_vertices_ = 0, num_faces_ = 0;
   wire::Quantization quant_;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> bones_;
+  std::vector<std::uint32_t> corners_;
   bool started_ = false;
   v1::Frame last_;
 };

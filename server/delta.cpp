@@ -14,8 +14,40 @@ wire::Quantization quantization_for(const Mesh& mesh) {
   return wire::Quantization::for_box(lo, hi);
 }
 
-MeshState capture(const Mesh& mesh, const wire::Quantization& quant) {
+namespace {
+void capture_skeleton(const Mesh& mesh, const Skeleton& skeleton, MeshState& s) {
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> bones;
+  for (auto e : mesh.edges()) {
+    if (!skeleton.is_bone(e)) continue;
+    const auto h = mesh.halfedge_handle(e, 0);
+    const auto a = static_cast<std::uint32_t>(mesh.from_vertex_handle(h).idx());
+    const auto b = static_cast<std::uint32_t>(mesh.to_vertex_handle(h).idx());
+    bones.emplace_back(std::min(a, b), std::max(a, b));
+  }
+  std::sort(bones.begin(), bones.end());
+  for (const auto& [a, b] : bones) s.bones.insert(s.bones.end(), {a, b});
+  for (auto v : mesh.vertices())
+    if (skeleton.role(v) == SkeletonRole::Corner)
+      s.corners.push_back(static_cast<std::uint32_t>(v.idx()));
+}
+
+// The skeleton goes whole, and only when it differs from the subscriber's (it changes rarely:
+// on skeleton edits, and when a split or collapse touches a bone).
+bool patch_skeleton(const MeshState& now, SubscriberView& view, v1::MeshPatch* patch) {
+  if (view.has_skeleton && view.bones == now.bones && view.corners == now.corners) return false;
+  auto* sk = patch->mutable_skeleton();
+  sk->mutable_bone_edges()->Add(now.bones.begin(), now.bones.end());
+  sk->mutable_corners()->Add(now.corners.begin(), now.corners.end());
+  view.bones = now.bones;
+  view.corners = now.corners;
+  view.has_skeleton = true;
+  return true;
+}
+}  // namespace
+
+MeshState capture(const Mesh& mesh, const wire::Quantization& quant, const Skeleton* skeleton) {
   MeshState s;
+  if (skeleton) capture_skeleton(mesh, *skeleton, s);
   s.q.resize(mesh.n_vertices());
   s.alive.assign(mesh.n_vertices(), 0);
   s.faces.assign(mesh.n_faces(), FaceCorners{kNoFace, kNoFace, kNoFace});
@@ -122,6 +154,7 @@ PatchStats make_patch(const MeshState& now, SubscriberView& view, const wire::Qu
     patch->set_num_moved(static_cast<std::uint32_t>(moved.size()));
     st.vertices_moved = moved.size();
   }
+  st.skeleton_sent = patch_skeleton(now, view, patch);
   view.num_vertices = now.num_vertices;
   view.num_faces = now.num_faces;
   return st;

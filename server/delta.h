@@ -9,6 +9,7 @@
 
 #include "codec/codec.h"
 #include "core/mesh.h"
+#include "core/skeleton.h"
 #include "dynremesh/v1/remesh.pb.h"
 
 namespace dynremesh::service {
@@ -21,26 +22,34 @@ struct MeshState {
   std::vector<std::uint8_t> alive;  // by vertex id
   std::vector<FaceCorners> faces;   // by face id
   std::size_t num_vertices = 0, num_faces = 0;
+  // M's skeleton: bone edges as sorted id pairs (flattened), corners sorted.
+  std::vector<std::uint32_t> bones, corners;
 };
 
 // The session's fixed quantization box for a mesh: its bounding box grown by 5 %.
 wire::Quantization quantization_for(const Mesh& mesh);
 
-// The quantized picture of `mesh` (deleted elements skipped; ids are handle indices).
-MeshState capture(const Mesh& mesh, const wire::Quantization& quant);
+// The quantized picture of `mesh` (deleted elements skipped; ids are handle indices), with its
+// skeleton when one is given.
+MeshState capture(const Mesh& mesh, const wire::Quantization& quant,
+                  const Skeleton* skeleton = nullptr);
 
 struct SubscriberView {
   std::vector<wire::QPos> q;
   std::vector<std::uint8_t> has;
   std::vector<FaceCorners> faces;
   std::size_t num_vertices = 0, num_faces = 0;
+  std::vector<std::uint32_t> bones, corners;
+  bool has_skeleton = false;
 };
 
 struct PatchStats {
   std::size_t faces_upserted = 0, faces_removed = 0, vertices_sent = 0, vertices_moved = 0,
               vertices_removed = 0;
+  bool skeleton_sent = false;
   bool empty() const {
-    return faces_upserted + faces_removed + vertices_sent + vertices_moved + vertices_removed == 0;
+    return !skeleton_sent &&
+           faces_upserted + faces_removed + vertices_sent + vertices_moved + vertices_removed == 0;
   }
 };
 

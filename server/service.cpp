@@ -382,7 +382,8 @@ Status engine_params(const v1::SessionParams& params, const Mesh& d, double mean
 // Publishes the first state of a new or restored session (nobody else holds it yet) and returns
 // that header.
 v1::Frame publish_first(Session& s) {
-  auto mesh = std::make_shared<MeshState>(capture(s.engine->mesh(), s.quant));
+  auto mesh =
+      std::make_shared<MeshState>(capture(s.engine->mesh(), s.quant, &s.engine->skeleton()));
   const EdgeTargets band = s.engine->params().targets;
   v1::Frame fig;
   fill_quality(fig, s.engine->mesh(), band.target());
@@ -432,7 +433,12 @@ Applied apply_edits(Session& s, std::string* failure) {
   for (const PendingEdit& e : edits) {
     const std::string why = apply_structural_edit(s, e, &a.geometry);
     a.changed = true;
-    if (why.empty()) continue;
+    // A skeleton edit changes the skeleton the frames carry, and its recovery moves, flips and
+    // splits; a new picture is due for any edit that took effect.
+    if (why.empty()) {
+      a.geometry = true;
+      continue;
+    }
     spdlog::warn("session {}: edit {} not applied: {}", s.id, e.seq, why);
     if (!a.notes.empty()) a.notes += "; ";
     a.notes += "edit " + std::to_string(e.seq) + " not applied: " + why;
@@ -479,27 +485,45 @@ void publish_edits(std::shared_ptr<Session> s) {
   const Applied a = apply_edits(*s, &failure);
   const auto iteration = s->iteration();
   const EdgeTargets band = s->engine->params().targets;
-  elock.unlock();
+  // A skeleton edit changes the skeleton and its recovery changes M: the frame that carries the
+  // edit's seq carries that picture too.
+  std::shared_ptr<const MeshState> mesh;
+  v1::Frame fig;
+  if (a.geometry && failure.empty()) {
+    mesh =
+        std::make_shared<MeshState>(capture(s->engine->mesh(), s->quant, &s->engine->skeleton()));
+    fill_quality(fig, s->engine->mesh(), band.target());
+  }
+  // Published before the engine is let go: a round of run_session waiting for it would otherwise
+  // publish this seq first, with the picture from before the edit.
   {
     std::lock_guard lock(s->m);
     if (s->closed) return;
     if (!failure.empty()) fail_locked(*s);
     if (a.changed) s->dirty = true;
     const auto state = s->state;
-    s->publish_locked([&](v1::Frame& h) {
-      h.set_iteration(iteration);
-      h.set_last_applied_seq(a.seq);
-      h.set_state(state);
-      h.set_eps_min(band.eps_min);
-      h.set_eps_max(band.eps_max);
-      // Notes stay in later frames until replaced: a subscriber that skips a version still sees
-      // them (they name their seq).
-      if (!failure.empty())
-        h.set_message(failure);
-      else if (!a.notes.empty())
-        h.set_message(a.notes);
-    });
+    s->publish_locked(
+        [&](v1::Frame& h) {
+          h.set_iteration(iteration);
+          h.set_last_applied_seq(a.seq);
+          h.set_state(state);
+          h.set_eps_min(band.eps_min);
+          h.set_eps_max(band.eps_max);
+          // Notes stay in later frames until replaced: a subscriber that skips a version still
+          // sees them (they name their seq).
+          if (!failure.empty())
+            h.set_message(failure);
+          else if (!a.notes.empty())
+            h.set_message(a.notes);
+          if (mesh) {
+            *h.mutable_quality() = fig.quality();
+            h.set_num_vertices(fig.num_vertices());
+            h.set_num_faces(fig.num_faces());
+          }
+        },
+        mesh);
   }
+  elock.unlock();
   if (!failure.empty()) spdlog::warn("session {}: {}", s->id, failure);
   s->notify();
 }
@@ -551,7 +575,8 @@ void run_session(std::shared_ptr<Session> s, RemeshService& svc) {
   std::shared_ptr<const MeshState> mesh;
   v1::Frame fig;
   if (stepped || snapped || edits.geometry) {
-    mesh = std::make_shared<MeshState>(capture(s->engine->mesh(), s->quant));
+    mesh =
+        std::make_shared<MeshState>(capture(s->engine->mesh(), s->quant, &s->engine->skeleton()));
     fill_quality(fig, s->engine->mesh(), s->engine->params().targets.target());
     if (fig.num_faces() > opt.max_faces)
       failure = "max-faces: the mesh has " + std::to_string(fig.num_faces()) +

@@ -4,6 +4,7 @@
 // compare a replica with the server's engine).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <functional>
@@ -12,6 +13,8 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "client/client.h"
 #include "core/remesher.h"
@@ -79,10 +82,26 @@ struct ServerFixture : public ::testing::Test {
   }
 
   // The replica equals the server's engine state: same ids and corners, positions within half a
-  // quantization step.
+  // quantization step, and the same skeleton (bone edges and corners by id).
   void expect_matches_server(const Replica& r, const std::string& session) {
     const bool found = server->service().inspect(session, [&](const Remesher& rm) {
       expect_replica_equals(r, rm.mesh(), r.quantization());
+      std::vector<std::pair<std::uint32_t, std::uint32_t>> bones;
+      std::vector<std::uint32_t> corners;
+      const Mesh& m = rm.mesh();
+      for (auto e : m.edges()) {
+        if (!rm.skeleton().is_bone(e)) continue;
+        const auto h = m.halfedge_handle(e, 0);
+        const auto a = static_cast<std::uint32_t>(m.from_vertex_handle(h).idx());
+        const auto b = static_cast<std::uint32_t>(m.to_vertex_handle(h).idx());
+        bones.emplace_back(std::min(a, b), std::max(a, b));
+      }
+      std::sort(bones.begin(), bones.end());
+      for (auto v : m.vertices())
+        if (rm.skeleton().role(v) == SkeletonRole::Corner)
+          corners.push_back(static_cast<std::uint32_t>(v.idx()));
+      EXPECT_EQ(r.bone_edges(), bones) << "the replica's skeleton differs from the server's";
+      EXPECT_EQ(r.corners(), corners) << "the replica's corners differ from the server's";
     });
     EXPECT_TRUE(found);
   }

@@ -155,6 +155,54 @@ TEST(Delta, ReplicaFollowsEveryStepAndSkippedSteps) {
   EXPECT_EQ(again.patch().removed_face_ids_size(), 0);
 }
 
+// M's skeleton (here the sheet's boundary: bones and its four corners) goes whole in the
+// keyframe and again only when it changed; the replica holds what the server holds.
+TEST(Delta, SkeletonGoesWholeWhenItChanges) {
+  Mesh domain = sheet(12, 10);
+  const auto q = service::quantization_for(domain);
+  RemeshParams params;
+  params.targets = EdgeTargets::from_length(0.06);
+  Remesher remesher(std::move(domain), params);
+  service::SubscriberView view;
+  client::Replica r;
+  auto capture = [&] { return service::capture(remesher.mesh(), q, &remesher.skeleton()); };
+  auto expect_skeleton = [&](const service::MeshState& s) {
+    std::vector<std::uint32_t> flat;
+    for (const auto& [a, b] : r.bone_edges()) flat.insert(flat.end(), {a, b});
+    EXPECT_EQ(flat, s.bones);
+    EXPECT_EQ(r.corners(), s.corners);
+  };
+  const auto s0 = capture();
+  const v1::Frame key = frame_for(s0, view, q, true);
+  ASSERT_TRUE(key.patch().has_skeleton());
+  r.apply(key);
+  EXPECT_EQ(r.bone_edges().size(), remesher.skeleton().num_bone_edges());
+  EXPECT_EQ(r.corners().size(), 4u);
+  expect_skeleton(s0);
+  std::size_t sent = 0;
+  for (int it = 0; it < 4; ++it) {
+    remesher.step();  // splits and collapses along the boundary change its bone edges
+    const auto s = capture();
+    const v1::Frame f = frame_for(s, view, q, false);
+    sent += f.patch().has_skeleton();
+    r.apply(f);
+    expect_skeleton(s);
+  }
+  EXPECT_GT(sent, 0u);
+  EXPECT_FALSE(frame_for(capture(), view, q, false).patch().has_skeleton());  // unchanged
+
+  // A skeleton naming a vertex the replica does not have is refused, naming the entry.
+  v1::Frame bad = frame_for(capture(), view, q, false);
+  bad.mutable_patch()->mutable_skeleton()->add_bone_edges(0);
+  bad.mutable_patch()->mutable_skeleton()->add_bone_edges(999999);
+  try {
+    r.apply(bad);
+    ADD_FAILURE() << "an unknown bone vertex was accepted";
+  } catch (const client::ReplicaError& e) {
+    EXPECT_NE(std::string(e.what()).find("bone edge 0 (0, 999999)"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Delta, ReplicaRefusesAFrameThatDoesNotFit) {
   client::Replica r;
   v1::Frame f;

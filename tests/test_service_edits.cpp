@@ -195,6 +195,8 @@ TEST_F(EditServer, SnapSessionsSnapAfterTheirFeaturesOffIterations) {
   wait_seq(*stream, r, c.step(1).seq());
   EXPECT_GT(bones(), 50u);  // snapped after iteration 3: fandisk's ridges seed D's skeleton
   expect_matches_server(r, created.session_id());
+  EXPECT_GT(r.bone_edges().size(), 50u);  // the frames carry M's new skeleton
+  EXPECT_FALSE(r.corners().empty());
 }
 
 TEST_F(EditServer, EditsAreReflectedWithTheirSeqAndTheReplicaFollows) {
@@ -248,6 +250,9 @@ TEST_F(EditServer, EditsAreReflectedWithTheirSeqAndTheReplicaFollows) {
   add.add_corners(kSeed);
   EXPECT_EQ(c.edit_skeleton(add, none).seq(), 12u);
   wait_seq(*stream, r, 12);
+  expect_matches_server(r, id);  // the new corner reached the replica with the edit's frame
+  EXPECT_TRUE(std::binary_search(r.corners().begin(), r.corners().end(),
+                                 static_cast<std::uint32_t>(kSeed)));
   v1::Region ball;
   const Vec3 p = d.point(VertexHandle(kSeed));
   ball.mutable_ball()->set_x(p[0]);
