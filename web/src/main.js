@@ -332,6 +332,8 @@ function legend() {
     m === "quality" ? sw("#d92626", "Q ≤ 0.4") + sw("#d9d926", "0.7") + sw("#26d926", "1")
       : m === "valence" ? sw("#3366d9", "−2") + sw("#59a6f2", "−1") + sw("#4dbf59", "regular") + sw("#f2bf33", "+1") + sw("#e65926", "+2")
         : "";
+  // Always drawn: the server's skeleton of M, next to the edit overlay's colours.
+  $("legend").innerHTML += sw("#00e5ff", "M's bones") + sw("#e040fb", "M's corners");
 }
 
 $("start").addEventListener("click", start);

@@ -50,6 +50,7 @@ const handlers = {
     generation = m.generation;
     replica = newReplica();
     view.setOverlay({});
+    view.setServerSkeleton(replica);
   },
   frame(m) {
     if (replica) applyFrame(m.bytes);

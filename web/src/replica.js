@@ -41,12 +41,16 @@ export class Replica {
     this.quant = { origin: [0, 0, 0], range: 1, bits: 16 };
     this.lastFrame = null;
     this.changes = Replica.noChanges(true);
+    // M's skeleton as the server last sent it: bone edges as id pairs (flat) and corner ids.
+    this.boneEdges = new Uint32Array(0);
+    this.corners = new Uint32Array(0);
   }
 
   // What the last applied frame changed, for the view's incremental update: face ids written
-  // (new, or corners changed), face ids removed, vertex ids whose grid position was set.
+  // (new, or corners changed), face ids removed, vertex ids whose grid position was set, and
+  // whether the skeleton was replaced.
   static noChanges(keyframe) {
-    return { keyframe, faces: [], removedFaces: [], vertices: [] };
+    return { keyframe, faces: [], removedFaces: [], vertices: [], skeleton: false };
   }
 
   hasVertex(id) {
@@ -122,6 +126,7 @@ export class Replica {
       this.removeVertices(p.removedVertexIds);
       this.applyFaces(p, frame);
       this.applyMoves(p);
+      if (p.skeleton) this.applySkeleton(p.skeleton);
     }
     if (this.numVertices !== frame.numVertices || this.numFaces !== frame.numFaces)
       throw new ReplicaError(
@@ -129,6 +134,20 @@ export class Replica {
           `the server says ${frame.numVertices} / ${frame.numFaces}`,
       );
     this.lastFrame = frame;
+  }
+
+  // The skeleton comes whole when it changed (see remesh.proto's SkeletonState).
+  applySkeleton(s) {
+    if (s.boneEdges.length % 2 !== 0)
+      throw new ReplicaError(`skeleton: an odd number of bone edge ids (${s.boneEdges.length})`);
+    for (let i = 0; i < s.boneEdges.length; i += 2)
+      if (!this.hasVertex(s.boneEdges[i]) || !this.hasVertex(s.boneEdges[i + 1]))
+        throw new ReplicaError(`skeleton: bone edge ${i / 2} (${s.boneEdges[i]}, ${s.boneEdges[i + 1]}) names an unknown vertex`);
+    for (const v of s.corners)
+      if (!this.hasVertex(v)) throw new ReplicaError(`skeleton: corner ${v} is an unknown vertex`);
+    this.boneEdges = Uint32Array.from(s.boneEdges);
+    this.corners = Uint32Array.from(s.corners);
+    this.changes.skeleton = true;
   }
 
   removeFaces(ids) {

@@ -132,7 +132,11 @@ export class MeshView {
           }
       group.add(new THREE.LineSegments(geo(a), new THREE.LineBasicMaterial({ color: 0x7bd88f })));
     }
-    group.traverse((o) => (o.frustumCulled = false));
+    // Drawn after the server's skeleton, so that what the user asks for shows over what M has.
+    group.traverse((o) => {
+      o.frustumCulled = false;
+      o.renderOrder = 2;
+    });
     this.overlay = group;
     this.scene.add(group);
     this.requestRender();
@@ -145,7 +149,7 @@ export class MeshView {
     const w = gl.drawingBufferWidth, h = gl.drawingBufferHeight;
     const px = new Uint8Array(4 * w * h);
     gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
-    const want = { bones: [0xff, 0x8c, 0x1a], corners: [0xff, 0xe1, 0x4d], handle: [0xff, 0x3d, 0x6e], roi: [0x4f, 0xc3, 0xf7], ball: [0x7b, 0xd8, 0x8f] };
+    const want = { bones: [0xff, 0x8c, 0x1a], corners: [0xff, 0xe1, 0x4d], handle: [0xff, 0x3d, 0x6e], roi: [0x4f, 0xc3, 0xf7], ball: [0x7b, 0xd8, 0x8f], serverBones: [0x00, 0xe5, 0xff], serverCorners: [0xe0, 0x40, 0xfb] };
     const counts = Object.fromEntries(Object.keys(want).map((k) => [k, 0]));
     for (let i = 0; i < px.length; i += 4)
       for (const [k, c] of Object.entries(want))
@@ -243,6 +247,39 @@ export class MeshView {
 
   update(r) {
     this.triangles.update(r);
+    if (r.changes.skeleton || r.changes.keyframe || (r.boneEdges.length + r.corners.length > 0 && r.changes.vertices.length > 0))
+      this.setServerSkeleton(r);
+  }
+
+  // M's skeleton as the server holds it (bones cyan, corners magenta), redrawn when it or its
+  // vertices change; the edit overlay (orange/yellow) shows what the user asked for on D.
+  setServerSkeleton(r) {
+    if (this.serverSkeleton) {
+      this.scene.remove(this.serverSkeleton);
+      this.serverSkeleton.traverse((o) => o.geometry?.dispose());
+      this.serverSkeleton = null;
+    }
+    if (r.boneEdges.length + r.corners.length === 0) return this.requestRender();
+    const step = r.step(), o = r.quant.origin;
+    const at = (ids) => {
+      const a = new Float32Array(3 * ids.length);
+      for (let i = 0; i < ids.length; ++i)
+        for (let k = 0; k < 3; ++k) a[3 * i + k] = o[k] + r.q[3 * ids[i] + k] * step;
+      return a;
+    };
+    const geo = (a) => new THREE.BufferGeometry().setAttribute("position", new THREE.BufferAttribute(a, 3));
+    const group = new THREE.Group();
+    if (r.boneEdges.length)
+      group.add(new THREE.LineSegments(geo(at(r.boneEdges)), new THREE.LineBasicMaterial({ color: 0x00e5ff })));
+    if (r.corners.length)
+      group.add(new THREE.Points(geo(at(r.corners)), new THREE.PointsMaterial({ color: 0xe040fb, size: 6, sizeAttenuation: false })));
+    group.traverse((x) => {
+      x.frustumCulled = false;
+      x.renderOrder = 1;
+    });
+    this.serverSkeleton = group;
+    this.scene.add(group);
+    this.requestRender();
   }
 
   verify(r) {

@@ -336,10 +336,16 @@ async function main() {
       const snap = await snapshot(SnapshotFormat.OBJ);
       assert.equal(await num("faces"), snap.numFaces, "the view shows the server's mesh");
       on[mode] = verticesOnCreases(domain, parseObj(new TextDecoder().decode(snap.data)), { degrees: 40, tolerance: 1e-4 });
+      // The frames carry M's skeleton, drawn over the mesh: fandisk's creases with auto, none
+      // without features (a closed mesh has no boundary either).
+      on[mode].skeletonPixels = (await overlay()).serverBones;
       await shot(`10-features-${mode}`);
     }
     console.log(`     remesh vertices on fandisk's 40 deg creases after 8 iterations: none ${on.none.onCrease} / ${on.none.vertices}, auto ${on.auto.onCrease} / ${on.auto.vertices}`);
     assert.ok(on.auto.onCrease > 5 * Math.max(on.none.onCrease, 20), `auto keeps the creases: ${on.auto.onCrease} vs ${on.none.onCrease}`);
+    console.log(`     server skeleton pixels: none ${on.none.skeletonPixels}, auto ${on.auto.skeletonPixels}`);
+    assert.equal(on.none.skeletonPixels, 0);
+    assert.ok(on.auto.skeletonPixels > 200, `the server's skeleton is drawn: ${on.auto.skeletonPixels} pixels`);
   });
 
   await check("skeleton editing: clicking an edge toggles a bone, a vertex toggles a corner (EditSkeleton echoed, drawn)", async () => {
