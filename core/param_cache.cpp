@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+
 namespace dynremesh {
 
 LocalParamCache::LocalParamCache(Mesh& mesh, const Domain& domain, LocalParamOptions options)
@@ -21,6 +23,16 @@ bool LocalParamCache::serves(const LocalParam& param, std::span<const int> start
   for (const auto& lp : points)
     if (!param.map(domain_, lp)) return false;
   return true;
+}
+
+bool LocalParamCache::FailedRequest::same(const Vec3& c, std::span<const int> s,
+                                          std::span<const int> r, std::span<const LinkPoint> p,
+                                          bool circle) const {
+  auto same_link = [](const LinkPoint& a, const LinkPoint& b) {
+    return a.face == b.face && a.bary == b.bary;
+  };
+  return circle == circle_boundary && c == center && std::ranges::equal(s, start) &&
+         std::ranges::equal(r, required) && std::ranges::equal(p, points, same_link);
 }
 
 const LocalParam* LocalParamCache::get(VertexHandle v, const Vec3& center,
@@ -49,6 +61,13 @@ const LocalParam* LocalParamCache::get(VertexHandle v, const Vec3& center,
         if (int g = domain_.neighbor(f, k); g >= 0) needed.push_back(g);
     }
   }
+  if (entry.failed && entry.failed->same(center, start, needed, points, opt.circle_boundary)) {
+    ++stats_.failures;
+    ++stats_.repeated_failures;
+    ++entry.failures;
+    return nullptr;
+  }
+  const bool circle_requested = opt.circle_boundary;
   auto result = build_local_param(domain_, center, start, needed, points, opt);
   if (!result.param && result.status == LocalParamStatus::Folded && !opt.circle_boundary &&
       options_.circle_on_first_fold) {
@@ -64,15 +83,19 @@ const LocalParam* LocalParamCache::get(VertexHandle v, const Vec3& center,
                   v.idx(), static_cast<int>(result.status), needed.size());
     ++stats_.failures;
     ++entry.failures;
+    entry.failed = std::make_shared<const FailedRequest>(
+        FailedRequest{center, std::vector<int>(start.begin(), start.end()), std::move(needed),
+                      std::vector<LinkPoint>(points.begin(), points.end()), circle_requested});
     return nullptr;
   }
+  entry.failed.reset();
   entry.failures = 0;
   entry.param = std::move(result.param);
   return entry.param.get();
 }
 
 void LocalParamCache::post_split(const OpData& d) {
-  mesh_.property(prop_, d.new_vertex) = Entry{mesh_.property(prop_, d.vertex).param, 0};
+  mesh_.property(prop_, d.new_vertex) = Entry{mesh_.property(prop_, d.vertex).param, 0, {}};
 }
 
 void LocalParamCache::post_collapse(const OpData& d) { drop(d.vertex); }
@@ -87,10 +110,11 @@ void LocalParamCache::domain_moved(const DomainChange& change) {
   // holds a few dozen faces).
   for (auto v : mesh_.vertices()) {
     Entry& entry = mesh_.property(prop_, v);
+    entry.failed.reset();  // built on D's old geometry
     if (!entry.param) continue;
     for (int f : entry.param->faces())
       if (change.changed(f)) {
-        entry = Entry{};
+        entry = Entry{};  // also forgets a failed request: D moved
         ++stats_.dropped_maps;
         break;
       }

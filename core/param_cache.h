@@ -17,8 +17,9 @@ namespace dynremesh {
 
 struct ParamCacheStats {
   std::size_t hits = 0, misses = 0, failures = 0, circle_fallbacks = 0;
-  std::size_t fixed_hits = 0;    // served by the fixed map
-  std::size_t dropped_maps = 0;  // maps dropped because D moved under them
+  std::size_t fixed_hits = 0;         // served by the fixed map
+  std::size_t repeated_failures = 0;  // failures answered from the vertex's last failed request
+  std::size_t dropped_maps = 0;       // maps dropped because D moved under them
 };
 
 class LocalParamCache : public InfoBase {
@@ -49,9 +50,22 @@ class LocalParamCache : public InfoBase {
   static constexpr int kCircleAfterFailures = 3;
 
  private:
+  // The inputs of a build that failed. Building is a function of them (and of D, which a
+  // domain move changes: it drops the record), so the same request fails again: on a coarse M,
+  // where many rings span no disk of D, vertices whose surroundings did not change were asking
+  // for the same failing map every iteration, growing it face by face each time.
+  struct FailedRequest {
+    Vec3 center;
+    std::vector<int> start, required;
+    std::vector<LinkPoint> points;
+    bool circle_boundary = false;
+    bool same(const Vec3& c, std::span<const int> s, std::span<const int> r,
+              std::span<const LinkPoint> p, bool circle) const;
+  };
   struct Entry {
     LocalParamPtr param;
     int failures = 0;
+    std::shared_ptr<const FailedRequest> failed;
   };
   Mesh& mesh_;
   const Domain& domain_;

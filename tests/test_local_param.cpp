@@ -6,6 +6,7 @@
 
 #include "core/domain.h"
 #include "core/local_param.h"
+#include "core/param_cache.h"
 #include "core/shape_preserving.h"
 #include "tests/test_mesh_fixtures.h"
 
@@ -127,4 +128,24 @@ TEST(LocalParam, ClosedSurfaceIsNeverADisk) {
   auto built = build_local_param(d, d.centroid(0), s, all, {}, LocalParamOptions{});
   EXPECT_FALSE(built.param);
   EXPECT_EQ(built.status, LocalParamStatus::NotDisk);
+}
+
+// A request that failed is not built again while its inputs stay the same (building depends on
+// nothing else), and a different request is built.
+TEST(LocalParamCache, RepeatedFailingRequestIsAnsweredFromTheRecord) {
+  Mesh m = test::sphere(1);
+  const Domain d(m);
+  LocalParamCache cache(m, d, LocalParamOptions{});
+  std::vector<int> all;
+  for (int f = 0; f < d.num_faces(); ++f) all.push_back(f);
+  const int s[1] = {0};
+  const VertexHandle v(0);
+  EXPECT_EQ(cache.get(v, d.centroid(0), s, all, {}), nullptr);  // the whole sphere: no disk
+  EXPECT_EQ(cache.stats().repeated_failures, 0u);
+  EXPECT_EQ(cache.get(v, d.centroid(0), s, all, {}), nullptr);
+  EXPECT_EQ(cache.stats().repeated_failures, 1u);
+  EXPECT_EQ(cache.stats().failures, 2u);
+  const int one[1] = {0};
+  EXPECT_NE(cache.get(v, d.centroid(0), s, one, {}), nullptr);  // a small request still builds
+  EXPECT_EQ(cache.stats().repeated_failures, 1u);
 }
