@@ -123,6 +123,7 @@ void CoverageStore::post_collapse(const OpData& d) {
       Coverage half = saved_[k];
       half.area *= 0.5;  // two neighbours share the removed triangle's area
       set(f, merged(coverage(f), half));
+      if (track_merged_) merged_.push_back(f);
     }
   }
 }
@@ -141,6 +142,10 @@ void CoverageStore::post_flip(const OpData& d) {
   const auto h = mesh_.halfedge_handle(d.edge, 0);
   set(mesh_.face_handle(h), both);
   set(mesh_.face_handle(mesh_.opposite_halfedge_handle(h)), both);
+  if (track_merged_) {
+    merged_.push_back(mesh_.face_handle(h));
+    merged_.push_back(mesh_.face_handle(mesh_.opposite_halfedge_handle(h)));
+  }
 }
 
 void CoverageStore::post_face_split(const OpData& d) {

@@ -59,6 +59,12 @@ class CoverageStore : public InfoBase {
   // owner to measure again (measuring needs a parameterization, which the store does not own).
   void domain_moved(const DomainChange& change) override;
   std::vector<FaceHandle> take_stale() { return std::exchange(stale_, {}); }
+  // Collapses and flips give faces the union of the sets they replace: a superset of C(Delta)
+  // that the relaxation of the kept vertex normally refines at once. Without that relaxation
+  // (RemeshParams::relax_after_collapse off) the unions compound over a pass and every local
+  // map must hold them; with tracking on, such faces are listed for the owner to measure.
+  void track_merged(bool on) { track_merged_ = on; }
+  std::vector<FaceHandle> take_merged() { return std::exchange(merged_, {}); }
 
  private:
   Mesh& mesh_;
@@ -66,6 +72,8 @@ class CoverageStore : public InfoBase {
   std::vector<std::pair<FaceHandle, Coverage>> pending_;
   std::array<Coverage, 2> saved_;  // coverage of the faces an operation replaces
   std::vector<FaceHandle> stale_;
+  bool track_merged_ = false;
+  std::vector<FaceHandle> merged_;
 };
 
 }  // namespace dynremesh

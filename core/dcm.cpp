@@ -196,7 +196,7 @@ void collapse_short_edges(RemeshContext& ctx) {
     const VertexHandle kept = ctx.mesh.to_vertex_handle(chosen);
     if (!ctx.dynamic.collapse(chosen)) continue;
     ++ctx.counts.collapses;
-    settle(ctx, kept);
+    settle(ctx, kept, ctx.params.relax_after_collapse);
   }
   ctx.dynamic.end(Op::Collapse);
 }

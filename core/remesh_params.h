@@ -45,6 +45,10 @@ struct RemeshParams {
   LocalParamOptions local_param;
   // Triangles with a smaller angle (degrees) are mended after each sweep; 0 turns it off.
   double sliver_angle = 30.0;
+  // Relax the kept vertex of every collapse at once (thesis 3.2). Off: collapses only flip-test
+  // around it and the step's sweep relaxes it; when coarsening far from D's resolution each such
+  // relaxation needs a local map of the ring's growing coverage, the main cost of simplification.
+  bool relax_after_collapse = true;
   // Converged when a step changes no connectivity and no vertex moves farther than this fraction
   // of the target edge length.
   double convergence_tolerance = 2e-3;

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <sstream>
 #include <string>
@@ -143,6 +144,14 @@ void Remesher::measure_face_coverage(FaceHandle f) {
   }
   if (c.faces.empty()) c.area = mesh_.calc_face_area(f);  // fallback: M's own area
   coverage_->set(f, std::move(c));
+}
+
+void Remesher::measure_merged_coverage() {
+  std::vector<FaceHandle> faces = coverage_->take_merged();
+  std::sort(faces.begin(), faces.end());
+  faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+  for (auto f : faces)
+    if (!mesh_.status(f).deleted()) measure_face_coverage(f);
 }
 
 Remesher::DomainMoveReport Remesher::move_domain(std::span<const int> vertices,
@@ -314,6 +323,7 @@ void Remesher::set_targets(const EdgeTargets& targets) {
 ChangeSet Remesher::step() {
   recorder_.begin();
   cache_->reset_stats();
+  coverage_->track_merged(!params_.relax_after_collapse);
   RemeshContext ctx = context();
   std::vector<char> active;
   if (focused_) {
@@ -327,10 +337,13 @@ ChangeSet Remesher::step() {
   collapse_short_edges(ctx);
   const auto t2 = Clock::now();
   flip_edges(ctx);
+  if (!params_.relax_after_collapse) measure_merged_coverage();
   const auto t3 = Clock::now();
   for (std::size_t i = 0; i < mesh_.n_vertices(); ++i) relax_vertex(ctx, VertexHandle(int(i)));
   dynamic_.end(Op::Move);
   if (params_.sliver_angle > 0) remove_slivers(ctx, params_.sliver_angle);
+  if (!params_.relax_after_collapse) measure_merged_coverage();
+  coverage_->track_merged(false);
   const auto t4 = Clock::now();
   auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
   spdlog::debug(

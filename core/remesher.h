@@ -66,6 +66,8 @@ class Remesher {
   bool converged() const { return converged_; }
   int iteration() const { return iteration_; }
   void set_targets(const EdgeTargets& targets);  // validated; takes effect at the next step
+  // RemeshParams::relax_after_collapse, between steps.
+  void set_relax_after_collapse(bool on) { params_.relax_after_collapse = on; }
   // Replaces the region (thesis 4.1) between steps; empty: all of D. Throws InputError (from
   // RegionSpec::validate) and changes nothing for a bad region.
   void set_region(const RegionSpec& region);
@@ -143,6 +145,8 @@ class Remesher {
   // Measures C(Delta) of M face f: in the fixed map when it holds the corners, otherwise in a
   // local parameterization around them.
   void measure_face_coverage(FaceHandle f);
+  // Measures the faces whose C(Delta) collapses and flips merged (CoverageStore::take_merged).
+  void measure_merged_coverage();
   std::vector<char> active_vertices() const;
   // The relaxation weight of a D vertex as a neighbour while M = D (region_param.h).
   double weight_at_identity(int d_vertex) const;
