@@ -35,8 +35,11 @@ void run_simplify(const SimplifyCliOptions& o) {
   so.skeleton = select_features(loaded.mesh, FeatureOptions::parse(o.features, o.feature_angle));
   if (o.progress)
     so.progress = [](int round, int iteration, std::size_t faces, double target) {
-      std::cerr << "round " << round + 1 << " iteration " << iteration << ": " << faces
-                << " faces (L = " << target << ")\n";
+      if (round < 0)
+        std::cerr << "coarsening step " << iteration;
+      else
+        std::cerr << "round " << round + 1 << " iteration " << iteration;
+      std::cerr << ": " << faces << " faces (L = " << target << ")\n";
     };
   const auto t0 = std::chrono::steady_clock::now();
   SimplifyResult result = simplify(loaded.mesh, so);
@@ -50,6 +53,7 @@ void run_simplify(const SimplifyCliOptions& o) {
                    {"requested_faces", o.faces ? nlohmann::json(*o.faces) : nlohmann::json()},
                    {"reached", result.reached},
                    {"target_edge", result.target_edge},
+                   {"coarsening_steps", result.coarsening_steps},
                    {"rounds", result.rounds},
                    {"iterations", result.iterations},
                    {"seconds", seconds}};

@@ -48,6 +48,28 @@ int settle(Remesher& r, int limit, int round, const SimplifyOptions& o) {
   return done;
 }
 
+// The progressive coarsening: one step at each target L0 g, L0 g^2, ... below `final_edge`, L0
+// the current mean edge of M. Returns the steps done and sets `density` to the last step's face
+// count over the count of equilateral triangles of its L on `area` (the remesher settles at a
+// fairly constant multiple of that, ~1.2, so the first round can aim at the count directly).
+int coarsen(Remesher& r, double final_edge, double area, const SimplifyOptions& o,
+            double& density) {
+  density = 1.0;
+  if (!(o.coarsening_factor > 1)) return 0;
+  int steps = 0;
+  for (double l = mean_edge_length(r.mesh()) * o.coarsening_factor; l < final_edge;
+       l *= o.coarsening_factor) {
+    r.set_targets(EdgeTargets::from_length(l));
+    const ChangeSet cs = r.step();
+    ++steps;
+    density = double(cs.num_faces) / (area / (std::sqrt(3.0) / 4 * l * l));
+    if (o.progress) o.progress(-1, steps, cs.num_faces, l);
+    spdlog::debug("simplify coarsening step {}: L = {:.4g}, {} faces ({:.3f} x equilateral)", steps,
+                  l, cs.num_faces, density);
+  }
+  return steps;
+}
+
 }  // namespace
 
 SimplifyResult simplify(const Mesh& d, const SimplifyOptions& o) {
@@ -65,6 +87,11 @@ SimplifyResult simplify(Remesher& r, const SimplifyOptions& o) {
   SimplifyResult out;
   const double area = surface_area(r.domain().mesh());
   out.target_edge = o.target_edge ? *o.target_edge : edge_for_faces(area, *o.faces);
+  const bool relax_after_collapse = r.params().relax_after_collapse;
+  r.set_relax_after_collapse(o.relax_after_collapse);
+  double density = 1.0;
+  out.coarsening_steps = coarsen(r, out.target_edge, area, o, density);
+  if (o.faces) out.target_edge *= std::sqrt(density);  // faces ~ density / L^2
   r.set_targets(EdgeTargets::from_length(out.target_edge));
   if (o.target_edge) {
     out.iterations = settle(r, 4 * o.round_iterations, 0, o);
@@ -73,7 +100,8 @@ SimplifyResult simplify(Remesher& r, const SimplifyOptions& o) {
     const double n = static_cast<double>(*o.faces);
     out.reached = false;
     for (int round = 0; round < o.max_rounds; ++round) {
-      // The first round coarsens from D's resolution and needs the most iterations.
+      // The first round coarsens from the last coarsening step (or from D's resolution) and
+      // needs the most iterations.
       out.iterations += settle(r, (round == 0 ? 3 : 1) * o.round_iterations, round, o);
       ++out.rounds;
       const double f = static_cast<double>(r.num_faces());
@@ -87,6 +115,7 @@ SimplifyResult simplify(Remesher& r, const SimplifyOptions& o) {
       r.set_targets(EdgeTargets::from_length(out.target_edge));
     }
   }
+  r.set_relax_after_collapse(relax_after_collapse);
   out.mesh = r.result();
   out.faces = r.num_faces();
   return out;

@@ -5,6 +5,12 @@
 // target edge from the area (an equilateral triangle of edge L has area sqrt(3)/4 L^2, so
 // N faces cover A when L = sqrt(4 A / (sqrt(3) N))) and correcting L between rounds by
 // sqrt(F / N), F the face count the last round settled at (faces scale with 1 / L^2).
+//
+// Coarsening is progressive: one step at each of L0 g, L0 g^2, ... (L0 the mean edge of D) before
+// the rounds at the final L, so every step's collapses and local maps span a few rings of the
+// previous resolution instead of the final coarse one; the last step's faces per equilateral
+// triangle correct the first round's L. Collapses are relaxed by the step's sweep, not one by one
+// (their merged coverage is measured again before the sweep, see CoverageStore::take_merged).
 #include <functional>
 #include <optional>
 
@@ -21,6 +27,15 @@ struct SimplifyOptions {
   SkeletonSpec skeleton;      // features to keep (D's boundary always)
   int max_rounds = 8;         // corrections of L
   int round_iterations = 12;  // at most, per round; a round ends early once the count settles
+  // Progressive coarsening ("as coarse as the parameterizations allow", thesis 4.2): before the
+  // rounds at the final L, one step each at targets growing from D's mean edge by this factor,
+  // so that each step's local maps hold a few rings of the previous resolution. <= 1: start at
+  // the final L at once.
+  double coarsening_factor = 2.0;
+  // Relax each collapse's kept vertex at once (RemeshParams::relax_after_collapse) during the
+  // coarsening steps and the rounds; off, the step's sweep relaxes it.
+  bool relax_after_collapse = false;
+  // round -1: the coarsening steps (iteration counts them).
   std::function<void(int round, int iteration, std::size_t faces, double target)> progress;
 };
 
@@ -29,7 +44,8 @@ struct SimplifyResult {
   std::size_t faces = 0;
   double target_edge = 0;  // the L of the last round
   int rounds = 0, iterations = 0;
-  bool reached = true;  // the face count is within the tolerance (always true for target_edge)
+  int coarsening_steps = 0;  // of the progressive coarsening, before the rounds
+  bool reached = true;       // the face count is within the tolerance (always true for target_edge)
 };
 
 // Area of all faces of m.

@@ -6,6 +6,7 @@
 #include "core/feature_detection.h"
 #include "core/io.h"
 #include "core/quality.h"
+#include "core/remesher.h"
 #include "core/simplify.h"
 #include "tests/remesh_checks.h"
 #include "tests/test_mesh_fixtures.h"
@@ -40,6 +41,41 @@ TEST(Simplify, EdgeForFacesInvertsTheArea) {
 TEST(Simplify, KittenToTenPercent) { expect_simplified("kitten.off", 500); }
 
 TEST(Simplify, FandiskWithSkeletonToFivePercent) { expect_simplified("fandisk.obj", 650); }
+
+// The progressive coarsening (steps at L0 g, L0 g^2, ... before the rounds) with collapses
+// relaxed only by the sweep: every vertex stays on D at its link point, the count and topology
+// are kept, and the remesher gets its own collapse setting back.
+TEST(Simplify, ProgressiveCoarseningKeepsTheLink) {
+  const Mesh input = load_mesh(test::shared_mesh("kitten.off")).mesh;
+  RemeshParams params;
+  params.targets = EdgeTargets::from_length(edge_for_faces(surface_area(input), 250));
+  Remesher r(input, params);
+  SimplifyOptions o;
+  o.faces = 250;
+  const SimplifyResult res = simplify(r, o);
+  EXPECT_GE(res.coarsening_steps, 2);
+  EXPECT_TRUE(res.reached);
+  EXPECT_NEAR(double(res.faces), 250.0, 0.05 * 250.0);
+  EXPECT_TRUE(r.params().relax_after_collapse);
+  test::expect_link_valid(r, "kitten, 250 faces");
+  test::expect_manifold(res.mesh, "kitten, 250 faces");
+  const TopologySummary a = topology_summary(input), b = topology_summary(res.mesh);
+  EXPECT_EQ(a.euler_characteristic, b.euler_characteristic);
+  EXPECT_EQ(a.components, b.components);
+}
+
+TEST(Simplify, SameInputSameOutput) {
+  const Mesh input = load_mesh(test::shared_mesh("kitten.off")).mesh;
+  SimplifyOptions o;
+  o.faces = 300;
+  const SimplifyResult a = simplify(input, o), b = simplify(input, o);
+  ASSERT_EQ(a.mesh.n_vertices(), b.mesh.n_vertices());
+  ASSERT_EQ(a.mesh.n_faces(), b.mesh.n_faces());
+  std::size_t differ = 0;
+  for (auto v : a.mesh.vertices())
+    if (a.mesh.point(v) != b.mesh.point(VertexHandle(v.idx()))) ++differ;
+  EXPECT_EQ(differ, 0u);
+}
 
 TEST(Simplify, BadArgumentsExitTwo) {
   const std::string in = test::shared_mesh("kitten.off"), out = "/tmp/simplify_bad.off";
