@@ -468,6 +468,29 @@ void fail_locked(Session& s) {
 // Edits reach subscribers without waiting for the session's next round (which may sit behind
 // other sessions' rounds in the pool): run on the frame pool, this applies them and publishes the
 // header. When an iteration holds the engine, that round publishes them right after its step.
+// The header fields every published version sets: where the engine is, the last seq it took in,
+// the band, and the note (a failure first). Notes stay in later frames until replaced: a
+// subscriber that skips a version still sees them (they name their seq).
+void set_progress(v1::Frame& h, std::uint32_t iteration, std::uint64_t seq, v1::SessionState state,
+                  const EdgeTargets& band, const std::string& failure, const std::string& notes) {
+  h.set_iteration(iteration);
+  h.set_last_applied_seq(seq);
+  h.set_state(state);
+  h.set_eps_min(band.eps_min);
+  h.set_eps_max(band.eps_max);
+  if (!failure.empty())
+    h.set_message(failure);
+  else if (!notes.empty())
+    h.set_message(notes);
+}
+
+// The element figures of a new picture (`fig` from fill_quality).
+void set_picture(v1::Frame& h, const v1::Frame& fig) {
+  *h.mutable_quality() = fig.quality();
+  h.set_num_vertices(fig.num_vertices());
+  h.set_num_faces(fig.num_faces());
+}
+
 void publish_edits(std::shared_ptr<Session> s) {
   std::unique_lock elock(s->engine_m, std::try_to_lock);
   if (!elock.owns_lock()) return;
@@ -504,22 +527,8 @@ void publish_edits(std::shared_ptr<Session> s) {
     const auto state = s->state;
     s->publish_locked(
         [&](v1::Frame& h) {
-          h.set_iteration(iteration);
-          h.set_last_applied_seq(a.seq);
-          h.set_state(state);
-          h.set_eps_min(band.eps_min);
-          h.set_eps_max(band.eps_max);
-          // Notes stay in later frames until replaced: a subscriber that skips a version still
-          // sees them (they name their seq).
-          if (!failure.empty())
-            h.set_message(failure);
-          else if (!a.notes.empty())
-            h.set_message(a.notes);
-          if (mesh) {
-            *h.mutable_quality() = fig.quality();
-            h.set_num_vertices(fig.num_vertices());
-            h.set_num_faces(fig.num_faces());
-          }
+          set_progress(h, iteration, a.seq, state, band, failure, a.notes);
+          if (mesh) set_picture(h, fig);
         },
         mesh);
   }
@@ -609,21 +618,9 @@ void run_session(std::shared_ptr<Session> s, RemeshService& svc) {
     const auto state = s->state;
     s->publish_locked(
         [&](v1::Frame& h) {
-          h.set_iteration(iteration);
-          h.set_last_applied_seq(seq);
-          h.set_state(state);
+          set_progress(h, iteration, seq, state, band, failure, edits.notes);
           h.set_converged(converged);
-          h.set_eps_min(band.eps_min);
-          h.set_eps_max(band.eps_max);
-          if (!failure.empty())
-            h.set_message(failure);
-          else if (!edits.notes.empty())
-            h.set_message(edits.notes);
-          if (mesh) {
-            *h.mutable_quality() = fig.quality();
-            h.set_num_vertices(fig.num_vertices());
-            h.set_num_faces(fig.num_faces());
-          }
+          if (mesh) set_picture(h, fig);
           if (stepped) {
             auto* c = h.mutable_counts();
             c->set_splits(static_cast<std::uint32_t>(cs.counts.splits));

@@ -125,12 +125,16 @@ TEST(DeltaCodec, GarbageIsACodecError) {
   EXPECT_THROW(wire::decode("not draco at all", true), wire::CodecError);
 }
 
-TEST(Delta, ReplicaFollowsEveryStepAndSkippedSteps) {
-  Mesh domain = sheet(12, 10);
-  const auto q = service::quantization_for(domain);
+// A remesher on a 12 x 10 sheet at edge length 0.06 (splits and collapses every step).
+Remesher sheet_remesher() {
   RemeshParams params;
   params.targets = EdgeTargets::from_length(0.06);
-  Remesher remesher(std::move(domain), params);
+  return Remesher(sheet(12, 10), params);
+}
+
+TEST(Delta, ReplicaFollowsEveryStepAndSkippedSteps) {
+  Remesher remesher = sheet_remesher();
+  const auto q = service::quantization_for(remesher.domain().mesh());
   service::SubscriberView fast_view, slow_view;
   client::Replica fast, slow;
   auto s0 = service::capture(remesher.mesh(), q);
@@ -158,11 +162,8 @@ TEST(Delta, ReplicaFollowsEveryStepAndSkippedSteps) {
 // M's skeleton (here the sheet's boundary: bones and its four corners) goes whole in the
 // keyframe and again only when it changed; the replica holds what the server holds.
 TEST(Delta, SkeletonGoesWholeWhenItChanges) {
-  Mesh domain = sheet(12, 10);
-  const auto q = service::quantization_for(domain);
-  RemeshParams params;
-  params.targets = EdgeTargets::from_length(0.06);
-  Remesher remesher(std::move(domain), params);
+  Remesher remesher = sheet_remesher();
+  const auto q = service::quantization_for(remesher.domain().mesh());
   service::SubscriberView view;
   client::Replica r;
   auto capture = [&] { return service::capture(remesher.mesh(), q, &remesher.skeleton()); };

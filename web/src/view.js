@@ -52,6 +52,24 @@ const fragmentShader = /* glsl */ `
     gl_FragColor = vec4(c, 1.0);
   }`;
 
+// A BufferGeometry over a Float32Array of positions (the overlays' lines and points).
+const positionsGeometry = (a) => new THREE.BufferGeometry().setAttribute("position", new THREE.BufferAttribute(a, 3));
+
+// Replaces `old` (removed from the scene, its geometries freed) by `group` with a render order.
+function swapGroup(scene, old, group, renderOrder) {
+  if (old) {
+    scene.remove(old);
+    old.traverse((o) => o.geometry?.dispose());
+  }
+  if (!group) return null;
+  group.traverse((o) => {
+    o.frustumCulled = false;
+    o.renderOrder = renderOrder;
+  });
+  scene.add(group);
+  return group;
+}
+
 export class MeshView {
   constructor(canvas, width, height) {
     this.renderer = new THREE.WebGLRenderer({ canvas, antialias: false });
@@ -103,12 +121,8 @@ export class MeshView {
   // Edit overlays in model coordinates (Float32Arrays): skeleton bones (segment pairs) and
   // corners, the handle's region of influence and the handle (points), the region ball.
   setOverlay({ bones, corners, roi, handle, ball }) {
-    if (this.overlay) {
-      this.scene.remove(this.overlay);
-      this.overlay.traverse((o) => o.geometry?.dispose());
-    }
     const group = new THREE.Group();
-    const geo = (a) => new THREE.BufferGeometry().setAttribute("position", new THREE.BufferAttribute(a, 3));
+    const geo = positionsGeometry;
     const points = (a, color, size) => {
       if (a?.length) group.add(new THREE.Points(geo(a), new THREE.PointsMaterial({ color, size, sizeAttenuation: false })));
     };
@@ -133,12 +147,7 @@ export class MeshView {
       group.add(new THREE.LineSegments(geo(a), new THREE.LineBasicMaterial({ color: 0x7bd88f })));
     }
     // Drawn after the server's skeleton, so that what the user asks for shows over what M has.
-    group.traverse((o) => {
-      o.frustumCulled = false;
-      o.renderOrder = 2;
-    });
-    this.overlay = group;
-    this.scene.add(group);
+    this.overlay = swapGroup(this.scene, this.overlay, group, 2);
     this.requestRender();
   }
 
@@ -254,11 +263,7 @@ export class MeshView {
   // M's skeleton as the server holds it (bones cyan, corners magenta), redrawn when it or its
   // vertices change; the edit overlay (orange/yellow) shows what the user asked for on D.
   setServerSkeleton(r) {
-    if (this.serverSkeleton) {
-      this.scene.remove(this.serverSkeleton);
-      this.serverSkeleton.traverse((o) => o.geometry?.dispose());
-      this.serverSkeleton = null;
-    }
+    this.serverSkeleton = swapGroup(this.scene, this.serverSkeleton, null);
     if (r.boneEdges.length + r.corners.length === 0) return this.requestRender();
     const step = r.step(), o = r.quant.origin;
     const at = (ids) => {
@@ -267,18 +272,13 @@ export class MeshView {
         for (let k = 0; k < 3; ++k) a[3 * i + k] = o[k] + r.q[3 * ids[i] + k] * step;
       return a;
     };
-    const geo = (a) => new THREE.BufferGeometry().setAttribute("position", new THREE.BufferAttribute(a, 3));
+    const geo = positionsGeometry;
     const group = new THREE.Group();
     if (r.boneEdges.length)
       group.add(new THREE.LineSegments(geo(at(r.boneEdges)), new THREE.LineBasicMaterial({ color: 0x00e5ff })));
     if (r.corners.length)
       group.add(new THREE.Points(geo(at(r.corners)), new THREE.PointsMaterial({ color: 0xe040fb, size: 6, sizeAttenuation: false })));
-    group.traverse((x) => {
-      x.frustumCulled = false;
-      x.renderOrder = 1;
-    });
-    this.serverSkeleton = group;
-    this.scene.add(group);
+    this.serverSkeleton = swapGroup(this.scene, null, group, 1);
     this.requestRender();
   }
 
