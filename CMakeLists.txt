@@ -26,6 +26,9 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+# CHOLMOD (optional): the supernodal Cholesky of the fairing and multi-band level systems.
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+find_package(CHOLMOD)
 
 add_subdirectory(core)
 add_subdirectory(cli)

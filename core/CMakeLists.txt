@@ -8,3 +8,10 @@ find_package(Threads REQUIRED)
 target_link_libraries(dynremesh_core PUBLIC OpenMeshCore Eigen3::Eigen spdlog::spdlog nlohmann_json::nlohmann_json
                       Threads::Threads)
 target_compile_definitions(dynremesh_core PUBLIC _USE_MATH_DEFINES)
+if(CHOLMOD_FOUND)
+  # Only core/sparse_cholesky.cpp includes CHOLMOD: private to the library.
+  target_link_libraries(dynremesh_core PRIVATE CHOLMOD::CHOLMOD)
+  target_compile_definitions(dynremesh_core PRIVATE DYNREMESH_HAVE_CHOLMOD)
+else()
+  message(STATUS "CHOLMOD not found (libsuitesparse-dev): fairing systems use SimplicialLDLT")
+endif()

@@ -11,78 +11,8 @@ namespace dynremesh {
 namespace {
 
 using Sparse = Eigen::SparseMatrix<double>;
+using RowSparse = Eigen::SparseMatrix<double, Eigen::RowMajor>;
 using Triplet = Eigen::Triplet<double>;
-
-// cot of the angle at `apex` in the triangle (apex, u, w).
-double cotangent(const Vec3& apex, const Vec3& u, const Vec3& w) {
-  const Vec3 a = u - apex, b = w - apex;
-  const double s = OpenMesh::cross(a, b).norm();
-  return s > 0 ? OpenMesh::dot(a, b) / s : 0.0;
-}
-
-// Weight of the edge (v, neighbour of h): (cot alpha + cot beta) / 2 over its one or two
-// faces, or 1 for uniform weights. Negative cotangent sums (two obtuse opposite angles) are
-// clamped to zero: on scanned meshes with needles they would make the energy indefinite and the
-// Cholesky factorization fail, and a zero weight only drops one edge from the stencil.
-double edge_weight(const Mesh& m, HalfedgeHandle h, FairingWeights weights) {
-  if (weights == FairingWeights::Uniform) return 1.0;
-  double w = 0;
-  for (HalfedgeHandle side : {h, m.opposite_halfedge_handle(h)}) {
-    if (m.is_boundary(side)) continue;
-    const VertexHandle apex = m.to_vertex_handle(m.next_halfedge_handle(side));
-    w += 0.5 * cotangent(m.point(apex), m.point(m.from_vertex_handle(side)),
-                         m.point(m.to_vertex_handle(side)));
-  }
-  return std::max(w, 0.0);
-}
-
-// The mass that turns the weighted sum into a Laplace-Beltrami estimate: a third of the
-// one-ring area (cotangent) or the valence (uniform). Only the thin-plate energy needs it.
-double vertex_mass(const Mesh& m, VertexHandle v, FairingWeights weights) {
-  double mass = 0;
-  if (weights == FairingWeights::Uniform) {
-    for (auto it = m.cvv_begin(v); it.is_valid(); ++it) mass += 1;
-    return std::max(mass, 1.0);
-  }
-  for (auto f = m.cvf_begin(v); f.is_valid(); ++f) {
-    auto c = m.cfv_begin(*f);
-    const Vec3 a = m.point(*c++), b = m.point(*c++), d = m.point(*c);
-    mass += OpenMesh::cross(b - a, d - a).norm() / 6.0;
-  }
-  return mass > 0 ? mass : 1e-300;
-}
-
-// Local numbering: free vertices first (0..nF-1), then the vertices the energy reaches.
-struct LocalIndex {
-  std::vector<int> local;   // per mesh vertex, -1 if not reached
-  std::vector<int> global;  // per local index
-  int add(int v) {
-    if (local[v] < 0) {
-      local[v] = static_cast<int>(global.size());
-      global.push_back(v);
-    }
-    return local[v];
-  }
-};
-
-// Rows of the weighted Laplacian Lw (Lw_ii = -sum w_ij) for the first `rows` local vertices;
-// neighbours get local indices on the way.
-Sparse laplacian_rows(const Mesh& m, LocalIndex& index, int rows, FairingWeights weights) {
-  std::vector<Triplet> t;
-  for (int r = 0; r < rows; ++r) {
-    const VertexHandle v(index.global[r]);
-    double diagonal = 0;
-    for (auto h = m.cvoh_begin(v); h.is_valid(); ++h) {
-      const double w = edge_weight(m, *h, weights);
-      t.emplace_back(r, index.add(m.to_vertex_handle(*h).idx()), w);
-      diagonal -= w;
-    }
-    t.emplace_back(r, r, diagonal);
-  }
-  Sparse lw(rows, static_cast<int>(index.global.size()));
-  lw.setFromTriplets(t.begin(), t.end());
-  return lw;
-}
 
 // Every connected part of the free vertices must touch a held vertex, or the energy has a
 // null space (the part could float freely) and the system is singular.
@@ -146,36 +76,54 @@ void validate_region(const Mesh& mesh, const EditRegion& region) {
 
 FairingSystem::FairingSystem(const Mesh& mesh, const std::vector<int>& free_vertices,
                              FairingOptions options)
-    : free_(free_vertices) {
-  LocalIndex index{std::vector<int>(mesh.n_vertices(), -1), {}};
-  for (int v : free_) index.add(v);
-  const int nf = static_cast<int>(free_.size());
-  if (static_cast<int>(index.global.size()) != nf)
-    throw InputError("a free vertex is listed twice");
-  check_anchored(mesh, free_, index.local);
+    : FairingSystem(mesh, EnergyHessian(mesh, free_vertices, options.energy, options.weights),
+                    free_vertices, options.solver) {}
 
-  Sparse a;  // free rows x (free, held) columns of the symmetric energy Hessian
-  if (options.energy == FairingEnergy::Membrane) {
-    a = -laplacian_rows(mesh, index, nf, options.weights);
-  } else {
-    // Thin plate: Lw M^-1 Lw restricted to the free rows. Lw is symmetric, so its free rows are
-    // the transposed free columns of the rows over free vertices and their one-ring.
-    for (int r = 0; r < nf; ++r)
-      for (auto w = mesh.cvv_begin(VertexHandle(free_[r])); w.is_valid(); ++w) index.add(w->idx());
-    const int nk = static_cast<int>(index.global.size());
-    const Sparse lw = laplacian_rows(mesh, index, nk, options.weights);
-    Eigen::VectorXd inverse_mass(nk);
-    for (int k = 0; k < nk; ++k)
-      inverse_mass[k] = 1.0 / vertex_mass(mesh, VertexHandle(index.global[k]), options.weights);
-    const Sparse lw_free = lw.leftCols(nf);
-    a = Sparse(lw_free.transpose()) * (inverse_mass.asDiagonal() * lw);
+FairingSystem::FairingSystem(const Mesh& mesh, const EnergyHessian& energy,
+                             const std::vector<int>& free_vertices, CholeskySolver solver)
+    : free_(free_vertices), factor_(solver) {
+  const int nf = static_cast<int>(free_.size());
+  std::vector<int> local(mesh.n_vertices(), -1);
+  for (int k = 0; k < nf; ++k) {
+    if (local[free_[k]] >= 0) throw InputError("a free vertex is listed twice");
+    local[free_[k]] = k;
   }
-  const int na = static_cast<int>(index.global.size());
-  held_.assign(index.global.begin() + nf, index.global.end());
-  A_fh_ = a.rightCols(na - nf);
-  const Sparse a_ff = a.leftCols(nf);
-  ldlt_.compute(a_ff);
-  if (ldlt_.info() != Eigen::Success)
+  check_anchored(mesh, free_, local);
+  // Cut the free rows into free columns (A_ff) and held columns (A_fh); held vertices are
+  // numbered as the rows reach them. A_ff is symmetric, so free row k is filled in as column k.
+  std::vector<int> held_column(energy.num_columns(), -1);
+  Eigen::VectorXi ff_count = Eigen::VectorXi::Zero(nf), fh_count = Eigen::VectorXi::Zero(nf);
+  std::vector<int> rows(nf);
+  for (int k = 0; k < nf; ++k) {
+    rows[k] = energy.row_of(free_[k]);
+    if (rows[k] < 0)
+      throw InputError("free vertex " + std::to_string(free_[k]) + " is not in the energy's rows");
+    for (RowSparse::InnerIterator it(energy.matrix(), rows[k]); it; ++it) {
+      const int v = energy.column(it.col());
+      if (local[v] >= 0) {
+        ++ff_count[k];
+        continue;
+      }
+      ++fh_count[k];
+      int& h = held_column[it.col()];
+      if (h < 0) h = static_cast<int>(held_.size()), held_.push_back(v);
+    }
+  }
+  Sparse a_ff(nf, nf);
+  a_ff.reserve(ff_count);
+  A_fh_.resize(nf, static_cast<int>(held_.size()));
+  A_fh_.reserve(fh_count);
+  for (int k = 0; k < nf; ++k)
+    for (RowSparse::InnerIterator it(energy.matrix(), rows[k]); it; ++it) {
+      const int v = energy.column(it.col());
+      if (local[v] >= 0)
+        a_ff.insert(local[v], k) = it.value();
+      else
+        A_fh_.insert(k, held_column[it.col()]) = it.value();
+    }
+  a_ff.makeCompressed();
+  A_fh_.makeCompressed();
+  if (!factor_.compute(a_ff))
     throw InputError("the fairing system could not be factored (degenerate region geometry)");
 }
 
@@ -185,7 +133,7 @@ void FairingSystem::solve(std::vector<Vec3>& field) const {
   for (int i = 0; i < nh; ++i)
     for (int c = 0; c < 3; ++c) held(i, c) = field[held_[i]][c];
   const Eigen::MatrixXd rhs = -(A_fh_ * held);
-  const Eigen::MatrixXd x = ldlt_.solve(rhs);
+  const Eigen::MatrixXd x = factor_.solve(rhs);
   for (std::size_t i = 0; i < free_.size(); ++i) field[free_[i]] = Vec3(x(i, 0), x(i, 1), x(i, 2));
 }
 

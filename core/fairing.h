@@ -7,22 +7,23 @@
 //
 // The linear system depends only on the connectivity, the original geometry (for the weights)
 // and which vertices are free, never on the handle transform: `FairingSystem` factors it once
-// (sparse Cholesky, SimplicialLDLT) and every new transform costs a sparse product and a
+// (sparse Cholesky, core/sparse_cholesky.h) and every new transform costs a sparse product and a
 // back-substitution.
 #include <Eigen/Core>
-#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
 #include <vector>
 
+#include "core/fairing_energy.h"
 #include "core/mesh.h"
+#include "core/sparse_cholesky.h"
 
 namespace dynremesh {
-
-enum class FairingEnergy { Membrane, ThinPlate };
-enum class FairingWeights { Cotangent, Uniform };
 
 struct FairingOptions {
   FairingEnergy energy = FairingEnergy::ThinPlate;
   FairingWeights weights = FairingWeights::Cotangent;
+  // The backend of the factorization; every backend gives the same minimiser up to round-off.
+  CholeskySolver solver = CholeskySolver::Default;
 };
 
 // The user's edit: the region of influence and the handle inside it (D vertex indices).
@@ -41,18 +42,27 @@ class FairingSystem {
   // Weights are measured on `mesh`'s current geometry. Throws InputError when the system is
   // singular (a connected part of the free vertices touches no held vertex).
   FairingSystem(const Mesh& mesh, const std::vector<int>& free_vertices, FairingOptions options);
+  // The same system cut from an energy assembled before (its rows must include every free
+  // vertex): several free sets of one energy share the assembly. `mesh` is the one `energy` was
+  // measured on.
+  FairingSystem(const Mesh& mesh, const EnergyHessian& energy,
+                const std::vector<int>& free_vertices,
+                CholeskySolver solver = CholeskySolver::Default);
 
   // Overwrites the free vertices' entries of `field` (one value per mesh vertex: positions, or
   // displacements, the system is linear) with the energy minimiser given the other entries.
   void solve(std::vector<Vec3>& field) const;
 
   const std::vector<int>& free_vertices() const { return free_; }
+  // The backend that factored the system (Default resolved; a failed supernodal LL^T falls
+  // back to SimplicialLDLT).
+  CholeskySolver solver() const { return factor_.used(); }
 
  private:
   std::vector<int> free_;
-  std::vector<int> held_;             // held vertices the free rows reach (<= two rings out)
-  Eigen::SparseMatrix<double> A_fh_;  // free rows x held columns
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt_;
+  std::vector<int> held_;  // held vertices the free rows reach (<= two rings out)
+  Eigen::SparseMatrix<double, Eigen::RowMajor> A_fh_;  // free rows x held columns
+  SparseCholesky factor_;                              // of the free rows x free columns
 };
 
 // Applies the 4x4 affine transform (column vectors, last row ignored) to a point.

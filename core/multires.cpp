@@ -64,14 +64,19 @@ void MultiresEdit::build_levels(const MultiresOptions& options) {
   levels_.assign(options.levels, original);
   stats_.kept_per_level.assign(options.levels, 0);
   stats_.kept_per_level[m] = nf;
-  FairingOptions bending = options.base;
-  bending.energy = FairingEnergy::ThinPlate;
+  // Every intermediate level minimises the same bending energy over a subset of the free
+  // vertices (and so does the base with the default thin-plate energy): one assembly, cut per
+  // level.
+  const EnergyHessian bending(mesh, free_, FairingEnergy::ThinPlate, options.base.weights);
+  const CholeskySolver solver = options.base.solver;
   // The base and the intermediate levels are independent systems, and factoring them is most of
   // the build: they run concurrently. Each task writes only its own level (or base_), so the
   // result is the one of a sequential build.
   std::vector<std::future<void>> tasks;
   tasks.push_back(std::async(std::launch::async, [&] {
-    base_ = std::make_unique<FairingSystem>(mesh, free_, options.base);
+    base_ = options.base.energy == FairingEnergy::ThinPlate
+                ? std::make_unique<FairingSystem>(mesh, bending, free_, solver)
+                : std::make_unique<FairingSystem>(mesh, free_, options.base);
     base_->solve(levels_[0]);  // S_0: the fair surface with the handle where it is
   }));
   std::vector<int> copies_of_base;
@@ -85,7 +90,7 @@ void MultiresEdit::build_levels(const MultiresOptions& options) {
     if (kept >= nf) continue;
     tasks.push_back(std::async(std::launch::async, [&, i, kept] {
       const std::vector<int> released(order.begin() + kept, order.end());
-      FairingSystem(mesh, released, bending).solve(levels_[i]);
+      FairingSystem(mesh, bending, released, solver).solve(levels_[i]);
     }));
   }
   for (auto& t : tasks) t.wait();

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 
 #include "core/errors.h"
@@ -147,6 +148,74 @@ TEST(Fairing, BadRegionsAreRefused) {
   std::vector<int> all;
   for (auto v : m.vertices()) all.push_back(v.idx());
   EXPECT_EQ(test::error_of([&] { FreeformEdit(m, {all, {0}}); }), "");
+}
+
+// Largest |a - b| over the free vertices, relative to the largest |a|.
+double relative_difference(const std::vector<Vec3>& a, const std::vector<Vec3>& b,
+                           const std::vector<int>& free_vertices) {
+  double diff = 0, scale = 0;
+  for (int v : free_vertices) {
+    diff = std::max(diff, (a[v] - b[v]).norm());
+    scale = std::max(scale, a[v].norm());
+  }
+  return diff / scale;
+}
+
+std::vector<int> free_of(const EditRegion& r) {
+  std::vector<int> out;
+  for (int v : r.roi)
+    if (std::find(r.handle.begin(), r.handle.end(), v) == r.handle.end()) out.push_back(v);
+  return out;
+}
+
+TEST(Fairing, CholmodAndSimplicialSolversGiveTheSamePositions) {
+  if (!cholesky_solver_available(CholeskySolver::CholmodSupernodal))
+    GTEST_SKIP() << "built without CHOLMOD";
+  const Mesh m = test::grid(kN, 1.0, [](double x, double y) { return 0.1 * std::sin(3 * x + y); });
+  const EditRegion region = disk_region(m);
+  const std::vector<int> free_vertices = free_of(region);
+  std::vector<Vec3> start(m.n_vertices());
+  for (auto v : m.vertices()) start[v.idx()] = m.point(v);
+  for (int h : region.handle) start[h] += Vec3(0.05, 0, 0.2);
+  for (FairingOptions o : kAllOptions) {
+    o.solver = CholeskySolver::SimplicialLDLT;
+    const FairingSystem simplicial(m, free_vertices, o);
+    o.solver = CholeskySolver::CholmodSupernodal;
+    const FairingSystem supernodal(m, free_vertices, o);
+    EXPECT_EQ(simplicial.solver(), CholeskySolver::SimplicialLDLT);
+    EXPECT_EQ(supernodal.solver(), CholeskySolver::CholmodSupernodal);  // no fallback here
+    std::vector<Vec3> a = start, b = start;
+    simplicial.solve(a);
+    supernodal.solve(b);
+    EXPECT_LE(relative_difference(a, b, free_vertices), 1e-9);
+    EXPECT_GT(relative_difference(a, start, free_vertices), 1e-3);  // the solve did something
+  }
+}
+
+// A system cut from an energy assembled for more rows (a multi-band level: some region
+// vertices held at their positions) is the one assembled for its free vertices alone.
+TEST(Fairing, SystemCutFromASharedEnergyMatchesItsOwnAssembly) {
+  const Mesh m = test::grid(kN, 1.0, [](double x, double y) { return 0.1 * std::cos(2 * x * y); });
+  const EditRegion region = disk_region(m);
+  const std::vector<int> rows = free_of(region);
+  std::vector<int> released;  // every third row vertex stays where it is
+  for (std::size_t k = 0; k < rows.size(); ++k)
+    if (k % 3 != 0) released.push_back(rows[k]);
+  std::vector<Vec3> start(m.n_vertices());
+  for (auto v : m.vertices()) start[v.idx()] = m.point(v);
+  for (int h : region.handle) start[h] += Vec3(0, 0, 0.3);
+  for (const FairingOptions& o : kAllOptions) {
+    const EnergyHessian energy(m, rows, o.energy, o.weights);
+    const FairingSystem cut(m, energy, released, o.solver);
+    const FairingSystem own(m, released, o);
+    std::vector<Vec3> a = start, b = start;
+    cut.solve(a);
+    own.solve(b);
+    EXPECT_LE(relative_difference(a, b, released), 1e-12);
+  }
+  const EnergyHessian energy(m, released, FairingEnergy::ThinPlate, FairingWeights::Cotangent);
+  EXPECT_NE(test::error_of([&] { FairingSystem(m, energy, rows); }).find("not in the energy"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -130,5 +130,29 @@ TEST(Multires, BumpsKeepTheirNormalOffsetsWhileThePlateBends) {
   EXPECT_GT(worst_global, 3 * worst);
 }
 
+TEST(Multires, SolversGiveTheSameLevels) {
+  if (!cholesky_solver_available(CholeskySolver::CholmodSupernodal))
+    GTEST_SKIP() << "built without CHOLMOD";
+  const Mesh m = bumpy_plate();
+  const EditRegion region = disk_region(m, 0.45, 0.08);
+  MultiresOptions o;
+  o.base.solver = CholeskySolver::SimplicialLDLT;
+  MultiresEdit simplicial(m, region, o);
+  o.base.solver = CholeskySolver::CholmodSupernodal;
+  MultiresEdit supernodal(m, region, o);
+  const std::vector<Vec3> a = simplicial.edit(lift(0.2));
+  const std::vector<Vec3> b = supernodal.edit(lift(0.2));
+  for (int i = 0; i <= simplicial.num_levels(); ++i) {
+    const std::vector<Vec3>& p = i < simplicial.num_levels() ? simplicial.level(i) : a;
+    const std::vector<Vec3>& q = i < simplicial.num_levels() ? supernodal.level(i) : b;
+    double diff = 0, scale = 0;
+    for (int v : simplicial.free_vertices()) {
+      diff = std::max(diff, (p[v] - q[v]).norm());
+      scale = std::max(scale, p[v].norm());
+    }
+    EXPECT_LE(diff / scale, 1e-9) << (i < simplicial.num_levels() ? "level " : "edit ") << i;
+  }
+}
+
 }  // namespace
 }  // namespace dynremesh

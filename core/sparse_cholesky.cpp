@@ -1,0 +1,106 @@
+#include "core/sparse_cholesky.h"
+
+#include <Eigen/SparseCholesky>
+#include <mutex>
+#include <optional>
+
+#include "core/errors.h"
+
+#ifdef DYNREMESH_HAVE_CHOLMOD
+#include <dlfcn.h>
+
+#include <Eigen/CholmodSupport>
+#endif
+
+namespace dynremesh {
+
+namespace {
+using Sparse = Eigen::SparseMatrix<double>;
+
+#ifdef DYNREMESH_HAVE_CHOLMOD
+// CHOLMOD calls whatever libblas.so.3 the system selects. When that is OpenBLAS's threaded
+// build, each call would start its own BLAS threads on top of the threads that already factor
+// independent systems concurrently (MultiresEdit): on a shared 2-core machine that
+// oversubscribes, and the split of each kernel (so its rounding) would depend on the core
+// count. One BLAS thread per caller keeps the result the same on every machine. Looked up at
+// run time so that any BLAS links (the reference BLAS has no such knob and needs none).
+void single_threaded_blas() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    using SetThreads = void (*)(int);
+    if (auto set = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads")))
+      set(1);
+  });
+}
+#endif
+}  // namespace
+
+struct SparseCholesky::Impl {
+  std::optional<Eigen::SimplicialLDLT<Sparse>> ldlt;
+#ifdef DYNREMESH_HAVE_CHOLMOD
+  std::optional<Eigen::CholmodSupernodalLLT<Sparse>> supernodal;
+#endif
+};
+
+bool cholesky_solver_available(CholeskySolver solver) {
+#ifdef DYNREMESH_HAVE_CHOLMOD
+  (void)solver;
+  return true;
+#else
+  return solver != CholeskySolver::CholmodSupernodal;
+#endif
+}
+
+CholeskySolver resolve_cholesky_solver(CholeskySolver solver) {
+  if (solver != CholeskySolver::Default) return solver;
+#ifdef DYNREMESH_HAVE_CHOLMOD
+  return CholeskySolver::CholmodSupernodal;
+#else
+  return CholeskySolver::SimplicialLDLT;
+#endif
+}
+
+SparseCholesky::SparseCholesky(CholeskySolver solver)
+    : impl_(std::make_unique<Impl>()),
+      requested_(resolve_cholesky_solver(solver)),
+      used_(requested_) {
+  if (!cholesky_solver_available(requested_))
+    throw InputError("this build has no CHOLMOD (libsuitesparse-dev): use SimplicialLDLT");
+}
+
+SparseCholesky::~SparseCholesky() = default;
+SparseCholesky::SparseCholesky(SparseCholesky&&) noexcept = default;
+SparseCholesky& SparseCholesky::operator=(SparseCholesky&&) noexcept = default;
+
+bool SparseCholesky::compute(const Sparse& a) {
+  used_ = requested_;
+  impl_ = std::make_unique<Impl>();
+#ifdef DYNREMESH_HAVE_CHOLMOD
+  if (used_ == CholeskySolver::CholmodSupernodal) {
+    single_threaded_blas();
+    auto& f = impl_->supernodal.emplace();
+    cholmod_common& c = f.cholmod();
+    // AMD only: CHOLMOD's default may also try METIS, whose result varied between runs here.
+    c.nmethods = 1;
+    c.method[0].ordering = CHOLMOD_AMD;
+    c.postorder = 1;
+    c.print = 0;  // a failed LL^T is reported by info() and retried below, not printed
+    f.compute(a);
+    if (f.info() == Eigen::Success) return true;
+    impl_->supernodal.reset();
+    used_ = CholeskySolver::SimplicialLDLT;
+  }
+#endif
+  auto& f = impl_->ldlt.emplace();
+  f.compute(a);
+  return f.info() == Eigen::Success;
+}
+
+Eigen::MatrixXd SparseCholesky::solve(const Eigen::MatrixXd& b) const {
+#ifdef DYNREMESH_HAVE_CHOLMOD
+  if (impl_->supernodal) return impl_->supernodal->solve(b);
+#endif
+  return impl_->ldlt->solve(b);
+}
+
+}  // namespace dynremesh
