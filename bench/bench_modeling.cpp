@@ -67,11 +67,18 @@ void hierarchy_build(const std::string& dir) {
   EditRegion region = region_around(bunny, 0, bunny.n_vertices(), 300);
   const Timer t;
   MultiresEdit edit(bunny, region);
+  const double wall = t.wall_s(), cpu = t.cpu_s();
+  const MultiresStats& s = edit.stats();
   std::printf(
       "1. hierarchy build, whole bunny (%zu vertices, %d levels): %.2f s wall, %.2f s CPU over "
-      "all threads (target < 3 s wall: %s)\n",
-      bunny.n_vertices(), edit.num_levels(), t.wall_s(), t.cpu_s(),
-      t.wall_s() < 3 ? "met" : "NOT met");
+      "all threads (target < 3 s wall: %s)\n"
+      "   phases (wall): energy assembly %.2f s, level systems (cut + factor + solve, "
+      "concurrent) %.2f s, normals %.2f s, detail encoding %.2f s; solver %s\n",
+      bunny.n_vertices(), edit.num_levels(), wall, cpu, wall < 3 ? "met" : "NOT met", s.assemble_s,
+      s.systems_s, s.normals_s, s.encode_s,
+      resolve_cholesky_solver(CholeskySolver::Default) == CholeskySolver::CholmodSupernodal
+          ? "CHOLMOD supernodal"
+          : "SimplicialLDLT");
 }
 
 void update_vs_rebuild(const std::string& dir) {

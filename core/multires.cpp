@@ -1,6 +1,7 @@
 #include "core/multires.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <future>
 #include <random>
@@ -31,6 +32,10 @@ std::vector<int> deterministic_order(std::vector<int> v) {
   return v;
 }
 
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 std::vector<Vec3> positions_of(const Mesh& mesh) {
   std::vector<Vec3> p(mesh.n_vertices());
   for (auto v : mesh.vertices()) p[v.idx()] = mesh.point(v);
@@ -50,7 +55,9 @@ MultiresEdit::MultiresEdit(const Mesh& mesh, EditRegion region, MultiresOptions 
       for (int c : topology_.corners(f))
         if (!mark[c]) mark[c] = 1, changing_normals_.push_back(c);
   build_levels(options);
+  const auto start = std::chrono::steady_clock::now();
   encode_details();
+  stats_.encode_s = seconds_since(start);
   edited_ = levels_;
 }
 
@@ -67,7 +74,10 @@ void MultiresEdit::build_levels(const MultiresOptions& options) {
   // Every intermediate level minimises the same bending energy over a subset of the free
   // vertices (and so does the base with the default thin-plate energy): one assembly, cut per
   // level.
+  auto start = std::chrono::steady_clock::now();
   const EnergyHessian bending(mesh, free_, FairingEnergy::ThinPlate, options.base.weights);
+  stats_.assemble_s = seconds_since(start);
+  start = std::chrono::steady_clock::now();
   const CholeskySolver solver = options.base.solver;
   // The base and the intermediate levels are independent systems, and factoring them is most of
   // the build: they run concurrently. Each task writes only its own level (or base_), so the
@@ -96,11 +106,14 @@ void MultiresEdit::build_levels(const MultiresOptions& options) {
   for (auto& t : tasks) t.wait();
   for (auto& t : tasks) t.get();  // rethrows the first failure, after every task has ended
   for (int i : copies_of_base) levels_[i] = levels_[0];
+  stats_.systems_s = seconds_since(start);
+  start = std::chrono::steady_clock::now();
   level_normals_.assign(options.levels, std::vector<Vec3>(original.size()));
   std::vector<int> all(original.size());
   for (std::size_t v = 0; v < all.size(); ++v) all[v] = static_cast<int>(v);
   for (int i = 0; i <= m; ++i) update_vertex_normals(topology_, levels_[i], all, level_normals_[i]);
   normals_ = level_normals_[0];
+  stats_.normals_s = seconds_since(start);
 }
 
 PhongCoord MultiresEdit::encode(int vertex, const std::vector<Vec3>& base,

@@ -36,6 +36,11 @@ struct MultiresStats {
   std::vector<int> kept_per_level;  // n_i, S_0 .. S_m
   int walked = 0;                   // detail vectors whose base triangle is not in the one-ring
   double max_abs_h = 0;             // the longest detail offset
+  // Wall seconds of the build's phases (figures for the benchmark, not part of the result).
+  double assemble_s = 0;  // the bending energy's Hessian, once for every level
+  double systems_s = 0;   // cutting, factoring and solving the level systems (concurrently)
+  double normals_s = 0;   // every level's vertex normals
+  double encode_s = 0;    // the detail of every level on the next smoother one
 };
 
 class MultiresEdit {

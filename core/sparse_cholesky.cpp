@@ -22,15 +22,23 @@ using Sparse = Eigen::SparseMatrix<double>;
 // build, each call would start its own BLAS threads on top of the threads that already factor
 // independent systems concurrently (MultiresEdit): on a shared 2-core machine that
 // oversubscribes, and the split of each kernel (so its rounding) would depend on the core
-// count. One BLAS thread per caller keeps the result the same on every machine. Looked up at
-// run time so that any BLAS links (the reference BLAS has no such knob and needs none).
-void single_threaded_blas() {
+// count. One BLAS thread per caller keeps the result the same on every machine. Debian's CHOLMOD
+// also opens an OpenMP team of 4 threads per calling thread only to zero each supernode and a
+// map: tiny work, and the teams' spinning cost ~0.6 s CPU of a 2.9 s bunny hierarchy. OpenMP
+// regions are made inactive in the calling thread (the OpenMP 5 ICV is per thread; this library
+// uses OpenMP nowhere else). Both are looked up at run time, so that any BLAS and OpenMP runtime
+// links (the reference BLAS needs no knob).
+void single_threaded_kernels() {
+  using SetInt = void (*)(int);
   static std::once_flag once;
   std::call_once(once, [] {
-    using SetThreads = void (*)(int);
-    if (auto set = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads")))
+    if (auto set = reinterpret_cast<SetInt>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads")))
       set(1);
   });
+  static const auto set_levels =
+      reinterpret_cast<SetInt>(dlsym(RTLD_DEFAULT, "omp_set_max_active_levels"));
+  thread_local bool done = false;
+  if (set_levels && !done) set_levels(0), done = true;
 }
 #endif
 }  // namespace
@@ -77,7 +85,7 @@ bool SparseCholesky::compute(const Sparse& a) {
   impl_ = std::make_unique<Impl>();
 #ifdef DYNREMESH_HAVE_CHOLMOD
   if (used_ == CholeskySolver::CholmodSupernodal) {
-    single_threaded_blas();
+    single_threaded_kernels();
     auto& f = impl_->supernodal.emplace();
     cholmod_common& c = f.cholmod();
     // AMD only: CHOLMOD's default may also try METIS, whose result varied between runs here.
