@@ -117,7 +117,8 @@ void MultiresEdit::build_levels(const MultiresOptions& options) {
 }
 
 PhongCoord MultiresEdit::encode(int vertex, const std::vector<Vec3>& base,
-                                const std::vector<Vec3>& base_normals, const Vec3& p) {
+                                const std::vector<Vec3>& base_normals, const Vec3& p,
+                                int& walked) const {
   // The base point is near the vertex's own position on the smoother level: try its one-ring
   // first and walk from the best of those only if none contains it.
   PhongCoord best;
@@ -129,7 +130,7 @@ PhongCoord MultiresEdit::encode(int vertex, const std::vector<Vec3>& base,
     if (b.min_coordinate() > best_min)
       best_min = b.min_coordinate(), best = {f, b.alpha, b.beta, b.h};
   }
-  ++stats_.walked;
+  ++walked;
   const int start = best.face >= 0 ? best.face : topology_.vertex_faces(vertex).front();
   return locate_phong_base(topology_, base, base_normals, start, p);
 }
@@ -137,12 +138,25 @@ PhongCoord MultiresEdit::encode(int vertex, const std::vector<Vec3>& base,
 void MultiresEdit::encode_details() {
   const int m = num_levels() - 1;
   details_.assign(m, std::vector<PhongCoord>(free_.size()));
+  // Each level's detail depends only on the unedited levels: one task per level, each with its
+  // own counters, summed in level order afterwards (the same figures as a sequential loop).
+  std::vector<int> walked(m, 0);
+  std::vector<double> max_h(m, 0.0);
+  std::vector<std::future<void>> tasks;
   for (int i = 0; i < m; ++i)
-    for (std::size_t k = 0; k < free_.size(); ++k) {
-      const int v = free_[k];
-      details_[i][k] = encode(v, levels_[i], level_normals_[i], levels_[i + 1][v]);
-      stats_.max_abs_h = std::max(stats_.max_abs_h, std::abs(details_[i][k].h));
-    }
+    tasks.push_back(std::async(std::launch::async, [&, i] {
+      for (std::size_t k = 0; k < free_.size(); ++k) {
+        const int v = free_[k];
+        details_[i][k] = encode(v, levels_[i], level_normals_[i], levels_[i + 1][v], walked[i]);
+        max_h[i] = std::max(max_h[i], std::abs(details_[i][k].h));
+      }
+    }));
+  for (auto& t : tasks) t.wait();
+  for (auto& t : tasks) t.get();
+  for (int i = 0; i < m; ++i) {
+    stats_.walked += walked[i];
+    stats_.max_abs_h = std::max(stats_.max_abs_h, max_h[i]);
+  }
 }
 
 const std::vector<Vec3>& MultiresEdit::edit(const Eigen::Matrix4d& t) {

@@ -64,8 +64,10 @@ class MultiresEdit {
  private:
   void build_levels(const MultiresOptions& options);
   void encode_details();
+  // The detail of `p` (free vertex `vertex` on the finer level) on `base`; counts a base
+  // triangle outside the vertex's one-ring in `walked`.
   PhongCoord encode(int vertex, const std::vector<Vec3>& base,
-                    const std::vector<Vec3>& base_normals, const Vec3& p);
+                    const std::vector<Vec3>& base_normals, const Vec3& p, int& walked) const;
 
   Domain topology_;
   EditRegion region_;
