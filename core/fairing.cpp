@@ -90,8 +90,10 @@ FairingSystem::FairingSystem(const Mesh& mesh, const EnergyHessian& energy,
   }
   check_anchored(mesh, free_, local);
   // Cut the free rows into free columns (A_ff) and held columns (A_fh); held vertices are
-  // numbered as the rows reach them. A_ff is symmetric, so free row k is filled in as column k.
-  std::vector<int> held_column(energy.num_columns(), -1);
+  // numbered as the rows reach them. A_ff is symmetric and both backends read only its lower
+  // triangle, so free row k is filled in as column k from the diagonal down.
+  std::vector<int> free_column(energy.num_columns()), held_column(energy.num_columns(), -1);
+  for (int c = 0; c < energy.num_columns(); ++c) free_column[c] = local[energy.column(c)];
   Eigen::VectorXi ff_count = Eigen::VectorXi::Zero(nf), fh_count = Eigen::VectorXi::Zero(nf);
   std::vector<int> rows(nf);
   for (int k = 0; k < nf; ++k) {
@@ -99,14 +101,14 @@ FairingSystem::FairingSystem(const Mesh& mesh, const EnergyHessian& energy,
     if (rows[k] < 0)
       throw InputError("free vertex " + std::to_string(free_[k]) + " is not in the energy's rows");
     for (RowSparse::InnerIterator it(energy.matrix(), rows[k]); it; ++it) {
-      const int v = energy.column(it.col());
-      if (local[v] >= 0) {
-        ++ff_count[k];
+      const int f = free_column[it.col()];
+      if (f >= 0) {
+        ff_count[k] += f >= k;
         continue;
       }
       ++fh_count[k];
       int& h = held_column[it.col()];
-      if (h < 0) h = static_cast<int>(held_.size()), held_.push_back(v);
+      if (h < 0) h = static_cast<int>(held_.size()), held_.push_back(energy.column(it.col()));
     }
   }
   Sparse a_ff(nf, nf);
@@ -115,10 +117,10 @@ FairingSystem::FairingSystem(const Mesh& mesh, const EnergyHessian& energy,
   A_fh_.reserve(fh_count);
   for (int k = 0; k < nf; ++k)
     for (RowSparse::InnerIterator it(energy.matrix(), rows[k]); it; ++it) {
-      const int v = energy.column(it.col());
-      if (local[v] >= 0)
-        a_ff.insert(local[v], k) = it.value();
-      else
+      const int f = free_column[it.col()];
+      if (f >= k)
+        a_ff.insert(f, k) = it.value();
+      else if (f < 0)
         A_fh_.insert(k, held_column[it.col()]) = it.value();
     }
   a_ff.makeCompressed();

@@ -43,10 +43,11 @@ void single_threaded_kernels() {
 #endif
 }  // namespace
 
+// Both read only the lower triangle (Eigen::Lower, the default).
 struct SparseCholesky::Impl {
-  std::optional<Eigen::SimplicialLDLT<Sparse>> ldlt;
+  std::optional<Eigen::SimplicialLDLT<Sparse, Eigen::Lower>> ldlt;
 #ifdef DYNREMESH_HAVE_CHOLMOD
-  std::optional<Eigen::CholmodSupernodalLLT<Sparse>> supernodal;
+  std::optional<Eigen::CholmodSupernodalLLT<Sparse, Eigen::Lower>> supernodal;
 #endif
 };
 

@@ -32,9 +32,9 @@ class SparseCholesky {
   SparseCholesky(SparseCholesky&&) noexcept;
   SparseCholesky& operator=(SparseCholesky&&) noexcept;
 
-  // Factors the symmetric matrix `a` (both triangles stored). False when it is not positive
-  // definite enough for the backend; the supernodal LL^T then retries with SimplicialLDLT, which
-  // accepts the tiny pivots of a barely anchored region.
+  // Factors the symmetric matrix `a`; only its lower triangle is read. False when it is not
+  // positive definite enough for the backend; the supernodal LL^T then retries with SimplicialLDLT,
+  // which accepts the tiny pivots of a barely anchored region.
   bool compute(const Eigen::SparseMatrix<double>& a);
 
   // x = A^-1 b for every column of b. Only after a successful compute(). Not for concurrent
