@@ -18,16 +18,24 @@ namespace {
 using Sparse = Eigen::SparseMatrix<double>;
 
 #ifdef DYNREMESH_HAVE_CHOLMOD
-// CHOLMOD calls whatever libblas.so.3 the system selects. When that is OpenBLAS's threaded
-// build, each call would start its own BLAS threads on top of the threads that already factor
-// independent systems concurrently (MultiresEdit): on a shared 2-core machine that
-// oversubscribes, and the split of each kernel (so its rounding) would depend on the core
-// count. One BLAS thread per caller keeps the result the same on every machine. Debian's CHOLMOD
-// also opens an OpenMP team of 4 threads per calling thread only to zero each supernode and a
-// map: tiny work, and the teams' spinning cost ~0.6 s CPU of a 2.9 s bunny hierarchy. OpenMP
-// regions are made inactive in the calling thread (the OpenMP 5 ICV is per thread; this library
-// uses OpenMP nowhere else). Both are looked up at run time, so that any BLAS and OpenMP runtime
-// links (the reference BLAS needs no knob).
+// CHOLMOD calls whatever libblas.so.3 the system selects; scripts/install-deps installs Debian's
+// serial OpenBLAS. Its threaded build is not usable here: its 60 KB of static TLS is carved from
+// every thread's stack and overflows the 100 KB stacks of civetweb's threads (the service's
+// metrics exposer crashed). The serial build is not safe for concurrent calls, so every call
+// that reaches BLAS (factor, solve) holds this lock: CHOLMOD's ordering and factorization run one
+// at a time, the assembly and cutting of the systems still concurrently. The reference BLAS
+// needs no lock but is about 2x slower on these factors.
+std::mutex& blas_lock() {
+  static std::mutex m;
+  return m;
+}
+
+// Debian's CHOLMOD opens an OpenMP team of 4 threads per calling thread only to zero each
+// supernode and a map: tiny work, and the teams' spinning cost ~0.6 s CPU of a 2.9 s bunny
+// hierarchy. OpenMP regions are made inactive in the calling thread (the OpenMP 5 ICV is per
+// thread; this library uses OpenMP nowhere else). A threaded OpenBLAS, should the system pick
+// one, is kept to one thread so that a kernel's split (so its rounding) does not depend on the
+// core count. Both are looked up at run time, so that any BLAS and OpenMP runtime links.
 void single_threaded_kernels() {
   using SetInt = void (*)(int);
   static std::once_flag once;
@@ -87,6 +95,7 @@ bool SparseCholesky::compute(const Sparse& a) {
 #ifdef DYNREMESH_HAVE_CHOLMOD
   if (used_ == CholeskySolver::CholmodSupernodal) {
     single_threaded_kernels();
+    const std::lock_guard<std::mutex> lock(blas_lock());
     auto& f = impl_->supernodal.emplace();
     cholmod_common& c = f.cholmod();
     // AMD only: CHOLMOD's default may also try METIS, whose result varied between runs here.
@@ -107,7 +116,10 @@ bool SparseCholesky::compute(const Sparse& a) {
 
 Eigen::MatrixXd SparseCholesky::solve(const Eigen::MatrixXd& b) const {
 #ifdef DYNREMESH_HAVE_CHOLMOD
-  if (impl_->supernodal) return impl_->supernodal->solve(b);
+  if (impl_->supernodal) {
+    const std::lock_guard<std::mutex> lock(blas_lock());
+    return impl_->supernodal->solve(b);
+  }
 #endif
   return impl_->ldlt->solve(b);
 }
