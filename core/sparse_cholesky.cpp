@@ -22,8 +22,8 @@ using Sparse = Eigen::SparseMatrix<double>;
 // serial OpenBLAS. Its threaded build is not usable here: its 60 KB of static TLS is carved from
 // every thread's stack and overflows the 100 KB stacks of civetweb's threads (the service's
 // metrics exposer crashed). The serial build is not safe for concurrent calls, so every call
-// that reaches BLAS (factor, solve) holds this lock: CHOLMOD's ordering and factorization run one
-// at a time, the assembly and cutting of the systems still concurrently. The reference BLAS
+// that reaches BLAS (numeric factorization, solve) holds this lock; the assembly, cutting,
+// ordering and symbolic analysis of the systems still run concurrently. The reference BLAS
 // needs no lock but is about 2x slower on these factors.
 std::mutex& blas_lock() {
   static std::mutex m;
@@ -95,15 +95,18 @@ bool SparseCholesky::compute(const Sparse& a) {
 #ifdef DYNREMESH_HAVE_CHOLMOD
   if (used_ == CholeskySolver::CholmodSupernodal) {
     single_threaded_kernels();
-    const std::lock_guard<std::mutex> lock(blas_lock());
     auto& f = impl_->supernodal.emplace();
     cholmod_common& c = f.cholmod();
     // AMD only: CHOLMOD's default may also try METIS, whose result varied between runs here.
     c.nmethods = 1;
     c.method[0].ordering = CHOLMOD_AMD;
     c.postorder = 1;
-    c.print = 0;  // a failed LL^T is reported by info() and retried below, not printed
-    f.compute(a);
+    c.print = 0;          // a failed LL^T is reported by info() and retried below, not printed
+    f.analyzePattern(a);  // ordering and symbolic factor: no BLAS, so outside the lock
+    if (f.info() == Eigen::Success) {
+      const std::lock_guard<std::mutex> lock(blas_lock());
+      f.factorize(a);
+    }
     if (f.info() == Eigen::Success) return true;
     impl_->supernodal.reset();
     used_ = CholeskySolver::SimplicialLDLT;
