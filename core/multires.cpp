@@ -1,6 +1,7 @@
 #include "core/multires.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <future>
 #include <random>
@@ -31,6 +32,10 @@ std::vector<int> deterministic_order(std::vector<int> v) {
   return v;
 }
 
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 std::vector<Vec3> positions_of(const Mesh& mesh) {
   std::vector<Vec3> p(mesh.n_vertices());
   for (auto v : mesh.vertices()) p[v.idx()] = mesh.point(v);
@@ -50,7 +55,9 @@ MultiresEdit::MultiresEdit(const Mesh& mesh, EditRegion region, MultiresOptions 
       for (int c : topology_.corners(f))
         if (!mark[c]) mark[c] = 1, changing_normals_.push_back(c);
   build_levels(options);
+  const auto start = std::chrono::steady_clock::now();
   encode_details();
+  stats_.encode_s = seconds_since(start);
   edited_ = levels_;
 }
 
@@ -64,14 +71,22 @@ void MultiresEdit::build_levels(const MultiresOptions& options) {
   levels_.assign(options.levels, original);
   stats_.kept_per_level.assign(options.levels, 0);
   stats_.kept_per_level[m] = nf;
-  FairingOptions bending = options.base;
-  bending.energy = FairingEnergy::ThinPlate;
+  // Every intermediate level minimises the same bending energy over a subset of the free
+  // vertices (and so does the base with the default thin-plate energy): one assembly, cut per
+  // level.
+  auto start = std::chrono::steady_clock::now();
+  const EnergyHessian bending(mesh, free_, FairingEnergy::ThinPlate, options.base.weights);
+  stats_.assemble_s = seconds_since(start);
+  start = std::chrono::steady_clock::now();
+  const CholeskySolver solver = options.base.solver;
   // The base and the intermediate levels are independent systems, and factoring them is most of
   // the build: they run concurrently. Each task writes only its own level (or base_), so the
   // result is the one of a sequential build.
   std::vector<std::future<void>> tasks;
   tasks.push_back(std::async(std::launch::async, [&] {
-    base_ = std::make_unique<FairingSystem>(mesh, free_, options.base);
+    base_ = options.base.energy == FairingEnergy::ThinPlate
+                ? std::make_unique<FairingSystem>(mesh, bending, free_, solver)
+                : std::make_unique<FairingSystem>(mesh, free_, options.base);
     base_->solve(levels_[0]);  // S_0: the fair surface with the handle where it is
   }));
   std::vector<int> copies_of_base;
@@ -85,21 +100,25 @@ void MultiresEdit::build_levels(const MultiresOptions& options) {
     if (kept >= nf) continue;
     tasks.push_back(std::async(std::launch::async, [&, i, kept] {
       const std::vector<int> released(order.begin() + kept, order.end());
-      FairingSystem(mesh, released, bending).solve(levels_[i]);
+      FairingSystem(mesh, bending, released, solver).solve(levels_[i]);
     }));
   }
   for (auto& t : tasks) t.wait();
   for (auto& t : tasks) t.get();  // rethrows the first failure, after every task has ended
   for (int i : copies_of_base) levels_[i] = levels_[0];
+  stats_.systems_s = seconds_since(start);
+  start = std::chrono::steady_clock::now();
   level_normals_.assign(options.levels, std::vector<Vec3>(original.size()));
   std::vector<int> all(original.size());
   for (std::size_t v = 0; v < all.size(); ++v) all[v] = static_cast<int>(v);
   for (int i = 0; i <= m; ++i) update_vertex_normals(topology_, levels_[i], all, level_normals_[i]);
   normals_ = level_normals_[0];
+  stats_.normals_s = seconds_since(start);
 }
 
 PhongCoord MultiresEdit::encode(int vertex, const std::vector<Vec3>& base,
-                                const std::vector<Vec3>& base_normals, const Vec3& p) {
+                                const std::vector<Vec3>& base_normals, const Vec3& p,
+                                int& walked) const {
   // The base point is near the vertex's own position on the smoother level: try its one-ring
   // first and walk from the best of those only if none contains it.
   PhongCoord best;
@@ -111,7 +130,7 @@ PhongCoord MultiresEdit::encode(int vertex, const std::vector<Vec3>& base,
     if (b.min_coordinate() > best_min)
       best_min = b.min_coordinate(), best = {f, b.alpha, b.beta, b.h};
   }
-  ++stats_.walked;
+  ++walked;
   const int start = best.face >= 0 ? best.face : topology_.vertex_faces(vertex).front();
   return locate_phong_base(topology_, base, base_normals, start, p);
 }
@@ -119,12 +138,25 @@ PhongCoord MultiresEdit::encode(int vertex, const std::vector<Vec3>& base,
 void MultiresEdit::encode_details() {
   const int m = num_levels() - 1;
   details_.assign(m, std::vector<PhongCoord>(free_.size()));
+  // Each level's detail depends only on the unedited levels: one task per level, each with its
+  // own counters, summed in level order afterwards (the same figures as a sequential loop).
+  std::vector<int> walked(m, 0);
+  std::vector<double> max_h(m, 0.0);
+  std::vector<std::future<void>> tasks;
   for (int i = 0; i < m; ++i)
-    for (std::size_t k = 0; k < free_.size(); ++k) {
-      const int v = free_[k];
-      details_[i][k] = encode(v, levels_[i], level_normals_[i], levels_[i + 1][v]);
-      stats_.max_abs_h = std::max(stats_.max_abs_h, std::abs(details_[i][k].h));
-    }
+    tasks.push_back(std::async(std::launch::async, [&, i] {
+      for (std::size_t k = 0; k < free_.size(); ++k) {
+        const int v = free_[k];
+        details_[i][k] = encode(v, levels_[i], level_normals_[i], levels_[i + 1][v], walked[i]);
+        max_h[i] = std::max(max_h[i], std::abs(details_[i][k].h));
+      }
+    }));
+  for (auto& t : tasks) t.wait();
+  for (auto& t : tasks) t.get();
+  for (int i = 0; i < m; ++i) {
+    stats_.walked += walked[i];
+    stats_.max_abs_h = std::max(stats_.max_abs_h, max_h[i]);
+  }
 }
 
 const std::vector<Vec3>& MultiresEdit::edit(const Eigen::Matrix4d& t) {
