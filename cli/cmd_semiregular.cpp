@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "cli/command.h"
+#include "cli/feature_flags.h"
 #include "core/errors.h"
 #include "core/feature_detection.h"
 #include "core/io.h"
@@ -19,8 +20,7 @@ struct SemiRegularCliOptions {
   std::size_t base_faces = 0;
   int levels = 0;
   std::string scheme = "midpoint";
-  std::string features = "auto";
-  double feature_angle = kDefaultFeatureAngle;
+  FeatureFlags features;
   int relax_sweeps = 3;
   bool repair = false;
   bool no_quality = false;
@@ -64,7 +64,7 @@ void run_semiregular(const SemiRegularCliOptions& o) {
   LoadOptions load;
   load.repair = o.repair;
   LoadedMesh loaded = load_mesh(o.input, load);
-  so.skeleton = select_features(loaded.mesh, FeatureOptions::parse(o.features, o.feature_angle));
+  so.skeleton = select_features(loaded.mesh, o.features.options());
   nlohmann::json levels = nlohmann::json::array();
   const SemiRegularResult result = semi_regular(loaded.mesh, so, [&](const SemiRegularLevel& l) {
     const std::string file = o.prefix + "_L" + std::to_string(l.step) + ".obj";
@@ -73,7 +73,7 @@ void run_semiregular(const SemiRegularCliOptions& o) {
   });
   if (!o.no_quality)
     for (std::size_t i = 0; i < result.levels.size(); ++i)
-      levels[i]["quality"] = quality_json(loaded.mesh, result.levels[i].mesh, o.feature_angle);
+      levels[i]["quality"] = quality_json(loaded.mesh, result.levels[i].mesh, o.features.angle);
   double total = 0;
   for (const auto& l : result.levels) total += l.seconds;
   nlohmann::json j = {{"scheme", o.scheme},
@@ -107,12 +107,7 @@ void setup_semiregular(CLI::App& app) {
   sub->add_option("--scheme", o->scheme, "midpoint (1-to-4 split) or sqrt3")
       ->check(CLI::IsMember({"midpoint", "sqrt3"}))
       ->capture_default_str();
-  sub->add_option("--features", o->features,
-                  "Skeleton to keep: auto (edges sharper than --feature-angle), none (only the "
-                  "boundary), or a skeleton JSON file")
-      ->capture_default_str();
-  sub->add_option("--feature-angle", o->feature_angle, "Dihedral angle (degrees) of a feature")
-      ->capture_default_str();
+  add_feature_flags(sub, o->features);
   sub->add_option("--relax-sweeps", o->relax_sweeps, "Relaxation sweeps per level (at most)")
       ->check(CLI::Range(0, 100))
       ->capture_default_str();

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "cli/command.h"
+#include "cli/feature_flags.h"
 #include "core/errors.h"
 #include "core/feature_detection.h"
 #include "core/io.h"
@@ -19,8 +20,7 @@ struct SimplifyCliOptions {
   std::string input, output;
   std::optional<std::size_t> faces;
   std::optional<double> target_edge;
-  std::string features = "auto";
-  double feature_angle = kDefaultFeatureAngle;
+  FeatureFlags features;
   bool repair = false;
   bool progress = false;
 };
@@ -32,7 +32,7 @@ void run_simplify(const SimplifyCliOptions& o) {
   SimplifyOptions so;
   so.faces = o.faces;
   so.target_edge = o.target_edge;
-  so.skeleton = select_features(loaded.mesh, FeatureOptions::parse(o.features, o.feature_angle));
+  so.skeleton = select_features(loaded.mesh, o.features.options());
   if (o.progress)
     so.progress = [](int round, int iteration, std::size_t faces, double target) {
       if (round < 0)
@@ -47,7 +47,7 @@ void run_simplify(const SimplifyCliOptions& o) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   write_mesh(result.mesh, o.output);
   QualityOptions qo;
-  qo.feature_angle = o.feature_angle;
+  qo.feature_angle = o.features.angle;
   nlohmann::json j = quality(loaded.mesh, result.mesh, result.target_edge, qo).to_json();
   j["simplify"] = {{"faces", result.faces},
                    {"requested_faces", o.faces ? nlohmann::json(*o.faces) : nlohmann::json()},
@@ -75,12 +75,7 @@ void setup_simplify(CLI::App& app) {
                    ->check(CLI::PositiveNumber);
   faces->excludes(edge);
   edge->excludes(faces);
-  sub->add_option("--features", o->features,
-                  "Skeleton to keep: auto (edges sharper than --feature-angle), none (only the "
-                  "boundary), or a skeleton JSON file")
-      ->capture_default_str();
-  sub->add_option("--feature-angle", o->feature_angle, "Dihedral angle (degrees) of a feature")
-      ->capture_default_str();
+  add_feature_flags(sub, o->features);
   sub->add_flag("--repair", o->repair, "Repair input defects instead of refusing the file");
   sub->add_flag("--progress", o->progress, "Print each iteration's face count on stderr");
   sub->callback([o] {
