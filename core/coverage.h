@@ -28,6 +28,11 @@ struct Coverage {
 // triangle's parameter area that lies inside the local domain (1 when the domain covers it).
 double measure_coverage(const Domain& d, const LocalParam& param, const Vec2 (&tri)[3],
                         Coverage& out);
+// The same, testing only `candidates` (ascending local face indices, a superset of the faces
+// whose box overlaps the triangle's, e.g. param.faces_near of a whole 1-ring's box): a moved
+// 1-ring's triangles share one search of the map instead of one each. Same result, bit for bit.
+double measure_coverage(const Domain& d, const LocalParam& param, const Vec2 (&tri)[3],
+                        std::span<const int> candidates, Coverage& out);
 
 class CoverageStore : public InfoBase {
  public:

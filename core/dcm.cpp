@@ -241,6 +241,27 @@ double face_min_angle(const Mesh& m, FaceHandle f) {
   return min_angle(p[0], p[1], p[2]);
 }
 
+// face_min_angle(m, f) >= threshold, with cos_threshold = cos(threshold), deciding from the
+// cosines where they are clear of the threshold by far more than acos' error: the sliver pass
+// tests every face, nearly all far from the threshold, and acos is the costly part of the test.
+// The same answer as the comparison of the angles, bit for bit.
+bool face_min_angle_at_least(const Mesh& m, FaceHandle f, double threshold, double cos_threshold) {
+  std::array<Vec3, 3> p;
+  int k = 0;
+  for (auto v : m.fv_range(f)) p[k++] = m.point(v);
+  constexpr double kClear = 1e-9;
+  for (int i = 0; i < 3; ++i) {
+    const Vec3 u = p[(i + 1) % 3] - p[i], w = p[(i + 2) % 3] - p[i];
+    const double d = u.norm() * w.norm();
+    if (!(d > 0)) return !(threshold > 0);
+    const double c = std::clamp(OpenMesh::dot(u, w) / d, -1.0, 1.0);
+    if (c < cos_threshold - kClear) continue;      // the angle is clearly above the threshold
+    if (c > cos_threshold + kClear) return false;  // clearly below
+    if (std::acos(c) < threshold) return false;
+  }
+  return true;
+}
+
 // "FBC" for a face's vertices in order: free, bone, corner (for the trace of kept slivers).
 std::string roles(const RemeshContext& ctx, FaceHandle f) {
   std::string out;
@@ -261,10 +282,11 @@ std::size_t mend_slivers(RemeshContext& ctx, double threshold, std::size_t& stuc
   std::size_t mended_total = 0;
   stuck = 0;
   const std::size_t faces_before = ctx.mesh.n_faces();
+  const double cos_threshold = std::cos(threshold);
   for (std::size_t i = 0; i < faces_before; ++i) {
     const FaceHandle f(static_cast<int>(i));
     if (ctx.mesh.status(f).deleted() || !face_active(ctx, f) ||
-        face_min_angle(ctx.mesh, f) >= threshold)
+        face_min_angle_at_least(ctx.mesh, f, threshold, cos_threshold))
       continue;
     const auto [longest, shortest] = longest_and_shortest(ctx.mesh, f);
     bool mended = false;

@@ -18,6 +18,7 @@ Domain::Domain(Mesh mesh) : mesh_(std::move(mesh)) {
   neighbors_.resize(nf);
   normals_.resize(nf);
   areas_.resize(nf);
+  centroids_.resize(nf);
   for (auto f : mesh_.faces()) {
     int k = 0;
     for (auto h : f.halfedges()) {
@@ -40,6 +41,7 @@ void Domain::update_face(int f) {
   const double len = n.norm();
   areas_[f] = 0.5 * len;
   normals_[f] = len > 0 ? Vec3(n / len) : Vec3(0, 0, 0);
+  centroids_[f] = (point(c[0]) + point(c[1]) + point(c[2])) / 3.0;
 }
 
 void Domain::update_extent() {
@@ -85,11 +87,6 @@ std::vector<int> Domain::move_vertices(std::span<const int> vertices,
   for (int f : changed) update_face(f);
   update_extent();
   return changed;
-}
-
-Vec3 Domain::centroid(int f) const {
-  const auto& c = corners_[f];
-  return (point(c[0]) + point(c[1]) + point(c[2])) / 3.0;
 }
 
 }  // namespace dynremesh

@@ -25,7 +25,7 @@ class Domain {
   int neighbor(int f, int k) const { return neighbors_[f][k]; }
   const Vec3& normal(int f) const { return normals_[f]; }  // unit length (zero if degenerate)
   double area(int f) const { return areas_[f]; }
-  Vec3 centroid(int f) const;
+  const Vec3& centroid(int f) const { return centroids_[f]; }  // kept: local domains grow by it
   const Vec3& point(int v) const { return mesh_.point(VertexHandle(v)); }
   bool is_boundary_vertex(int v) const { return mesh_.is_boundary(VertexHandle(v)); }
   // Faces around D vertex v (one-ring), in circulator order.
@@ -49,6 +49,7 @@ class Domain {
   std::vector<std::array<int, 3>> neighbors_;
   std::vector<Vec3> normals_;
   std::vector<double> areas_;
+  std::vector<Vec3> centroids_;
   std::vector<std::vector<int>> vertex_faces_;
   double diagonal_ = 0;
   double mean_edge_ = 0;

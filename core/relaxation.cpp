@@ -251,11 +251,18 @@ using RingCoverage = RingList<std::pair<FaceHandle, Coverage>>;
 
 bool measure_ring(const RemeshContext& ctx, const LocalParam& param, const RingInParam& r,
                   const Vec2& q, RingCoverage& out) {
+  std::array<double, 4> box = {q.x(), q.y(), q.x(), q.y()};
+  for (const auto& f : r.faces)
+    for (const Vec2& p : {f.pa, f.pb})
+      box = {std::min(box[0], p.x()), std::min(box[1], p.y()), std::max(box[2], p.x()),
+             std::max(box[3], p.y())};
+  thread_local std::vector<int> near;  // one search of the map for the whole ring
+  param.faces_near(box, near);
   bool complete = true;
   for (const auto& f : r.faces) {
     const Vec2 tri[3] = {q, f.pa, f.pb};
     Coverage c;
-    if (measure_coverage(ctx.domain, param, tri, c) < 1.0 - 1e-6) complete = false;
+    if (measure_coverage(ctx.domain, param, tri, near, c) < 1.0 - 1e-6) complete = false;
     out.emplace_back(f.face, std::move(c));
   }
   return complete;

@@ -2,8 +2,10 @@
 // local domain covers what it must, point location inverts the map.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
+#include "core/coverage.h"
 #include "core/domain.h"
 #include "core/local_param.h"
 #include "core/param_cache.h"
@@ -148,4 +150,40 @@ TEST(LocalParamCache, RepeatedFailingRequestIsAnsweredFromTheRecord) {
   const int one[1] = {0};
   EXPECT_NE(cache.get(v, d.centroid(0), s, one, {}), nullptr);  // a small request still builds
   EXPECT_EQ(cache.stats().repeated_failures, 1u);
+}
+
+TEST(Coverage, RingSearchGivesTheSameCoverageAsOneSearchPerTriangle) {
+  // The relaxation searches a map once for a whole 1-ring and measures each triangle against
+  // that list (any superset of the faces near the triangle); the result must equal a search per
+  // triangle, bit for bit.
+  Domain d(test::grid(12, 1.0, [](double x, double y) { return 0.05 * std::sin(2 * x + y); }));
+  const int start = 140;
+  const int s[1] = {start};
+  std::vector<int> required;
+  for (int f = 100; f < 180; f += 7) required.push_back(f);
+  auto built = build_local_param(d, d.centroid(start), s, required, {}, LocalParamOptions{});
+  ASSERT_TRUE(built.param);
+  const LocalParam& param = *built.param;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> bary(0.05, 1.0);
+  std::vector<int> all(param.num_faces());
+  for (int i = 0; i < param.num_faces(); ++i) all[i] = i;
+  for (int trial = 0; trial < 50; ++trial) {
+    Vec2 tri[3];
+    for (auto& corner : tri) {  // a point inside a random local face
+      Vec2 t[3];
+      param.triangle(static_cast<int>(rng() % param.num_faces()), t);
+      const double a = bary(rng), b = bary(rng), c = bary(rng);
+      corner = (t[0] * a + t[1] * b + t[2] * c) / (a + b + c);
+    }
+    if (orient2d(tri[0], tri[1], tri[2]) < 0) std::swap(tri[1], tri[2]);
+    Coverage one, ring;
+    const double f1 = measure_coverage(d, param, tri, one);
+    const double f2 = measure_coverage(d, param, tri, all, ring);
+    EXPECT_EQ(f1, f2);
+    EXPECT_EQ(std::vector<int>(one.faces.begin(), one.faces.end()),
+              std::vector<int>(ring.faces.begin(), ring.faces.end()));
+    EXPECT_EQ(one.area, ring.area);
+    EXPECT_TRUE(std::is_sorted(one.faces.begin(), one.faces.end()));
+  }
 }
