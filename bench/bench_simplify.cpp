@@ -3,6 +3,8 @@
 // decimating to the same face count. Both results go through the same quality report
 // (core/quality.h): Hausdorff and RMS distance to the input, minimum angle, mean triangle quality
 // Q, plus faces and wall time, one row per side. A program that prints figures, never a test.
+#include <spdlog/spdlog.h>
+
 #include <CLI/CLI.hpp>
 #include <OpenMesh/Tools/Decimater/DecimaterT.hh>
 #include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
@@ -36,11 +38,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-Side run_ours(const Mesh& input, std::size_t faces, double feature_angle) {
-  SimplifyOptions o;
+Side run_ours(const Mesh& input, std::size_t faces, const FeatureOptions& fo, SimplifyOptions o) {
   o.faces = faces;
-  FeatureOptions fo;
-  fo.angle_degrees = feature_angle;
   const auto t0 = std::chrono::steady_clock::now();
   o.skeleton = select_features(input, fo);  // part of our time: the skeleton is our choice
   SimplifyResult r = simplify(input, o);
@@ -97,22 +96,49 @@ int main(int argc, char** argv) {
   CLI::App app{"Simplification: dynremesh simplify vs OpenMesh's quadric Decimater"};
   std::string mesh_dir = std::string(DYNREMESH_BENCH_MESH_DIR);
   std::string only = "bunny.off,kitten.off,fandisk.obj,fertility.off";
-  std::string json_path;
+  std::string json_path, order = "quadric", features = "auto";
   double fraction = 0.02, feature_angle = kDefaultFeatureAngle;
   app.add_option("--meshes", mesh_dir, "Folder of the meshes")->capture_default_str();
   app.add_option("--only", only, "Comma-separated mesh names")->capture_default_str();
   app.add_option("--fraction", fraction, "Target face count as a fraction of the input's")
       ->check(CLI::Range(1e-6, 1.0))
       ->capture_default_str();
+  app.add_option("--features", features, "Our skeleton: auto, none or a skeleton file")
+      ->capture_default_str();
   app.add_option("--feature-angle", feature_angle, "Our skeleton's feature angle")
       ->capture_default_str();
+  app.add_option("--order", order, "Our simplification order: quadric or coarse-eps")
+      ->capture_default_str();
   app.add_option("--json", json_path, "Also write the figures as JSON");
+  SimplifyOptions ours_options;
+  app.add_option("--min-angle", ours_options.quadric.min_angle,
+                 "Quadric order: smallest angle a collapse may make (degrees)")
+      ->capture_default_str();
+  app.add_option("--normal-turn", ours_options.quadric.max_normal_turn,
+                 "Quadric order: largest turn of a triangle's normal (degrees)")
+      ->capture_default_str();
+  app.add_option("--boundary-weight", ours_options.quadric.boundary_weight,
+                 "Quadric order: weight of the bone and boundary planes")
+      ->capture_default_str();
+  app.add_option("--flip-dihedral", ours_options.polish.flip_max_dihedral,
+                 "Polish: flip pairs at most this far from planar (degrees)")
+      ->capture_default_str();
+  app.add_option("--relax-below", ours_options.polish.relax_below,
+                 "Polish: relax vertices of triangles with a smaller angle (degrees)")
+      ->capture_default_str();
+  app.add_option("--relax-sweeps", ours_options.polish.relax_sweeps, "Polish: relaxation sweeps")
+      ->capture_default_str();
+  bool verbose = false;
+  app.add_flag("--verbose", verbose, "Debug log of our side");
   CLI11_PARSE(app, argc, argv);
+  ours_options.order = parse_simplify_order(order);
+  const FeatureOptions feature_options = FeatureOptions::parse(features, feature_angle);
+  if (verbose) spdlog::set_level(spdlog::level::debug);
 
   std::printf(
       "target: %.1f %% of the input's faces; Hausdorff and RMS in %% of the bbox "
-      "diagonal; ours with --features auto at %.0f deg\n",
-      100 * fraction, feature_angle);
+      "diagonal; ours with --features %s (angle %.0f deg), --order %s\n",
+      100 * fraction, features.c_str(), feature_angle, order.c_str());
   std::printf("%s\n%s\n", kHeader, std::string(std::strlen(kHeader), '-').c_str());
   json all = json::array();
   std::istringstream names(only);
@@ -126,7 +152,7 @@ int main(int argc, char** argv) {
       continue;
     }
     const auto n = static_cast<std::size_t>(std::lround(fraction * double(input.n_faces())));
-    const Side ours = run_ours(input, n, feature_angle);
+    const Side ours = run_ours(input, n, feature_options, ours_options);
     const Side om = run_openmesh(input, n);
     print_row(name, "dynremesh", ours);
     print_row(name, "openmesh", om);

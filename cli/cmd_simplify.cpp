@@ -21,6 +21,7 @@ struct SimplifyCliOptions {
   std::optional<std::size_t> faces;
   std::optional<double> target_edge;
   FeatureFlags features;
+  std::string order = "quadric";
   bool repair = false;
   bool progress = false;
 };
@@ -30,6 +31,7 @@ void run_simplify(const SimplifyCliOptions& o) {
   load.repair = o.repair;
   LoadedMesh loaded = load_mesh(o.input, load);
   SimplifyOptions so;
+  so.order = parse_simplify_order(o.order);
   so.faces = o.faces;
   so.target_edge = o.target_edge;
   so.skeleton = select_features(loaded.mesh, o.features.options());
@@ -52,6 +54,7 @@ void run_simplify(const SimplifyCliOptions& o) {
   j["simplify"] = {{"faces", result.faces},
                    {"requested_faces", o.faces ? nlohmann::json(*o.faces) : nlohmann::json()},
                    {"reached", result.reached},
+                   {"order", o.order},
                    {"target_edge", result.target_edge},
                    {"coarsening_steps", result.coarsening_steps},
                    {"rounds", result.rounds},
@@ -76,6 +79,10 @@ void setup_simplify(CLI::App& app) {
   faces->excludes(edge);
   edge->excludes(faces);
   add_feature_flags(sub, o->features);
+  sub->add_option("--order", o->order,
+                  "quadric: half-edge collapses in quadric-error order, then angle polishing; "
+                  "coarse-eps: the remesher at a coarse band (thesis 4.2)")
+      ->capture_default_str();
   sub->add_flag("--repair", o->repair, "Repair input defects instead of refusing the file");
   sub->add_flag("--progress", o->progress, "Print each iteration's face count on stderr");
   sub->callback([o] {

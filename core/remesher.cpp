@@ -146,6 +146,10 @@ void Remesher::measure_face_coverage(FaceHandle f) {
   coverage_->set(f, std::move(c));
 }
 
+void Remesher::measure_all_coverage() {
+  for (auto f : mesh_.faces()) measure_face_coverage(f);
+}
+
 void Remesher::measure_merged_coverage() {
   std::vector<FaceHandle> faces = coverage_->take_merged();
   std::sort(faces.begin(), faces.end());

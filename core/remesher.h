@@ -97,6 +97,13 @@ class Remesher {
   // A compact copy of M with no deleted elements and no engine properties, for output.
   Mesh result() const;
 
+  // The engine state by reference, for strategies that run their own operators between steps
+  // (quadric_coarsen.h). Every connectivity change must still go through dynamic().
+  RemeshContext context();
+  // Measures C(Delta) of every face again (in a map around its corners), e.g. after a strategy's
+  // collapses left the unions of the sets they replaced.
+  void measure_all_coverage();
+
   // --- Modeling with changing connectivity (thesis 4.4.5) ---
   struct DomainMoveReport {
     ChangeSet changes;                 // the re-lifted M vertices, as vertices_moved
@@ -150,7 +157,6 @@ class Remesher {
   std::vector<char> active_vertices() const;
   // The relaxation weight of a D vertex as a neighbour while M = D (region_param.h).
   double weight_at_identity(int d_vertex) const;
-  RemeshContext context();
 
   Domain domain_;
   Mesh mesh_;

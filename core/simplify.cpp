@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -19,6 +20,12 @@ double surface_area(const Mesh& m) {
 
 double edge_for_faces(double area, std::size_t n) {
   return std::sqrt(4 * area / (std::sqrt(3.0) * static_cast<double>(n)));
+}
+
+SimplifyOrder parse_simplify_order(const std::string& name) {
+  if (name == "quadric") return SimplifyOrder::Quadric;
+  if (name == "coarse-eps") return SimplifyOrder::CoarseEps;
+  throw InputError("unknown simplification order '" + name + "' (use quadric or coarse-eps)");
 }
 
 namespace {
@@ -70,6 +77,27 @@ int coarsen(Remesher& r, double final_edge, double area, const SimplifyOptions& 
   return steps;
 }
 
+// The quadric order: collapses straight to the count, then the angle polish.
+SimplifyResult simplify_quadric(Remesher& r, const SimplifyOptions& o) {
+  SimplifyResult out;
+  const double area = surface_area(r.domain().mesh());
+  QuadricCoarsenOptions qo = o.quadric;
+  qo.faces = o.faces ? *o.faces
+                     : std::max<std::size_t>(
+                           4, std::size_t(std::lround(
+                                  area / (std::sqrt(3.0) / 4 * *o.target_edge * *o.target_edge))));
+  const QuadricCoarsenReport report = quadric_coarsen(r, qo);
+  polish_angles(r, o.polish);
+  out.mesh = r.result();
+  out.faces = r.num_faces();
+  out.target_edge = o.target_edge ? *o.target_edge : edge_for_faces(area, qo.faces);
+  out.rounds = 1;
+  out.iterations = o.polish.relax_sweeps;
+  const double n = double(qo.faces), f = double(out.faces);
+  out.reached = o.target_edge || (report.reached && std::abs(f - n) <= o.tolerance * n);
+  return out;
+}
+
 }  // namespace
 
 SimplifyResult simplify(const Mesh& d, const SimplifyOptions& o) {
@@ -84,6 +112,7 @@ SimplifyResult simplify(const Mesh& d, const SimplifyOptions& o) {
 
 SimplifyResult simplify(Remesher& r, const SimplifyOptions& o) {
   validate(o);
+  if (o.order == SimplifyOrder::Quadric) return simplify_quadric(r, o);
   SimplifyResult out;
   const double area = surface_area(r.domain().mesh());
   out.target_edge = o.target_edge ? *o.target_edge : edge_for_faces(area, *o.faces);

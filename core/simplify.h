@@ -13,13 +13,24 @@
 // (their merged coverage is measured again before the sweep, see CoverageStore::take_merged).
 #include <functional>
 #include <optional>
+#include <string>
 
 #include "core/domain_skeleton.h"
 #include "core/mesh.h"
+#include "core/quadric_coarsen.h"
 
 namespace dynremesh {
 
+// How the coarse mesh is made. Quadric: half-edge collapses in quadric-error order straight to
+// the count, then angle polishing (quadric_coarsen.h). CoarseEps: the thesis' path, the remesher
+// at a coarse band (progressive coarsening and rounds, below).
+enum class SimplifyOrder { Quadric, CoarseEps };
+
+// Parses "quadric" or "coarse-eps"; throws InputError naming the value otherwise.
+SimplifyOrder parse_simplify_order(const std::string& name);
+
 struct SimplifyOptions {
+  SimplifyOrder order = SimplifyOrder::CoarseEps;
   // Exactly one of the two: a face count (reached within `tolerance`) or a target edge length.
   std::optional<std::size_t> faces;
   std::optional<double> target_edge;
@@ -35,6 +46,10 @@ struct SimplifyOptions {
   // Relax each collapse's kept vertex at once (RemeshParams::relax_after_collapse) during the
   // coarsening steps and the rounds; off, the step's sweep relaxes it.
   bool relax_after_collapse = false;
+  // The quadric order's collapse tests and its polishing (a target edge is turned into the
+  // count of equilateral triangles of that edge on D's area).
+  QuadricCoarsenOptions quadric;
+  PolishOptions polish;
   // round -1: the coarsening steps (iteration counts them).
   std::function<void(int round, int iteration, std::size_t faces, double target)> progress;
 };
