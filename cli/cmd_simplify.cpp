@@ -82,6 +82,7 @@ void setup_simplify(CLI::App& app) {
   sub->add_option("--order", o->order,
                   "quadric: half-edge collapses in quadric-error order, then angle polishing; "
                   "coarse-eps: the remesher at a coarse band (thesis 4.2)")
+      ->check(CLI::IsMember({"quadric", "coarse-eps"}))
       ->capture_default_str();
   sub->add_flag("--repair", o->repair, "Repair input defects instead of refusing the file");
   sub->add_flag("--progress", o->progress, "Print each iteration's face count on stderr");

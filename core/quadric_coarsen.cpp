@@ -226,10 +226,14 @@ QuadricCoarsenReport quadric_coarsen(Remesher& r, const QuadricCoarsenOptions& o
   QuadricCoarsenReport report;
   QuadricQueue queue(r, o);
   queue.set_faces(r.num_faces());
-  report.faces = queue.run(o.faces, o.min_angle, report);
   // The angle guard can stop the queue short of the count (every remaining collapse would make
-  // a needle): finish without it.
-  if (report.faces > o.faces && o.min_angle > 0) report.faces = queue.run(o.faces, 0.0, report);
+  // a needle): go on with a looser one. Dropping it at once made bunny's needles (2 %: min angle
+  // 0.8 degrees after a 20 degree guard stalled).
+  for (double guard = o.min_angle;; guard *= 0.5) {
+    if (guard < 1.0) guard = 0.0;
+    report.faces = queue.run(o.faces, guard, report);
+    if (report.faces <= o.faces || guard == 0.0) break;
+  }
   report.reached = report.faces <= o.faces;
   report.refusals = queue.refusals();
   spdlog::debug(

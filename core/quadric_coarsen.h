@@ -26,8 +26,10 @@ class Remesher;
 struct QuadricCoarsenOptions {
   std::size_t faces = 0;          // stop at this many faces (or fewer: a collapse removes 2)
   double max_normal_turn = 60.0;  // degrees, per surviving triangle
-  double min_angle = 10.0;        // degrees; a second pass without it if the count is not reached
-  double boundary_weight = 1.0;   // of the bone/boundary constraint planes, per unit length^2
+  // Degrees. When no candidate passes before the count, the queue goes on with half the guard,
+  // and so on (below 1 degree: none).
+  double min_angle = 10.0;
+  double boundary_weight = 1.0;  // of the bone/boundary constraint planes, per unit length^2
 };
 
 struct QuadricCoarsenReport {
@@ -43,7 +45,7 @@ struct QuadricCoarsenReport {
 QuadricCoarsenReport quadric_coarsen(Remesher& r, const QuadricCoarsenOptions& options);
 
 struct PolishOptions {
-  double flip_max_dihedral = 20.0;  // degrees: flip only pairs this close to planar (both ways)
+  double flip_max_dihedral = 10.0;  // degrees: flip only pairs this close to planar (both ways)
   double relax_below = 0.0;         // degrees: relax the vertices of triangles under it (0: off)
   int relax_sweeps = 0;
 };

@@ -30,7 +30,7 @@ enum class SimplifyOrder { Quadric, CoarseEps };
 SimplifyOrder parse_simplify_order(const std::string& name);
 
 struct SimplifyOptions {
-  SimplifyOrder order = SimplifyOrder::CoarseEps;
+  SimplifyOrder order = SimplifyOrder::Quadric;  // measured: see docs/engine.md
   // Exactly one of the two: a face count (reached within `tolerance`) or a target edge length.
   std::optional<std::size_t> faces;
   std::optional<double> target_edge;

@@ -51,6 +51,7 @@ TEST(Simplify, ProgressiveCoarseningKeepsTheLink) {
   params.targets = EdgeTargets::from_length(edge_for_faces(surface_area(input), 250));
   Remesher r(input, params);
   SimplifyOptions o;
+  o.order = SimplifyOrder::CoarseEps;
   o.faces = 250;
   const SimplifyResult res = simplify(r, o);
   EXPECT_GE(res.coarsening_steps, 2);
@@ -66,15 +67,18 @@ TEST(Simplify, ProgressiveCoarseningKeepsTheLink) {
 
 TEST(Simplify, SameInputSameOutput) {
   const Mesh input = load_mesh(test::shared_mesh("kitten.off")).mesh;
-  SimplifyOptions o;
-  o.faces = 300;
-  const SimplifyResult a = simplify(input, o), b = simplify(input, o);
-  ASSERT_EQ(a.mesh.n_vertices(), b.mesh.n_vertices());
-  ASSERT_EQ(a.mesh.n_faces(), b.mesh.n_faces());
-  std::size_t differ = 0;
-  for (auto v : a.mesh.vertices())
-    if (a.mesh.point(v) != b.mesh.point(VertexHandle(v.idx()))) ++differ;
-  EXPECT_EQ(differ, 0u);
+  for (SimplifyOrder order : {SimplifyOrder::Quadric, SimplifyOrder::CoarseEps}) {
+    SimplifyOptions o;
+    o.faces = 300;
+    o.order = order;
+    const SimplifyResult a = simplify(input, o), b = simplify(input, o);
+    ASSERT_EQ(a.mesh.n_vertices(), b.mesh.n_vertices());
+    ASSERT_EQ(a.mesh.n_faces(), b.mesh.n_faces());
+    std::size_t differ = 0;
+    for (auto v : a.mesh.vertices())
+      if (a.mesh.point(v) != b.mesh.point(VertexHandle(v.idx()))) ++differ;
+    EXPECT_EQ(differ, 0u);
+  }
 }
 
 TEST(Simplify, BadArgumentsExitTwo) {
@@ -95,4 +99,92 @@ TEST(Simplify, CommandWritesTheRequestedCount) {
   ASSERT_EQ(code, 0) << output;
   const Mesh m = load_mesh(out).mesh;
   EXPECT_NEAR(double(m.n_faces()), 1000.0, 50.0);
+}
+
+// The quadric order (core/quadric_coarsen.h) on a scan and on a CAD part with its skeleton: the
+// count within 5 %, the topology, a 2-manifold, every vertex on D at its link point (half-edge
+// collapses keep the surviving vertex, the polish moves through the link), the skeleton's
+// corners kept, and the same result twice.
+namespace {
+
+struct QuadricRun {
+  Mesh mesh;
+  std::size_t faces;
+};
+
+QuadricRun simplify_quadric_checked(const std::string& name, std::size_t faces, bool features) {
+  const Mesh input = load_mesh(test::shared_mesh(name)).mesh;
+  RemeshParams params;
+  params.targets = EdgeTargets::from_length(edge_for_faces(surface_area(input), faces));
+  if (features) params.skeleton = select_features(input, FeatureOptions{});
+  Remesher r(input, params);
+  const std::size_t corners_before = r.skeleton().num_corners();
+  SimplifyOptions o;
+  o.order = SimplifyOrder::Quadric;
+  o.faces = faces;
+  const SimplifyResult res = simplify(r, o);
+  const std::string where = name + ", quadric, " + std::to_string(faces) + " faces";
+  EXPECT_TRUE(res.reached) << where;
+  EXPECT_NEAR(double(res.faces), double(faces), 0.05 * double(faces)) << where;
+  EXPECT_EQ(res.faces, res.mesh.n_faces()) << where;
+  test::expect_link_valid(r, where);
+  test::expect_manifold(res.mesh, where);
+  const TopologySummary a = topology_summary(input), b = topology_summary(res.mesh);
+  EXPECT_EQ(a.euler_characteristic, b.euler_characteristic) << where;
+  EXPECT_EQ(a.boundary_loops, b.boundary_loops) << where;
+  EXPECT_EQ(a.components, b.components) << where;
+  EXPECT_EQ(r.skeleton().num_corners(), corners_before) << where << ": corners are never removed";
+  return {res.mesh, res.faces};
+}
+
+void expect_identical(const Mesh& a, const Mesh& b) {
+  ASSERT_EQ(a.n_vertices(), b.n_vertices());
+  ASSERT_EQ(a.n_faces(), b.n_faces());
+  std::size_t differ = 0;
+  for (auto v : a.vertices())
+    if (a.point(v) != b.point(VertexHandle(v.idx()))) ++differ;
+  for (auto f : a.faces()) {
+    auto i = a.fv_range(f).begin();
+    auto j = b.fv_range(FaceHandle(f.idx())).begin();
+    for (int k = 0; k < 3; ++k, ++i, ++j)
+      if ((*i).idx() != (*j).idx()) ++differ;
+  }
+  EXPECT_EQ(differ, 0u);
+}
+
+}  // namespace
+
+TEST(SimplifyQuadric, KittenKeepsCountTopologyAndLink) {
+  const QuadricRun a = simplify_quadric_checked("kitten.off", 300, false);
+  const QuadricRun b = simplify_quadric_checked("kitten.off", 300, false);
+  expect_identical(a.mesh, b.mesh);
+}
+
+TEST(SimplifyQuadric, FandiskWithSkeletonKeepsCountTopologyAndLink) {
+  simplify_quadric_checked("fandisk.obj", 650, true);
+}
+
+// A mesh with a boundary (D's boundary is a bone: boundary vertices slide only along it).
+TEST(SimplifyQuadric, BoundaryLoopsKept) {
+  const Mesh input = test::flat_grid(20);
+  SimplifyOptions o;
+  o.faces = 100;
+  const SimplifyResult res = simplify(input, o);
+  EXPECT_NEAR(double(res.faces), 100.0, 5.0);
+  const TopologySummary a = topology_summary(input), b = topology_summary(res.mesh);
+  EXPECT_EQ(a.boundary_loops, b.boundary_loops);
+  EXPECT_EQ(a.euler_characteristic, b.euler_characteristic);
+  test::expect_manifold(res.mesh, "grid, quadric");
+}
+
+TEST(SimplifyQuadric, OrderNamesParse) {
+  EXPECT_EQ(parse_simplify_order("quadric"), SimplifyOrder::Quadric);
+  EXPECT_EQ(parse_simplify_order("coarse-eps"), SimplifyOrder::CoarseEps);
+  EXPECT_NE(test::error_of([] { parse_simplify_order("greedy"); }), "");
+  const std::string in = test::shared_mesh("kitten.off"), out = "/tmp/simplify_order.off";
+  EXPECT_EQ(test::run_cli("simplify " + in + " " + out + " --faces 100 --order greedy").first, 2);
+  auto [code, output] =
+      test::run_cli("simplify " + in + " " + out + " --faces 400 --order coarse-eps");
+  ASSERT_EQ(code, 0) << output;
+  EXPECT_NEAR(double(load_mesh(out).mesh.n_faces()), 400.0, 20.0);
 }
