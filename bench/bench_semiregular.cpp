@@ -17,7 +17,7 @@ using namespace dynremesh;
 int main(int argc, char** argv) {
   CLI::App app{"dynremesh_bench_semiregular: time and quality of a semi-regular hierarchy"};
   std::string mesh = std::string(DYNREMESH_BENCH_MESH_DIR) + "/bunny.off";
-  std::string scheme = "midpoint", features = "auto";
+  std::string scheme = "midpoint", features = "auto", order = "quadric";
   std::size_t base_faces = 300;
   int levels = 4, relax_sweeps = 3;
   double target_seconds = 5.0;
@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   app.add_option("--levels", levels, "Refinement steps")->capture_default_str();
   app.add_option("--scheme", scheme, "midpoint or sqrt3")->capture_default_str();
   app.add_option("--features", features, "auto, none or a skeleton file")->capture_default_str();
+  app.add_option("--order", order, "Base mesh: quadric or coarse-eps")->capture_default_str();
   app.add_option("--relax-sweeps", relax_sweeps, "Sweeps per level")->capture_default_str();
   app.add_option("--target-seconds", target_seconds, "Target total time")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
@@ -36,11 +37,12 @@ int main(int argc, char** argv) {
     o.levels = levels;
     o.scheme = parse_subdivision_scheme(scheme);
     o.relax_sweeps = relax_sweeps;
+    o.base_order = parse_simplify_order(order);
     o.skeleton = select_features(d, FeatureOptions::parse(features, kDefaultFeatureAngle));
     const SemiRegularResult r = semi_regular(d, o);
-    std::printf("%s: %zu faces, scheme %s%s, base %zu faces requested\n", mesh.c_str(),
+    std::printf("%s: %zu faces, scheme %s%s, base %zu faces requested (--order %s)\n", mesh.c_str(),
                 std::size_t(d.n_faces()), scheme.c_str(),
-                r.two_steps_at_once ? " (two steps at once)" : "", base_faces);
+                r.two_steps_at_once ? " (two steps at once)" : "", base_faces, order.c_str());
     std::printf("%5s %8s %8s %8s %8s %6s %9s %9s %8s %7s %7s %6s %6s\n", "step", "faces", "time_s",
                 "refine_s", "relax_s", "sweeps", "unplaced", "hausd_rel", "rms_rel", "min_ang",
                 "mean_Q", "val6%", "folds");

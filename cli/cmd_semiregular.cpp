@@ -20,6 +20,7 @@ struct SemiRegularCliOptions {
   std::size_t base_faces = 0;
   int levels = 0;
   std::string scheme = "midpoint";
+  std::string order = "quadric";
   FeatureFlags features;
   int relax_sweeps = 3;
   bool repair = false;
@@ -61,6 +62,7 @@ void run_semiregular(const SemiRegularCliOptions& o) {
   so.base_faces = o.base_faces;
   so.levels = o.levels;
   so.relax_sweeps = o.relax_sweeps;
+  so.base_order = parse_simplify_order(o.order);
   LoadOptions load;
   load.repair = o.repair;
   LoadedMesh loaded = load_mesh(o.input, load);
@@ -108,6 +110,10 @@ void setup_semiregular(CLI::App& app) {
       ->check(CLI::IsMember({"midpoint", "sqrt3"}))
       ->capture_default_str();
   add_feature_flags(sub, o->features);
+  sub->add_option("--order", o->order,
+                  "How the base mesh is simplified: quadric or coarse-eps (see simplify)")
+      ->check(CLI::IsMember({"quadric", "coarse-eps"}))
+      ->capture_default_str();
   sub->add_option("--relax-sweeps", o->relax_sweeps, "Relaxation sweeps per level (at most)")
       ->check(CLI::Range(0, 100))
       ->capture_default_str();

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <vector>
 
 #include "core/errors.h"
 #include "core/remesher.h"
@@ -81,10 +82,21 @@ SemiRegularLevel snapshot(const Remesher& r, int step, const Refinement* refinem
   return level;
 }
 
+// True when v's and every neighbour's link point lie in `map`'s domain (it can relax v again).
+bool holds_ring(const Remesher& r, const LocalParam& map, VertexHandle v) {
+  if (!map.map(r.domain(), r.link(v))) return false;
+  for (auto n : r.mesh().vv_range(v))
+    if (!map.map(r.domain(), r.link(n))) return false;
+  return true;
+}
+
 // Relaxation with connectivity fixed: sweeps of the umbrella over all vertices (thesis 4.3: the
 // hierarchy converges in a few sweeps since each level starts close to its rest state).
 void relax(Remesher& r, const SemiRegularOptions& o, SemiRegularLevel& level) {
   const double tol = o.relax_tolerance * mean_edge_length(r.mesh());
+  // A vertex's ring map is kept for the next sweep while it still holds the ring: the moves of
+  // a sweep are small, and building the maps is most of a level's time.
+  std::vector<LocalParamPtr> maps(r.mesh().n_vertices());
   for (int sweep = 0; sweep < o.relax_sweeps; ++sweep) {
     double longest = 0;
     for (std::size_t i = 0; i < r.mesh().n_vertices(); ++i) {
@@ -94,7 +106,9 @@ void relax(Remesher& r, const SemiRegularOptions& o, SemiRegularLevel& level) {
       // In the ring's own map, not the cached one: that must hold C(Delta) of the whole ring,
       // on a coarse M so much of D that it is often no disk, and failing to build it (growing
       // it face by face) is what a coarse level's relaxation would spend its time on.
-      if (const LocalParamPtr map = ring_map(r, v)) r.relax(v, *map);
+      LocalParamPtr& map = maps[i];
+      if (!map || !holds_ring(r, *map, v)) map = ring_map(r, v);
+      if (map) r.relax(v, *map);
       longest = std::max(longest, (r.mesh().point(v) - before).norm());
     }
     r.dynamic().end(Op::Move);
@@ -118,6 +132,7 @@ SemiRegularResult semi_regular(const Mesh& d, const SemiRegularOptions& o,
 
   SimplifyOptions so;
   so.faces = o.base_faces;
+  so.order = o.base_order;
   const SimplifyResult base = simplify(r, so);
   SemiRegularResult out;
   out.base_reached = base.reached;

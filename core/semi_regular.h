@@ -18,6 +18,7 @@
 #include "core/domain_skeleton.h"
 #include "core/link.h"
 #include "core/mesh.h"
+#include "core/simplify.h"
 
 namespace dynremesh {
 
@@ -32,7 +33,8 @@ struct SemiRegularOptions {
   // be even (two steps at once).
   int levels = 0;
   SubdivisionScheme scheme = SubdivisionScheme::Midpoint;
-  SkeletonSpec skeleton;  // features to keep (D's boundary always)
+  SkeletonSpec skeleton;                              // features to keep (D's boundary always)
+  SimplifyOrder base_order = SimplifyOrder::Quadric;  // how S_0 is made (simplify.h)
   // Relaxation after each level: at most this many sweeps over all vertices, fewer once no
   // vertex moves farther than relax_tolerance times the level's mean edge length.
   int relax_sweeps = 3;
