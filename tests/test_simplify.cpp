@@ -188,3 +188,14 @@ TEST(SimplifyQuadric, OrderNamesParse) {
   ASSERT_EQ(code, 0) << output;
   EXPECT_NEAR(double(load_mesh(out).mesh.n_faces()), 400.0, 20.0);
 }
+
+// --target-edge with the quadric order aims at the count of equilateral triangles of that edge.
+TEST(SimplifyQuadric, TargetEdgeGivesTheEquilateralCount) {
+  const Mesh input = load_mesh(test::shared_mesh("kitten.off")).mesh;
+  SimplifyOptions o;
+  o.target_edge = edge_for_faces(surface_area(input), 400);
+  const SimplifyResult res = simplify(input, o);
+  EXPECT_TRUE(res.reached);
+  EXPECT_NEAR(double(res.faces), 400.0, 20.0);
+  EXPECT_DOUBLE_EQ(res.target_edge, *o.target_edge);
+}
