@@ -150,6 +150,7 @@ class QuadricQueue {
   }
 
   void set_faces(std::size_t n) { faces_ = n; }
+  const QuadricCoarsenReport::Refusals& refusals() const { return refused_; }
 
  private:
   void push_outgoing(VertexHandle v) {
@@ -205,10 +206,6 @@ class QuadricQueue {
     return false;
   }
 
- public:
-  const QuadricCoarsenReport::Refusals& refusals() const { return refused_; }
-
- private:
   Remesher& r_;
   const Mesh& m_;
   const QuadricCoarsenOptions& o_;

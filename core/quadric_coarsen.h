@@ -1,11 +1,11 @@
 #pragma once
 // Coarsening by half-edge collapses in Garland–Heckbert quadric-error order (beyond thesis 4.2,
 // which coarsens by DCM at a coarse band): a priority queue of half-edges from -> to keyed by the
-// error of the sum of both endpoints' quadrics at `to`, the quadrics taken from D's planes (M
-// starts as D) and, along D's boundary and the skeleton, from planes through the bone edges
-// perpendicular to their faces. A half-edge collapse keeps `to` where it is, so every vertex
-// stays exactly on D at its link point; both directions of every edge are in the queue, so each
-// collapse takes the better one.
+// error of the sum of both endpoints' quadrics at `to`, the quadrics taken from M's face planes
+// when the queue starts (D's: simplify starts with M = D) and, along the boundary and the
+// skeleton, from planes through the bone edges perpendicular to their faces. A half-edge collapse
+// keeps `to` where it is, so every vertex stays exactly on D at its link point; both directions of
+// every edge are in the queue, so each collapse takes the better one.
 //
 // Each collapse goes through Dynamic (all Hub clients follow; the skeleton and region vetoes
 // apply) and must pass DCM's collapse test without its length limit (2-manifold, D's boundary
@@ -14,9 +14,10 @@
 // min_angle (or than the smallest angle around `from` before, when that is smaller). A refused
 // candidate is looked at again when its neighbourhood changes.
 //
-// Polishing (`polish_angles`): angle-raising flips of nearly planar pairs and a few relaxation
-// sweeps of the vertices of small-angle triangles, in maps of their rings (ring_map), for the
-// triangle quality the greedy collapses do not care about.
+// Polishing (`polish_angles`): angle-raising flips of nearly planar pairs, for the triangle
+// quality the greedy collapses do not care about; optionally (off by default: at 2 % it raised
+// bunny's Hausdorff distance from 1.28x to 2.21x the quadric decimater's for 3.6 degrees more
+// minimum angle) relaxation sweeps of the vertices of small-angle triangles in ring maps.
 #include <cstddef>
 
 namespace dynremesh {
