@@ -4,6 +4,7 @@
 #include <memory>
 #include <optional>
 
+#include "core/active_set.h"
 #include "core/domain_skeleton.h"
 #include "core/link.h"
 #include "core/local_param.h"
@@ -63,6 +64,9 @@ struct RemeshParams {
   SkeletonSpec skeleton;
   // Region-restricted remeshing (thesis 4.1, region.h): only inside the region; empty: all of D.
   RegionSpec region;
+  // Active-set iterations (active_set.h): steps work only where something moved or changed.
+  // Off by default, so a batch remesh is the thesis' iteration, bit for bit.
+  ActiveSetParams active_set;
 };
 
 }  // namespace dynremesh

@@ -45,6 +45,7 @@ Remesher::Remesher(Domain domain, Mesh m, RemeshParams params, Private)
       link_upkeep_(mesh_, link_),
       recorder_(mesh_) {
   params_.targets.validate();
+  params_.active_set.validate();
   if (params_.sizing && params_.sizing->size() != domain_.mesh().n_vertices()) {
     std::ostringstream msg;
     msg << "the sizing field has " << params_.sizing->size() << " values but D has "
@@ -106,6 +107,13 @@ void Remesher::register_clients() {
   hub_.register_callee(coverage_.get());
   hub_.register_callee(cache_.get());
   hub_.register_callee(&recorder_);
+  if (params_.active_set.enabled) {
+    active_set_ = std::make_unique<ActiveSet>(mesh_, params_.active_set, [this](VertexHandle v) {
+      const double l = params_.targets.target();
+      return params_.sizing ? l * band_scale(params_, domain_, link(v)) : l;
+    });
+    hub_.register_callee(active_set_.get());
+  }
 }
 
 void Remesher::init_identity_coverage() {
@@ -275,6 +283,7 @@ double Remesher::weight_at_identity(int d_vertex) const {
 void Remesher::use_region_parameterization(std::span<const int> d_faces) {
   cache_->set_fixed(
       build_region_param(domain_, d_faces, [this](int v) { return weight_at_identity(v); }));
+  if (active_set_) active_set_->activate_all();  // vertices in the region relax in a new map
 }
 
 RemeshContext Remesher::context() {
@@ -297,7 +306,9 @@ RecoveryReport Remesher::edit_skeleton(const SkeletonSpec& add, const SkeletonSp
   for (const auto& ab : add.bone_edges) domain_skeleton_->set_bone(edge_of(ab), true);
   for (int v : add.corners) domain_skeleton_->set_user_corner(v, true);
   params_.skeleton = domain_skeleton_->feature_spec();
+  const SkeletonRoles before = active_set_ ? SkeletonRoles(mesh_, *skeleton_) : SkeletonRoles{};
   skeleton_->classify_from_link();
+  if (active_set_) before.activate_changes(mesh_, *skeleton_, *active_set_);
   // Put vertices on the parts of the new skeleton M does not follow yet (skeleton_recovery.h).
   RemeshContext ctx = context();
   const RecoveryReport recovered = recover_skeleton(ctx, *skeleton_);
@@ -312,12 +323,16 @@ void Remesher::set_region(const RegionSpec& region) {
   region_->set_spec(domain_, region);
   params_.region = region;
   converged_ = false;
+  if (active_set_)  // the vertices the new region lets move (all of M when it is empty)
+    for (auto v : mesh_.vertices())
+      if (region_->inside(v)) active_set_->activate(v);
 }
 
 void Remesher::set_targets(const EdgeTargets& targets) {
   targets.validate();
   params_.targets = targets;
   converged_ = false;
+  if (active_set_) active_set_->activate_all();  // the band changed everywhere
 }
 
 ChangeSet Remesher::step() {
@@ -326,9 +341,13 @@ ChangeSet Remesher::step() {
   coverage_->track_merged(!params_.relax_after_collapse);
   RemeshContext ctx = context();
   std::vector<char> active;
+  bool restricted = focused_;
   if (focused_) {
     active = active_vertices();
     ctx.active = &active;
+  } else if (active_set_ && active_set_->next_step(iteration_, active)) {
+    ctx.active = &active;
+    restricted = true;
   }
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
@@ -359,7 +378,10 @@ ChangeSet Remesher::step() {
   cs.max_relaxation = ctx.max_relaxation;
   cs.num_vertices = num_vertices();
   cs.num_faces = num_faces();
-  converged_ = !cs.topology_changed() &&
+  for (auto v : mesh_.vertices()) cs.counts.active_vertices += ctx.is_active(v);
+  // A step the active set restricted saw only part of M: it cannot tell convergence (the next
+  // step with no seeds is a full one that can).
+  converged_ = !(active_set_ && restricted && !focused_) && !cs.topology_changed() &&
                cs.max_relaxation <= params_.convergence_tolerance * params_.targets.target();
   spdlog::debug(
       "iteration {}: {} faces, {} splits, {} collapses, {} flips, {} moves ({} vetoed, {} "

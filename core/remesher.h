@@ -8,6 +8,7 @@
 #include <memory>
 #include <span>
 
+#include "core/active_set.h"
 #include "core/change_set.h"
 #include "core/coverage.h"
 #include "core/domain.h"
@@ -37,7 +38,8 @@ class Remesher {
   Remesher& operator=(const Remesher&) = delete;
 
   // One iteration: splits, collapses, flips, then a relaxation sweep over all vertices in index
-  // order. Returns exactly what changed.
+  // order (with RemeshParams::active_set on, only over the active vertices and the edges between
+  // them, active_set.h). Returns exactly what changed.
   ChangeSet step();
 
   struct RunOptions {
@@ -72,6 +74,8 @@ class Remesher {
   // RegionSpec::validate) and changes nothing for a bad region.
   void set_region(const RegionSpec& region);
   const RemeshParams& params() const { return params_; }
+  // The active set (RemeshParams::active_set); null when it is off.
+  const ActiveSet* active_set() const { return active_set_.get(); }
 
   const Domain& domain() const { return domain_; }
   const Mesh& mesh() const { return mesh_; }  // may contain deleted elements (stable ids)
@@ -166,6 +170,7 @@ class Remesher {
   std::unique_ptr<CoverageStore> coverage_;
   std::unique_ptr<LocalParamCache> cache_;
   ChangeRecorder recorder_;
+  std::unique_ptr<ActiveSet> active_set_;  // null unless params_.active_set.enabled
   int iteration_ = 0;
   bool converged_ = false;
   bool focused_ = false;

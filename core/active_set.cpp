@@ -1,0 +1,130 @@
+#include "core/active_set.h"
+
+#include <cmath>
+#include <string>
+
+#include "core/errors.h"
+#include "core/skeleton.h"
+
+namespace dynremesh {
+
+void ActiveSetParams::validate() const {
+  if (!std::isfinite(tau) || tau < 0)
+    throw InputError("active set: tau must be finite and >= 0 (got " + std::to_string(tau) + ")");
+  if (full_iterations < 0)
+    throw InputError("active set: full_iterations must be >= 0 (got " +
+                     std::to_string(full_iterations) + ")");
+  if (full_sweep_every < 0)
+    throw InputError("active set: full_sweep_every must be >= 0 (got " +
+                     std::to_string(full_sweep_every) + ")");
+  if (rings < 0)
+    throw InputError("active set: rings must be >= 0 (got " + std::to_string(rings) + ")");
+}
+
+ActiveSet::ActiveSet(const Mesh& mesh, const ActiveSetParams& params,
+                     std::function<double(VertexHandle)> length)
+    : mesh_(mesh), params_(params), length_(std::move(length)) {
+  params_.validate();
+  anchor_.resize(mesh_.n_vertices());
+  is_seed_.assign(mesh_.n_vertices(), 0);
+  for (auto v : mesh_.vertices()) anchor_[v.idx()] = mesh_.point(v);
+}
+
+void ActiveSet::seed(VertexHandle v) {
+  if (!v.is_valid() || mesh_.status(v).deleted()) return;
+  const auto i = static_cast<std::size_t>(v.idx());
+  if (i >= anchor_.size()) {
+    anchor_.resize(mesh_.n_vertices());
+    is_seed_.resize(mesh_.n_vertices(), 0);
+  }
+  anchor_[i] = mesh_.point(v);
+  if (!is_seed_[i]) {
+    is_seed_[i] = 1;
+    seeds_.push_back(v);
+  }
+}
+
+void ActiveSet::seed_quad(const OpData& d) {
+  for (auto v : d.quad) seed(v);
+}
+
+void ActiveSet::post_flip(const OpData& d) { seed_quad(d); }
+
+void ActiveSet::post_split(const OpData& d) {
+  seed(d.new_vertex);
+  seed_quad(d);
+}
+
+void ActiveSet::post_collapse(const OpData& d) {
+  // quad[0] is the removed vertex (seed skips it); the kept one and the two opposite vertices
+  // changed valence.
+  seed_quad(d);
+}
+
+void ActiveSet::post_face_split(const OpData& d) {
+  seed(d.new_vertex);
+  for (auto n : mesh_.vv_range(d.new_vertex)) seed(n);
+}
+
+void ActiveSet::post_move(const OpData& d) {
+  const auto i = static_cast<std::size_t>(d.vertex.idx());
+  if (i >= anchor_.size()) return seed(d.vertex);
+  // Against the anchor, not the last position: many small moves add up to a seed.
+  const double limit = params_.tau * length_(d.vertex);
+  if ((d.position - anchor_[i]).sqrnorm() > limit * limit) seed(d.vertex);
+}
+
+void ActiveSet::domain_moved(const DomainChange& change) {
+  for (auto v : change.relifted) seed(v);
+}
+
+bool ActiveSet::next_step(int iteration, std::vector<char>& active) {
+  const int every = params_.full_sweep_every;
+  bool full =
+      all_ || iteration < params_.full_iterations || (every > 0 && (iteration + 1) % every == 0);
+  std::vector<VertexHandle> front;
+  if (!full) {
+    for (auto v : seeds_)
+      if (!mesh_.status(v).deleted()) front.push_back(v);
+    // Nothing moved and nothing changed: a full step then tells whether M has converged.
+    full = front.empty();
+  }
+  for (auto v : seeds_) is_seed_[v.idx()] = 0;
+  seeds_.clear();
+  all_ = false;
+  if (full) return false;
+  active.assign(mesh_.n_vertices(), 0);
+  for (auto v : front) active[v.idx()] = 1;
+  for (int ring = 0; ring < params_.rings && !front.empty(); ++ring) {
+    std::vector<VertexHandle> next;
+    for (auto v : front)
+      for (auto n : mesh_.vv_range(v))
+        if (!active[n.idx()]) {
+          active[n.idx()] = 1;
+          next.push_back(n);
+        }
+    front = std::move(next);
+  }
+  return true;
+}
+
+SkeletonRoles::SkeletonRoles(const Mesh& mesh, const Skeleton& skeleton)
+    : roles_(mesh.n_vertices()), bones_(mesh.n_edges()) {
+  for (auto v : mesh.vertices()) roles_[v.idx()] = static_cast<int>(skeleton.role(v));
+  for (auto e : mesh.edges()) bones_[e.idx()] = skeleton.is_bone(e);
+}
+
+void SkeletonRoles::activate_changes(const Mesh& mesh, const Skeleton& now,
+                                     ActiveSet& active) const {
+  for (auto v : mesh.vertices())
+    if (static_cast<std::size_t>(v.idx()) >= roles_.size() ||
+        roles_[v.idx()] != static_cast<int>(now.role(v)))
+      active.activate(v);
+  for (auto e : mesh.edges())
+    if (static_cast<std::size_t>(e.idx()) >= bones_.size() ||
+        bones_[e.idx()] != static_cast<char>(now.is_bone(e)))
+      for (int k = 0; k < 2; ++k)
+        active.activate(mesh.to_vertex_handle(mesh.halfedge_handle(e, k)));
+}
+
+}  // namespace dynremesh

@@ -1,0 +1,94 @@
+#pragma once
+// Active-set iterations: a step relaxes and tests only the part of M where something happened.
+//
+// The thesis remeshes only where something changed when it is used interactively (3.1: a
+// converged vertex need not be relaxed again; 4.1: region-restricted remeshing; 4.4.5: "one
+// remeshing iteration" after an edit, in which only the edited part does real work). Here that
+// is made a rule for every step: a vertex is *active* when it or a vertex within `rings` rings
+// of it was a *seed* since the previous step; only active vertices are relaxed and only edges
+// with both endpoints active are split, collapsed, flipped or mended (RemeshContext::active).
+// A vertex is a seed when
+//   - it moved by more than tau * L from its anchor (the position at which it last was a seed;
+//     small moves thus add up, so a slow drift is not lost), L the local target edge length;
+//   - connectivity changed around it (a flip's, split's or collapse's quad, a face split's
+//     corners, a new vertex);
+//   - D moved under it (re-lifted by Remesher::move_domain);
+//   - an edit concerned it (Remesher::set_targets, set_region, edit_skeleton, ...: activate).
+// Whole-mesh convergence: the first `full_iterations` steps, every `full_sweep_every`-th step and
+// a step with no seeds at all work on every vertex (a full step is also the only kind that may
+// declare convergence).
+#include <functional>
+#include <vector>
+
+#include "core/dynamic.h"
+
+namespace dynremesh {
+
+struct ActiveSetParams {
+  bool enabled = false;  // off: every step works on all of M (the thesis' iteration)
+  // A vertex that moved by more than tau * L (L the local target edge) since it last was a seed
+  // seeds its neighbourhood. Measured on bunny at ~100k faces (bench/service): 0.05 keeps the
+  // quality of full iterations (docs/engine.md).
+  double tau = 0.05;
+  int full_iterations = 3;   // the first steps work on every vertex
+  int full_sweep_every = 0;  // every K-th step works on every vertex; 0: never
+  int rings = 1;             // active = seeds and this many rings of neighbours around them
+  // Throws InputError naming the bad field.
+  void validate() const;
+};
+
+class ActiveSet : public InfoBase {
+ public:
+  // length(v): the local target edge length at M vertex v (the sizing field's, or the global
+  // target).
+  ActiveSet(const Mesh& mesh, const ActiveSetParams& params,
+            std::function<double(VertexHandle)> length);
+
+  // At the start of step number `iteration` (0-based): false when this step works on every
+  // vertex; otherwise fills `active` (per vertex id, 1 = active) and returns true. Either way
+  // the seeds gathered so far are used up.
+  bool next_step(int iteration, std::vector<char>& active);
+
+  // Edits: v (and its rings) is active in the next step; activate_all: the next step is full.
+  void activate(VertexHandle v) { seed(v); }
+  void activate_all() { all_ = true; }
+  const ActiveSetParams& params() const { return params_; }
+
+  void post_flip(const OpData& d) override;
+  void post_split(const OpData& d) override;
+  void post_collapse(const OpData& d) override;
+  void post_face_split(const OpData& d) override;
+  void post_move(const OpData& d) override;
+  void domain_moved(const DomainChange& change) override;
+
+ private:
+  void seed(VertexHandle v);
+  void seed_quad(const OpData& d);
+  const Mesh& mesh_;
+  ActiveSetParams params_;
+  std::function<double(VertexHandle)> length_;
+  // Per vertex id: the position when it last was a seed (at the start for M's first vertices;
+  // a new vertex is a seed when it is made), and whether it is a seed now.
+  std::vector<Vec3> anchor_;
+  std::vector<char> is_seed_;
+  std::vector<VertexHandle> seeds_;
+  bool all_ = false;
+};
+
+class Skeleton;
+
+// M's skeleton roles and bone edges before a skeleton edit; afterwards activate_changes seeds the
+// vertices whose role changed and the ends of edges that became or stopped being bones (their
+// relaxation rule and flip vetoes changed).
+class SkeletonRoles {
+ public:
+  SkeletonRoles() = default;
+  SkeletonRoles(const Mesh& mesh, const Skeleton& skeleton);
+  void activate_changes(const Mesh& mesh, const Skeleton& now, ActiveSet& active) const;
+
+ private:
+  std::vector<int> roles_;   // per vertex id, SkeletonRole
+  std::vector<char> bones_;  // per edge id
+};
+
+}  // namespace dynremesh
