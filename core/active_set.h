@@ -53,6 +53,11 @@ class ActiveSet : public InfoBase {
   void activate(VertexHandle v) { seed(v); }
   void activate_all() { all_ = true; }
   const ActiveSetParams& params() const { return params_; }
+  // Whether v is a seed of the next step (for tests and tools; the step adds the rings).
+  bool is_seed(VertexHandle v) const {
+    const auto i = static_cast<std::size_t>(v.idx());
+    return i < is_seed_.size() && is_seed_[i];
+  }
 
   void post_flip(const OpData& d) override;
   void post_split(const OpData& d) override;
