@@ -183,6 +183,7 @@ void write_payload(Writer& w, const CheckpointData& c) {
     w.vec3(lp.bary);
   }
   write_v2(w, c);
+  w.pod<std::uint8_t>(c.active_set);  // version 3
 }
 
 void check_faces(const std::vector<std::array<std::int32_t, 3>>& faces, std::size_t vertices,
@@ -276,6 +277,7 @@ void read_payload(Reader& r, CheckpointData& c, std::uint32_t version) {
     lp.bary = r.vec3("link barycentrics");
   }
   if (version >= 2) read_v2(r, c);
+  if (version >= 3) c.active_set = r.pod<std::uint8_t>("active set") != 0;
   if (!r.done()) throw CheckpointError("trailing bytes after the payload");
 }
 

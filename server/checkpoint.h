@@ -3,12 +3,13 @@
 // link (a D face and barycentrics per M vertex), the engine parameters, the iteration, the edit
 // sequence numbers, the session's state, id and token.
 //
-// File format (version 2, little-endian, one file per session named <session id>.ckpt):
+// File format (version 3, little-endian, one file per session named <session id>.ckpt):
 //   "DRMCKPT1" (8 bytes) | u32 version | u64 payload bytes | u64 FNV-1a hash of the payload |
 //   payload (the fields of CheckpointData in declaration order; strings and arrays are a u64
 //   count followed by the elements). Version 1 files (without the fields marked "version 2")
 //   are still read: they restore with only D's boundary as the skeleton and no sizing or region,
-//   which is what every version 1 session had.
+//   which is what every version 1 session had; version 2 files (without "version 3") restore
+//   with active-set iterations off, as every version 2 session ran.
 // Files are written to a temporary name, flushed and renamed, so a reader sees either the old or
 // the new checkpoint, never half of one. read_checkpoint() checks the magic, the version, the
 // sizes (before anything is allocated), the hash and every index, and throws CheckpointError.
@@ -31,7 +32,7 @@ class CheckpointError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-inline constexpr std::uint32_t kCheckpointVersion = 2;
+inline constexpr std::uint32_t kCheckpointVersion = 3;
 
 // An accepted structural edit the engine had not applied yet (server/session.h PendingEdit).
 struct CheckpointEdit {
@@ -80,6 +81,8 @@ struct CheckpointData {
   bool snap_pending = false;
   std::vector<CheckpointEdit> pending_edits;
   std::optional<CheckpointHandle> handle;
+  // Version 3: whether the session runs active-set iterations (RemeshParams::active_set).
+  bool active_set = false;
 };
 
 std::string encode_checkpoint(const CheckpointData& c);

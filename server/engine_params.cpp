@@ -240,4 +240,31 @@ Status to_handle_edit(const v1::TransformHandleRequest& in, const Mesh& d, EditR
   return Status::OK;
 }
 
+ActiveSetParams session_active_set(bool enabled) {
+  ActiveSetParams p;
+  p.enabled = enabled;
+  // Measured on bunny at ~100k faces (bench/service, server/README.md): tau = 0.1 L leaves
+  // about 1 % of the vertices active from iteration 23 on.
+  p.tau = 0.1;
+  p.full_iterations = 3;
+  p.full_sweep_every = 0;
+  return p;
+}
+
+Status to_active_set(v1::ActiveSetMode mode, bool batch, ActiveSetParams* out) {
+  switch (mode) {
+    case v1::ACTIVE_SET_MODE_UNSPECIFIED:
+      *out = session_active_set(!batch);
+      return Status::OK;
+    case v1::ACTIVE_SET_MODE_ON:
+      *out = session_active_set(true);
+      return Status::OK;
+    case v1::ACTIVE_SET_MODE_OFF:
+      *out = session_active_set(false);
+      return Status::OK;
+    default:
+      return invalid("active_set: unknown value " + std::to_string(mode));
+  }
+}
+
 }  // namespace dynremesh::service

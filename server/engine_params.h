@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "core/active_set.h"
 #include "core/domain_skeleton.h"
 #include "core/fairing.h"
 #include "core/mesh.h"
@@ -40,6 +41,12 @@ grpc::Status to_region(const v1::Region& in, const Mesh& d, const std::string& w
 // target when the request gave one (needed by UNIFORM), else null.
 grpc::Status to_sizing(const v1::Sizing& in, const Mesh& d, const double* target,
                        std::shared_ptr<const SizingField>* out);
+
+// The active-set parameters of a session (core/active_set.h) for SessionParams.active_set;
+// `batch`: a SubmitJob (off unless asked for). INVALID_ARGUMENT for an unknown mode.
+grpc::Status to_active_set(v1::ActiveSetMode mode, bool batch, ActiveSetParams* out);
+// The service's active-set parameters, on or off (also for a restored checkpoint).
+ActiveSetParams session_active_set(bool enabled);
 
 // A TransformHandle request: indices in range and unique, the handle inside the region, at
 // least one free vertex, every connected part of the free vertices next to a held one (else the

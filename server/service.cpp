@@ -993,6 +993,8 @@ Status RemeshService::create_session(const v1::SessionParams& params, std::strin
       return st;
     if (Status st = check_face_estimate(s->area, rp.targets, options_.max_faces); !st.ok())
       return st;
+    if (Status st = to_active_set(params.active_set(), /*batch=*/start, &rp.active_set); !st.ok())
+      return st;
     const auto& r = loaded.report;
     s->quant = wire::Quantization::for_box({r.bbox_min[0], r.bbox_min[1], r.bbox_min[2]},
                                            {r.bbox_max[0], r.bbox_max[1], r.bbox_max[2]});

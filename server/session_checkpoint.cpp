@@ -3,6 +3,7 @@
 #include <string>
 
 #include "core/sizing_field.h"
+#include "server/engine_params.h"
 
 namespace dynremesh::service {
 
@@ -80,6 +81,7 @@ CheckpointData checkpoint_of(Session& s) {
   if (p.sizing) c.sizing = p.sizing->values();
   c.region = p.region;
   c.snap_pending = s.snap_pending;
+  c.active_set = p.active_set.enabled;
   if (s.handle_cache) {
     const HandleCache& h = *s.handle_cache;
     CheckpointHandle ch;
@@ -122,6 +124,7 @@ std::shared_ptr<Session> session_from(const CheckpointData& c) {
   p.skeleton = c.skeleton;
   if (!c.sizing.empty()) p.sizing = std::make_shared<SizingField>(c.sizing);
   p.region = c.region;
+  p.active_set = session_active_set(c.active_set);
   Mesh dm = domain_mesh(c);
   s->topology = std::make_shared<const Mesh>(dm);
   s->engine = std::make_unique<Remesher>(std::move(dm), remesh_mesh(c), c.link, p);

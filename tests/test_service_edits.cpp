@@ -121,6 +121,19 @@ TEST_F(EditServer, SessionParamsReachTheEngine) {
   });
   EXPECT_GT(bones_auto, 20u);  // the bracket's creases
   EXPECT_EQ(bones_none, 0u);   // closed: no boundary either
+  // Active-set iterations: on by default for interactive sessions, off when asked.
+  v1::SessionParams off = bracket_params(v1::FEATURES_MODE_NONE);
+  off.set_active_set(v1::ACTIVE_SET_MODE_OFF);
+  const auto full = c.create_session(bracket, off);
+  bool active_default = false, active_off = true;
+  server->service().inspect(with.session_id(), [&](const Remesher& rm) {
+    active_default = rm.params().active_set.enabled && rm.active_set() != nullptr;
+  });
+  server->service().inspect(full.session_id(), [&](const Remesher& rm) {
+    active_off = rm.params().active_set.enabled || rm.active_set() != nullptr;
+  });
+  EXPECT_TRUE(active_default);
+  EXPECT_FALSE(active_off);
 
   // Sizing without targets: the field's median is the target; a region and a user corner.
   v1::SessionParams p = params_rel(1.0, 3);
@@ -167,7 +180,9 @@ TEST_F(EditServer, SessionParamsReachTheEngine) {
                  "region.faces[0]: face 5000 is out of range");
   expect_invalid(create_with([](auto& q) { q.mutable_region()->mutable_ball()->set_radius(-1); }),
                  "radius");
-  EXPECT_EQ(server->service().num_sessions(), 3u);
+  expect_invalid(create_with([](auto& q) { q.set_active_set(static_cast<v1::ActiveSetMode>(7)); }),
+                 "active_set: unknown value 7");
+  EXPECT_EQ(server->service().num_sessions(), 4u);
 }
 
 TEST_F(EditServer, SnapSessionsSnapAfterTheirFeaturesOffIterations) {
@@ -446,7 +461,7 @@ TEST_F(EditServer, ClientCommandTakesTheNewFlags) {
 }
 
 // The version 2 fields round-trip; a version 1 file (no such fields) still reads.
-TEST(CheckpointFormatV2, RoundTripsTheEditStateAndReadsVersion1) {
+TEST(CheckpointFormatV2, RoundTripsTheEditStateAndReadsVersions1And2) {
   service::CheckpointData c;
   c.session_id = "00ff";
   c.token = "secret";
@@ -456,7 +471,7 @@ TEST(CheckpointFormatV2, RoundTripsTheEditStateAndReadsVersion1) {
   c.domain_faces = {{0, 1, 2}};
   c.faces = {{0, 1, 2}};
   c.link = {LinkPoint{0, Vec3(1, 0, 0)}, LinkPoint{0, Vec3(0, 1, 0)}, LinkPoint{0, Vec3(0, 0, 1)}};
-  const std::string v1_like = service::encode_checkpoint(c);  // v2 with empty v2 fields
+  const std::string v1_like = service::encode_checkpoint(c);  // v3 with empty v2 and v3 fields
   c.skeleton.bone_edges = {{0, 1}};
   c.skeleton.corners = {2};
   c.sizing = {0.5, 0.6, 0.7};
@@ -465,7 +480,9 @@ TEST(CheckpointFormatV2, RoundTripsTheEditStateAndReadsVersion1) {
   c.snap_pending = true;
   c.pending_edits = {{7, 3, std::string("\x01\x02", 2)}};
   c.handle = service::CheckpointHandle{{0, 1}, {1}, 1, 0, {Vec3(0, 0, 0), Vec3(1, 0, 0)}};
+  c.active_set = true;
   const service::CheckpointData d = service::decode_checkpoint(service::encode_checkpoint(c));
+  EXPECT_TRUE(d.active_set);
   EXPECT_EQ(d.skeleton.bone_edges, c.skeleton.bone_edges);
   EXPECT_EQ(d.skeleton.corners, c.skeleton.corners);
   EXPECT_EQ(d.sizing, c.sizing);
@@ -481,19 +498,25 @@ TEST(CheckpointFormatV2, RoundTripsTheEditStateAndReadsVersion1) {
   EXPECT_THROW(service::decode_checkpoint(service::encode_checkpoint(bad)),
                service::CheckpointError);
 
-  // Version 1: the same payload without the v2 trailer (75 bytes when its fields are empty),
-  // with the header's version, size and FNV-1a hash of version 1.
-  constexpr std::size_t kHeader = 28, kTrailer = 75;
-  const std::string body = v1_like.substr(kHeader, v1_like.size() - kHeader - kTrailer);
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char ch : body) h = (h ^ ch) * 1099511628211ull;
-  std::string v1 = v1_like.substr(0, 8);
-  const std::uint32_t version = 1;
-  const std::uint64_t size = body.size();
-  v1.append(reinterpret_cast<const char*>(&version), 4);
-  v1.append(reinterpret_cast<const char*>(&size), 8);
-  v1.append(reinterpret_cast<const char*>(&h), 8);
-  v1 += body;
+  // Older versions: the same payload without the later trailers, with the header's version,
+  // size and FNV-1a hash. Version 3 added one byte (active set) after the v2 fields, which take
+  // 75 bytes when empty.
+  auto as_version = [&](std::uint32_t version, std::size_t trailer) {
+    constexpr std::size_t kHeader = 28;
+    const std::string body = v1_like.substr(kHeader, v1_like.size() - kHeader - trailer);
+    std::uint64_t h = 1469598103934665603ull;
+    for (unsigned char ch : body) h = (h ^ ch) * 1099511628211ull;
+    std::string out = v1_like.substr(0, 8);
+    const std::uint64_t size = body.size();
+    out.append(reinterpret_cast<const char*>(&version), 4);
+    out.append(reinterpret_cast<const char*>(&size), 8);
+    out.append(reinterpret_cast<const char*>(&h), 8);
+    return out + body;
+  };
+  const std::string v1 = as_version(1, 75 + 1);
+  const service::CheckpointData v2 = service::decode_checkpoint(as_version(2, 1));
+  EXPECT_EQ(v2.session_id, "00ff");
+  EXPECT_FALSE(v2.active_set);  // version 2 sessions ran full iterations
   const service::CheckpointData old = service::decode_checkpoint(v1);
   EXPECT_EQ(old.session_id, "00ff");
   EXPECT_TRUE(old.skeleton.bone_edges.empty());
