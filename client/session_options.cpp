@@ -54,6 +54,11 @@ void add_remesh_flags(CLI::App* sub, RemeshFlags& f) {
                   "Target edge length per input vertex: text (one number per line) or JSON");
   sub->add_option("--region-ball", f.region_ball,
                   "Remesh only inside the ball X,Y,Z,R; the rest stays unchanged");
+  sub->add_option("--active-set", f.active_set,
+                  "Active-set iterations: default (on for remesh, off for job), on or off "
+                  "(off: every iteration relaxes all of M, as dynremesh remesh)")
+      ->check(CLI::IsMember({"default", "on", "off"}))
+      ->capture_default_str();
 }
 
 namespace {
@@ -158,6 +163,8 @@ v1::SessionParams session_params(const std::string& input, const RemeshFlags& f)
     b->set_z(v[2]);
     b->set_radius(v[3]);
   }
+  if (f.active_set == "on") p.set_active_set(v1::ACTIVE_SET_MODE_ON);
+  if (f.active_set == "off") p.set_active_set(v1::ACTIVE_SET_MODE_OFF);
   return p;
 }
 

@@ -1,8 +1,8 @@
 #pragma once
 // The session parameters of `dynremesh-client remesh` and `job`: the same flags as `dynremesh
-// remesh` (targets, --features, --feature-angle, --sizing..., --region-ball), turned into a
-// v1::SessionParams. Files named by the flags (a skeleton sidecar, a sizing file) are read
-// against the input mesh loaded here, so their errors name the file and line as `dynremesh
+// remesh` (targets, --features, --feature-angle, --sizing..., --region-ball) and --active-set,
+// turned into a v1::SessionParams. Files named by the flags (a skeleton sidecar, a sizing file) are
+// read against the input mesh loaded here, so their errors name the file and line as `dynremesh
 // remesh` does, before anything is uploaded.
 #include <CLI/CLI.hpp>
 #include <optional>
@@ -23,6 +23,7 @@ struct RemeshFlags {
   std::string sizing, sizing_file;
   std::optional<double> tolerance, min_edge, max_edge;
   std::string region_ball;
+  std::string active_set = "default";  // default, on or off (SessionParams.active_set)
 };
 
 // Registers the flags above on a subcommand.

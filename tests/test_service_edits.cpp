@@ -422,6 +422,12 @@ TEST_F(EditServer, ClientCommandTakesTheNewFlags) {
                        "/b.obj --target-edge-rel 1.3 --iterations 2 --region-ball 0,0,0,5"),
             0);
   EXPECT_EQ(run_client("remesh " + srv + " " + kitten + " " + dir +
+                       "/b2.obj --target-edge-rel 1.3 --iterations 4 --active-set off"),
+            0);
+  EXPECT_EQ(run_client("remesh " + srv + " " + kitten + " " + dir +
+                       "/c.obj --target-edge-rel 1.3 --active-set sometimes"),
+            2);
+  EXPECT_EQ(run_client("remesh " + srv + " " + kitten + " " + dir +
                        "/c.obj --target-edge-rel 1.3 --region-ball 0,0,x,5"),
             2);
   EXPECT_EQ(run_client("remesh " + srv + " " + kitten + " " + dir +
