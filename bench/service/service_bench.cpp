@@ -5,10 +5,17 @@
 //     100k faces): per iteration, the delta a subscriber gets (make_patch against what it had),
 //     its encode time, the share of vertices it carries, and a full keyframe of the same state.
 //     Reported: keyframe Draco size and encode time; delta size as % of the keyframe over the
-//     iterations where fewer than 10% of the vertices are resent.
+//     iterations where fewer than 10% of the vertices are resent. Run twice: 1 with full
+//     iterations (every vertex, as `dynremesh remesh`), 1b with active-set iterations (what
+//     sessions run by default; --tau, --full-iterations, --full-sweep-every, --rings), then the
+//     quality of both after the same number of iterations side by side (min angle, mean Q,
+//     valence 6 %), mean step time and share of active vertices.
 //  2. Streaming: the same session on an in-process server (loopback gRPC, 2 workers, checkpoints
-//     on as in the default configuration); an attached client counts frames while it runs.
-//     Reported: frames/s sustained, and the encode-bound capacity 1 / (mean delta encode time).
+//     on as in the default configuration); an attached client counts frames while it runs, once
+//     with ACTIVE_SET_MODE_OFF and once with the session default (active set on).
+//     Reported: frames/s sustained (the whole window and its second half), and the encode-bound
+//     capacity 1 / (mean delta encode time).
+//  --codec-only stops after 1 and 1b; --skip-full leaves out the full-iteration runs.
 //  3. 50 sessions: `dynremesh-client loadtest` logic against the in-process server: p50/p95/p99 of
 //     the time from sending an edit to the first frame reflecting it (the client runs on the same
 //     2 cores), on the sample bracket and on kitten.off.
@@ -28,9 +35,11 @@
 #include "client/client.h"
 #include "client/loadtest.h"
 #include "core/io.h"
+#include "core/quality.h"
 #include "core/remesher.h"
 #include "core/sample_part.h"
 #include "server/delta.h"
+#include "server/engine_params.h"
 #include "server/server.h"
 
 namespace {
@@ -47,7 +56,11 @@ struct CodecFigures {
   double keyframe_ms = 0, delta_ms_mean = 0;
   double small_delta_percent_mean = 0, small_delta_percent_max = 0;
   int small_deltas = 0;
-  double local_resent = 0, local_percent = 0;  // the local change (see local_change)
+  double local_resent = 0, local_percent = 0;        // the local change (see local_change)
+  double step_ms_mean = 0, active_percent_mean = 0;  // over iterations 2..N
+  // Per frame, iterations 2..N: the picture's capture and the quality figures.
+  double capture_ms_mean = 0, quality_ms_mean = 0;
+  ElementQuality quality;  // after the last iteration
 };
 
 // A local change, as an interactive edit of a region produces it: the engine relaxes the 10% of
@@ -75,22 +88,40 @@ std::pair<double, double> local_change(Remesher& engine, service::SubscriberView
       100.0 * static_cast<double>(delta.ByteSizeLong()) / static_cast<double>(key.ByteSizeLong())};
 }
 
-CodecFigures bench_codec(const Mesh& input, double rel, int iterations) {
+CodecFigures bench_codec(const Mesh& input, double rel, int iterations,
+                         const ActiveSetParams& active_set) {
   RemeshParams p;
   p.targets = EdgeTargets::from_length(rel * mean_edge_length(input));
+  p.active_set = active_set;
   const wire::Quantization q = service::quantization_for(input);
   Remesher engine(input, p);
   service::SubscriberView view;
   v1::MeshPatch first;
   service::make_patch(service::capture(engine.mesh(), q), view, q, &first);
   CodecFigures out;
-  std::vector<double> delta_ms;
-  std::printf("\n1. codec (one subscriber following every iteration)\n");
-  std::printf("%4s %8s %8s %10s %10s %8s %8s %9s\n", "it", "faces", "resent%", "delta B", "keyfr B",
-              "delta%", "enc ms", "key ms");
+  std::vector<double> delta_ms, step_ms, active_percent, capture_ms, quality_ms;
+  if (active_set.enabled)
+    std::printf(
+        "\n1b. codec, active-set iterations (tau %.3g, %d full iterations, full every %d)\n",
+        active_set.tau, active_set.full_iterations, active_set.full_sweep_every);
+  else
+    std::printf("\n1. codec (one subscriber following every iteration), full iterations\n");
+  std::printf("%4s %8s %8s %8s %8s %10s %10s %8s %8s %9s\n", "it", "faces", "active%", "step ms",
+              "resent%", "delta B", "keyfr B", "delta%", "enc ms", "key ms");
   for (int it = 1; it <= iterations; ++it) {
-    engine.step();
+    const auto ts = Clock::now();
+    const ChangeSet cs = engine.step();
+    step_ms.push_back(ms_since(ts));
+    active_percent.push_back(100.0 * static_cast<double>(cs.counts.active_vertices) /
+                             static_cast<double>(cs.num_vertices));
+    // What a session does after every step besides encoding (server/service.cpp run_session):
+    // capture the picture and the quality figures, with the engine held.
+    auto tc = Clock::now();
     const service::MeshState state = service::capture(engine.mesh(), q);
+    capture_ms.push_back(ms_since(tc));
+    tc = Clock::now();
+    (void)element_quality(engine.mesh(), p.targets.target());
+    quality_ms.push_back(ms_since(tc));
     v1::MeshPatch delta;
     auto t0 = Clock::now();
     const service::PatchStats st = service::make_patch(state, view, q, &delta);
@@ -104,8 +135,9 @@ CodecFigures bench_codec(const Mesh& input, double rel, int iterations) {
                           static_cast<double>(state.num_vertices);
     const double percent =
         100.0 * static_cast<double>(delta.ByteSizeLong()) / static_cast<double>(key.ByteSizeLong());
-    std::printf("%4d %8zu %8.1f %10zu %10zu %8.1f %8.1f %9.1f\n", it, state.num_faces, resent,
-                delta.ByteSizeLong(), key.ByteSizeLong(), percent, dms, kms);
+    std::printf("%4d %8zu %8.1f %8.0f %8.1f %10zu %10zu %8.1f %8.1f %9.1f\n", it, state.num_faces,
+                active_percent.back(), step_ms.back(), resent, delta.ByteSizeLong(),
+                key.ByteSizeLong(), percent, dms, kms);
     std::fflush(stdout);
     delta_ms.push_back(dms);
     out.faces = state.num_faces;
@@ -118,6 +150,18 @@ CodecFigures bench_codec(const Mesh& input, double rel, int iterations) {
     }
   }
   if (out.small_deltas) out.small_delta_percent_mean /= out.small_deltas;
+  out.quality = element_quality(engine.mesh(), p.targets.target());
+  auto mean_after_first = [](const std::vector<double>& v) {
+    return v.size() > 1 ? std::accumulate(v.begin() + 1, v.end(), 0.0) / double(v.size() - 1) : 0;
+  };
+  out.step_ms_mean = mean_after_first(step_ms);
+  out.capture_ms_mean = mean_after_first(capture_ms);
+  out.quality_ms_mean = mean_after_first(quality_ms);
+  out.active_percent_mean = mean_after_first(active_percent);
+  std::printf(
+      "after %d iterations: min angle %.2f, mean Q %.4f, valence 6 %.1f%%; mean step %.0f ms\n",
+      iterations, out.quality.min_angle, out.quality.mean_triangle_quality,
+      out.quality.percent_interior_valence_6, out.step_ms_mean);
   std::tie(out.local_resent, out.local_percent) = local_change(engine, view, q);
   std::printf(
       "local change (10%% of the vertices relaxed 3x): %.1f%% resent, delta %.1f%% of a "
@@ -132,11 +176,13 @@ CodecFigures bench_codec(const Mesh& input, double rel, int iterations) {
 
 struct StreamFigures {
   double frames_per_second = 0, iterations_per_second = 0;
+  double late_frames_per_second = 0;  // over the second half of the window
   std::size_t frames = 0;
+  std::uint32_t first_iteration = 0, last_iteration = 0;
 };
 
 StreamFigures bench_stream(const std::string& mesh_path, double rel, double seconds,
-                           const std::string& checkpoint_dir) {
+                           const std::string& checkpoint_dir, v1::ActiveSetMode active_set) {
   service::ServiceOptions o;
   o.workers = 2;
   o.checkpoint_dir = checkpoint_dir;
@@ -150,6 +196,7 @@ StreamFigures bench_stream(const std::string& mesh_path, double rel, double seco
   p.set_name(mesh_path);
   p.set_iterations(100'000);
   p.mutable_targets()->set_target_edge_rel(rel);
+  p.set_active_set(active_set);
   c.create_session(bytes.str(), p);
   auto stream = c.attach();
   c.resume();
@@ -160,13 +207,20 @@ StreamFigures bench_stream(const std::string& mesh_path, double rel, double seco
   }
   const auto t0 = Clock::now();
   const std::uint32_t it0 = f.iteration();
+  std::size_t late = 0;
   while (stream->read(&f)) {
-    if (f.kind() == v1::Frame::KIND_DELTA) ++out.frames;
+    if (f.kind() == v1::Frame::KIND_DELTA) {
+      ++out.frames;
+      if (ms_since(t0) >= seconds * 500) ++late;
+    }
     if (ms_since(t0) >= seconds * 1000) break;
   }
   const double s = ms_since(t0) / 1000;
   out.frames_per_second = static_cast<double>(out.frames) / s;
+  out.late_frames_per_second = static_cast<double>(late) / (s / 2);
   out.iterations_per_second = static_cast<double>(f.iteration() - it0) / s;
+  out.first_iteration = it0;
+  out.last_iteration = f.iteration();
   c.close();
   stream->cancel();
   stream->finish();
@@ -208,6 +262,19 @@ int main(int argc, char** argv) {
   app.add_option("--sessions", sessions, "Concurrent sessions of the latency run")
       ->capture_default_str();
   app.add_option("--load-seconds", load_seconds, "Latency run per mesh")->capture_default_str();
+  ActiveSetParams active = service::session_active_set(true);  // what sessions run
+  bool codec_only = false, skip_full = false;
+  app.add_option("--tau", active.tau, "Active-set run: move threshold (x L)")
+      ->capture_default_str();
+  app.add_option("--full-iterations", active.full_iterations, "Active-set run: first full steps")
+      ->capture_default_str();
+  app.add_option("--full-sweep-every", active.full_sweep_every,
+                 "Active-set run: every K-th step full (0: never)")
+      ->capture_default_str();
+  app.add_option("--rings", active.rings, "Active-set run: rings around the seeds")
+      ->capture_default_str();
+  app.add_flag("--codec-only", codec_only, "Only the codec runs (1 and 1b)");
+  app.add_flag("--skip-full", skip_full, "Skip the full-iteration codec run (1)");
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::warn);
   const std::string big_path = meshes + "/" + big;
@@ -215,16 +282,56 @@ int main(int argc, char** argv) {
     const LoadedMesh input = load_mesh(big_path);
     std::printf("service benchmark: %s (%zu faces) at %.3f x mean edge; %u hardware threads\n",
                 big_path.c_str(), input.mesh.n_faces(), rel, std::thread::hardware_concurrency());
-    const CodecFigures codec = bench_codec(input.mesh, rel, iterations);
+    const CodecFigures codec =
+        skip_full ? CodecFigures{} : bench_codec(input.mesh, rel, iterations, ActiveSetParams{});
+    const CodecFigures codec_active = bench_codec(input.mesh, rel, iterations, active);
+    std::printf("\nfull vs active-set iterations after %d iterations\n", iterations);
+    std::printf("%-28s %12s %12s\n", "", "full", "active-set");
+    std::printf("%-28s %12zu %12zu\n", "faces", codec.faces, codec_active.faces);
+    std::printf("%-28s %12.2f %12.2f\n", "min angle (deg)", codec.quality.min_angle,
+                codec_active.quality.min_angle);
+    std::printf("%-28s %12.4f %12.4f\n", "mean Q", codec.quality.mean_triangle_quality,
+                codec_active.quality.mean_triangle_quality);
+    std::printf("%-28s %12.2f %12.2f\n", "valence 6 (%)", codec.quality.percent_interior_valence_6,
+                codec_active.quality.percent_interior_valence_6);
+    std::printf("%-28s %12.2f %12.2f\n", "min angle < 30 deg (%)",
+                codec.quality.percent_min_angle_below_30,
+                codec_active.quality.percent_min_angle_below_30);
+    std::printf("%-28s %12.0f %12.0f\n", "mean step, it 2.. (ms)", codec.step_ms_mean,
+                codec_active.step_ms_mean);
+    std::printf("%-28s %12.1f %12.1f\n", "capture per frame (ms)", codec.capture_ms_mean,
+                codec_active.capture_ms_mean);
+    std::printf("%-28s %12.1f %12.1f\n", "quality figures/frame (ms)", codec.quality_ms_mean,
+                codec_active.quality_ms_mean);
+    std::printf("%-28s %12.1f %12.1f\n", "mean active vertices (%)", codec.active_percent_mean,
+                codec_active.active_percent_mean);
+    std::printf("%-28s %12.1f %12.1f\n", "delta/keyframe, <10% resent",
+                codec.small_delta_percent_mean, codec_active.small_delta_percent_mean);
+    std::printf("%-28s %12d %12d\n", "deltas with <10% resent", codec.small_deltas,
+                codec_active.small_deltas);
+    if (codec_only) return 0;
 
     std::printf("\n2. streaming over loopback gRPC (%.0f s)\n", stream_seconds);
     const std::string ckpt =
         (std::filesystem::temp_directory_path() / "dynremesh_service_bench_ckpt").string();
     std::filesystem::remove_all(ckpt);
-    const StreamFigures stream = bench_stream(big_path, rel, stream_seconds, ckpt);
+    StreamFigures stream_full;
+    if (!skip_full) {
+      stream_full = bench_stream(big_path, rel, stream_seconds, ckpt, v1::ACTIVE_SET_MODE_OFF);
+      std::filesystem::remove_all(ckpt);
+      std::printf(
+          "full iterations: frames/s %.2f, second half %.2f (iterations %u..%u, %zu deltas)\n",
+          stream_full.frames_per_second, stream_full.late_frames_per_second,
+          stream_full.first_iteration, stream_full.last_iteration, stream_full.frames);
+    }
+    const StreamFigures stream =
+        bench_stream(big_path, rel, stream_seconds, ckpt, v1::ACTIVE_SET_MODE_UNSPECIFIED);
     std::filesystem::remove_all(ckpt);
-    std::printf("frames/s %.2f (iterations/s %.2f, %zu deltas)\n", stream.frames_per_second,
-                stream.iterations_per_second, stream.frames);
+    std::printf(
+        "active-set (session default): frames/s %.2f, second half %.2f (iterations %u..%u, %zu "
+        "deltas)\n",
+        stream.frames_per_second, stream.late_frames_per_second, stream.first_iteration,
+        stream.last_iteration, stream.frames);
 
     std::printf("\n3. %d concurrent sessions, an edit every 0.25 s each (%.0f s per mesh)\n",
                 sessions, load_seconds);
@@ -242,19 +349,24 @@ int main(int argc, char** argv) {
     std::printf("-- kitten.off (5000 faces, target 1.0 x mean edge):\n");
     client::print_report(lk);
 
-    std::printf("\nsummary (targets in brackets)\n");
-    std::printf("session faces                 %zu\n", codec.faces);
-    std::printf("keyframe                      %zu bytes, encoded in %.1f ms\n",
-                codec.keyframe_bytes, codec.keyframe_ms);
+    // The sessions run active-set iterations by default: their figures.
+    const CodecFigures& ca = codec_active;
+    std::printf("\nsummary, active-set sessions (targets in brackets)\n");
+    std::printf("session faces                 %zu\n", ca.faces);
+    std::printf("keyframe                      %zu bytes, encoded in %.1f ms\n", ca.keyframe_bytes,
+                ca.keyframe_ms);
     std::printf("delta encode, mean            %.1f ms (capacity %.1f frames/s)\n",
-                codec.delta_ms_mean, codec.delta_ms_mean > 0 ? 1000 / codec.delta_ms_mean : 0);
-    std::printf("frames/s sustained            %.2f  [>= 20] %s\n", stream.frames_per_second,
+                ca.delta_ms_mean, ca.delta_ms_mean > 0 ? 1000 / ca.delta_ms_mean : 0);
+    std::printf("frames/s sustained, full      %.2f (second half %.2f)\n",
+                stream_full.frames_per_second, stream_full.late_frames_per_second);
+    std::printf("frames/s sustained, active    %.2f (second half %.2f)  [>= 20] %s\n",
+                stream.frames_per_second, stream.late_frames_per_second,
                 stream.frames_per_second >= 20 ? "met" : "NOT met");
-    if (codec.small_deltas)
+    if (ca.small_deltas)
       std::printf(
           "delta / keyframe, <10%% resent  mean %.1f%%, max %.1f%% over %d deltas  [<= 15%%] %s\n",
-          codec.small_delta_percent_mean, codec.small_delta_percent_max, codec.small_deltas,
-          codec.small_delta_percent_max <= 15 ? "met" : "NOT met");
+          ca.small_delta_percent_mean, ca.small_delta_percent_max, ca.small_deltas,
+          ca.small_delta_percent_max <= 15 ? "met" : "NOT met");
     else
       std::printf(
           "delta / keyframe, <10%% resent  no iteration resent fewer than 10%% of the "
@@ -262,7 +374,7 @@ int main(int argc, char** argv) {
           iterations);
     std::printf(
         "delta / keyframe, local change  %.1f%% (%.1f%% of the vertices resent)  [<= 15%%] %s\n",
-        codec.local_percent, codec.local_resent, codec.local_percent <= 15 ? "met" : "NOT met");
+        ca.local_percent, ca.local_resent, ca.local_percent <= 15 ? "met" : "NOT met");
     std::printf("edit-to-frame p99, %d sessions bracket %.1f ms, kitten %.1f ms  [< 100 ms] %s\n",
                 sessions, lb.percentile(99) * 1e3, lk.percentile(99) * 1e3,
                 std::max(lb.percentile(99), lk.percentile(99)) < 0.1
