@@ -227,6 +227,30 @@ double triangle_quality(const Vec3& a, const Vec3& b, const Vec3& c) {
   return (6.0 / std::sqrt(3.0)) * area / (s * h);
 }
 
+FaceFigures face_figures(const Mesh& mesh, FaceHandle f) {
+  const auto [a, b, c] = face_corners(mesh, f);
+  FaceFigures out;
+  out.quality = triangle_quality(a, b, c);
+  if (!is_degenerate(a, b, c))
+    out.min_angle =
+        std::min({angle_between(b - a, c - a) * kRadToDeg, angle_between(c - b, a - b) * kRadToDeg,
+                  angle_between(a - c, b - c) * kRadToDeg});
+  return out;
+}
+
+std::optional<int> valence_in_use(const Mesh& mesh, VertexHandle v) {
+  if (vertex_isolated(mesh, v)) return std::nullopt;
+  int valence = 0;
+  for (const auto e : mesh.ve_range(v))
+    if (edge_in_use(mesh, e)) ++valence;
+  return valence;
+}
+
+std::optional<double> edge_length_in_use(const Mesh& mesh, EdgeHandle e) {
+  if (!edge_in_use(mesh, e)) return std::nullopt;
+  return mesh.calc_edge_length(e);
+}
+
 ElementQuality element_quality(const Mesh& mesh, std::optional<double> target_edge) {
   ElementQuality q;
 

@@ -118,6 +118,19 @@ TopologySummary topology_summary(const Mesh& mesh);
 // Triangle quality Q of (a, b, c); 0 for a degenerate triangle, never NaN.
 double triangle_quality(const Vec3& a, const Vec3& b, const Vec3& c);
 
+// The per-element values element_quality sums up, computed the same way, for callers that keep
+// them between changes of a mesh (the service's frame figures). A face: Q, and its smallest angle
+// in degrees (none when degenerate: the angle statistics leave it out).
+struct FaceFigures {
+  double quality = 0.0;
+  std::optional<double> min_angle;
+};
+FaceFigures face_figures(const Mesh& mesh, FaceHandle f);
+// A vertex: its valence counting only edges that bound a face; none when it is in no face.
+std::optional<int> valence_in_use(const Mesh& mesh, VertexHandle v);
+// An edge: its length when it bounds a face, else none.
+std::optional<double> edge_length_in_use(const Mesh& mesh, EdgeHandle e);
+
 QualityReport quality(const Mesh& original, const Mesh& result, std::optional<double> target_edge,
                       const QualityOptions& options = {});
 

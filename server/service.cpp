@@ -339,12 +339,15 @@ double surface_area(const Mesh& m) {
   return a;
 }
 
-void fill_quality(v1::Frame& h, const Mesh& mesh, double target) {
-  const ElementQuality q = element_quality(mesh, target);
+// The quality figures of the session's M (with s.engine_m held). `step`: the ChangeSet of the
+// one step since the last call, so that only what it touched is measured again (FrameQuality);
+// null: everything.
+void fill_quality(v1::Frame& h, Session& s, const ChangeSet* step) {
+  const FrameFigures q = s.frame_quality.figures(s.engine->mesh(), step);
   auto* sq = h.mutable_quality();
   sq->set_min_angle(q.min_angle);
-  sq->set_mean_quality(q.mean_triangle_quality);
-  sq->set_percent_valence_6(q.percent_interior_valence_6);
+  sq->set_mean_quality(q.mean_quality);
+  sq->set_percent_valence_6(q.percent_valence_6);
   sq->set_mean_edge_length(q.mean_edge_length);
   h.set_num_vertices(static_cast<std::uint32_t>(q.vertices));
   h.set_num_faces(static_cast<std::uint32_t>(q.faces));
@@ -386,7 +389,7 @@ v1::Frame publish_first(Session& s) {
       std::make_shared<MeshState>(capture(s.engine->mesh(), s.quant, &s.engine->skeleton()));
   const EdgeTargets band = s.engine->params().targets;
   v1::Frame fig;
-  fill_quality(fig, s.engine->mesh(), band.target());
+  fill_quality(fig, s, nullptr);
   fig.set_iteration(s.iteration());
   fig.set_last_applied_seq(s.engine_seq);
   fig.set_eps_min(band.eps_min);
@@ -430,6 +433,7 @@ Applied apply_edits(Session& s, std::string* failure) {
       *failure = e.what();
     }
   }
+  if (!edits.empty()) s.frame_quality.invalidate();  // they may move M outside a step
   for (const PendingEdit& e : edits) {
     const std::string why = apply_structural_edit(s, e, &a.geometry);
     a.changed = true;
@@ -452,6 +456,7 @@ Applied apply_edits(Session& s, std::string* failure) {
 bool snap_if_due(Session& s) {
   if (!s.snap_pending || s.iteration() < kSnapAfterIterations) return false;
   s.snap_pending = false;
+  s.frame_quality.invalidate();
   const SnapReport r = s.engine->snap_features();
   spdlog::info("session {}: snapped {} vertices to edges, {} to corners; {} bone edges", s.id,
                r.snapped_to_edge, r.snapped_to_corner, r.bone_edges);
@@ -515,7 +520,7 @@ void publish_edits(std::shared_ptr<Session> s) {
   if (a.geometry && failure.empty()) {
     mesh =
         std::make_shared<MeshState>(capture(s->engine->mesh(), s->quant, &s->engine->skeleton()));
-    fill_quality(fig, s->engine->mesh(), band.target());
+    fill_quality(fig, *s, nullptr);
   }
   // Published before the engine is let go: a round of run_session waiting for it would otherwise
   // publish this seq first, with the picture from before the edit.
@@ -577,6 +582,7 @@ void run_session(std::shared_ptr<Session> s, RemeshService& svc) {
       snapped = snap_if_due(*s);
     } catch (const std::exception& e) {
       failure = std::string("iteration failed: ") + e.what();
+      s->frame_quality.invalidate();  // M may have changed halfway
     }
     // Edits that arrived during the step go out with this frame, not a round later.
     if (failure.empty()) merge(apply_edits(*s, &failure));
@@ -586,7 +592,7 @@ void run_session(std::shared_ptr<Session> s, RemeshService& svc) {
   if (stepped || snapped || edits.geometry) {
     mesh =
         std::make_shared<MeshState>(capture(s->engine->mesh(), s->quant, &s->engine->skeleton()));
-    fill_quality(fig, s->engine->mesh(), s->engine->params().targets.target());
+    fill_quality(fig, *s, stepped ? &cs : nullptr);
     if (fig.num_faces() > opt.max_faces)
       failure = "max-faces: the mesh has " + std::to_string(fig.num_faces()) +
                 " faces, more than the server's --max-faces " + std::to_string(opt.max_faces);

@@ -17,6 +17,7 @@
 #include "core/remesher.h"
 #include "dynremesh/v1/remesh.pb.h"
 #include "server/delta.h"
+#include "server/frame_quality.h"
 
 namespace dynremesh::service {
 
@@ -71,6 +72,7 @@ class Session {
   // A restored engine counts iterations from 0; the session's iteration is base + engine's.
   std::uint32_t iteration_base = 0;
   std::uint64_t engine_seq = 0;  // last edit the engine has applied (guarded by engine_m)
+  FrameQuality frame_quality;    // the frames' quality figures (guarded by engine_m)
   std::uint32_t iteration() const {
     return iteration_base + static_cast<std::uint32_t>(engine->iteration());
   }

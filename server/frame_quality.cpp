@@ -1,0 +1,113 @@
+#include "server/frame_quality.h"
+
+#include <algorithm>
+#include <limits>
+
+#include "core/quality.h"
+
+namespace dynremesh::service {
+
+namespace {
+template <class T>
+void fit(std::vector<T>& v, std::size_t n) {
+  if (v.size() < n) v.resize(n);
+}
+}  // namespace
+
+void FrameQuality::measure_face(const Mesh& mesh, FaceHandle f) {
+  const FaceFigures ff = face_figures(mesh, f);
+  face_quality_[f.idx()] = ff.quality;
+  face_min_angle_[f.idx()] = ff.min_angle;
+}
+
+void FrameQuality::measure_vertex(const Mesh& mesh, VertexHandle v) {
+  const std::optional<int> valence = valence_in_use(mesh, v);
+  vertex_class_[v.idx()] = !valence ? 0 : mesh.is_boundary(v) ? 1 : *valence == 6 ? 3 : 2;
+}
+
+void FrameQuality::measure_edge(const Mesh& mesh, EdgeHandle e) {
+  edge_length_[e.idx()] = edge_length_in_use(mesh, e);
+}
+
+void FrameQuality::measure_all(const Mesh& mesh) {
+  face_quality_.assign(mesh.n_faces(), 0.0);
+  face_min_angle_.assign(mesh.n_faces(), std::nullopt);
+  vertex_class_.assign(mesh.n_vertices(), 0);
+  edge_length_.assign(mesh.n_edges(), std::nullopt);
+  for (auto f : mesh.faces()) measure_face(mesh, f);
+  for (auto v : mesh.vertices()) measure_vertex(mesh, v);
+  for (auto e : mesh.edges()) measure_edge(mesh, e);
+  valid_ = true;
+}
+
+FrameFigures FrameQuality::figures(const Mesh& mesh, const ChangeSet* step) {
+  if (!valid_ || !step) {
+    measure_all(mesh);
+    return sum(mesh);
+  }
+  fit(face_quality_, mesh.n_faces());
+  fit(face_min_angle_, mesh.n_faces());
+  fit(vertex_class_, mesh.n_vertices());
+  fit(edge_length_, mesh.n_edges());
+  // Faces whose corners or corner positions changed.
+  std::vector<FaceHandle> faces;
+  for (int f : step->faces_added) faces.emplace_back(f);
+  for (const auto* ids : {&step->vertices_moved, &step->vertices_added})
+    for (int v : *ids)
+      for (auto f : mesh.vf_range(VertexHandle(v))) faces.push_back(f);
+  std::sort(faces.begin(), faces.end());
+  faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+  // Valences change only at corners of changed faces; lengths only at edges of moved vertices,
+  // which are corners of changed faces too.
+  std::vector<VertexHandle> corners;
+  for (auto f : faces) {
+    if (mesh.status(f).deleted()) continue;
+    measure_face(mesh, f);
+    for (auto v : mesh.fv_range(f)) corners.push_back(v);
+  }
+  std::sort(corners.begin(), corners.end());
+  corners.erase(std::unique(corners.begin(), corners.end()), corners.end());
+  for (auto v : corners) {
+    measure_vertex(mesh, v);
+    for (auto e : mesh.ve_range(v)) measure_edge(mesh, e);
+  }
+  return sum(mesh);
+}
+
+// The sums of element_quality, in its order (ids ascending, deleted elements skipped), over
+// the kept values.
+FrameFigures FrameQuality::sum(const Mesh& mesh) const {
+  FrameFigures out;
+  double sum_quality = 0.0;
+  std::size_t regular = 0;
+  out.min_angle = std::numeric_limits<double>::infinity();
+  for (auto f : mesh.faces()) {
+    ++out.faces;
+    sum_quality += face_quality_[f.idx()];
+    if (const auto& a = face_min_angle_[f.idx()]) {
+      out.min_angle = std::min(out.min_angle, *a);
+      ++regular;
+    }
+  }
+  if (regular == 0) out.min_angle = 0.0;
+  out.mean_quality = out.faces ? sum_quality / static_cast<double>(out.faces) : 0.0;
+  std::size_t interior = 0, interior_6 = 0;
+  for (auto v : mesh.vertices()) {
+    ++out.vertices;
+    interior += vertex_class_[v.idx()] >= 2;
+    interior_6 += vertex_class_[v.idx()] == 3;
+  }
+  out.percent_valence_6 =
+      interior ? 100.0 * static_cast<double>(interior_6) / static_cast<double>(interior) : 0.0;
+  double sum_length = 0.0;
+  std::size_t edges = 0;
+  for (auto e : mesh.edges())
+    if (const auto& l = edge_length_[e.idx()]) {
+      sum_length += *l;
+      ++edges;
+    }
+  out.mean_edge_length = edges ? sum_length / static_cast<double>(edges) : 0.0;
+  return out;
+}
+
+}  // namespace dynremesh::service
