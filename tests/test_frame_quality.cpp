@@ -24,32 +24,38 @@ void expect_equal(const service::FrameFigures& f, const Mesh& m, int iteration) 
   EXPECT_EQ(f.faces, q.faces) << "iteration " << iteration;
 }
 
-void follow_steps(bool active_set) {
+void follow_steps(bool active_set, int steps) {
   const Mesh d = load_mesh(test::shared_mesh("kitten.off")).mesh;
   RemeshParams p;
   p.targets = EdgeTargets::from_length(0.7 * Domain(d).mean_edge_length());  // splits
   p.active_set.enabled = active_set;
   p.active_set.full_iterations = 2;
+  p.active_set.tau = 0.1;
   Remesher r(d, p);
   service::FrameQuality fq;
   expect_equal(fq.figures(r.mesh(), nullptr), r.mesh(), 0);
-  for (int it = 1; it <= 8; ++it) {
+  std::size_t incremental = 0;  // steps that moved few enough vertices to be followed
+  for (int it = 1; it <= steps; ++it) {
     const ChangeSet cs = r.step();
+    incremental += 8 * (cs.vertices_moved.size() + cs.vertices_added.size()) <= r.num_vertices();
     expect_equal(fq.figures(r.mesh(), &cs), r.mesh(), it);
+  }
+  if (active_set) {
+    EXPECT_GT(incremental, 3u);
   }
   // A change outside a step: the relaxation of a few vertices by hand.
   fq.invalidate();
   int n = 0;
   for (auto v : r.mesh().vertices())
     if (n++ < 50) r.relax(v);
-  expect_equal(fq.figures(r.mesh(), nullptr), r.mesh(), 9);
+  expect_equal(fq.figures(r.mesh(), nullptr), r.mesh(), steps + 1);
   const ChangeSet cs = r.step();
-  expect_equal(fq.figures(r.mesh(), &cs), r.mesh(), 10);
+  expect_equal(fq.figures(r.mesh(), &cs), r.mesh(), steps + 2);
 }
 
-TEST(FrameQuality, EqualsElementQualityAfterFullIterations) { follow_steps(false); }
+TEST(FrameQuality, EqualsElementQualityAfterFullIterations) { follow_steps(false, 6); }
 
-TEST(FrameQuality, EqualsElementQualityAfterActiveSetIterations) { follow_steps(true); }
+TEST(FrameQuality, EqualsElementQualityAfterActiveSetIterations) { follow_steps(true, 20); }
 
 }  // namespace
 }  // namespace dynremesh

@@ -40,6 +40,7 @@
 #include "core/sample_part.h"
 #include "server/delta.h"
 #include "server/engine_params.h"
+#include "server/frame_quality.h"
 #include "server/server.h"
 
 namespace {
@@ -100,6 +101,8 @@ CodecFigures bench_codec(const Mesh& input, double rel, int iterations,
   service::make_patch(service::capture(engine.mesh(), q), view, q, &first);
   CodecFigures out;
   std::vector<double> delta_ms, step_ms, active_percent, capture_ms, quality_ms;
+  service::FrameQuality frame_quality;
+  (void)frame_quality.figures(engine.mesh(), nullptr);
   if (active_set.enabled)
     std::printf(
         "\n1b. codec, active-set iterations (tau %.3g, %d full iterations, full every %d)\n",
@@ -120,7 +123,7 @@ CodecFigures bench_codec(const Mesh& input, double rel, int iterations,
     const service::MeshState state = service::capture(engine.mesh(), q);
     capture_ms.push_back(ms_since(tc));
     tc = Clock::now();
-    (void)element_quality(engine.mesh(), p.targets.target());
+    (void)frame_quality.figures(engine.mesh(), &cs);  // as a session does (frame_quality.h)
     quality_ms.push_back(ms_since(tc));
     v1::MeshPatch delta;
     auto t0 = Clock::now();
