@@ -95,17 +95,22 @@ bool ActiveSet::next_step(int iteration, std::vector<char>& active) {
   if (full) return false;
   active.assign(mesh_.n_vertices(), 0);
   for (auto v : front) active[v.idx()] = 1;
-  for (int ring = 0; ring < params_.rings && !front.empty(); ++ring) {
+  mark_rings(mesh_, std::move(front), params_.rings, active);
+  return true;
+}
+
+void mark_rings(const Mesh& mesh, std::vector<VertexHandle> front, int rings,
+                std::vector<char>& marked) {
+  for (int ring = 0; ring < rings && !front.empty(); ++ring) {
     std::vector<VertexHandle> next;
     for (auto v : front)
-      for (auto n : mesh_.vv_range(v))
-        if (!active[n.idx()]) {
-          active[n.idx()] = 1;
+      for (auto n : mesh.vv_range(v))
+        if (!marked[n.idx()]) {
+          marked[n.idx()] = 1;
           next.push_back(n);
         }
     front = std::move(next);
   }
-  return true;
 }
 
 SkeletonRoles::SkeletonRoles(const Mesh& mesh, const Skeleton& skeleton)

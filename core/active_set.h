@@ -37,6 +37,11 @@ struct ActiveSetParams {
   void validate() const;
 };
 
+// Marks the vertices within `rings` rings of `front` in `marked` (indexed by vertex; the front
+// itself must be marked already).
+void mark_rings(const Mesh& mesh, std::vector<VertexHandle> front, int rings,
+                std::vector<char>& marked);
+
 class ActiveSet : public InfoBase {
  public:
   // length(v): the local target edge length at M vertex v (the sizing field's, or the global

@@ -54,15 +54,6 @@ EdgeQuad edge_quad(const Mesh& m, EdgeHandle e) {
           m.to_vertex_handle(m.next_halfedge_handle(m.opposite_halfedge_handle(h)))};
 }
 
-double min_angle(const Vec3& a, const Vec3& b, const Vec3& c) {
-  auto angle = [](const Vec3& p, const Vec3& q, const Vec3& r) {
-    const Vec3 u = q - p, w = r - p;
-    const double d = u.norm() * w.norm();
-    return d > 0 ? std::acos(std::clamp(OpenMesh::dot(u, w) / d, -1.0, 1.0)) : 0.0;
-  };
-  return std::min({angle(a, b, c), angle(b, c, a), angle(c, a, b)});
-}
-
 int valence_excess_change(const RemeshContext& ctx, EdgeHandle e) {
   // Flipping a-b to c-d: a and b lose a neighbour, c and d gain one.
   const EdgeQuad q = edge_quad(ctx.mesh, e);
@@ -232,13 +223,6 @@ bool face_active(const RemeshContext& ctx, FaceHandle f) {
   for (auto v : ctx.mesh.fv_range(f))
     if (!ctx.is_active(v)) return false;
   return true;
-}
-
-double face_min_angle(const Mesh& m, FaceHandle f) {
-  std::array<Vec3, 3> p;
-  int k = 0;
-  for (auto v : m.fv_range(f)) p[k++] = m.point(v);
-  return min_angle(p[0], p[1], p[2]);
 }
 
 // face_min_angle(m, f) >= threshold, with cos_threshold = cos(threshold), deciding from the

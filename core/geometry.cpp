@@ -55,6 +55,15 @@ double polygon_area(const Point2* v, int n) {
 }
 }  // namespace
 
+double min_angle(const Vec3& a, const Vec3& b, const Vec3& c) {
+  auto angle = [](const Vec3& p, const Vec3& q, const Vec3& r) {
+    const Vec3 u = q - p, w = r - p;
+    const double d = u.norm() * w.norm();
+    return d > 0 ? std::acos(std::clamp(OpenMesh::dot(u, w) / d, -1.0, 1.0)) : 0.0;
+  };
+  return std::min({angle(a, b, c), angle(b, c, a), angle(c, a, b)});
+}
+
 double clipped_area(const Vec2 (&triangle)[3], const Vec2 (&clip)[3]) {
   Point2 a[kMaxPolygon], b[kMaxPolygon];
   Point2 c[3];

@@ -43,6 +43,14 @@ inline std::array<Vec3, 3> face_corners(const Mesh& m, FaceHandle f) {
   return c;
 }
 
+// The smallest interior angle (radians) of the triangle a, b, c; 0 when it is degenerate.
+double min_angle(const Vec3& a, const Vec3& b, const Vec3& c);
+
+inline double face_min_angle(const Mesh& m, FaceHandle f) {
+  const auto p = face_corners(m, f);
+  return min_angle(p[0], p[1], p[2]);
+}
+
 // Area of the intersection of a convex polygon (counter-clockwise) with a counter-clockwise 2D
 // triangle, by Sutherland-Hodgman clipping. Used to measure how much of a domain triangle an
 // M-triangle covers in a local parameterization.

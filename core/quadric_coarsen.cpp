@@ -42,24 +42,6 @@ double error_sum(const Quadric& a, const Quadric& b, const Vec3& p) {
   return a.error(p) + b.error(p);
 }
 
-// The smallest angle (radians) of the triangle a, b, c.
-double min_angle(const Vec3& a, const Vec3& b, const Vec3& c) {
-  auto angle = [](const Vec3& p, const Vec3& q, const Vec3& r) {
-    const Vec3 u = q - p, w = r - p;
-    const double d = u.norm() * w.norm();
-    return d > 0 ? std::acos(std::clamp(OpenMesh::dot(u, w) / d, -1.0, 1.0)) : 0.0;
-  };
-  return std::min({angle(a, b, c), angle(b, c, a), angle(c, a, b)});
-}
-
-double face_min_angle(const Mesh& m, FaceHandle f) {
-  auto h = m.halfedge_handle(f);
-  const Vec3& a = m.point(m.from_vertex_handle(h));
-  const Vec3& b = m.point(m.to_vertex_handle(h));
-  const Vec3& c = m.point(m.to_vertex_handle(m.next_halfedge_handle(h)));
-  return min_angle(a, b, c);
-}
-
 // Face planes (area-weighted) and, along bone and boundary edges, planes through the edge
 // perpendicular to each of its faces, which keep creases and the boundary from sliding.
 std::vector<Quadric> initial_quadrics(const Remesher& r, double boundary_weight) {

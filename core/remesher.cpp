@@ -242,16 +242,7 @@ std::vector<char> Remesher::active_vertices() const {
       active[v.idx()] = 1;
       front.push_back(v);
     }
-  for (int ring = 0; ring < focus_rings_ && !front.empty(); ++ring) {
-    std::vector<VertexHandle> next;
-    for (auto v : front)
-      for (auto n : mesh_.vv_range(v))
-        if (!active[n.idx()]) {
-          active[n.idx()] = 1;
-          next.push_back(n);
-        }
-    front = std::move(next);
-  }
+  mark_rings(mesh_, std::move(front), focus_rings_, active);
   return active;
 }
 
