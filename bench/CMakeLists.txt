@@ -39,3 +39,9 @@ add_executable(dynremesh_bench_semiregular bench_semiregular.cpp)
 target_link_libraries(dynremesh_bench_semiregular PRIVATE dynremesh_core CLI11::CLI11)
 target_compile_definitions(dynremesh_bench_semiregular PRIVATE
   DYNREMESH_BENCH_MESH_DIR="${DYNREMESH_BENCH_MESH_DIR}")
+
+# The per-frame sampled Hausdorff estimate of the service: its cost next to an iteration's.
+add_executable(dynremesh_bench_distance bench_distance_estimate.cpp)
+target_link_libraries(dynremesh_bench_distance PRIVATE dynremesh_core CLI11::CLI11)
+target_compile_definitions(dynremesh_bench_distance PRIVATE
+  DYNREMESH_BENCH_MESH_DIR="${DYNREMESH_BENCH_MESH_DIR}")

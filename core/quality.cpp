@@ -92,13 +92,6 @@ double percent(std::size_t part, std::size_t whole) {
   return whole == 0 ? 0.0 : 100.0 * static_cast<double>(part) / static_cast<double>(whole);
 }
 
-double bbox_diagonal(const Mesh& mesh) {
-  Box3 box;
-  for (const auto v : mesh.vertices())
-    if (!vertex_isolated(mesh, v)) box.add(mesh.point(v));
-  return box.diagonal();
-}
-
 double surface_area(const Mesh& mesh) {
   double area = 0.0;
   for (const auto f : mesh.faces()) {
@@ -217,6 +210,13 @@ nlohmann::json topology_json(const TopologySummary& t) {
 }
 
 }  // namespace
+
+double bbox_diagonal(const Mesh& mesh) {
+  Box3 box;
+  for (const auto v : mesh.vertices())
+    if (!vertex_isolated(mesh, v)) box.add(mesh.point(v));
+  return box.diagonal();
+}
 
 double triangle_quality(const Vec3& a, const Vec3& b, const Vec3& c) {
   if (is_degenerate(a, b, c)) return 0.0;

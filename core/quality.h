@@ -115,6 +115,10 @@ ElementQuality element_quality(const Mesh& mesh, std::optional<double> target_ed
 // Euler characteristic, boundary loops and components of one mesh.
 TopologySummary topology_summary(const Mesh& mesh);
 
+// Diagonal of the bounding box of the mesh's non-isolated vertices: the scale of relative
+// distances.
+double bbox_diagonal(const Mesh& mesh);
+
 // Triangle quality Q of (a, b, c); 0 for a degenerate triangle, never NaN.
 double triangle_quality(const Vec3& a, const Vec3& b, const Vec3& c);
 
