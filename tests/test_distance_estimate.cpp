@@ -13,7 +13,7 @@ namespace {
 TEST(DistanceEstimate, IsZeroForTheSameSurface) {
   const Mesh d = test::sphere(3);
   const DistanceEstimate e = DistanceEstimator(d).estimate(d);
-  EXPECT_EQ(e.hausdorff, 0.0);
+  EXPECT_LT(e.hausdorff, 1e-12);  // rounding of the closest-point computation
   EXPECT_EQ(e.result_samples, DistanceEstimateOptions{}.result_samples);
   EXPECT_GT(e.original_samples, 0u);
 }
