@@ -398,6 +398,18 @@ v1::Frame publish_first(Session& s) {
   return fig;
 }
 
+// The distance figure of a new picture, when due (SessionDistance::due): a stopping session's
+// last step is always measured. With s.engine_m held, on the pool.
+void fill_distance(Session& s, bool stepped, v1::Frame& fig) {
+  const std::uint32_t iteration = s.iteration();
+  bool final = iteration >= s.cap || s.engine->converged();
+  {
+    std::lock_guard lock(s.m);
+    final = final || (stepped && !s.run_to_cap && s.pending_steps <= 1);
+  }
+  if (s.distance.due(*s.engine, iteration, final)) s.distance.measure(*s.engine, iteration, fig);
+}
+
 // One round of a session on the pool: apply pending edits, maybe run one iteration, publish.
 // What apply_edits did.
 struct Applied {
@@ -484,9 +496,11 @@ void set_progress(v1::Frame& h, std::uint32_t iteration, std::uint64_t seq, v1::
     h.set_message(notes);
 }
 
-// The element figures of a new picture (`fig` from fill_quality).
+// The element figures of a new picture (`fig` from fill_quality), and its distance figure if
+// one was measured (fill_distance; otherwise the previous one stays, naming its iteration).
 void set_picture(v1::Frame& h, const v1::Frame& fig) {
   *h.mutable_quality() = fig.quality();
+  if (fig.has_distance()) *h.mutable_distance() = fig.distance();
   h.set_num_vertices(fig.num_vertices());
   h.set_num_faces(fig.num_faces());
 }
@@ -587,6 +601,7 @@ void run_session(std::shared_ptr<Session> s, RemeshService& svc) {
     mesh =
         std::make_shared<MeshState>(capture(s->engine->mesh(), s->quant, &s->engine->skeleton()));
     fill_quality(fig, s->engine->mesh(), s->engine->params().targets.target());
+    fill_distance(*s, stepped, fig);
     if (fig.num_faces() > opt.max_faces)
       failure = "max-faces: the mesh has " + std::to_string(fig.num_faces()) +
                 " faces, more than the server's --max-faces " + std::to_string(opt.max_faces);

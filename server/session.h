@@ -17,6 +17,7 @@
 #include "core/remesher.h"
 #include "dynremesh/v1/remesh.pb.h"
 #include "server/delta.h"
+#include "server/session_distance.h"
 
 namespace dynremesh::service {
 
@@ -68,6 +69,7 @@ class Session {
   // FEATURES_MODE_SNAP: snap once the session reaches kSnapAfterIterations (guarded by engine_m).
   bool snap_pending = false;
   std::optional<HandleCache> handle_cache;  // guarded by engine_m
+  SessionDistance distance;                 // the frames' distance figure; guarded by engine_m
   // A restored engine counts iterations from 0; the session's iteration is base + engine's.
   std::uint32_t iteration_base = 0;
   std::uint64_t engine_seq = 0;  // last edit the engine has applied (guarded by engine_m)

@@ -113,6 +113,7 @@ std::string apply_handle(Session& s, const std::string& bytes, bool* geometry_ch
 void move_domain(Session& s, const std::vector<int>& vertices, const std::vector<Vec3>& points) {
   const bool was_converged = s.engine->converged();
   const auto report = s.engine->move_domain(vertices, points);
+  s.distance.invalidate();  // D's tree for the distance figure is stale
   if (!was_converged) s.engine->clear_focus();
   spdlog::debug("session {}: D moved: {} vertices, {} faces; {} M vertices re-lifted", s.id,
                 report.moved_vertices, report.changed_faces, report.changes.vertices_moved.size());
