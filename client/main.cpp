@@ -39,9 +39,19 @@ std::shared_ptr<grpc::Channel> channel(const std::string& server) {
   return RemeshClient::connect(server, tls_ca_pem());
 }
 
+// " H 0.123% @12": the sampled Hausdorff estimate and the iteration it was measured at (empty
+// before the first measurement).
+std::string distance_text(const v1::Frame& f) {
+  if (!f.has_distance()) return "";
+  char text[64];
+  std::snprintf(text, sizeof text, "  H %.3f%% @%u", 100.0 * f.distance().hausdorff_relative(),
+                f.distance().iteration());
+  return text;
+}
+
 void print_frame(const v1::Frame& f, std::size_t bytes) {
   std::printf(
-      "frame %llu %-9s it %3u seq %llu  %6u V %6u F  minangle %5.1f  Q %.3f  val6 %5.1f%%"
+      "frame %llu %-9s it %3u seq %llu  %6u V %6u F  minangle %5.1f  Q %.3f  val6 %5.1f%%%s"
       "  %zu bytes (mesh %zu: %d faces, moved %zu: %u)  %s\n",
       static_cast<unsigned long long>(f.frame_number()),
       f.kind() == v1::Frame::KIND_KEYFRAME ? "keyframe"
@@ -49,8 +59,9 @@ void print_frame(const v1::Frame& f, std::size_t bytes) {
                                            : "heartbeat",
       f.iteration(), static_cast<unsigned long long>(f.last_applied_seq()), f.num_vertices(),
       f.num_faces(), f.quality().min_angle(), f.quality().mean_quality(),
-      f.quality().percent_valence_6(), bytes, f.patch().faces_draco().size(),
-      f.patch().face_id_deltas_size(), f.patch().moved_draco().size(), f.patch().num_moved(),
+      f.quality().percent_valence_6(), distance_text(f).c_str(), bytes,
+      f.patch().faces_draco().size(), f.patch().face_id_deltas_size(),
+      f.patch().moved_draco().size(), f.patch().num_moved(),
       v1::SessionState_Name(f.state()).c_str() + std::strlen("SESSION_STATE_"));
   if (!f.message().empty()) std::printf("  note: %s\n", f.message().c_str());
   std::fflush(stdout);
