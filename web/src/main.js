@@ -41,6 +41,8 @@ const plots = {
   minAngle: new Plot($("plotMinAngle"), { label: "min angle °", colour: "#f0b35b" }),
   meanQ: new Plot($("plotMeanQ"), { label: "mean Q", format: (v) => v.toFixed(3), colour: "#7bd88f" }),
   valence: new Plot($("plotValence"), { label: "valence 6 %", format: (v) => v.toFixed(1), colour: "#c792ea" }),
+  // The frames' sampled Hausdorff estimate (measured every few iterations, at its own iteration).
+  hausdorff: new Plot($("plotHausdorff"), { label: "Hausdorff % diag", format: (v) => v.toFixed(3), colour: "#f07178" }),
   bytes: new Plot($("plotBytes"), { label: "kB / frame", format: (v) => v.toFixed(1), colour: "#ff9e80" }),
 };
 
@@ -94,7 +96,7 @@ function enableSessionControls(on) {
 
 function resetStats() {
   for (const p of Object.values(plots)) p.clear();
-  for (const id of ["faces", "vertices", "frameRate", "bytesPerFrame", "band", "workerTime"]) show(id, "–");
+  for (const id of ["faces", "vertices", "frameRate", "bytesPerFrame", "band", "workerTime", "hausdorff"]) show(id, "–");
   show("frames", "0");
   show("state", "opening");
   show("iteration", "–");
@@ -232,6 +234,11 @@ function onFrame(s, frame) {
     plots.minAngle.add(frame.iteration, frame.quality.minAngle);
     plots.meanQ.add(frame.iteration, frame.quality.meanQuality);
     plots.valence.add(frame.iteration, frame.quality.percentValence6);
+  }
+  if (frame.distance) {
+    const d = frame.distance;
+    plots.hausdorff.add(d.iteration, 100 * d.hausdorffRelative);
+    show("hausdorff", `${(100 * d.hausdorffRelative).toFixed(3)} % diag (it ${d.iteration})`);
   }
 }
 
@@ -404,6 +411,8 @@ window.dynremesh = {
   // The replica as OBJ text with its grid: {text, halfStep, quant}.
   replicaObj: () => view.request("obj"),
   renderCount: () => view.renderCount,
+  // Points of a stats plot (faces, minAngle, meanQ, valence, hausdorff, bytes).
+  plotPoints: (name) => plots[name]?.points.length ?? 0,
   // Frames handed to the worker and not yet applied.
   framesInFlight: () => view.inFlight,
   tools: () => ({ lastSeq: String(tools.lastSeq), sendTimes: tools.sendTimes, counts: tools.counts, bones: [...tools.bones.values()], corners: [...tools.corners], region: tools.region, roi: tools.roi?.length ?? 0, handle: tools.handle?.length ?? 0, total: tools.total }),

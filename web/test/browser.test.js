@@ -183,6 +183,12 @@ async function main() {
     await waitFor("5 frames", async () => (await num("frames")) >= 5);
     const first = await num("frames");
     await waitFor("the frame counter to rise", async () => (await num("frames")) > first + 2);
+    // The plots over iterations have points; the Hausdorff estimate is measured every few
+    // iterations, so it gets its second point a few frames later.
+    const points = (name) => page.evaluate((n) => window.dynremesh.plotPoints(n), name);
+    for (const name of ["faces", "minAngle", "meanQ", "valence", "hausdorff"])
+      await waitFor(`${name} plot points`, async () => (await points(name)) >= 2, 60000);
+    assert.match(await text("hausdorff"), /^\d+\.\d+ % diag \(it \d+\)$/, "Hausdorff in the stats panel");
     await shot("01-fandisk-streaming");
   });
 
