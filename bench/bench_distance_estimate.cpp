@@ -34,11 +34,18 @@ int main(int argc, char** argv) {
   app.add_option("--target-edge-rel", rel, "Target edge / D's mean edge")->capture_default_str();
   app.add_option("--iterations", iterations, "Iterations")->capture_default_str();
   app.add_option("--every", every, "Measure every N-th iteration")->capture_default_str();
+  bool active_set = false;
+  app.add_flag("--active-set", active_set,
+               "Active-set iterations with the service sessions' parameters (tau 0.1 L, 3 full "
+               "iterations first)");
   CLI11_PARSE(app, argc, argv);
   try {
     Mesh d = load_mesh(mesh).mesh;
     RemeshParams p;
     p.targets = EdgeTargets::from_length(rel * mean_edge_length(d));
+    p.active_set.enabled = active_set;
+    p.active_set.tau = 0.1;  // as server/engine_params.cpp's session_active_set
+    p.active_set.full_iterations = 3;
     const Mesh original = d;
     Remesher engine(std::move(d), p);
     auto t0 = std::chrono::steady_clock::now();
