@@ -5,10 +5,14 @@ namespace dynremesh::service {
 bool SessionDistance::due(const Remesher& engine, std::uint32_t iteration, bool final) const {
   if (!estimator_ || engine_ != &engine) return true;
   if (iteration == measured_at_) return false;  // this state is measured already
-  return final || iteration >= measured_at_ + kDistanceEvery;
+  if (final) return true;
+  if (iteration < measured_at_ + kDistanceEvery) return false;
+  const std::chrono::duration<double> since = std::chrono::steady_clock::now() - measured_end_;
+  return since.count() * kDistanceShare >= cost_seconds_;
 }
 
 void SessionDistance::measure(const Remesher& engine, std::uint32_t iteration, v1::Frame& fig) {
+  const auto start = std::chrono::steady_clock::now();
   if (!estimator_ || engine_ != &engine) {
     estimator_ = std::make_unique<DistanceEstimator>(engine.domain().mesh());
     engine_ = &engine;
@@ -24,6 +28,8 @@ void SessionDistance::measure(const Remesher& engine, std::uint32_t iteration, v
   out->set_result_samples(static_cast<std::uint32_t>(e.result_samples));
   out->set_original_samples(static_cast<std::uint32_t>(e.original_samples));
   measured_at_ = iteration;
+  measured_end_ = std::chrono::steady_clock::now();
+  cost_seconds_ = std::chrono::duration<double>(measured_end_ - start).count();
 }
 
 }  // namespace dynremesh::service

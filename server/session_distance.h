@@ -3,6 +3,7 @@
 // between M and D (core/distance_estimate.h), measured on the worker pool next to the element
 // figures. D's side (its AABB tree and vertex subset) is kept per session and rebuilt only when D
 // changes (a handle transform moves D; a restore builds a new engine).
+#include <chrono>
 #include <cstdint>
 #include <memory>
 
@@ -12,9 +13,12 @@
 
 namespace dynremesh::service {
 
-// Measuring every iteration would cost ~10 % of a 100k-face iteration (M's tree and 25k
-// closest-point queries); every kDistanceEvery-th iteration keeps it near 2 %.
+// Measuring every iteration would cost ~10 % of a 100k-face full iteration (M's tree and 25k
+// closest-point queries) and more of a late active-set one (~100 ms against 150-300 ms), so a
+// measurement waits for at least kDistanceEvery iterations and for the time since the last one
+// to reach 1 / kDistanceShare times what that one cost: at most ~5 % of the session's time.
 inline constexpr std::uint32_t kDistanceEvery = 4;
+inline constexpr double kDistanceShare = 0.05;
 
 class SessionDistance {
  public:
@@ -22,8 +26,9 @@ class SessionDistance {
   void invalidate() { estimator_.reset(); }
 
   // Whether a frame of `engine`'s state at `iteration` should carry a new measurement: none yet
-  // for this D (or this engine), or kDistanceEvery iterations since the last one, or `final`
-  // (the last step of a run, so that a stopped session shows its end state).
+  // for this D (or this engine), or `final` (the last step of a run, so that a stopped session
+  // shows its end state), or kDistanceEvery iterations and the time budget since the last one.
+  // Which frames carry a new figure depends on timing; the figure itself does not.
   bool due(const Remesher& engine, std::uint32_t iteration, bool final) const;
 
   // Measures M against D and sets fig.distance(). Call with the session's engine held.
@@ -31,8 +36,10 @@ class SessionDistance {
 
  private:
   std::unique_ptr<DistanceEstimator> estimator_;
-  const Remesher* engine_ = nullptr;  // whose D estimator_ indexes
-  std::uint32_t measured_at_ = 0;     // iteration of the last measurement
+  const Remesher* engine_ = nullptr;                    // whose D estimator_ indexes
+  std::uint32_t measured_at_ = 0;                       // iteration of the last measurement
+  std::chrono::steady_clock::time_point measured_end_;  // when it finished
+  double cost_seconds_ = 0;                             // what it cost
 };
 
 }  // namespace dynremesh::service
