@@ -231,10 +231,12 @@ FaceFigures face_figures(const Mesh& mesh, FaceHandle f) {
   const auto [a, b, c] = face_corners(mesh, f);
   FaceFigures out;
   out.quality = triangle_quality(a, b, c);
-  if (!is_degenerate(a, b, c))
-    out.min_angle =
-        std::min({angle_between(b - a, c - a) * kRadToDeg, angle_between(c - b, a - b) * kRadToDeg,
-                  angle_between(a - c, b - c) * kRadToDeg});
+  if (is_degenerate(a, b, c)) return out;
+  const double angles[3] = {angle_between(b - a, c - a) * kRadToDeg,
+                            angle_between(c - b, a - b) * kRadToDeg,
+                            angle_between(a - c, b - c) * kRadToDeg};
+  out.min_angle = std::min({angles[0], angles[1], angles[2]});
+  out.max_angle = std::max({angles[0], angles[1], angles[2]});
   return out;
 }
 
@@ -261,19 +263,14 @@ ElementQuality element_quality(const Mesh& mesh, std::optional<double> target_ed
   q.min_triangle_quality = std::numeric_limits<double>::infinity();
   for (const auto f : mesh.faces()) {
     ++q.faces;
-    const auto [a, b, c] = face_corners(mesh, f);
-    const double tq = triangle_quality(a, b, c);
-    sum_quality += tq;
-    q.min_triangle_quality = std::min(q.min_triangle_quality, tq);
-    if (is_degenerate(a, b, c)) {
+    const FaceFigures ff = face_figures(mesh, f);
+    sum_quality += ff.quality;
+    q.min_triangle_quality = std::min(q.min_triangle_quality, ff.quality);
+    if (!ff.min_angle) {
       ++q.degenerate_faces;
       continue;
     }
-    const double angles[3] = {angle_between(b - a, c - a) * kRadToDeg,
-                              angle_between(c - b, a - b) * kRadToDeg,
-                              angle_between(a - c, b - c) * kRadToDeg};
-    const double lo = std::min({angles[0], angles[1], angles[2]});
-    const double hi = std::max({angles[0], angles[1], angles[2]});
+    const double lo = *ff.min_angle, hi = *ff.max_angle;
     q.min_angle = std::min(q.min_angle, lo);
     q.max_angle = std::max(q.max_angle, hi);
     sum_min_angle += lo;
@@ -291,14 +288,13 @@ ElementQuality element_quality(const Mesh& mesh, std::optional<double> target_ed
   double sum_deviation = 0.0;
   for (const auto v : mesh.vertices()) {
     ++q.vertices;
-    if (vertex_isolated(mesh, v)) {
+    // Counts only edges that still bound a face, like the Euler characteristic does.
+    const std::optional<int> in_use = valence_in_use(mesh, v);
+    if (!in_use) {
       ++q.isolated_vertices;
       continue;
     }
-    // Count only edges that still bound a face, like the Euler characteristic does.
-    int valence = 0;
-    for (const auto e : mesh.ve_range(v))
-      if (edge_in_use(mesh, e)) ++valence;
+    const int valence = *in_use;
     if (mesh.is_boundary(v)) {
       ++q.boundary_vertices;
       if (valence == 4) ++boundary_4;
@@ -318,7 +314,7 @@ ElementQuality element_quality(const Mesh& mesh, std::optional<double> target_ed
   std::vector<double> lengths;
   lengths.reserve(mesh.n_edges());
   for (const auto e : mesh.edges())
-    if (edge_in_use(mesh, e)) lengths.push_back(mesh.calc_edge_length(e));
+    if (const auto l = edge_length_in_use(mesh, e)) lengths.push_back(*l);
   q.edges = lengths.size();
   if (!lengths.empty()) {
     double sum = 0.0;

@@ -123,11 +123,11 @@ double bbox_diagonal(const Mesh& mesh);
 double triangle_quality(const Vec3& a, const Vec3& b, const Vec3& c);
 
 // The per-element values element_quality sums up, computed the same way, for callers that keep
-// them between changes of a mesh (the service's frame figures). A face: Q, and its smallest angle
-// in degrees (none when degenerate: the angle statistics leave it out).
+// them between changes of a mesh (the service's frame figures). A face: Q, and its smallest and
+// largest angles in degrees (none when degenerate: the angle statistics leave it out).
 struct FaceFigures {
   double quality = 0.0;
-  std::optional<double> min_angle;
+  std::optional<double> min_angle, max_angle;
 };
 FaceFigures face_figures(const Mesh& mesh, FaceHandle f);
 // A vertex: its valence counting only edges that bound a face; none when it is in no face.
