@@ -390,6 +390,10 @@ v1::Frame publish_first(Session& s) {
   const EdgeTargets band = s.engine->params().targets;
   v1::Frame fig;
   fill_quality(fig, s, nullptr);
+  // The keyframe carries a distance too, so that a viewer's plot starts at the state it is shown
+  // (0 for a new session, whose M is D; a restored one's at its iteration). Also builds D's side
+  // of the estimate, which the later measurements reuse.
+  s.distance.measure(*s.engine, s.iteration(), fig);
   fig.set_iteration(s.iteration());
   fig.set_last_applied_seq(s.engine_seq);
   fig.set_eps_min(band.eps_min);

@@ -295,6 +295,11 @@ TEST(CheckpointProcess, KillNineLosesAtMostTheIterationsSinceTheLastCheckpoint) 
   // written, so the restored iteration is at least the last multiple of 3 below `seen`.
   EXPECT_GE(key.iteration() + 3, seen);
   EXPECT_EQ(key.state(), v1::SESSION_STATE_RUNNING);  // and it carries on
+  // A restored session measures its distance when it is restored (the viewer's plot goes on);
+  // the session runs on, so the keyframe may show a later iteration than the measurement.
+  ASSERT_TRUE(key.has_distance());
+  EXPECT_LE(key.distance().iteration(), key.iteration());
+  EXPECT_GT(key.distance().hausdorff_relative(), 0.0);
   stream->cancel();
   stream->finish();
   p.kill9();

@@ -53,6 +53,22 @@ TEST_F(ServerFixture, FramesCarryASampledHausdorffCloseToTheFullOne) {
   RecordProperty("full_percent_diag", std::to_string(100 * full));
 }
 
+TEST_F(ServerFixture, TheKeyframeOfANewSessionCarriesItsDistanceZero) {
+  RemeshClient c = make_client();
+  c.create_session(bytes, params_rel(2.5, 5));
+  auto stream = c.attach(kStreamDeadline);
+  v1::Frame first;
+  ASSERT_TRUE(stream->read(&first));
+  ASSERT_EQ(first.kind(), v1::Frame::KIND_KEYFRAME);
+  ASSERT_TRUE(first.has_distance());  // measured, not left for the first iteration
+  EXPECT_EQ(first.distance().iteration(), 0u);
+  EXPECT_GT(first.distance().original_samples(), 0u);
+  // Before any iteration M is D (the identity link): both sides lie on each other.
+  EXPECT_LT(first.distance().hausdorff_relative(), 1e-9);
+  stream->cancel();
+  stream->finish();
+}
+
 }  // namespace
 }  // namespace dynremesh
 #endif
