@@ -171,9 +171,15 @@ bool keeps_kernel(const RingInParam& r, const Vec2& q) {
 
 bool keeps_orientation_3d(const RemeshContext& ctx, VertexHandle v, const Vec3& pos,
                           const LinkPoint& at, const RingInParam& r) {
+  // A move never lands on a neighbour (merging vertices is a collapse's business). The tolerance
+  // for faces that were bad already (below) would otherwise accept it: on block.obj two bone
+  // vertices whose ring faces lay flat along a crease slid onto the same point of D, leaving a
+  // zero-length edge and two zero-area faces in the result.
+  const double apart = 1e-9 * ctx.domain.bbox_diagonal();
   for (const auto& f : r.faces) {
     const Vec3& a = ctx.mesh.point(f.a);
     const Vec3& b = ctx.mesh.point(f.b);
+    if ((pos - a).norm() <= apart || (pos - b).norm() <= apart) return false;
     if (!faces_like_domain(ctx.domain, pos, a, b, at, ctx.link_of(f.a), ctx.link_of(f.b))) {
       // Tolerate a face that was already bad (e.g. degenerate because a split vertex still sits on
       // its parent) as long as the move does not make it worse: otherwise one stuck neighbour

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "core/domain.h"
+#include "core/feature_detection.h"
 #include "core/io.h"
 #include "core/quality.h"
 #include "core/remesher.h"
@@ -162,6 +163,28 @@ TEST(Remesher, CoarseCadDomainFineRemesh) {
   expect_link_valid(r, "block fine");
   EXPECT_GT(r.num_faces(), 8 * original.n_faces());
   EXPECT_TRUE(quality(original, r.result(), std::nullopt).topology_matches);
+}
+
+TEST(Remesher, NoMoveMergesTwoVerticesOnACadPartWithItsSkeleton) {
+  // block.obj with its automatic skeleton, at its mean edge: D has pairs of bone paths a tenth of
+  // an edge apart, and M's faces between two bone vertices lie flat along them. Relaxation there
+  // once slid one bone vertex onto its neighbour (a zero-length edge, two zero-area faces in the
+  // result, at the fifth step); only collapses may merge vertices.
+  LoadedMesh in = load_mesh(test::shared_mesh("block.obj"));
+  RemeshParams p = params_for(in.mesh, 1.0);
+  p.skeleton = select_features(in.mesh, FeatureOptions{});
+  Remesher r(std::move(in.mesh), p);
+  const double apart = 1e-9 * r.domain().bbox_diagonal();
+  for (int i = 1; i <= 6; ++i) {
+    r.step();
+    const Mesh& m = r.mesh();
+    std::size_t short_edges = 0;
+    for (auto e : m.edges())
+      if (!m.status(e).deleted() && m.calc_edge_length(e) <= apart) ++short_edges;
+    EXPECT_EQ(short_edges, 0u) << "step " << i;
+  }
+  expect_link_valid(r, "block with skeleton");
+  EXPECT_EQ(quality(r.domain().mesh(), r.result(), std::nullopt).result.degenerate_faces, 0u);
 }
 
 TEST(Remesher, CancelStopsBetweenIterations) {
