@@ -41,7 +41,9 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 Side run_ours(const Mesh& input, std::size_t faces, const FeatureOptions& fo, SimplifyOptions o) {
   o.faces = faces;
   const auto t0 = std::chrono::steady_clock::now();
-  o.skeleton = select_features(input, fo);  // part of our time: the skeleton is our choice
+  FeatureOptions at_scale = fo;  // as `dynremesh simplify` does: no feature shorter than L
+  at_scale.min_length = simplify_target_edge(input, o);
+  o.skeleton = select_features(input, at_scale);  // part of our time: the skeleton is our choice
   SimplifyResult r = simplify(input, o);
   Side s;
   s.seconds = seconds_since(t0);

@@ -34,7 +34,11 @@ void run_simplify(const SimplifyCliOptions& o) {
   so.order = parse_simplify_order(o.order);
   so.faces = o.faces;
   so.target_edge = o.target_edge;
-  so.skeleton = select_features(loaded.mesh, o.features.options());
+  // A crease shorter than the result's edges cannot be kept; on scans such short chains are
+  // noise that would pin corners (FeatureOptions::min_length).
+  FeatureOptions fo = o.features.options();
+  fo.min_length = simplify_target_edge(loaded.mesh, so);
+  so.skeleton = select_features(loaded.mesh, fo);
   if (o.progress)
     so.progress = [](int round, int iteration, std::size_t faces, double target) {
       if (round < 0)

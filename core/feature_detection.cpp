@@ -31,37 +31,74 @@ double dihedral_angle_degrees(const Mesh& m, EdgeHandle e) {
 
 namespace {
 // Removes dangling feature chains (from an end vertex with one feature edge to the next vertex
-// with other than two) of fewer than `min_edges` edges, until none is left: on scanned surfaces
-// noise makes a few isolated edges exceed any angle, and each would pin two corners.
-void prune_spurs(const Mesh& d, std::vector<char>& feature, int min_edges) {
+// with other than two) of fewer than `min_edges` edges or shorter than `min_length`, until none
+// is left: on scanned surfaces noise makes a few isolated edges exceed any angle, and each would
+// pin two corners.
+void prune_spurs(const Mesh& d, std::vector<char>& feature, int min_edges, double min_length) {
   auto degree = [&](VertexHandle v) {
     int n = 0;
     for (auto e : d.ve_range(v)) n += feature[e.idx()];
     return n;
   };
+  // A chain of at least min_edges edges is kept unless min_length asks for its whole length.
+  const std::size_t walk_limit =
+      min_length > 0 ? d.n_edges() : static_cast<std::size_t>(std::max(min_edges, 0));
   for (bool changed = true; changed;) {
     changed = false;
     for (auto v : d.vertices()) {
       if (degree(v) != 1) continue;
       std::vector<EdgeHandle> chain;
+      double length = 0;
       VertexHandle at = v;
       EdgeHandle came;
-      while (static_cast<int>(chain.size()) < min_edges) {
+      while (chain.size() < walk_limit) {
         EdgeHandle next;
         for (auto h : d.voh_range(at))
           if (feature[d.edge_handle(h).idx()] && d.edge_handle(h) != came) next = d.edge_handle(h);
         if (!next.is_valid()) break;
         chain.push_back(next);
+        length += d.calc_edge_length(next);
         came = next;
         const auto h = d.halfedge_handle(next, 0);
         at = d.from_vertex_handle(h) == at ? d.to_vertex_handle(h) : d.from_vertex_handle(h);
         if (degree(at) != 2) break;
       }
-      if (static_cast<int>(chain.size()) >= min_edges) continue;
+      if (static_cast<int>(chain.size()) >= min_edges && !(length < min_length)) continue;
       for (auto e : chain) feature[e.idx()] = 0;
       changed = true;
     }
   }
+}
+
+// Removes every connected group of feature edges whose total length is below `min_length`
+// (closed loops and small networks that prune_spurs cannot reach: they have no free end).
+void prune_short_groups(const Mesh& d, std::vector<char>& feature, double min_length) {
+  std::vector<int> group(d.n_vertices(), -1);
+  std::vector<double> length;
+  std::vector<int> stack;
+  for (auto e : d.edges()) {
+    if (!feature[e.idx()]) continue;
+    const int start = d.from_vertex_handle(d.halfedge_handle(e, 0)).idx();
+    if (group[start] >= 0) continue;
+    const int g = static_cast<int>(length.size());
+    length.push_back(0);
+    group[start] = g;
+    stack.assign(1, start);
+    while (!stack.empty()) {
+      const VertexHandle v(stack.back());
+      stack.pop_back();
+      for (auto h : d.voh_range(v)) {
+        if (!feature[d.edge_handle(h).idx()]) continue;
+        const int w = d.to_vertex_handle(h).idx();
+        if (v.idx() < w) length[g] += d.calc_edge_length(d.edge_handle(h));  // each edge once
+        if (group[w] < 0) group[w] = g, stack.push_back(w);
+      }
+    }
+  }
+  for (auto e : d.edges())
+    if (feature[e.idx()] &&
+        length[group[d.from_vertex_handle(d.halfedge_handle(e, 0)).idx()]] < min_length)
+      feature[e.idx()] = 0;
 }
 
 // A sliver of D lying along a crease has all three edges above any angle, doubling the crease;
@@ -81,12 +118,14 @@ void undouble_creases(const Mesh& d, std::vector<char>& feature) {
 }
 }  // namespace
 
-SkeletonSpec detect_features(const Mesh& d, double angle_degrees, int min_spur_edges) {
+SkeletonSpec detect_features(const Mesh& d, double angle_degrees, int min_spur_edges,
+                             double min_length) {
   std::vector<char> feature(d.n_edges(), 0);
   for (auto e : d.edges())
     feature[e.idx()] = !d.status(e).deleted() && dihedral_angle_degrees(d, e) > angle_degrees;
   undouble_creases(d, feature);
-  if (min_spur_edges > 1) prune_spurs(d, feature, min_spur_edges);
+  if (min_spur_edges > 1 || min_length > 0) prune_spurs(d, feature, min_spur_edges, min_length);
+  if (min_length > 0) prune_short_groups(d, feature, min_length);
   SkeletonSpec spec;
   for (auto e : d.edges()) {
     if (!feature[e.idx()]) continue;
@@ -118,7 +157,10 @@ SkeletonSpec select_features(const Mesh& d, const FeatureOptions& options) {
       if (!(options.angle_degrees > 0 && options.angle_degrees < 180))
         throw InputError("--feature-angle must be between 0 and 180 degrees, got " +
                          std::to_string(options.angle_degrees));
-      return detect_features(d, options.angle_degrees, options.min_spur_edges);
+      if (!(options.min_length >= 0))
+        throw InputError("the shortest feature length must be >= 0, got " +
+                         std::to_string(options.min_length));
+      return detect_features(d, options.angle_degrees, options.min_spur_edges, options.min_length);
   }
   return {};
 }

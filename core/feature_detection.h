@@ -24,15 +24,23 @@ constexpr int kDefaultMinSpurEdges = 4;
 // follow from the bone count at each vertex). Chains that end freely after fewer than
 // `min_spur_edges` edges are dropped, repeatedly (1 keeps everything): on scanned surfaces a few
 // noisy edges exceed any angle, and each would pin two corners and freeze the mesh around them.
+// With `min_length` > 0, dangling chains (up to their first junction) and whole connected groups
+// of bones shorter than it go too: a result whose edges are about L long cannot represent a
+// crease shorter than L, and on a scan simplified to a few hundred faces the noise chains that
+// outlive the edge-count rule pin corners and bones that no collapse may remove (see
+// FeatureOptions::min_length).
 SkeletonSpec detect_features(const Mesh& d, double angle_degrees,
-                             int min_spur_edges = kDefaultMinSpurEdges);
+                             int min_spur_edges = kDefaultMinSpurEdges, double min_length = 0);
 
 // How the skeleton of a remesh is chosen (`--features auto|none|FILE`).
 struct FeatureOptions {
   enum class Mode { Auto, None, File } mode = Mode::Auto;
   double angle_degrees = kDefaultFeatureAngle;  // for Auto
   int min_spur_edges = kDefaultMinSpurEdges;    // for Auto
-  std::string file;                             // for File: a skeleton sidecar (skeleton_file.h)
+  // For Auto: features shorter than this (absolute length; 0: no limit) are dropped. Coarse
+  // results set it to their target edge (`dynremesh simplify`).
+  double min_length = 0;
+  std::string file;  // for File: a skeleton sidecar (skeleton_file.h)
   // Parses the option's value: "auto", "none", or anything else as a file name.
   static FeatureOptions parse(const std::string& value, double angle_degrees);
 };

@@ -100,11 +100,14 @@ SimplifyResult simplify_quadric(Remesher& r, const SimplifyOptions& o) {
 
 }  // namespace
 
-SimplifyResult simplify(const Mesh& d, const SimplifyOptions& o) {
+double simplify_target_edge(const Mesh& d, const SimplifyOptions& o) {
   validate(o);
+  return o.target_edge ? *o.target_edge : edge_for_faces(surface_area(d), *o.faces);
+}
+
+SimplifyResult simplify(const Mesh& d, const SimplifyOptions& o) {
   RemeshParams params;
-  params.targets = EdgeTargets::from_length(
-      o.target_edge ? *o.target_edge : edge_for_faces(surface_area(d), *o.faces));
+  params.targets = EdgeTargets::from_length(simplify_target_edge(d, o));
   params.skeleton = o.skeleton;
   Remesher r(d, params);
   return simplify(r, o);

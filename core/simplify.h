@@ -68,6 +68,11 @@ double surface_area(const Mesh& m);
 // The target edge length for n faces on a surface of area a.
 double edge_for_faces(double area, std::size_t n);
 
+// The target edge a simplification of d starts from: options.target_edge, or the equilateral
+// edge of the face count on d's area. Also the shortest feature worth keeping at that scale
+// (FeatureOptions::min_length). Throws InputError for bad options.
+double simplify_target_edge(const Mesh& d, const SimplifyOptions& options);
+
 // Throws InputError for bad options (neither or both targets, zero faces, non-positive length).
 SimplifyResult simplify(const Mesh& d, const SimplifyOptions& options);
 

@@ -221,6 +221,21 @@ TEST(FeatureDetection, NoiseSpursArePrunedAndSliversUndoubled) {
   EXPECT_EQ(detect_features(g, 40).bone_edges.size(), 0u);
 }
 
+TEST(FeatureDetection, FeaturesShorterThanTheMinimumLengthAreDropped) {
+  // A tent: one fold along x = 0.5 from border to border (8 edges, length 1, both ends free).
+  const Mesh tent = test::grid(8, 1.0, [](double x, double) { return std::abs(x - 0.5); });
+  EXPECT_EQ(detect_features(tent, 40).bone_edges.size(), 8u);
+  EXPECT_EQ(detect_features(tent, 40, kDefaultMinSpurEdges, 0.9).bone_edges.size(), 8u);
+  EXPECT_EQ(detect_features(tent, 40, kDefaultMinSpurEdges, 1.1).bone_edges.size(), 0u);
+  // The cube's edges form one network without free ends (length 12): only its total counts.
+  const Mesh cube = test::cube(4);
+  EXPECT_EQ(detect_features(cube, 40, kDefaultMinSpurEdges, 11.9).bone_edges.size(), 48u);
+  EXPECT_EQ(detect_features(cube, 40, kDefaultMinSpurEdges, 12.1).bone_edges.size(), 0u);
+  FeatureOptions o;
+  o.min_length = -1;
+  EXPECT_THROW(select_features(cube, o), InputError);
+}
+
 TEST(SkeletonFile, RoundTripAndErrors) {
   const Mesh cube = test::cube(2);
   SkeletonSpec spec = detect_features(cube, 40);
