@@ -116,6 +116,46 @@ void undouble_creases(const Mesh& d, std::vector<char>& feature) {
     if (count == 3) feature[longest.idx()] = 0;
   }
 }
+
+// A face of D with two sharp edges a-c, c-b and a third edge a-b that is not, where c lies
+// within kDetourTolerance x |ab| of the segment a-b: a sliver along a crease whose noisy normal
+// makes the crease look like a detour through c. The crease is taken along a-b; otherwise c
+// becomes a corner (a bend) a sliver's height off the crease (block.obj: two corners 0.05 apart
+// at a 1.5 target edge, a 0.08 degree triangle in the result). c must have no other sharp edge.
+constexpr double kDetourTolerance = 0.1;
+
+double distance_to_segment(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 ab = b - a;
+  const double t = std::clamp(OpenMesh::dot(p - a, ab) / std::max(ab.sqrnorm(), 1e-300), 0.0, 1.0);
+  return (p - (a + ab * t)).norm();
+}
+
+void straighten_sliver_detours(const Mesh& d, std::vector<char>& feature) {
+  auto degree = [&](VertexHandle v) {
+    int n = 0;
+    for (auto e : d.ve_range(v)) n += feature[e.idx()];
+    return n;
+  };
+  for (auto f : d.faces()) {
+    HalfedgeHandle shortcut;  // the face's one edge that is not sharp
+    int sharp = 0;
+    for (auto h : d.fh_range(f)) {
+      if (feature[d.edge_handle(h).idx()])
+        ++sharp;
+      else
+        shortcut = h;
+    }
+    if (sharp != 2) continue;
+    const VertexHandle a = d.from_vertex_handle(shortcut), b = d.to_vertex_handle(shortcut);
+    const VertexHandle c = d.to_vertex_handle(d.next_halfedge_handle(shortcut));
+    const double ab = (d.point(b) - d.point(a)).norm();
+    if (degree(c) != 2 ||
+        !(distance_to_segment(d.point(c), d.point(a), d.point(b)) < kDetourTolerance * ab))
+      continue;
+    for (auto h : d.fh_range(f)) feature[d.edge_handle(h).idx()] = 0;
+    feature[d.edge_handle(shortcut).idx()] = 1;
+  }
+}
 }  // namespace
 
 SkeletonSpec detect_features(const Mesh& d, double angle_degrees, int min_spur_edges,
@@ -124,6 +164,7 @@ SkeletonSpec detect_features(const Mesh& d, double angle_degrees, int min_spur_e
   for (auto e : d.edges())
     feature[e.idx()] = !d.status(e).deleted() && dihedral_angle_degrees(d, e) > angle_degrees;
   undouble_creases(d, feature);
+  straighten_sliver_detours(d, feature);
   if (min_spur_edges > 1 || min_length > 0) prune_spurs(d, feature, min_spur_edges, min_length);
   if (min_length > 0) prune_short_groups(d, feature, min_length);
   SkeletonSpec spec;

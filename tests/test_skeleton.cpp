@@ -236,6 +236,22 @@ TEST(FeatureDetection, FeaturesShorterThanTheMinimumLengthAreDropped) {
   EXPECT_THROW(select_features(cube, o), InputError);
 }
 
+TEST(FeatureDetection, ACreaseAlongASliverDoesNotDetourThroughItsTip) {
+  // block.obj: the sliver (944, 1003, 1008) lies along a crease; its noisy normal makes the edges
+  // to its tip 1008 sharp (66 and 56 degrees) and the crease's own edge 944-1003 not (24).
+  const Mesh block = load_mesh(test::shared_mesh("block.obj")).mesh;
+  const SkeletonSpec spec = detect_features(block, kDefaultFeatureAngle);
+  auto has = [&](int a, int b) {
+    return std::find(spec.bone_edges.begin(), spec.bone_edges.end(), std::pair(a, b)) !=
+               spec.bone_edges.end() ||
+           std::find(spec.bone_edges.begin(), spec.bone_edges.end(), std::pair(b, a)) !=
+               spec.bone_edges.end();
+  };
+  EXPECT_TRUE(has(944, 1003));
+  EXPECT_FALSE(has(944, 1008));
+  EXPECT_FALSE(has(1003, 1008));
+}
+
 TEST(SkeletonFile, RoundTripAndErrors) {
   const Mesh cube = test::cube(2);
   SkeletonSpec spec = detect_features(cube, 40);
