@@ -6,6 +6,7 @@
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "core/skeleton_file.h"
+#include "core/twin_creases.h"
 
 namespace dynremesh {
 
@@ -165,6 +166,7 @@ SkeletonSpec detect_features(const Mesh& d, double angle_degrees, int min_spur_e
     feature[e.idx()] = !d.status(e).deleted() && dihedral_angle_degrees(d, e) > angle_degrees;
   undouble_creases(d, feature);
   straighten_sliver_detours(d, feature);
+  merge_twin_creases(d, feature);
   if (min_spur_edges > 1 || min_length > 0) prune_spurs(d, feature, min_spur_edges, min_length);
   if (min_length > 0) prune_short_groups(d, feature, min_length);
   SkeletonSpec spec;

@@ -252,6 +252,43 @@ TEST(FeatureDetection, ACreaseAlongASliverDoesNotDetourThroughItsTip) {
   EXPECT_FALSE(has(1003, 1008));
 }
 
+namespace {
+// A strip of 8 x 8 quads whose profile in x turns by 85 degrees in two creases: flat, a bevel
+// of width w at 45 degrees from x = 0.5, then steep (85 degrees).
+Mesh beveled_fold(double w) {
+  const std::vector<double> xs = {0, 0.125, 0.25, 0.375, 0.5, 0.5 + w, 0.625, 0.75, 0.875};
+  auto z = [&](double x) {
+    if (x <= 0.5) return 0.0;
+    if (x <= 0.5 + w) return x - 0.5;
+    return w + (x - 0.5 - w) * std::tan(85 * M_PI / 180);
+  };
+  Mesh m;
+  std::vector<VertexHandle> v;
+  for (int j = 0; j <= 8; ++j)
+    for (double x : xs) v.push_back(m.add_vertex(Vec3(x, j / 8.0, z(x))));
+  const int n = static_cast<int>(xs.size());
+  for (int j = 0; j < 8; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      m.add_face(v[j * n + i], v[j * n + i + 1], v[(j + 1) * n + i + 1]);
+      m.add_face(v[j * n + i], v[(j + 1) * n + i + 1], v[(j + 1) * n + i]);
+    }
+  return m;
+}
+}  // namespace
+
+TEST(FeatureDetection, TwinCreasesOfANarrowBevelBecomeOneLine) {
+  // 0.002 wide next to 0.125 faces: one feature; the 45-degree crease (the stronger) stays.
+  const Mesh narrow = beveled_fold(0.002);
+  const SkeletonSpec one = detect_features(narrow, 30);
+  ASSERT_EQ(one.bone_edges.size(), 8u);
+  for (auto [a, b] : one.bone_edges) {
+    EXPECT_DOUBLE_EQ(narrow.point(VertexHandle(a))[0], 0.5);
+    EXPECT_DOUBLE_EQ(narrow.point(VertexHandle(b))[0], 0.5);
+  }
+  // A chamfer almost as wide as the faces beside it is two creases.
+  EXPECT_EQ(detect_features(beveled_fold(0.06), 30).bone_edges.size(), 16u);
+}
+
 TEST(SkeletonFile, RoundTripAndErrors) {
   const Mesh cube = test::cube(2);
   SkeletonSpec spec = detect_features(cube, 40);
