@@ -6,12 +6,13 @@
 #include <map>
 #include <numeric>
 
+#include "core/domain_skeleton.h"
 #include "core/feature_detection.h"
 
 namespace dynremesh {
 
 namespace {
-// A maximal chain of flagged edges between vertices of other than two flagged edges (or a loop).
+// A maximal chain of flagged edges between line ends (see line_end), or a loop.
 struct Line {
   std::vector<EdgeHandle> edges;
   std::vector<VertexHandle> vertices;  // in order; a loop does not repeat its start
@@ -30,6 +31,21 @@ VertexHandle other_end(const Mesh& d, EdgeHandle e, VertexHandle v) {
   return d.from_vertex_handle(h) == v ? d.to_vertex_handle(h) : d.from_vertex_handle(h);
 }
 
+// Where lines end: vertices with other than two flagged edges, and the sharp bends that the
+// skeleton makes corners (DomainSkeleton::sharp_bend). Cutting at bends matters: the two creases
+// of a bevel often join round the part's corner into one hairpin line, which would only ever be
+// near itself.
+bool line_end(const Mesh& d, const std::vector<char>& feature, VertexHandle v) {
+  if (flagged_degree(d, feature, v) != 2) return true;
+  std::array<Vec3, 2> dir;
+  int k = 0;
+  for (auto h : d.voh_range(v))
+    if (feature[d.edge_handle(h).idx()]) dir[k++] = d.point(d.to_vertex_handle(h)) - d.point(v);
+  const double len = dir[0].norm() * dir[1].norm();
+  return !(len > 0) ||
+         OpenMesh::dot(dir[0], dir[1]) / len > std::cos(kCornerBendDegrees * M_PI / 180.0);
+}
+
 // The line that leaves `start` along `first`, marking its edges in `used`.
 Line walk_line(const Mesh& d, const std::vector<char>& feature, std::vector<char>& used,
                VertexHandle start, EdgeHandle first) {
@@ -40,7 +56,7 @@ Line walk_line(const Mesh& d, const std::vector<char>& feature, std::vector<char
     used[e.idx()] = 1;
     line.edges.push_back(e);
     at = other_end(d, e, at);
-    if (at == start || flagged_degree(d, feature, at) != 2) {
+    if (at == start || line_end(d, feature, at)) {
       if (at != start) line.vertices.push_back(at);
       break;
     }
@@ -62,12 +78,11 @@ std::vector<Line> feature_lines(const Mesh& d, const std::vector<char>& feature)
   std::vector<Line> lines;
   std::vector<char> used(d.n_edges(), 0);
   for (auto v : d.vertices()) {
-    const int degree = flagged_degree(d, feature, v);
-    if (degree == 0 || degree == 2) continue;
+    if (flagged_degree(d, feature, v) == 0 || !line_end(d, feature, v)) continue;
     for (auto e : d.ve_range(v))
       if (feature[e.idx()] && !used[e.idx()]) lines.push_back(walk_line(d, feature, used, v, e));
   }
-  for (auto e : d.edges())  // what is left are loops of degree-2 vertices
+  for (auto e : d.edges())  // what is left are loops without ends
     if (feature[e.idx()] && !used[e.idx()])
       lines.push_back(
           walk_line(d, feature, used, d.from_vertex_handle(d.halfedge_handle(e, 0)), e));
@@ -125,19 +140,66 @@ class EdgeGrid {
   std::map<std::array<long, 3>, std::vector<int>> cells_;  // ordered: deterministic
 };
 
-// Whether every vertex and edge midpoint of `line` lies near a still-flagged edge of another line.
-bool is_twin(const Mesh& d, const Line& line, const std::vector<char>& feature,
-             const std::vector<int>& line_of, int self, const EdgeGrid& grid) {
+// Per edge of `line` (a chain, vertices[k] - vertices[k + 1]): whether both ends and the
+// midpoint lie near a still-flagged edge of another line.
+std::vector<char> covered_edges(const Mesh& d, const Line& line, const std::vector<char>& feature,
+                                const std::vector<int>& line_of, int self, const EdgeGrid& grid) {
   const double tol = line.tolerance();
   auto other = [&](int e) { return feature[e] && line_of[e] != self; };
-  for (auto v : line.vertices)
-    if (!grid.any_within(d.point(v), tol, other)) return false;
-  for (auto e : line.edges) {
-    const auto h = d.halfedge_handle(e, 0);
-    const Vec3 mid = (d.point(d.from_vertex_handle(h)) + d.point(d.to_vertex_handle(h))) * 0.5;
-    if (!grid.any_within(mid, tol, other)) return false;
+  auto near = [&](const Vec3& p) { return grid.any_within(p, tol, other); };
+  const std::size_t n = line.edges.size();
+  std::vector<char> vertex_near(line.vertices.size());
+  for (std::size_t k = 0; k < line.vertices.size(); ++k)
+    vertex_near[k] = near(d.point(line.vertices[k]));
+  std::vector<char> covered(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vec3 mid =
+        (d.point(line.vertices[k]) + d.point(line.vertices[(k + 1) % line.vertices.size()])) * 0.5;
+    covered[k] = vertex_near[k] && vertex_near[(k + 1) % line.vertices.size()] && near(mid);
   }
-  return true;
+  return covered;
+}
+
+// Joins the cut end u of a line to the other line beside it: the shortest D edge from u to a
+// vertex on another line's flagged edge, if shorter than `tol` (a rung across the bevel).
+void bridge(const Mesh& d, std::vector<char>& feature, const std::vector<int>& line_of, int self,
+            VertexHandle u, double tol) {
+  EdgeHandle best;
+  double best_length = tol;
+  for (auto h : d.voh_range(u)) {
+    const auto e = d.edge_handle(h);
+    if (feature[e.idx()] || !(d.calc_edge_length(e) < best_length)) continue;
+    bool on_other = false;
+    for (auto f : d.ve_range(d.to_vertex_handle(h)))
+      on_other = on_other || (feature[f.idx()] && line_of[f.idx()] != self);
+    if (on_other) best = e, best_length = d.calc_edge_length(e);
+  }
+  if (best.is_valid()) feature[best.idx()] = 1;
+}
+
+// Drops the runs of at least kMinTwinRun covered edges of an open line (where it runs beside
+// another one; a line can share part of its length with the other, the two creases of a bevel
+// trading which one is sharper along the way) and bridges each cut end that the line continues
+// from to the other line.
+constexpr std::size_t kMinTwinRun = 2;
+
+void drop_twin_runs(const Mesh& d, const Line& line, const std::vector<char>& covered,
+                    std::vector<char>& feature, const std::vector<int>& line_of, int self) {
+  const std::size_t n = line.edges.size();
+  for (std::size_t s = 0; s < n;) {
+    if (!covered[s]) {
+      ++s;
+      continue;
+    }
+    std::size_t t = s;
+    while (t < n && covered[t]) ++t;
+    if (t - s >= kMinTwinRun) {
+      for (std::size_t k = s; k < t; ++k) feature[line.edges[k].idx()] = 0;
+      if (s > 0) bridge(d, feature, line_of, self, line.vertices[s], line.tolerance());
+      if (t < n) bridge(d, feature, line_of, self, line.vertices[t], line.tolerance());
+    }
+    s = t;
+  }
 }
 }  // namespace
 
@@ -160,9 +222,15 @@ void merge_twin_creases(const Mesh& d, std::vector<char>& feature) {
     if (lines[a].length != lines[b].length) return lines[a].length < lines[b].length;
     return a > b;
   });
-  for (int i : order)
-    if (is_twin(d, lines[i], feature, line_of, i, grid))
-      for (auto e : lines[i].edges) feature[e.idx()] = 0;
+  for (int i : order) {
+    const Line& line = lines[i];
+    const std::vector<char> covered = covered_edges(d, line, feature, line_of, i, grid);
+    const bool loop = line.vertices.size() == line.edges.size();
+    if (std::all_of(covered.begin(), covered.end(), [](char c) { return c != 0; }))
+      for (auto e : line.edges) feature[e.idx()] = 0;
+    else if (!loop)
+      drop_twin_runs(d, line, covered, feature, line_of, i);
+  }
 }
 
 }  // namespace dynremesh

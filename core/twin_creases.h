@@ -17,7 +17,8 @@ namespace dynremesh {
 inline constexpr double kTwinTolerance = 0.1;
 
 // `feature` flags D's edges (by index). Splits the flagged edges into lines (maximal chains
-// between vertices of other than two flagged edges; closed loops whole) and drops the weaker line
+// between vertices of other than two flagged edges or sharp bends; closed loops whole) and drops
+// the weaker line
 // of each twin pair (the smaller mean dihedral angle first, then the shorter, then the later),
 // re-checking each candidate against the lines still kept, so that one line of a pair stays.
 void merge_twin_creases(const Mesh& d, std::vector<char>& feature);

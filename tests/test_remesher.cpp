@@ -187,6 +187,23 @@ TEST(Remesher, NoMoveMergesTwoVerticesOnACadPartWithItsSkeleton) {
   EXPECT_EQ(quality(r.domain().mesh(), r.result(), std::nullopt).result.degenerate_faces, 0u);
 }
 
+TEST(Remesher, ACadPartWithNarrowBevelsGetsNoSliversAndNoFoldsNextToItsFeatures) {
+  // block.obj rounds its edges with bevels 0.002 wide (two 45-degree creases where the part has
+  // one 90-degree edge) and has slivers of its own along creases; with the skeleton cleaned
+  // (feature_detection.h: sliver detours, twin creases) M needs no sliver to follow it. Before:
+  // a 0.08 degree triangle, 2.3 % of the triangles below 30 degrees, one fold-over.
+  LoadedMesh in = load_mesh(test::shared_mesh("block.obj"));
+  const Mesh original = in.mesh;
+  RemeshParams p = params_for(in.mesh, 1.0);
+  p.skeleton = select_features(in.mesh, FeatureOptions{});
+  Remesher r(std::move(in.mesh), p);
+  for (int i = 0; i < 5; ++i) r.step();
+  const QualityReport q = quality(original, r.result(), p.targets.target());
+  EXPECT_GE(q.result.min_angle, 20.0);
+  EXPECT_EQ(q.fold_overs, 0u);
+  EXPECT_TRUE(q.topology_matches);
+}
+
 TEST(Remesher, CancelStopsBetweenIterations) {
   Mesh d = test::sphere(2);
   Remesher r(d, params_for(d, 1.0));
