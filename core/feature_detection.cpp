@@ -157,6 +157,51 @@ void straighten_sliver_detours(const Mesh& d, std::vector<char>& feature) {
     feature[d.edge_handle(shortcut).idx()] = 1;
   }
 }
+
+// A crease whose dihedral angle wavers around the threshold is cut into pieces (block.obj's
+// box edges: 52, 38, 37, 40 degrees in a row). From every free end, a walk of at most
+// kMaxGapEdges edges, each above half the angle and turning less than kGapTurnDegrees from the
+// last, that reaches another sharp edge closes the gap (hysteresis thresholding, as Canny's edge
+// detector does). Walks that reach nothing are not kept, so noise does not grow into spurs.
+constexpr int kMaxGapEdges = 3;
+constexpr double kGapTurnDegrees = 30.0;
+
+void close_gaps(const Mesh& d, std::vector<char>& feature, double angle_degrees) {
+  auto degree = [&](VertexHandle v) {
+    int n = 0;
+    for (auto e : d.ve_range(v)) n += feature[e.idx()];
+    return n;
+  };
+  const double cos_turn = std::cos(kGapTurnDegrees * M_PI / 180.0);
+  for (auto v : d.vertices()) {
+    if (degree(v) != 1) continue;
+    HalfedgeHandle in;  // the sharp edge arriving at v
+    for (auto h : d.vih_range(v))
+      if (feature[d.edge_handle(h).idx()]) in = h;
+    std::vector<EdgeHandle> path;
+    VertexHandle at = v;
+    Vec3 dir = (d.point(v) - d.point(d.from_vertex_handle(in))).normalized();
+    bool reached = false;
+    while (!reached && static_cast<int>(path.size()) < kMaxGapEdges) {
+      HalfedgeHandle best;
+      double best_cos = cos_turn;
+      for (auto h : d.voh_range(at)) {
+        const auto e = d.edge_handle(h);
+        if (feature[e.idx()] || dihedral_angle_degrees(d, e) <= 0.5 * angle_degrees) continue;
+        const double c =
+            OpenMesh::dot((d.point(d.to_vertex_handle(h)) - d.point(at)).normalized(), dir);
+        if (c > best_cos) best_cos = c, best = h;
+      }
+      if (!best.is_valid()) break;
+      path.push_back(d.edge_handle(best));
+      dir = (d.point(d.to_vertex_handle(best)) - d.point(at)).normalized();
+      at = d.to_vertex_handle(best);
+      reached = degree(at) > 0;
+    }
+    if (reached)
+      for (auto e : path) feature[e.idx()] = 1;
+  }
+}
 }  // namespace
 
 SkeletonSpec detect_features(const Mesh& d, double angle_degrees, int min_spur_edges,
@@ -164,8 +209,11 @@ SkeletonSpec detect_features(const Mesh& d, double angle_degrees, int min_spur_e
   std::vector<char> feature(d.n_edges(), 0);
   for (auto e : d.edges())
     feature[e.idx()] = !d.status(e).deleted() && dihedral_angle_degrees(d, e) > angle_degrees;
-  undouble_creases(d, feature);
+  // Detours first, on the raw flags: a sliver with all three edges sharp is undoubled instead
+  // (its crease runs through the middle vertex; straightening after undoubling would undo that).
   straighten_sliver_detours(d, feature);
+  undouble_creases(d, feature);
+  close_gaps(d, feature, angle_degrees);
   merge_twin_creases(d, feature);
   if (min_spur_edges > 1 || min_length > 0) prune_spurs(d, feature, min_spur_edges, min_length);
   if (min_length > 0) prune_short_groups(d, feature, min_length);
