@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "core/geometry.h"
+
 namespace dynremesh {
 
 namespace {
@@ -93,6 +95,22 @@ BonePoint point_along(const Domain& d, const std::vector<BoneSegment>& path, dou
     }
   }
   return BonePoint{HalfedgeHandle(), 0.0};
+}
+
+std::optional<double> bone_chord_deviation(const Domain& d, const DomainSkeleton& s,
+                                           const LinkPoint& a, const LinkPoint& b) {
+  auto start = bone_point_of(d, s, a);
+  auto pb = place_of(d, s, b);
+  if (!start || !start->h.is_valid() || !pb) return std::nullopt;
+  const Vec3 p = lift(d, a), q = lift(d, b);
+  const auto hits = reach(d, s, *start, *pb, std::nullopt);
+  const Hit* hit = best_hit(d, hits, p, q);
+  if (!hit) return std::nullopt;
+  const Mesh& m = d.mesh();
+  double worst = 0;
+  for (std::size_t i = 0; i + 1 < hit->path.size(); ++i)  // every segment ends at a D vertex
+    worst = std::max(worst, distance_to_segment(m.point(m.to_vertex_handle(hit->path[i].h)), p, q));
+  return worst;
 }
 
 std::optional<BoneSlide> bone_slide(const Domain& d, const DomainSkeleton& s, const LinkPoint& at,

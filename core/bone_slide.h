@@ -29,6 +29,12 @@ struct BoneSlide {
 std::optional<BoneSlide> bone_slide(const Domain& d, const DomainSkeleton& s, const LinkPoint& at,
                                     const LinkPoint& a, const LinkPoint& b, double wa, double wb);
 
+// How far an M bone edge between link points a and b cuts its crease: the largest distance of
+// the D vertices on the bone path from a to b (walked as bone_slide walks it) from the segment
+// between the lifted points. nullopt when b cannot be reached from a along D's bones.
+std::optional<double> bone_chord_deviation(const Domain& d, const DomainSkeleton& s,
+                                           const LinkPoint& a, const LinkPoint& b);
+
 // The point at arc length `distance` along a walk.
 BonePoint point_along(const Domain& d, const std::vector<BoneSegment>& path, double distance);
 

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/crease_chord.h"
 #include "core/relaxation.h"
 #include "core/sizing_field.h"
 #include "core/skeleton.h"
@@ -65,6 +66,30 @@ int valence_excess_change(const RemeshContext& ctx, EdgeHandle e) {
 }
 }  // namespace
 
+namespace {
+// The chord tolerance on creases (crease_chord.h): bone edges that cut their
+// crease by more are split down to this fraction of eps_min.
+constexpr double kBoneSplitFloor = 0.5;
+
+// Whether the M bone edge a-b would cut its crease by more than the tolerance.
+bool cuts_crease(const RemeshContext& ctx, VertexHandle a, VertexHandle b) {
+  const auto excess = crease_chord_excess(ctx, ctx.link_of(a), ctx.link_of(b));
+  return excess && *excess > 0;
+}
+
+// Whether DCM splits e: longer than the band (thesis 3.2), or a bone edge that cuts its crease
+// (see kBoneChordTolerance) whose halves stay above the floor.
+bool wants_split(const RemeshContext& ctx, EdgeHandle e) {
+  const double length = edge_length(ctx.mesh, e), scale = edge_scale(ctx, e);
+  if (length > ctx.params.targets.eps_max * scale) return true;
+  if (!ctx.skeleton || !ctx.skeleton->is_bone(e) || ctx.mesh.is_boundary(e) ||
+      !(length > 2 * kBoneSplitFloor * ctx.params.targets.eps_min * scale))
+    return false;
+  const auto h = ctx.mesh.halfedge_handle(e, 0);
+  return cuts_crease(ctx, ctx.mesh.from_vertex_handle(h), ctx.mesh.to_vertex_handle(h));
+}
+}  // namespace
+
 bool flip_improves_angles(const RemeshContext& ctx, EdgeHandle e) {
   const EdgeQuad q = edge_quad(ctx.mesh, e);
   const Vec3 &pa = ctx.mesh.point(q.a), &pb = ctx.mesh.point(q.b), &pc = ctx.mesh.point(q.c),
@@ -103,15 +128,12 @@ bool try_flip(RemeshContext& ctx, EdgeHandle e) {
 }
 
 void split_long_edges(RemeshContext& ctx) {
-  const double eps_max = ctx.params.targets.eps_max;
   // Only the edges that exist now: a new half whose vertex could not be relaxed yet would
   // otherwise be split again and again within one pass. Long halves wait for the next iteration.
   const std::size_t edges_before = ctx.mesh.n_edges();
   for (std::size_t i = 0; i < edges_before; ++i) {
     const EdgeHandle e(static_cast<int>(i));
-    if (ctx.mesh.status(e).deleted() || !ctx.is_active(e) ||
-        edge_length(ctx.mesh, e) <= eps_max * edge_scale(ctx, e))
-      continue;
+    if (ctx.mesh.status(e).deleted() || !ctx.is_active(e) || !wants_split(ctx, e)) continue;
     const auto h = ctx.mesh.halfedge_handle(e, 0);
     const VertexHandle parent = ctx.mesh.from_vertex_handle(h);
     if (!ctx.dynamic.split(e, parent)) continue;
@@ -137,6 +159,13 @@ bool collapse_allowed(RemeshContext& ctx, HalfedgeHandle h, double max_edge_fact
   // The skeleton's rules (its Hub veto enforces them; asking first lets the caller try the other
   // direction instead).
   if (ctx.skeleton && !ctx.skeleton->collapse_ok(h)) return false;
+  // A collapse along a bone makes the bone edge to-n (n from's other bone neighbour): not if that
+  // cuts the crease (the chord tolerance above; otherwise its split halves collapse back).
+  if (ctx.skeleton && ctx.skeleton->is_bone(m.edge_handle(h)) && !m.is_boundary(m.edge_handle(h))) {
+    const auto [a, b] = ctx.skeleton->bone_neighbors(from);
+    const VertexHandle n = a == to ? b : a;
+    if (n.is_valid() && n != to && cuts_crease(ctx, to, n)) return false;
+  }
   const Vec3& pt = m.point(to);
   const double eps_max = ctx.params.targets.eps_max * max_edge_factor;
   // No edge may become longer than eps_max, unless it was already that long (a vertex that sits

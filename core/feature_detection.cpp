@@ -125,12 +125,6 @@ void undouble_creases(const Mesh& d, std::vector<char>& feature) {
 // at a 1.5 target edge, a 0.08 degree triangle in the result). c must have no other sharp edge.
 constexpr double kDetourTolerance = 0.1;
 
-double distance_to_segment(const Vec3& p, const Vec3& a, const Vec3& b) {
-  const Vec3 ab = b - a;
-  const double t = std::clamp(OpenMesh::dot(p - a, ab) / std::max(ab.sqrnorm(), 1e-300), 0.0, 1.0);
-  return (p - (a + ab * t)).norm();
-}
-
 void straighten_sliver_detours(const Mesh& d, std::vector<char>& feature) {
   auto degree = [&](VertexHandle v) {
     int n = 0;

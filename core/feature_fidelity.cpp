@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/feature_detection.h"
+#include "core/geometry.h"
 
 namespace dynremesh {
 
@@ -18,10 +19,7 @@ struct Segment {
 };
 
 double distance_to_segment(const Vec3& p, const Segment& s) {
-  const Vec3 ab = s.b - s.a;
-  const double len2 = ab.sqrnorm();
-  const double t = len2 > 0 ? std::clamp(OpenMesh::dot(p - s.a, ab) / len2, 0.0, 1.0) : 0.0;
-  return (p - (s.a + ab * t)).norm();
+  return dynremesh::distance_to_segment(p, s.a, s.b);
 }
 
 std::vector<Segment> feature_segments(const Mesh& m, double angle) {

@@ -34,6 +34,14 @@ inline double triangle_area(const Vec3& a, const Vec3& b, const Vec3& c) {
 }
 
 // The three corner positions of a triangle of m.
+// Distance from p to the segment a-b (to a, if a == b).
+inline double distance_to_segment(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 ab = b - a;
+  const double len2 = ab.sqrnorm();
+  const double t = len2 > 0 ? std::clamp(OpenMesh::dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
+  return (p - (a + ab * t)).norm();
+}
+
 inline std::array<Vec3, 3> face_corners(const Mesh& m, FaceHandle f) {
   auto it = m.cfv_begin(f);
   std::array<Vec3, 3> c;

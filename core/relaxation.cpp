@@ -5,6 +5,7 @@
 #include <functional>
 
 #include "core/bone_slide.h"
+#include "core/crease_chord.h"
 #include "core/sizing_field.h"
 #include "core/skeleton.h"
 
@@ -232,8 +233,24 @@ double density_at(const RemeshContext& ctx, VertexHandle n) {
   return w;
 }
 
+// Whether moving bone vertex v to lp keeps its bone edges to a and b within the chord tolerance
+// on creases, or at least cutting their crease no more than they did (crease_chord.h).
+bool keeps_crease_chords(const RemeshContext& ctx, VertexHandle v, const LinkPoint& lp,
+                         VertexHandle a, VertexHandle b) {
+  for (VertexHandle n : {a, b}) {
+    if (!n.is_valid()) continue;
+    const auto h = ctx.mesh.find_halfedge(v, n);
+    if (!h.is_valid() || ctx.mesh.is_boundary(ctx.mesh.edge_handle(h))) continue;
+    const auto after = crease_chord_excess(ctx, lp, ctx.link_of(n));
+    if (!after || *after <= 0) continue;
+    const auto before = crease_chord_excess(ctx, ctx.link_of(v), ctx.link_of(n));
+    if (!before || *after > *before) return false;
+  }
+  return true;
+}
+
 // A bone vertex (thesis 3.3.3): the 1D umbrella along D's bones (bone_slide.h), halved while it
-// folds.
+// folds or lets a bone edge cut its crease.
 std::optional<Candidate> find_bone_move(RemeshContext& ctx, const LocalParam& param, VertexHandle v,
                                         const RingInParam& r) {
   const auto [a, b] = ctx.skeleton->bone_neighbors(v);
@@ -245,6 +262,7 @@ std::optional<Candidate> find_bone_move(RemeshContext& ctx, const LocalParam& pa
   for (int attempt = 0; attempt <= ctx.params.max_step_halvings; ++attempt, t *= 0.5) {
     const BonePoint bp = point_along(ctx.domain, slide->path, slide->distance * t);
     const LinkPoint lp = link_on_edge(ctx.domain, bp.h, bp.t);
+    if (!keeps_crease_chords(ctx, v, lp, a, b)) continue;
     auto q = param.map(ctx.domain, lp);
     if (!q) continue;
     if (auto c = accept(ctx, v, r, lp, *q)) return c;

@@ -8,6 +8,7 @@
 
 #include "core/domain_skeleton.h"
 #include "core/feature_detection.h"
+#include "core/geometry.h"
 
 namespace dynremesh {
 
@@ -91,10 +92,7 @@ std::vector<Line> feature_lines(const Mesh& d, const std::vector<char>& feature)
 
 double distance_to_edge(const Mesh& d, EdgeHandle e, const Vec3& p) {
   const auto h = d.halfedge_handle(e, 0);
-  const Vec3& a = d.point(d.from_vertex_handle(h));
-  const Vec3 ab = d.point(d.to_vertex_handle(h)) - a;
-  const double t = std::clamp(OpenMesh::dot(p - a, ab) / std::max(ab.sqrnorm(), 1e-300), 0.0, 1.0);
-  return (p - (a + ab * t)).norm();
+  return distance_to_segment(p, d.point(d.from_vertex_handle(h)), d.point(d.to_vertex_handle(h)));
 }
 
 // Flagged edges by cell of a uniform grid, through points sampled along each edge at a quarter

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "core/bone_slide.h"
 #include "core/domain.h"
 #include "core/feature_detection.h"
 #include "core/io.h"
@@ -202,6 +203,33 @@ TEST(Remesher, ACadPartWithNarrowBevelsGetsNoSliversAndNoFoldsNextToItsFeatures)
   EXPECT_GE(q.result.min_angle, 20.0);
   EXPECT_EQ(q.fold_overs, 0u);
   EXPECT_TRUE(q.topology_matches);
+}
+
+TEST(Remesher, BoneEdgesFollowCurvedCreasesWithinTheChordTolerance) {
+  // block.obj's holes have circular rims (radius ~3 at L ~1.5): a bone edge of the band's length
+  // would leave the crease by ~0.09 (6 % of L); split, none is farther than 3 % of L.
+  LoadedMesh in = load_mesh(test::shared_mesh("block.obj"));
+  RemeshParams p = params_for(in.mesh, 1.0);
+  p.skeleton = select_features(in.mesh, FeatureOptions{});
+  Remesher r(std::move(in.mesh), p);
+  for (int i = 0; i < 5; ++i) r.step();
+  const Mesh& m = r.mesh();
+  const double tol = 0.03 * p.targets.target(), floor = p.targets.eps_min;
+  std::size_t bones = 0, far = 0;
+  double worst = 0;
+  for (auto e : m.edges()) {
+    if (m.status(e).deleted() || !r.skeleton().is_bone(e) || m.is_boundary(e)) continue;
+    ++bones;
+    const auto h = m.halfedge_handle(e, 0);
+    const auto dev =
+        bone_chord_deviation(r.domain(), r.domain_skeleton(), r.link(m.from_vertex_handle(h)),
+                             r.link(m.to_vertex_handle(h)));
+    ASSERT_TRUE(dev.has_value());
+    worst = std::max(worst, *dev);
+    if (*dev > tol && m.calc_edge_length(e) > floor) ++far;  // shorter ones may not split
+  }
+  EXPECT_GT(bones, 300u);
+  EXPECT_EQ(far, 0u) << "worst deviation " << worst << " (tolerance " << tol << ")";
 }
 
 TEST(Remesher, CancelStopsBetweenIterations) {
