@@ -19,6 +19,9 @@ void ActiveSetParams::validate() const {
                      std::to_string(full_sweep_every) + ")");
   if (rings < 0)
     throw InputError("active set: rings must be >= 0 (got " + std::to_string(rings) + ")");
+  if (check_slices < 1)
+    throw InputError("active set: check_slices must be >= 1 (got " + std::to_string(check_slices) +
+                     ")");
 }
 
 ActiveSet::ActiveSet(const Mesh& mesh, const ActiveSetParams& params,
@@ -78,25 +81,72 @@ void ActiveSet::domain_moved(const DomainChange& change) {
   for (auto v : change.relifted) seed(v);
 }
 
-bool ActiveSet::next_step(int iteration, std::vector<char>& active) {
+ActiveSet::Step ActiveSet::next_step(int iteration, std::vector<char>& active) {
   const int every = params_.full_sweep_every;
   bool full =
       all_ || iteration < params_.full_iterations || (every > 0 && (iteration + 1) % every == 0);
   std::vector<VertexHandle> front;
+  bool slice = false;
   if (!full) {
     for (auto v : seeds_)
       if (!mesh_.status(v).deleted()) front.push_back(v);
-    // Nothing moved and nothing changed: a full step then tells whether M has converged.
-    full = front.empty();
+    if (slice_ >= 0 && !front.empty()) quiet_ = false;  // the check's last step seeded
+    if (!front.empty()) settled_ = false;
+    if (slice_ == params_.check_slices) {  // the check's last slice was the previous step
+      slice_ = -1;
+      // A whole check in which nothing moved by tau L or changed connectivity may still have
+      // moved vertices by more than the convergence tolerance, and the drift of relaxation in
+      // slices need not die out as it does in whole sweeps: from here on until something is
+      // seeded again, checks are full steps, as without slices.
+      settled_ = quiet_ && front.empty();
+    }
+    // Nothing moved and nothing changed: check M whole, which tells whether it has converged.
+    if (!full && front.empty() && slice_ < 0) {
+      if (params_.check_slices <= 1 || settled_) {
+        full = true;
+      } else {
+        slice_ = 0;
+        slice_vertices_ = mesh_.n_vertices();
+        quiet_ = true;
+      }
+    }
+    // A check under way goes on at one slice a step, whatever else is active.
+    if (!full && slice_ >= 0) {
+      add_slice(front);
+      slice = true;
+    }
   }
   for (auto v : seeds_) is_seed_[v.idx()] = 0;
   seeds_.clear();
   all_ = false;
-  if (full) return false;
+  if (full) {
+    slice_ = -1;  // a full step is a whole check by itself
+    return Step::Full;
+  }
   active.assign(mesh_.n_vertices(), 0);
   for (auto v : front) active[v.idx()] = 1;
   mark_rings(mesh_, std::move(front), params_.rings, active);
-  return true;
+  return slice ? Step::Slice : Step::Restricted;
+}
+
+void ActiveSet::add_slice(std::vector<VertexHandle>& front) {
+  const auto k = static_cast<std::size_t>(params_.check_slices);
+  const auto s = static_cast<std::size_t>(slice_);
+  const std::size_t begin = slice_vertices_ * s / k, end = slice_vertices_ * (s + 1) / k;
+  for (std::size_t i = begin; i < end; ++i) {
+    const VertexHandle v(static_cast<int>(i));
+    if (!mesh_.status(v).deleted() && (i >= is_seed_.size() || !is_seed_[i])) front.push_back(v);
+  }
+  ++slice_;  // check_slices: all given out
+}
+
+bool ActiveSet::check_passed(Step step, bool clean) {
+  if (step == Step::Full) {
+    clean_slices_ = 0;
+    return clean;
+  }
+  clean_slices_ = step == Step::Slice && clean ? clean_slices_ + 1 : 0;
+  return clean_slices_ >= params_.check_slices;
 }
 
 void mark_rings(const Mesh& mesh, std::vector<VertexHandle> front, int rings,

@@ -14,9 +14,13 @@
 //     corners, a new vertex);
 //   - D moved under it (re-lifted by Remesher::move_domain);
 //   - an edit concerned it (Remesher::set_targets, set_region, edit_skeleton, ...: activate).
-// Whole-mesh convergence: the first `full_iterations` steps, every `full_sweep_every`-th step and
-// a step with no seeds at all work on every vertex (a full step is also the only kind that may
-// declare convergence).
+// Whole-mesh convergence: the first `full_iterations` steps and every `full_sweep_every`-th step
+// work on every vertex. When the set runs empty, M is checked whole: with check_slices = 1 by one
+// full step; with K > 1 by a *check* of K steps, each working on its seeds plus the next 1/K
+// slice of M's vertex ids (and their rings), so that no single step costs a full iteration; after
+// a check in which nothing was seeded, checks are full steps again until something is (the
+// drift of relaxation in slices need not fall below the convergence tolerance). Only a complete
+// check may declare convergence: a full step, or K consecutive clean slice steps (check_passed).
 #include <functional>
 #include <vector>
 
@@ -33,6 +37,9 @@ struct ActiveSetParams {
   int full_iterations = 3;   // the first steps work on every vertex
   int full_sweep_every = 0;  // every K-th step works on every vertex; 0: never
   int rings = 1;             // active = seeds and this many rings of neighbours around them
+  // The whole-mesh check when the set runs empty, spread over this many steps (>= 1; 1: one full
+  // step).
+  int check_slices = 1;
   // Throws InputError naming the bad field.
   void validate() const;
 };
@@ -49,10 +56,19 @@ class ActiveSet : public InfoBase {
   ActiveSet(const Mesh& mesh, const ActiveSetParams& params,
             std::function<double(VertexHandle)> length);
 
-  // At the start of step number `iteration` (0-based): false when this step works on every
-  // vertex; otherwise fills `active` (per vertex id, 1 = active) and returns true. Either way
-  // the seeds gathered so far are used up.
-  bool next_step(int iteration, std::vector<char>& active);
+  enum class Step {
+    Full,        // every vertex
+    Restricted,  // the seeds and their rings
+    Slice,       // the same plus a slice of a whole-mesh check
+  };
+  // At the start of step number `iteration` (0-based): what this step works on; unless Full,
+  // fills `active` (per vertex id, 1 = active). Either way the seeds gathered so far are used
+  // up.
+  Step next_step(int iteration, std::vector<char>& active);
+  // After that step: whether it changed nothing (no connectivity change, every move within the
+  // convergence tolerance). Returns whether a complete check of M has now passed clean: a clean
+  // full step, or check_slices consecutive clean slice steps (one whole check).
+  bool check_passed(Step step, bool clean);
 
   // Edits: v (and its rings) is active in the next step; activate_all: the next step is full.
   void activate(VertexHandle v) { seed(v); }
@@ -83,6 +99,15 @@ class ActiveSet : public InfoBase {
   std::vector<char> is_seed_;
   std::vector<VertexHandle> seeds_;
   bool all_ = false;
+  // The whole-mesh check in slices: the next slice (-1: no check under way; check_slices: all
+  // given out), the vertex count it divides (fixed for the check; later vertices are seeds when
+  // made), whether no step of it has seeded anything yet, and the clean slice steps in a row.
+  int slice_ = -1;
+  std::size_t slice_vertices_ = 0;
+  bool quiet_ = false;
+  bool settled_ = false;  // a check seeded nothing: full steps until a seed
+  int clean_slices_ = 0;
+  void add_slice(std::vector<VertexHandle>& front);
 };
 
 class Skeleton;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/active_elements.h"
 #include "core/relaxation.h"
 #include "core/sizing_field.h"
 #include "core/skeleton.h"
@@ -106,9 +107,8 @@ void split_long_edges(RemeshContext& ctx) {
   const double eps_max = ctx.params.targets.eps_max;
   // Only the edges that exist now: a new half whose vertex could not be relaxed yet would
   // otherwise be split again and again within one pass. Long halves wait for the next iteration.
-  const std::size_t edges_before = ctx.mesh.n_edges();
-  for (std::size_t i = 0; i < edges_before; ++i) {
-    const EdgeHandle e(static_cast<int>(i));
+  for (int i : pass_edges(ctx, ctx.mesh.n_edges())) {
+    const EdgeHandle e(i);
     if (ctx.mesh.status(e).deleted() || !ctx.is_active(e) ||
         edge_length(ctx.mesh, e) <= eps_max * edge_scale(ctx, e))
       continue;
@@ -164,9 +164,8 @@ bool collapse_allowed(RemeshContext& ctx, HalfedgeHandle h, double max_edge_fact
 
 void collapse_short_edges(RemeshContext& ctx) {
   const double eps_min = ctx.params.targets.eps_min;
-  const std::size_t edges_before = ctx.mesh.n_edges();
-  for (std::size_t i = 0; i < edges_before; ++i) {
-    const EdgeHandle e(static_cast<int>(i));
+  for (int i : pass_edges(ctx, ctx.mesh.n_edges())) {
+    const EdgeHandle e(i);
     if (ctx.mesh.status(e).deleted() || !ctx.is_active(e) ||
         edge_length(ctx.mesh, e) >= eps_min * edge_scale(ctx, e))
       continue;
@@ -196,8 +195,9 @@ void flip_edges(RemeshContext& ctx) {
   // Repeat the pass while it still flips (bounded): one flip can enable its neighbour's.
   for (int pass = 0; pass < 4; ++pass) {
     const std::size_t before = ctx.counts.flips;
-    for (std::size_t i = 0; i < ctx.mesh.n_edges(); ++i) {
-      const EdgeHandle e(static_cast<int>(i));
+    // Flips make no edges, so the pass's edges are those there are now (active_elements.h).
+    for (int i : pass_edges(ctx, ctx.mesh.n_edges())) {
+      const EdgeHandle e(i);
       if (!ctx.mesh.status(e).deleted()) try_flip(ctx, e);
     }
     if (ctx.counts.flips == before) break;
@@ -265,10 +265,9 @@ namespace {
 std::size_t mend_slivers(RemeshContext& ctx, double threshold, std::size_t& stuck) {
   std::size_t mended_total = 0;
   stuck = 0;
-  const std::size_t faces_before = ctx.mesh.n_faces();
   const double cos_threshold = std::cos(threshold);
-  for (std::size_t i = 0; i < faces_before; ++i) {
-    const FaceHandle f(static_cast<int>(i));
+  for (int i : pass_faces(ctx, ctx.mesh.n_faces())) {
+    const FaceHandle f(i);
     if (ctx.mesh.status(f).deleted() || !face_active(ctx, f) ||
         face_min_angle_at_least(ctx.mesh, f, threshold, cos_threshold))
       continue;

@@ -67,6 +67,10 @@ struct RemeshParams {
   // Active-set iterations (active_set.h): steps work only where something moved or changed.
   // Off by default, so a batch remesh is the thesis' iteration, bit for bit.
   ActiveSetParams active_set;
+  // A restricted step (active set or focus) walks every element and tests is_active instead of
+  // visiting only those around the active vertices (active_elements.h). The same result bit for
+  // bit, only slower: the reference the tests hold the restricted walk to.
+  bool walk_all_elements = false;
 };
 
 }  // namespace dynremesh

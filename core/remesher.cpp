@@ -7,6 +7,7 @@
 #include <sstream>
 #include <string>
 
+#include "core/active_elements.h"
 #include "core/dcm.h"
 #include "core/errors.h"
 #include "core/region_param.h"
@@ -336,13 +337,13 @@ ChangeSet Remesher::step() {
   coverage_->track_merged(!params_.relax_after_collapse);
   RemeshContext ctx = context();
   std::vector<char> active;
-  bool restricted = focused_;
+  ActiveSet::Step kind = ActiveSet::Step::Full;
   if (focused_) {
     active = active_vertices();
     ctx.active = &active;
-  } else if (active_set_ && active_set_->next_step(iteration_, active)) {
-    ctx.active = &active;
-    restricted = true;
+  } else if (active_set_) {
+    kind = active_set_->next_step(iteration_, active);
+    if (kind != ActiveSet::Step::Full) ctx.active = &active;
   }
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
@@ -353,7 +354,7 @@ ChangeSet Remesher::step() {
   flip_edges(ctx);
   if (!params_.relax_after_collapse) measure_merged_coverage();
   const auto t3 = Clock::now();
-  for (std::size_t i = 0; i < mesh_.n_vertices(); ++i) relax_vertex(ctx, VertexHandle(int(i)));
+  for (int v : pass_vertices(ctx, mesh_.n_vertices())) relax_vertex(ctx, VertexHandle(v));
   dynamic_.end(Op::Move);
   if (params_.sliver_angle > 0) remove_slivers(ctx, params_.sliver_angle);
   if (!params_.relax_after_collapse) measure_merged_coverage();
@@ -373,11 +374,14 @@ ChangeSet Remesher::step() {
   cs.max_relaxation = ctx.max_relaxation;
   cs.num_vertices = num_vertices();
   cs.num_faces = num_faces();
-  for (auto v : mesh_.vertices()) cs.counts.active_vertices += ctx.is_active(v);
-  // A step the active set restricted saw only part of M: it cannot tell convergence (the next
-  // step with no seeds is a full one that can).
-  converged_ = !(active_set_ && restricted && !focused_) && !cs.topology_changed() &&
-               cs.max_relaxation <= params_.convergence_tolerance * params_.targets.target();
+  for (int v : pass_vertices(ctx, mesh_.n_vertices()))
+    cs.counts.active_vertices +=
+        !mesh_.status(VertexHandle(v)).deleted() && ctx.is_active(VertexHandle(v));
+  const bool clean = !cs.topology_changed() &&
+                     cs.max_relaxation <= params_.convergence_tolerance * params_.targets.target();
+  // A step the active set restricted saw only part of M: only a complete check (a full step, or
+  // a whole check in slices) can tell convergence (active_set.h).
+  converged_ = active_set_ && !focused_ ? active_set_->check_passed(kind, clean) : clean;
   spdlog::debug(
       "iteration {}: {} faces, {} splits, {} collapses, {} flips, {} moves ({} vetoed, {} "
       "skipped), cache {} hits {} misses {} failures, max move {:.3g}",
