@@ -15,6 +15,19 @@ wire::Quantization quantization_for(const Mesh& mesh) {
 }
 
 namespace {
+FaceCorners face_corners(const Mesh& mesh, FaceHandle f) {
+  wire::Tri t{};
+  int k = 0;
+  for (auto v : mesh.fv_range(f)) {
+    if (k < 3) t[k] = static_cast<std::uint32_t>(v.idx());
+    ++k;
+  }
+  if (k != 3) return {kNoFace, kNoFace, kNoFace};  // not a triangle: cannot happen in a TriMesh
+  const wire::Tri c = wire::canonical(t);
+  return {static_cast<std::int32_t>(c[0]), static_cast<std::int32_t>(c[1]),
+          static_cast<std::int32_t>(c[2])};
+}
+
 void capture_skeleton(const Mesh& mesh, const Skeleton& skeleton, MeshState& s) {
   std::vector<std::pair<std::uint32_t, std::uint32_t>> bones;
   for (auto e : mesh.edges()) {
@@ -58,19 +71,101 @@ MeshState capture(const Mesh& mesh, const wire::Quantization& quant, const Skele
     ++s.num_vertices;
   }
   for (auto f : mesh.faces()) {
-    wire::Tri t{};
-    int k = 0;
-    for (auto v : mesh.fv_range(f)) {
-      if (k < 3) t[k] = static_cast<std::uint32_t>(v.idx());
-      ++k;
-    }
-    if (k != 3) continue;  // not a triangle: cannot happen in a TriMesh
-    const wire::Tri c = wire::canonical(t);
-    s.faces[f.idx()] = {static_cast<std::int32_t>(c[0]), static_cast<std::int32_t>(c[1]),
-                        static_cast<std::int32_t>(c[2])};
-    ++s.num_faces;
+    s.faces[f.idx()] = face_corners(mesh, f);
+    s.num_faces += s.faces[f.idx()][0] != kNoFace;
   }
   return s;
+}
+
+namespace {
+using IdPair = std::pair<std::uint32_t, std::uint32_t>;
+
+// The vertex pairs (sorted within) of a face's three edges, and its corners.
+void add_triangle(const FaceCorners& c, std::vector<IdPair>& pairs,
+                  std::vector<std::uint32_t>& vertices) {
+  if (c[0] == kNoFace) return;
+  for (int k = 0; k < 3; ++k) {
+    const auto a = static_cast<std::uint32_t>(c[k]), b = static_cast<std::uint32_t>(c[(k + 1) % 3]);
+    pairs.emplace_back(std::min(a, b), std::max(a, b));
+    vertices.push_back(a);
+  }
+}
+
+template <class T>
+void sort_unique(std::vector<T>& v) {
+  std::sort(v.begin(), v.end());
+  v.erase(std::unique(v.begin(), v.end()), v.end());
+}
+
+// A step changes bone edges and roles only where it changed connectivity: an edge that appears,
+// vanishes, or changes its bone flag (a split or collapse along a bone) is an edge of a face the
+// step added, changed or removed, and a vertex changes its role only as a corner of such a face
+// or when it is new (skeleton.cpp). So the skeleton's picture is the old one with those pairs and
+// vertices looked up again.
+void update_skeleton(MeshState& s, const Mesh& mesh, const Skeleton& skeleton,
+                     std::vector<IdPair> pairs, std::vector<std::uint32_t> vertices) {
+  sort_unique(pairs);
+  sort_unique(vertices);
+  std::vector<IdPair> bones;
+  for (std::size_t i = 0; i + 1 < s.bones.size(); i += 2) {
+    const IdPair p(s.bones[i], s.bones[i + 1]);
+    if (!std::binary_search(pairs.begin(), pairs.end(), p)) bones.push_back(p);
+  }
+  for (const IdPair& p : pairs) {
+    const VertexHandle a(static_cast<int>(p.first)), b(static_cast<int>(p.second));
+    if (mesh.status(a).deleted() || mesh.status(b).deleted()) continue;
+    const auto h = mesh.find_halfedge(a, b);
+    if (h.is_valid() && skeleton.is_bone(mesh.edge_handle(h))) bones.push_back(p);
+  }
+  std::sort(bones.begin(), bones.end());
+  s.bones.clear();
+  for (const auto& [a, b] : bones) s.bones.insert(s.bones.end(), {a, b});
+  std::vector<std::uint32_t> corners;
+  for (std::uint32_t c : s.corners)
+    if (!std::binary_search(vertices.begin(), vertices.end(), c)) corners.push_back(c);
+  for (std::uint32_t v : vertices) {
+    const VertexHandle vh(static_cast<int>(v));
+    if (!mesh.status(vh).deleted() && skeleton.role(vh) == SkeletonRole::Corner)
+      corners.push_back(v);
+  }
+  std::sort(corners.begin(), corners.end());
+  s.corners = std::move(corners);
+}
+}  // namespace
+
+void update_capture(MeshState& s, const Mesh& mesh, const wire::Quantization& quant,
+                    const ChangeSet& step, const Skeleton* skeleton) {
+  std::vector<IdPair> pairs;
+  std::vector<std::uint32_t> vertices;
+  s.q.resize(mesh.n_vertices());
+  s.alive.resize(mesh.n_vertices(), 0);
+  s.faces.resize(mesh.n_faces(), FaceCorners{kNoFace, kNoFace, kNoFace});
+  auto set_face = [&](int f, const FaceCorners& c) {
+    add_triangle(s.faces[f], pairs, vertices);  // the old triangle
+    add_triangle(c, pairs, vertices);           // the new one
+    s.num_faces += (c[0] != kNoFace) - (s.faces[f][0] != kNoFace);
+    s.faces[f] = c;
+  };
+  for (int f : step.faces_removed) set_face(f, {kNoFace, kNoFace, kNoFace});
+  for (int f : step.faces_added) {
+    const FaceHandle fh(f);
+    set_face(f, mesh.status(fh).deleted() ? FaceCorners{kNoFace, kNoFace, kNoFace}
+                                          : face_corners(mesh, fh));
+  }
+  auto set_vertex = [&](int v) {
+    const VertexHandle vh(v);
+    const bool live = !mesh.status(vh).deleted();
+    s.num_vertices += live - (s.alive[v] != 0);
+    s.alive[v] = live;
+    if (live) {
+      const auto& p = mesh.point(vh);
+      s.q[v] = quant.quantize(p[0], p[1], p[2]);
+    }
+  };
+  for (int v : step.vertices_removed) set_vertex(v), vertices.push_back(std::uint32_t(v));
+  for (int v : step.vertices_added) set_vertex(v), vertices.push_back(std::uint32_t(v));
+  for (int v : step.vertices_moved) set_vertex(v);
+  if (skeleton) update_skeleton(s, mesh, *skeleton, std::move(pairs), std::move(vertices));
 }
 
 PatchStats make_patch(const MeshState& now, SubscriberView& view, const wire::Quantization& quant,

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "codec/codec.h"
+#include "core/change_set.h"
 #include "core/mesh.h"
 #include "core/skeleton.h"
 #include "dynremesh/v1/remesh.pb.h"
@@ -33,6 +34,14 @@ wire::Quantization quantization_for(const Mesh& mesh);
 // skeleton when one is given.
 MeshState capture(const Mesh& mesh, const wire::Quantization& quant,
                   const Skeleton* skeleton = nullptr);
+
+// Brings `s`, the picture of M before a step, up to M after it, touching only what the step's
+// ChangeSet names (positions and faces it changed, bone edges and corners among the vertices of
+// changed faces): the same MeshState capture(mesh, quant, skeleton) gives, for the cost of the
+// change instead of a walk over every vertex and face. `s` must have been taken with the same
+// quantization, and with a skeleton exactly when `skeleton` is given.
+void update_capture(MeshState& s, const Mesh& mesh, const wire::Quantization& quant,
+                    const ChangeSet& step, const Skeleton* skeleton = nullptr);
 
 struct SubscriberView {
   std::vector<wire::QPos> q;

@@ -248,6 +248,11 @@ ActiveSetParams session_active_set(bool enabled) {
   p.tau = 0.1;
   p.full_iterations = 3;
   p.full_sweep_every = 0;
+  // The whole-mesh check when the set runs empty stays one full step: spread over 16 slices it
+  // made the slowest frame half as slow but the mean step 30 % slower (bench/service, bunny at
+  // 110k faces, iterations 14-60: 89 against 69 ms), since each slice's seeds spread while the
+  // next slices are checked (server/README.md).
+  p.check_slices = 1;
   return p;
 }
 

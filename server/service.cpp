@@ -385,8 +385,7 @@ Status engine_params(const v1::SessionParams& params, const Mesh& d, double mean
 // Publishes the first state of a new or restored session (nobody else holds it yet) and returns
 // that header.
 v1::Frame publish_first(Session& s) {
-  auto mesh =
-      std::make_shared<MeshState>(capture(s.engine->mesh(), s.quant, &s.engine->skeleton()));
+  auto mesh = s.picture.take(s.engine->mesh(), s.quant, s.engine->skeleton(), nullptr);
   const EdgeTargets band = s.engine->params().targets;
   v1::Frame fig;
   fill_quality(fig, s, nullptr);
@@ -445,7 +444,7 @@ Applied apply_edits(Session& s, std::string* failure) {
       *failure = e.what();
     }
   }
-  if (!edits.empty()) s.frame_quality.invalidate();  // they may move M outside a step
+  if (!edits.empty()) s.changed_outside_step();  // they may move M outside a step
   for (const PendingEdit& e : edits) {
     const std::string why = apply_structural_edit(s, e, &a.geometry);
     a.changed = true;
@@ -468,7 +467,7 @@ Applied apply_edits(Session& s, std::string* failure) {
 bool snap_if_due(Session& s) {
   if (!s.snap_pending || s.iteration() < kSnapAfterIterations) return false;
   s.snap_pending = false;
-  s.frame_quality.invalidate();
+  s.changed_outside_step();
   const SnapReport r = s.engine->snap_features();
   spdlog::info("session {}: snapped {} vertices to edges, {} to corners; {} bone edges", s.id,
                r.snapped_to_edge, r.snapped_to_corner, r.bone_edges);
@@ -532,8 +531,7 @@ void publish_edits(std::shared_ptr<Session> s) {
   std::shared_ptr<const MeshState> mesh;
   v1::Frame fig;
   if (a.geometry && failure.empty()) {
-    mesh =
-        std::make_shared<MeshState>(capture(s->engine->mesh(), s->quant, &s->engine->skeleton()));
+    mesh = s->picture.take(s->engine->mesh(), s->quant, s->engine->skeleton(), nullptr);
     fill_quality(fig, *s, nullptr);
   }
   // Published before the engine is let go: a round of run_session waiting for it would otherwise
@@ -596,7 +594,7 @@ void run_session(std::shared_ptr<Session> s, RemeshService& svc) {
       snapped = snap_if_due(*s);
     } catch (const std::exception& e) {
       failure = std::string("iteration failed: ") + e.what();
-      s->frame_quality.invalidate();  // M may have changed halfway
+      s->changed_outside_step();  // M may have changed halfway
     }
     // Edits that arrived during the step go out with this frame, not a round later.
     if (failure.empty()) merge(apply_edits(*s, &failure));
@@ -604,8 +602,8 @@ void run_session(std::shared_ptr<Session> s, RemeshService& svc) {
   std::shared_ptr<const MeshState> mesh;
   v1::Frame fig;
   if (stepped || snapped || edits.geometry) {
-    mesh =
-        std::make_shared<MeshState>(capture(s->engine->mesh(), s->quant, &s->engine->skeleton()));
+    mesh = s->picture.take(s->engine->mesh(), s->quant, s->engine->skeleton(),
+                           stepped ? &cs : nullptr);
     fill_quality(fig, *s, stepped ? &cs : nullptr);
     fill_distance(*s, stepped, fig);
     if (fig.num_faces() > opt.max_faces)

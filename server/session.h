@@ -19,6 +19,7 @@
 #include "server/delta.h"
 #include "server/frame_quality.h"
 #include "server/session_distance.h"
+#include "server/session_picture.h"
 
 namespace dynremesh::service {
 
@@ -75,6 +76,12 @@ class Session {
   std::uint32_t iteration_base = 0;
   std::uint64_t engine_seq = 0;  // last edit the engine has applied (guarded by engine_m)
   FrameQuality frame_quality;    // the frames' quality figures (guarded by engine_m)
+  SessionPicture picture;        // the frames' picture of M (guarded by engine_m)
+  // M changed outside a step: the next frame measures and captures it whole (engine_m held).
+  void changed_outside_step() {
+    frame_quality.invalidate();
+    picture.invalidate();
+  }
   std::uint32_t iteration() const {
     return iteration_base + static_cast<std::uint32_t>(engine->iteration());
   }

@@ -10,7 +10,10 @@
 
 #include "client/replica.h"
 #include "codec/codec.h"
+#include "core/domain.h"
+#include "core/feature_detection.h"
 #include "core/remesher.h"
+#include "core/sample_part.h"
 #include "server/delta.h"
 #include "tests/replica_check.h"
 
@@ -202,6 +205,64 @@ TEST(Delta, SkeletonGoesWholeWhenItChanges) {
   } catch (const client::ReplicaError& e) {
     EXPECT_NE(std::string(e.what()).find("bone edge 0 (0, 999999)"), std::string::npos) << e.what();
   }
+}
+
+// Two pictures of the same M: equal wherever make_patch reads them (positions of live vertices).
+void expect_same_picture(const service::MeshState& a, const service::MeshState& b, int it) {
+  ASSERT_EQ(a.alive, b.alive) << "iteration " << it;
+  for (std::size_t v = 0; v < a.alive.size(); ++v)
+    if (a.alive[v]) {
+      ASSERT_EQ(a.q[v], b.q[v]) << "vertex " << v << ", iteration " << it;
+    }
+  EXPECT_EQ(a.faces, b.faces) << "iteration " << it;
+  EXPECT_EQ(a.num_vertices, b.num_vertices) << "iteration " << it;
+  EXPECT_EQ(a.num_faces, b.num_faces) << "iteration " << it;
+  EXPECT_EQ(a.bones, b.bones) << "iteration " << it;
+  EXPECT_EQ(a.corners, b.corners) << "iteration " << it;
+}
+
+// A picture kept from the steps' ChangeSets (update_capture, as sessions keep theirs) equals a
+// full capture after every step: full and active-set steps, a region edit halfway, a skeleton
+// with bones and corners that splits and collapses change.
+void follow_with_update_capture(Remesher& remesher, int steps) {
+  const auto q = service::quantization_for(remesher.domain().mesh());
+  service::MeshState kept = service::capture(remesher.mesh(), q, &remesher.skeleton());
+  std::size_t bone_changes = 0;
+  for (int it = 1; it <= steps; ++it) {
+    if (it == steps / 2) {
+      RegionSpec ball;
+      ball.center = remesher.mesh().point(VertexHandle(0));
+      ball.radius = 3 * remesher.params().targets.target();
+      remesher.set_region(ball);  // moves nothing by itself: the kept picture stays valid
+    }
+    const ChangeSet cs = remesher.step();
+    const std::vector<std::uint32_t> bones_before = kept.bones;
+    service::update_capture(kept, remesher.mesh(), q, cs, &remesher.skeleton());
+    bone_changes += kept.bones != bones_before;
+    expect_same_picture(kept, service::capture(remesher.mesh(), q, &remesher.skeleton()), it);
+    if (::testing::Test::HasFatalFailure()) return;
+  }
+  EXPECT_GT(bone_changes, 0u);  // the skeleton's part was exercised
+}
+
+TEST(Delta, IncrementalCaptureEqualsAFullCaptureOnTheSheet) {
+  RemeshParams params;
+  params.targets = EdgeTargets::from_length(0.05);
+  params.active_set.enabled = true;
+  params.active_set.tau = 0.1;
+  params.active_set.check_slices = 3;
+  Remesher remesher(sheet(12, 10), params);
+  follow_with_update_capture(remesher, 24);
+}
+
+TEST(Delta, IncrementalCaptureEqualsAFullCaptureOnTheBracket) {
+  const Mesh d = make_bracket(8);
+  RemeshParams params;
+  params.targets = EdgeTargets::from_length(0.5 * Domain(d).mean_edge_length());
+  params.skeleton = detect_features(d, 40);
+  Remesher remesher(d, params);
+  ASSERT_GT(remesher.skeleton().num_corners(), 0u);
+  follow_with_update_capture(remesher, 12);
 }
 
 TEST(Delta, ReplicaRefusesAFrameThatDoesNotFit) {
