@@ -13,8 +13,11 @@
 //  2. Streaming: the same session on an in-process server (loopback gRPC, 2 workers, checkpoints
 //     on as in the default configuration); an attached client counts frames while it runs, once
 //     with ACTIVE_SET_MODE_OFF and once with the session default (active set on).
-//     Reported: frames/s sustained (the whole window and its second half), and the encode-bound
-//     capacity 1 / (mean delta encode time).
+//     Reported: frames/s sustained (the whole window and its second half), frames/s in the
+//     steady state (a window as long from the first iteration at which the codec run 1b had
+//     fewer than 10 % of the vertices active), and the encode-bound capacity 1 / (mean delta
+//     encode time). Run 1b prints the per-frame costs of that steady state (step, capture,
+//     quality figures, delta encode).
 //  --codec-only stops after 1 and 1b; --skip-full leaves out the full-iteration runs.
 //  3. 50 sessions: `dynremesh-client loadtest` logic against the in-process server: p50/p95/p99 of
 //     the time from sending an edit to the first frame reflecting it (the client runs on the same
@@ -42,6 +45,7 @@
 #include "server/engine_params.h"
 #include "server/frame_quality.h"
 #include "server/server.h"
+#include "server/session_picture.h"
 
 namespace {
 
@@ -62,7 +66,19 @@ struct CodecFigures {
   // Per frame, iterations 2..N: the picture's capture and the quality figures.
   double capture_ms_mean = 0, quality_ms_mean = 0;
   ElementQuality quality;  // after the last iteration
+  // Steady state: from the first iteration whose step worked on fewer than 10 % of the vertices
+  // (0: none did), the mean per-frame costs and the slowest step.
+  int steady_from = 0;
+  double steady_step_ms = 0, steady_capture_ms = 0, steady_quality_ms = 0, steady_encode_ms = 0;
+  double steady_step_max_ms = 0;
 };
+
+// Mean of v[from..] (0 when empty).
+double mean_from(const std::vector<double>& v, std::size_t from) {
+  if (from >= v.size()) return 0;
+  return std::accumulate(v.begin() + static_cast<std::ptrdiff_t>(from), v.end(), 0.0) /
+         static_cast<double>(v.size() - from);
+}
 
 // A local change, as an interactive edit of a region produces it: the engine relaxes the 10% of
 // M's vertices nearest one vertex (Remesher::relax, the building block of step()), three times.
@@ -97,8 +113,9 @@ CodecFigures bench_codec(const Mesh& input, double rel, int iterations,
   const wire::Quantization q = service::quantization_for(input);
   Remesher engine(input, p);
   service::SubscriberView view;
+  service::SessionPicture picture;  // as a session keeps it (server/session_picture.h)
   v1::MeshPatch first;
-  service::make_patch(service::capture(engine.mesh(), q), view, q, &first);
+  service::make_patch(*picture.take(engine.mesh(), q, engine.skeleton(), nullptr), view, q, &first);
   CodecFigures out;
   std::vector<double> delta_ms, step_ms, active_percent, capture_ms, quality_ms;
   service::FrameQuality frame_quality;
@@ -120,7 +137,9 @@ CodecFigures bench_codec(const Mesh& input, double rel, int iterations,
     // What a session does after every step besides encoding (server/service.cpp run_session):
     // capture the picture and the quality figures, with the engine held.
     auto tc = Clock::now();
-    const service::MeshState state = service::capture(engine.mesh(), q);
+    const std::shared_ptr<const service::MeshState> picture_now =
+        picture.take(engine.mesh(), q, engine.skeleton(), &cs);
+    const service::MeshState& state = *picture_now;
     capture_ms.push_back(ms_since(tc));
     tc = Clock::now();
     (void)frame_quality.figures(engine.mesh(), &cs);  // as a session does (frame_quality.h)
@@ -143,6 +162,7 @@ CodecFigures bench_codec(const Mesh& input, double rel, int iterations,
                 key.ByteSizeLong(), percent, dms, kms);
     std::fflush(stdout);
     delta_ms.push_back(dms);
+    if (!out.steady_from && active_percent.back() < 10.0) out.steady_from = it;
     out.faces = state.num_faces;
     out.keyframe_bytes = key.ByteSizeLong();
     out.keyframe_ms = kms;
@@ -161,6 +181,15 @@ CodecFigures bench_codec(const Mesh& input, double rel, int iterations,
   out.capture_ms_mean = mean_after_first(capture_ms);
   out.quality_ms_mean = mean_after_first(quality_ms);
   out.active_percent_mean = mean_after_first(active_percent);
+  if (out.steady_from) {
+    const auto from = static_cast<std::size_t>(out.steady_from - 1);
+    out.steady_step_ms = mean_from(step_ms, from);
+    out.steady_capture_ms = mean_from(capture_ms, from);
+    out.steady_quality_ms = mean_from(quality_ms, from);
+    out.steady_encode_ms = mean_from(delta_ms, from);
+    out.steady_step_max_ms =
+        *std::max_element(step_ms.begin() + static_cast<std::ptrdiff_t>(from), step_ms.end());
+  }
   std::printf(
       "after %d iterations: min angle %.2f, mean Q %.4f, valence 6 %.1f%%; mean step %.0f ms\n",
       iterations, out.quality.min_angle, out.quality.mean_triangle_quality,
@@ -182,10 +211,17 @@ struct StreamFigures {
   double late_frames_per_second = 0;  // over the second half of the window
   std::size_t frames = 0;
   std::uint32_t first_iteration = 0, last_iteration = 0;
+  // The steady-state window: as long, from the first frame of iteration >= steady_from (the
+  // codec run's first iteration with fewer than 10 % of the vertices active; the engine is
+  // deterministic, so the session reaches the same state there).
+  double steady_frames_per_second = 0;
+  std::size_t steady_frames = 0;
+  std::uint32_t steady_first_iteration = 0, steady_last_iteration = 0;
 };
 
 StreamFigures bench_stream(const std::string& mesh_path, double rel, double seconds,
-                           const std::string& checkpoint_dir, v1::ActiveSetMode active_set) {
+                           const std::string& checkpoint_dir, v1::ActiveSetMode active_set,
+                           std::uint32_t steady_from) {
   service::ServiceOptions o;
   o.workers = 2;
   o.checkpoint_dir = checkpoint_dir;
@@ -211,19 +247,46 @@ StreamFigures bench_stream(const std::string& mesh_path, double rel, double seco
   const auto t0 = Clock::now();
   const std::uint32_t it0 = f.iteration();
   std::size_t late = 0;
-  while (stream->read(&f)) {
-    if (f.kind() == v1::Frame::KIND_DELTA) {
+  double s = 0;
+  bool first_done = false, steady_started = false;
+  Clock::time_point ts;
+  // Both windows: the first from iteration 2, the steady one from iteration steady_from (it may
+  // start inside the first); reading stops once both are over.
+  do {
+    if (!steady_started && steady_from > 0 && f.iteration() >= steady_from) {
+      steady_started = true;
+      ts = Clock::now();
+      out.steady_first_iteration = f.iteration();
+    }
+    if (!first_done && ms_since(t0) >= seconds * 1000) {
+      first_done = true;
+      s = ms_since(t0) / 1000;
+      out.last_iteration = f.iteration();
+    }
+    const bool steady_done = steady_from == 0 || (steady_started && ms_since(ts) >= seconds * 1000);
+    if (first_done && steady_done) break;
+    if (!stream->read(&f)) break;
+    if (f.kind() != v1::Frame::KIND_DELTA) continue;
+    if (!first_done) {
       ++out.frames;
       if (ms_since(t0) >= seconds * 500) ++late;
     }
-    if (ms_since(t0) >= seconds * 1000) break;
+    if (steady_started && ms_since(ts) < seconds * 1000) {
+      ++out.steady_frames;
+      out.steady_last_iteration = f.iteration();
+    }
+  } while (true);
+  if (!first_done) {
+    s = ms_since(t0) / 1000;
+    out.last_iteration = f.iteration();
   }
-  const double s = ms_since(t0) / 1000;
   out.frames_per_second = static_cast<double>(out.frames) / s;
   out.late_frames_per_second = static_cast<double>(late) / (s / 2);
-  out.iterations_per_second = static_cast<double>(f.iteration() - it0) / s;
+  out.iterations_per_second = static_cast<double>(out.last_iteration - it0) / s;
   out.first_iteration = it0;
-  out.last_iteration = f.iteration();
+  if (steady_started)
+    out.steady_frames_per_second =
+        static_cast<double>(out.steady_frames) / std::min(ms_since(ts) / 1000, seconds);
   c.close();
   stream->cancel();
   stream->finish();
@@ -276,6 +339,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--rings", active.rings, "Active-set run: rings around the seeds")
       ->capture_default_str();
+  app.add_option("--check-slices", active.check_slices,
+                 "Active-set run: the whole-mesh check spread over this many steps (1: one full "
+                 "step)")
+      ->capture_default_str();
   app.add_flag("--codec-only", codec_only, "Only the codec runs (1 and 1b)");
   app.add_flag("--skip-full", skip_full, "Skip the full-iteration codec run (1)");
   CLI11_PARSE(app, argc, argv);
@@ -312,6 +379,16 @@ int main(int argc, char** argv) {
                 codec.small_delta_percent_mean, codec_active.small_delta_percent_mean);
     std::printf("%-28s %12d %12d\n", "deltas with <10% resent", codec.small_deltas,
                 codec_active.small_deltas);
+    if (codec_active.steady_from) {
+      const CodecFigures& c = codec_active;
+      const double sum =
+          c.steady_step_ms + c.steady_capture_ms + c.steady_quality_ms + c.steady_encode_ms;
+      std::printf(
+          "active-set per frame from iteration %d (< 10%% active): step %.1f ms (slowest %.0f), "
+          "capture %.1f, quality %.1f, delta encode %.1f; sum %.1f ms (%.1f frames/s)\n",
+          c.steady_from, c.steady_step_ms, c.steady_step_max_ms, c.steady_capture_ms,
+          c.steady_quality_ms, c.steady_encode_ms, sum, sum > 0 ? 1000 / sum : 0);
+    }
     if (codec_only) return 0;
 
     std::printf("\n2. streaming over loopback gRPC (%.0f s)\n", stream_seconds);
@@ -320,7 +397,7 @@ int main(int argc, char** argv) {
     std::filesystem::remove_all(ckpt);
     StreamFigures stream_full;
     if (!skip_full) {
-      stream_full = bench_stream(big_path, rel, stream_seconds, ckpt, v1::ACTIVE_SET_MODE_OFF);
+      stream_full = bench_stream(big_path, rel, stream_seconds, ckpt, v1::ACTIVE_SET_MODE_OFF, 0);
       std::filesystem::remove_all(ckpt);
       std::printf(
           "full iterations: frames/s %.2f, second half %.2f (iterations %u..%u, %zu deltas)\n",
@@ -328,13 +405,20 @@ int main(int argc, char** argv) {
           stream_full.first_iteration, stream_full.last_iteration, stream_full.frames);
     }
     const StreamFigures stream =
-        bench_stream(big_path, rel, stream_seconds, ckpt, v1::ACTIVE_SET_MODE_UNSPECIFIED);
+        bench_stream(big_path, rel, stream_seconds, ckpt, v1::ACTIVE_SET_MODE_UNSPECIFIED,
+                     static_cast<std::uint32_t>(codec_active.steady_from));
     std::filesystem::remove_all(ckpt);
     std::printf(
         "active-set (session default): frames/s %.2f, second half %.2f (iterations %u..%u, %zu "
         "deltas)\n",
         stream.frames_per_second, stream.late_frames_per_second, stream.first_iteration,
         stream.last_iteration, stream.frames);
+    if (stream.steady_frames)
+      std::printf(
+          "active-set, steady state (from iteration %d, the first with < 10%% active): frames/s "
+          "%.2f over %.0f s (iterations %u..%u, %zu deltas)\n",
+          codec_active.steady_from, stream.steady_frames_per_second, stream_seconds,
+          stream.steady_first_iteration, stream.steady_last_iteration, stream.steady_frames);
 
     std::printf("\n3. %d concurrent sessions, an edit every 0.25 s each (%.0f s per mesh)\n",
                 sessions, load_seconds);
@@ -365,6 +449,9 @@ int main(int argc, char** argv) {
     std::printf("frames/s sustained, active    %.2f (second half %.2f)  [>= 20] %s\n",
                 stream.frames_per_second, stream.late_frames_per_second,
                 stream.frames_per_second >= 20 ? "met" : "NOT met");
+    std::printf("frames/s steady state, active %.2f (from iteration %d)  [>= 20] %s\n",
+                stream.steady_frames_per_second, codec_active.steady_from,
+                stream.steady_frames_per_second >= 20 ? "met" : "NOT met");
     if (ca.small_deltas)
       std::printf(
           "delta / keyframe, <10%% resent  mean %.1f%%, max %.1f%% over %d deltas  [<= 15%%] %s\n",
