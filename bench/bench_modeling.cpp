@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <ctime>
 #include <deque>
+#include <functional>
 #include <string>
 
 #include "core/edit_remesh.h"
@@ -111,14 +112,72 @@ void update_vs_rebuild(const std::string& dir) {
   std::printf(
       "2. bunny, 3000-vertex region lifted by 8 mean edges, target = mean edge:\n"
       "   remesher set-up before the edits %.2f s (once per session)\n"
-      "   approach 1 incremental: move D + 1 step %.3f s (%zu M vertices re-lifted, %zu maps "
-      "dropped, %zu of %zu vertices in focus); further steps %.3f s each\n"
+      "   approach 1 incremental: move D + 1 step %.3f s (%zu M vertices re-lifted, maps kept %zu, "
+      "dropped %zu, %zu of %zu vertices in focus); further steps %.3f s each\n"
       "   rebuild on the edited mesh + 1 step over all of M: %.3f s  (ratio %.1fx)\n",
-      setup_s, inc_s, u.move.changes.vertices_moved.size(), u.move.dropped_maps, focus,
-      er.remesher().num_vertices(), more_s, reb_s, reb_s / inc_s);
+      setup_s, inc_s, u.move.changes.vertices_moved.size(), u.move.kept_maps, u.move.dropped_maps,
+      focus, er.remesher().num_vertices(), more_s, reb_s, reb_s / inc_s);
 }
 
-void igea_updates(const std::string& dir, int n) {
+// One drag of n handle updates, each followed by approach 1 (move D + 1 step), with the given
+// strain tolerances (negative: off, the behaviour before maps were kept across moves).
+struct DragFigures {
+  double wall = 0, cpu = 0, move_s = 0, step_s = 0;
+  std::size_t kept = 0, dropped = 0, rescaled = 0, remeasured = 0, strained = 0, focus = 0;
+  std::size_t cache_hits = 0, cache_misses = 0;
+  QualityReport q;
+};
+
+DragFigures drag(const Mesh& igea, const EditRegion& region, MultiresEdit& edit, int n,
+                 const std::function<Eigen::Matrix4d(int)>& blend, double mean_edge,
+                 double keep_strain, double focus_strain) {
+  EditRemeshOptions o;
+  o.target_edge = mean_edge;
+  o.keep_strain = keep_strain;
+  o.focus_strain = focus_strain;
+  EditRemesher er(igea, region, o);
+  DragFigures d;
+  const Timer with;
+  for (int k = 1; k <= n; ++k) {
+    const std::vector<Vec3>& p = edit.edit(blend(k));
+    const Timer t;
+    const EditRemesher::Update u = er.update(p, 0);
+    d.move_s += t.wall_s();
+    const Timer s;
+    const ChangeSet cs = er.remesher().step();
+    d.step_s += s.wall_s();
+    d.kept += u.move.kept_maps;
+    d.dropped += u.move.dropped_maps;
+    d.rescaled += u.move.rescaled_faces;
+    d.remeasured += u.move.remeasured_faces;
+    d.strained += u.move.strained_faces;
+    d.focus += cs.counts.active_vertices;
+    d.cache_hits += cs.counts.cache_hits;
+    d.cache_misses += cs.counts.cache_misses;
+  }
+  d.wall = with.wall_s();
+  d.cpu = with.cpu_s();
+  Mesh edited = igea;
+  const auto& p = edit.edit(blend(n));
+  for (auto v : edited.vertices()) edited.set_point(v, p[v.idx()]);
+  d.q = quality(edited, er.remesher().result(), mean_edge);
+  return d;
+}
+
+void print_drag(const char* label, int n, const DragFigures& d) {
+  std::printf(
+      "   %s: %.1f updates/s wall, %.1f per CPU s; per update %.3f s move D, %.3f s step\n"
+      "      maps over moved faces kept %zu, rebuilt (dropped) %zu; cache hits %zu, misses %zu in "
+      "the steps; covered areas rescaled %zu, measured again %zu; D faces strained into focus "
+      "%zu; focus vertices per step %zu\n"
+      "      after the drag: min angle %.1f deg (the edited mesh itself: %.1f deg), %zu "
+      "fold-overs, Hausdorff %.2e of the diagonal\n",
+      label, n / d.wall, n / d.cpu, d.move_s / n, d.step_s / n, d.kept, d.dropped, d.cache_hits,
+      d.cache_misses, d.rescaled, d.remeasured, d.strained, d.focus / n, d.q.result.min_angle,
+      d.q.original.min_angle, d.q.fold_overs, d.q.hausdorff / d.q.bbox_diagonal);
+}
+
+void igea_updates(const std::string& dir, int n, bool run_off, bool run_on) {
   const Mesh igea = load(dir + "/igea.obj");
   const EditRegion region = region_around(igea, 1000, 20000, 300);
   const double mean_edge = Domain(igea).mean_edge_length();
@@ -126,30 +185,41 @@ void igea_updates(const std::string& dir, int n) {
   MultiresEdit edit(igea, region);
   const double build_s = build.wall_s();
   const Vec3 lift(0, 0, 10 * mean_edge);
-  auto blend = [&](int k) { return translate(lift * (double(k) / n)); };
+  const std::function<Eigen::Matrix4d(int)> blend = [&](int k) {
+    return translate(lift * (double(k) / n));
+  };
   const Timer alone;
   for (int k = 1; k <= n; ++k) edit.edit(blend(k));
   const double alone_wall = alone.wall_s(), alone_cpu = alone.cpu_s();
 
-  EditRemeshOptions o;
-  o.target_edge = mean_edge;
-  EditRemesher er(igea, region, o);
-  const Timer with;
-  for (int k = 1; k <= n; ++k) er.update(edit.edit(blend(k)), 1);
-  const double with_wall = with.wall_s(), with_cpu = with.cpu_s();
-  Mesh edited = igea;
-  const auto& p = edit.edit(blend(n));
-  for (auto v : edited.vertices()) edited.set_point(v, p[v.idx()]);
-  const QualityReport q = quality(edited, er.remesher().result(), mean_edge);
   std::printf(
-      "3. igea (%zu vertices), 20k-vertex region, 300-vertex handle, %d updates (hierarchy "
-      "build %.2f s):\n"
+      "3. igea (%zu vertices), 20k-vertex region, 300-vertex handle lifted by 10 mean edges in "
+      "%d updates (hierarchy build %.2f s):\n"
       "   multi-band edit alone: %.1f updates/s wall, %.1f per CPU s (target >= 20: %s)\n"
-      "   edit + approach 1 (move D + 1 step): %.1f updates/s wall, %.1f per CPU s; after the "
-      "drag min angle %.1f deg (the edited mesh itself: %.1f deg), %zu fold-overs\n",
+      "   edit + approach 1 (move D + 1 step), the update rates include the edit:\n",
       igea.n_vertices(), n, build_s, n / alone_wall, n / alone_cpu,
-      n / alone_cpu >= 20 ? "met" : "NOT met", n / with_wall, n / with_cpu, q.result.min_angle,
-      q.original.min_angle, q.fold_overs);
+      n / alone_cpu >= 20 ? "met" : "NOT met");
+  std::fflush(stdout);
+  DragFigures off, on;
+  if (run_off) {
+    off = drag(igea, region, edit, n, blend, mean_edge, -1, -1);
+    print_drag(
+        "strain tolerances off (every map over a moved face rebuilt, every moved face in "
+        "focus)",
+        n, off);
+    std::fflush(stdout);
+  }
+  if (run_on) {
+    on = drag(igea, region, edit, n, blend, mean_edge, LocalParamOptions{}.keep_strain,
+              RemeshParams{}.focus_strain);
+    char label[160];
+    std::snprintf(label, sizeof label,
+                  "default tolerances (maps kept up to %.0f %% strain, focus beyond %.0f %%)",
+                  100 * LocalParamOptions{}.keep_strain, 100 * RemeshParams{}.focus_strain);
+    print_drag(label, n, on);
+  }
+  if (run_off && run_on)
+    std::printf("   speed-up %.1fx wall, %.1fx CPU\n", off.wall / on.wall, off.cpu / on.cpu);
 }
 
 }  // namespace
@@ -158,17 +228,25 @@ void igea_updates(const std::string& dir, int n) {
 int main(int argc, char** argv) {
   CLI::App app{"Modeling benchmark (thesis 4.4): prints figures"};
   std::string dir = DYNREMESH_BENCH_MESH_DIR;
-  bool skip_igea = false;
+  bool skip_igea = false, only_igea = false;
+  std::string tolerances = "both";
   int updates = 20;
   app.add_option("--mesh-dir", dir, "Folder of the shared meshes");
   app.add_flag("--skip-igea", skip_igea, "Skip the igea figures (the slowest part)");
+  app.add_flag("--only-igea", only_igea, "Only the igea figures (section 3)");
+  app.add_option(
+         "--tolerances", tolerances,
+         "Section 3's runs: both, on (the default strain tolerances) or off (for profiling)")
+      ->check(CLI::IsMember({"both", "on", "off"}));
   app.add_option("--updates", updates, "Handle updates for the igea figures")
       ->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
   try {
-    dynremesh::hierarchy_build(dir);
-    dynremesh::update_vs_rebuild(dir);
-    if (!skip_igea) dynremesh::igea_updates(dir, updates);
+    if (!only_igea) {
+      dynremesh::hierarchy_build(dir);
+      dynremesh::update_vs_rebuild(dir);
+    }
+    if (!skip_igea) dynremesh::igea_updates(dir, updates, tolerances != "on", tolerances != "off");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "dynremesh_bench_modeling: %s\n", e.what());
     return 1;

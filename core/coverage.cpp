@@ -6,12 +6,34 @@
 namespace dynremesh {
 
 namespace {
+double share_of(const Coverage& c, std::size_t k) {
+  return k < c.shares.size() ? c.shares[k] : 0.0;
+}
+
+bool has_shares(const Coverage& c) { return c.shares.size() == c.faces.size(); }
+
+// The union of two sets (sorted), shares of a D face in both added: A(a) + A(b) = sum of the
+// D areas times the summed shares, so the merged face still rescales with D (rescale). A set
+// without shares (restored from a service checkpoint, which stores faces and area) makes a union
+// without them: it is measured again when D moves.
 Coverage merged(const Coverage& a, const Coverage& b) {
   Coverage c;
-  std::set_union(a.faces.begin(), a.faces.end(), b.faces.begin(), b.faces.end(),
-                 std::back_inserter(c.faces));
+  std::size_t i = 0, j = 0;
+  while (i < a.faces.size() || j < b.faces.size()) {
+    const bool take_a = j == b.faces.size() || (i < a.faces.size() && a.faces[i] <= b.faces[j]);
+    const bool take_b = i == a.faces.size() || (j < b.faces.size() && b.faces[j] <= a.faces[i]);
+    c.faces.push_back(take_a ? a.faces[i] : b.faces[j]);
+    c.shares.push_back((take_a ? share_of(a, i++) : 0.0) + (take_b ? share_of(b, j++) : 0.0));
+  }
   c.area = a.area + b.area;
+  if (!has_shares(a) || !has_shares(b)) c.shares.clear();
   return c;
+}
+
+// Scales a coverage's area and shares alike (a set handed on to several faces).
+void scale(Coverage& c, double s) {
+  c.area *= s;
+  for (double& x : c.shares) x *= s;
 }
 
 bool inside(const Vec2& p, const Vec2 (&tri)[3]) {
@@ -53,7 +75,8 @@ double add_overlap(const Domain& d, const LocalParam& param, int i, const Vec2 (
   if (a <= 0) return 0;
   const double face_area_2d = 0.5 * orient2d(t[0], t[1], t[2]);
   out.faces.push_back(param.domain_face(i));
-  out.area += d.area(param.domain_face(i)) * (a / face_area_2d);
+  out.shares.push_back(a / face_area_2d);
+  out.area += d.area(param.domain_face(i)) * out.shares.back();
   return a;
 }
 }  // namespace
@@ -68,6 +91,7 @@ double measure_coverage(const Domain& d, const LocalParam& param, const Vec2 (&t
 double measure_coverage(const Domain& d, const LocalParam& param, const Vec2 (&tri)[3],
                         std::span<const int> candidates, Coverage& out) {
   out.faces.clear();
+  out.shares.clear();
   out.area = 0;
   const double tri_area = 0.5 * orient2d(tri[0], tri[1], tri[2]);
   if (!(tri_area > 0)) return 1.0;  // degenerate (e.g. just split): covers nothing (thesis 3.2)
@@ -144,7 +168,7 @@ void CoverageStore::post_collapse(const OpData& d) {
       for (auto v : mesh_.fv_range(f)) has_opposite |= v == opposite;
       if (!has_opposite) continue;
       Coverage half = saved_[k];
-      half.area *= 0.5;  // two neighbours share the removed triangle's area
+      scale(half, 0.5);  // two neighbours share the removed triangle's area
       set(f, merged(coverage(f), half));
       if (track_merged_) merged_.push_back(f);
     }
@@ -161,7 +185,7 @@ bool CoverageStore::pre_flip(const OpData& d) {
 void CoverageStore::post_flip(const OpData& d) {
   // Both new triangles lie in the union of the old pair: each gets the union with half the area.
   Coverage both = merged(saved_[0], saved_[1]);
-  both.area *= 0.5;
+  scale(both, 0.5);
   const auto h = mesh_.halfedge_handle(d.edge, 0);
   set(mesh_.face_handle(h), both);
   set(mesh_.face_handle(mesh_.opposite_halfedge_handle(h)), both);
@@ -181,9 +205,20 @@ void CoverageStore::post_face_split(const OpData& d) {
   for (auto f : children) total += mesh_.calc_face_area(f);
   for (auto f : children) {
     Coverage c = parent;
-    c.area = total > 0 ? parent.area * mesh_.calc_face_area(f) / total : parent.area / 3;
+    const double part = mesh_.calc_face_area(f);
+    c.area = total > 0 ? parent.area * part / total : parent.area / 3;
+    for (double& x : c.shares) x = total > 0 ? x * part / total : x / 3;
     set(f, std::move(c));
   }
+}
+
+bool CoverageStore::rescale(FaceHandle f, const Domain& d) {
+  Coverage& c = mesh_.property(prop_, f);
+  if (!has_shares(c)) return false;
+  // The sum in measure_coverage's order and form, so it is bit for bit a new measurement.
+  c.area = 0;
+  for (std::size_t k = 0; k < c.faces.size(); ++k) c.area += d.area(c.faces[k]) * c.shares[k];
+  return true;
 }
 
 void CoverageStore::domain_moved(const DomainChange& change) {

@@ -17,12 +17,27 @@
 
 namespace dynremesh {
 
+// GCC 12 warns (-Wstringop-overread) in the implicit move of Coverage, inside boost's
+// small_vector<double> move of an inline buffer (shares), unable to see that the element count
+// fits the buffer it came from: a false positive of the inlined boost code.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wstringop-overread"
+#endif
 struct Coverage {
   // C(Delta): D faces, sorted. Inline storage: at the usual resolution a triangle of M covers a
   // handful of domain triangles, and this set is rebuilt on every move.
   boost::container::small_vector<int, 8> faces;
   double area = 0;  // 3D area of D covered by Delta
+  // Parallel to faces: the fraction of each D face's area under Delta in the map it was measured
+  // in, so area = sum of D area x share. When D moves under a kept map, the area it would measure
+  // again there is that sum over the new D areas (CoverageStore::rescale), with no clipping.
+  // Merges (collapses, flips) and splits combine shares as they combine areas.
+  boost::container::small_vector<double, 8> shares;
 };
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 
 // Measures the coverage of the parameter triangle `tri` in `param`. Returns the fraction of the
 // triangle's parameter area that lies inside the local domain (1 when the domain covers it).
@@ -64,6 +79,10 @@ class CoverageStore : public InfoBase {
   // owner to measure again (measuring needs a parameterization, which the store does not own).
   void domain_moved(const DomainChange& change) override;
   std::vector<FaceHandle> take_stale() { return std::exchange(stale_, {}); }
+  // A stale face's area from its shares and D's current areas: exactly what measuring it again in
+  // the map it was measured in would give (a domain move leaves maps' 2D positions alone).
+  // Returns false (nothing changed) when the face has no shares to go by.
+  bool rescale(FaceHandle f, const Domain& d);
   // Collapses and flips give faces the union of the sets they replace: a superset of C(Delta)
   // that the relaxation of the kept vertex normally refines at once. Without that relaxation
   // (RemeshParams::relax_after_collapse off) the unions compound over a pass and every local

@@ -44,6 +44,26 @@ void Domain::update_face(int f) {
   centroids_[f] = (point(c[0]) + point(c[1]) + point(c[2])) / 3.0;
 }
 
+std::array<double, 3> Domain::squared_edge_lengths(int f) const {
+  const auto& c = corners_[f];
+  std::array<double, 3> out;
+  for (int k = 0; k < 3; ++k) out[k] = (point(c[(k + 1) % 3]) - point(c[k])).sqrnorm();
+  return out;
+}
+
+double Domain::strain(int f, const std::array<double, 3>& reference) const {
+  const std::array<double, 3> now = squared_edge_lengths(f);
+  double worst = 0;
+  for (int k = 0; k < 3; ++k) {
+    if (!(reference[k] > 0)) {
+      if (now[k] != reference[k]) return HUGE_VAL;
+      continue;
+    }
+    worst = std::max(worst, std::abs(std::sqrt(now[k] / reference[k]) - 1.0));
+  }
+  return worst;
+}
+
 void Domain::update_extent() {
   Vec3 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
   for (auto v : mesh_.vertices()) {

@@ -32,6 +32,12 @@ class Domain {
   const std::vector<int>& vertex_faces(int v) const { return vertex_faces_[v]; }
   double bbox_diagonal() const { return diagonal_; }
   double mean_edge_length() const { return mean_edge_; }
+  // Squared lengths of face f's edges (corner k to corner k+1), the reference for strain().
+  std::array<double, 3> squared_edge_lengths(int f) const;
+  // How much face f changed shape since its edges had the `reference` squared lengths: the
+  // largest relative change of an edge length, |l / l_ref - 1| (0 for a rigid motion; a triangle
+  // is fixed up to a rigid motion by its edge lengths). Infinite for a reference edge of length 0.
+  double strain(int f, const std::array<double, 3>& reference) const;
 
   // Moves D vertices to new positions (parallel spans) and refreshes what derives from them:
   // the normals and areas of their faces, the bounding box diagonal and the mean edge length.

@@ -56,6 +56,8 @@ EditRemesher::EditRemesher(const Mesh& original, const EditRegion& region,
   region_faces_ = faces_touching(original, roi_);
   RemeshParams params;
   params.targets = EdgeTargets::from_length(options.target_edge);
+  params.local_param.keep_strain = options.keep_strain;
+  params.focus_strain = options.focus_strain;
   params.skeleton =
       select_features(original, FeatureOptions::parse(options.features, options.feature_angle));
   if (options.approach == EditRemeshApproach::Approach2) {

@@ -28,6 +28,10 @@ struct EditRemeshOptions {
   int iterations = 5;      // steps after each edit
   std::string features = "auto";
   double feature_angle = 40;  // kDefaultFeatureAngle
+  // Approach 1's tolerances when D moves (negative: off, every map over a moved face rebuilt and
+  // every moved face focused): LocalParamOptions::keep_strain, RemeshParams::focus_strain.
+  double keep_strain = LocalParamOptions{}.keep_strain;
+  double focus_strain = RemeshParams{}.focus_strain;
 };
 
 // "none", "approach1", "approach2" (none: no remesher; returns false and leaves `out` alone);

@@ -194,6 +194,8 @@ class LocalParamBuilder {
       return {nullptr, LocalParamStatus::Folded};
     }
     compute_boxes(*p);
+    p->built_lengths_.reserve(p->faces_.size());
+    for (int f : p->faces_) p->built_lengths_.push_back(d_.squared_edge_lengths(f));
     return {std::move(p), LocalParamStatus::Ok};
   }
 

@@ -39,6 +39,11 @@ class LocalParam {
   // Large maps (a modeling region's, approach 2) answer from a uniform grid; small ones list all.
   void faces_near(const std::array<double, 4>& box, std::vector<int>& out) const;
 
+  // How much local face i changed shape since the map was built (Domain::strain against its edge
+  // lengths then). The 2D positions stay a fold-free, one-to-one map of a moved face whatever its
+  // shape; the strain says how far the map has drifted from the flattening it was built as.
+  double strain(const Domain& d, int i) const { return d.strain(faces_[i], built_lengths_[i]); }
+
   // Phi of a link point; nullopt when the point is outside the local domain. A point on an edge
   // or vertex of D maps through any local triangle that shares that edge or vertex.
   std::optional<Vec2> map(const Domain& d, const LinkPoint& lp) const;
@@ -48,11 +53,12 @@ class LocalParam {
  private:
   friend class LocalParamBuilder;
   Kind kind_ = Kind::Projection;
-  std::vector<int> faces_;                         // sorted D face indices
-  std::vector<std::array<int, 3>> local_corners_;  // local vertex indices per face
-  std::vector<int> vertices_;                      // D vertex indices, sorted
-  std::vector<Vec2> uv_;                           // parallel to vertices_
-  std::vector<std::array<double, 4>> boxes_;       // parallel to faces_, filled once mapped
+  std::vector<int> faces_;                            // sorted D face indices
+  std::vector<std::array<int, 3>> local_corners_;     // local vertex indices per face
+  std::vector<int> vertices_;                         // D vertex indices, sorted
+  std::vector<Vec2> uv_;                              // parallel to vertices_
+  std::vector<std::array<double, 4>> boxes_;          // parallel to faces_, filled once mapped
+  std::vector<std::array<double, 3>> built_lengths_;  // squared 3D edge lengths when built
   // A uniform grid of face boxes for large maps (empty cells_: none): cell (i, j) at
   // grid_x0_ + i grid_cell_, grid_y0_ + j grid_cell_ lists the faces overlapping it.
   double grid_x0_ = 0, grid_y0_ = 0, grid_cell_ = 0;
@@ -73,6 +79,12 @@ struct LocalParamOptions {
   bool circle_boundary = false;
   // When the map folds, retry with the circle at once instead of after repeated failures.
   bool circle_on_first_fold = true;
+  // When D moves (an edit, thesis 4.4.5), a cached map is kept while every face of it has a
+  // strain (LocalParam::strain) of at most this, and rebuilt beyond it; negative: every map
+  // holding a moved face is dropped. 5 %: the builder itself accepts projections of faces up to
+  // 25 degrees off the fitting plane, i.e. up to 1 - cos 25 = 9.4 % shorter in the map, so a map
+  // whose faces stretched by at most 5 % is still within the distortion a fresh map may have.
+  double keep_strain = 0.05;
 };
 
 enum class LocalParamStatus { Ok, NotDisk, TooLarge, Folded };

@@ -105,19 +105,33 @@ void LocalParamCache::post_face_split(const OpData& d) {
 }
 
 void LocalParamCache::domain_moved(const DomainChange& change) {
-  // A map is a flattening of D's old geometry wherever it holds a moved face; elsewhere D did
-  // not change and the map stays exact. Shared maps are tested once per holder (cheap: a map
-  // holds a few dozen faces).
+  // A map is a flattening of D's geometry when it was built. Its 2D positions stay a fold-free,
+  // one-to-one map of the same faces after they move (the map is piecewise linear per face and
+  // D's connectivity is fixed), and nothing in it depends on D's 3D positions besides the edge
+  // lengths it remembers; what degrades is its fitness, the distortion between a moved face and
+  // its 2D triangle. So a map is kept while its faces' strain since it was built stays within
+  // keep_strain (a rigid motion: always) and rebuilt beyond it. Shared maps are tested once per
+  // holder (cheap: a map holds a few dozen faces, and only its moved faces are measured).
+  const double tolerance = options_.keep_strain;
+  auto fits = [&](const LocalParam& param) {
+    for (int i = 0; i < param.num_faces(); ++i)
+      if (change.changed(param.domain_face(i)) && !(param.strain(domain_, i) <= tolerance))
+        return false;
+    return true;
+  };
   for (auto v : mesh_.vertices()) {
     Entry& entry = mesh_.property(prop_, v);
     entry.failed.reset();  // built on D's old geometry
     if (!entry.param) continue;
-    for (int f : entry.param->faces())
-      if (change.changed(f)) {
-        entry = Entry{};  // also forgets a failed request: D moved
-        ++stats_.dropped_maps;
-        break;
-      }
+    const auto& faces = entry.param->faces();
+    if (std::none_of(faces.begin(), faces.end(), [&](int f) { return change.changed(f); }))
+      continue;
+    if (tolerance >= 0 && fits(*entry.param)) {
+      ++stats_.kept_maps;
+      continue;
+    }
+    entry = Entry{};  // also forgets a failed request: D moved
+    ++stats_.dropped_maps;
   }
 }
 

@@ -2,8 +2,10 @@
 // The cache of local parameterizations (thesis 3.1): each vertex of M keeps the map it was last
 // relaxed in, and a new one is built only when the vertex needs domain triangles the cached map
 // does not contain. A Hub client: a split vertex inherits its parent's map (it sits on the
-// parent), a removed vertex drops its map, and when D moves (an edit) every map holding a moved
-// face is dropped, so only vertices near the edit rebuild theirs.
+// parent), a removed vertex drops its map, and when D moves (an edit) a map holding a moved face
+// is kept while its faces' strain stays within LocalParamOptions::keep_strain and dropped beyond
+// it: its 2D positions are still a valid (fold-free, one-to-one) map of the moved faces, only
+// its distortion grows with their change of shape (none for a rigid motion).
 //
 // A fixed map (thesis 4.4.5, approach 2: one parameterization of the modeling region, computed
 // before the edits) is tried first for every vertex and is kept when D moves: its 2D positions
@@ -19,7 +21,8 @@ struct ParamCacheStats {
   std::size_t hits = 0, misses = 0, failures = 0, circle_fallbacks = 0;
   std::size_t fixed_hits = 0;         // served by the fixed map
   std::size_t repeated_failures = 0;  // failures answered from the vertex's last failed request
-  std::size_t dropped_maps = 0;       // maps dropped because D moved under them
+  std::size_t dropped_maps = 0;       // maps dropped because D strained them too much
+  std::size_t kept_maps = 0;          // maps holding a moved face, kept (strain within tolerance)
 };
 
 class LocalParamCache : public InfoBase {

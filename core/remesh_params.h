@@ -67,6 +67,14 @@ struct RemeshParams {
   // Active-set iterations (active_set.h): steps work only where something moved or changed.
   // Off by default, so a batch remesh is the thesis' iteration, bit for bit.
   ActiveSetParams active_set;
+  // Modeling (Remesher::move_domain, thesis 4.4.5): a moved D face joins the focus of the steps
+  // only once its strain (Domain::strain) since it was last focused exceeds this; below it M
+  // just follows D through its link. A rigid motion strains nothing, so M moves with it and the
+  // steps have nothing to do; negative: every moved face is focused. 2 %: M's triangles then
+  // change their edge lengths by at most about 2 % before they are relaxed again, which moves
+  // their angles by about a degree, well within the 30 degrees the sliver mending keeps.
+  // Cached maps have their own, larger tolerance (LocalParamOptions::keep_strain).
+  double focus_strain = 0.02;
 };
 
 }  // namespace dynremesh

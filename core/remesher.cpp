@@ -118,7 +118,7 @@ void Remesher::register_clients() {
 
 void Remesher::init_identity_coverage() {
   // M = D: each M triangle covers exactly its own D triangle.
-  for (auto f : mesh_.faces()) coverage_->set(f, Coverage{{f.idx()}, domain_.area(f.idx())});
+  for (auto f : mesh_.faces()) coverage_->set(f, Coverage{{f.idx()}, domain_.area(f.idx()), {1.0}});
 }
 
 void Remesher::init_coverage_from_link() {
@@ -174,6 +174,11 @@ Remesher::DomainMoveReport Remesher::move_domain(std::span<const int> vertices,
     if (vertices[i] >= 0 && std::size_t(vertices[i]) < domain_.mesh().n_vertices() &&
         domain_.point(vertices[i]) != positions[i])
       ++moved;
+  if (focus_reference_.empty()) {  // the first move: D as it was is every face's reference
+    focus_reference_.resize(domain_.num_faces());
+    for (int f = 0; f < domain_.num_faces(); ++f)
+      focus_reference_[f] = domain_.squared_edge_lengths(f);
+  }
   DomainChange change;
   change.changed_faces = domain_.move_vertices(vertices, positions);  // validates first
   focus_on({});  // an edit always puts the steps in focus mode, even an identity edit
@@ -188,13 +193,25 @@ Remesher::DomainMoveReport Remesher::move_domain(std::span<const int> vertices,
       mesh_.set_point(v, lift(domain_, lp));
       change.relifted.push_back(v);
     }
-    const std::size_t dropped_before = cache_->stats().dropped_maps;
+    const ParamCacheStats before = cache_->stats();
     dynamic_.domain_moved(change);
-    report.dropped_maps = cache_->stats().dropped_maps - dropped_before;
-    const std::vector<FaceHandle> stale = coverage_->take_stale();
-    for (auto f : stale) measure_face_coverage(f);
-    report.remeasured_faces = stale.size();
-    focus_on(change.changed_faces);
+    report.dropped_maps = cache_->stats().dropped_maps - before.dropped_maps;
+    report.kept_maps = cache_->stats().kept_maps - before.kept_maps;
+    // Covered areas follow D's areas through their shares, which is what measuring them again in
+    // the maps they were measured in would give (those maps' 2D positions did not change); the
+    // faces the steps work on are measured again by the relaxation anyway.
+    for (auto f : coverage_->take_stale()) {
+      if (coverage_->rescale(f, domain_)) {
+        ++report.rescaled_faces;
+      } else {
+        measure_face_coverage(f);
+        ++report.remeasured_faces;
+      }
+    }
+    std::vector<int> strained = strained_faces(change.changed_faces);
+    report.strained_faces = strained.size();
+    add_folded_faces(change.relifted, strained);
+    focus_on(strained);
     converged_ = false;
   }
   report.changes = recorder_.finish();
@@ -204,11 +221,43 @@ Remesher::DomainMoveReport Remesher::move_domain(std::span<const int> vertices,
   report.moved_vertices = moved;
   report.changed_faces = change.changed_faces.size();
   spdlog::debug(
-      "D moved: {} vertices, {} faces; {} M vertices re-lifted, {} maps dropped, {} "
-      "covered areas measured again",
-      moved, report.changed_faces, report.changes.vertices_moved.size(), report.dropped_maps,
-      report.remeasured_faces);
+      "D moved: {} vertices, {} faces ({} strained into focus); {} M vertices re-lifted, {} maps "
+      "kept, {} dropped; {} covered areas rescaled, {} measured again",
+      moved, report.changed_faces, report.strained_faces, report.changes.vertices_moved.size(),
+      report.kept_maps, report.dropped_maps, report.rescaled_faces, report.remeasured_faces);
   return report;
+}
+
+std::vector<int> Remesher::strained_faces(const std::vector<int>& moved) {
+  // Against the shape the face had when it was last focused, not before this move: many small
+  // strains of a slow drag add up until the face is relaxed again.
+  std::vector<int> out;
+  for (int f : moved) {
+    if (params_.focus_strain >= 0 && domain_.strain(f, focus_reference_[f]) <= params_.focus_strain)
+      continue;
+    out.push_back(f);
+    focus_reference_[f] = domain_.squared_edge_lengths(f);
+  }
+  return out;
+}
+
+void Remesher::add_folded_faces(const std::vector<VertexHandle>& relifted,
+                                std::vector<int>& focus) const {
+  // The strain sees each D face alone, not how D bends between faces: an M triangle that now
+  // faces against D under a corner (the fold test of every move) brings its corners' link faces
+  // into focus whatever their strain, so the steps mend it.
+  std::vector<char> seen(mesh_.n_faces(), 0);
+  for (auto v : relifted)
+    for (auto f : mesh_.vf_range(v)) {
+      if (seen[f.idx()]) continue;
+      seen[f.idx()] = 1;
+      auto c = mesh_.cfv_iter(f);
+      const VertexHandle a = *c, b = *++c, d = *++c;
+      if (faces_like_domain(domain_, mesh_.point(a), mesh_.point(b), mesh_.point(d), link(a),
+                            link(b), link(d)))
+        continue;
+      for (auto u : {a, b, d}) focus.push_back(link(u).face);
+    }
 }
 
 void Remesher::focus_on(std::span<const int> d_faces) {

@@ -113,16 +113,22 @@ class Remesher {
     ChangeSet changes;                 // the re-lifted M vertices, as vertices_moved
     std::size_t moved_vertices = 0;    // D vertices whose position changed
     std::size_t changed_faces = 0;     // D faces with a moved corner
-    std::size_t dropped_maps = 0;      // cached local maps that held a moved face
+    std::size_t dropped_maps = 0;      // cached local maps dropped: their faces strained too much
+    std::size_t kept_maps = 0;         // cached local maps over moved faces, kept
     std::size_t remeasured_faces = 0;  // M faces whose covered area was measured again
+    std::size_t rescaled_faces = 0;    // M faces whose covered area was rescaled (shares)
+    std::size_t strained_faces = 0;    // moved D faces strained beyond focus_strain: the focus
   };
   // Approach 1: an edit of D's vertex positions, in place (D's connectivity stays). M keeps its
   // link, so the M vertices over moved faces are re-lifted; D's normals, areas and extent are
-  // refreshed (Domain::move_vertices); the Hub clients drop what they derived from the old
-  // geometry (DomainChange: local maps holding a moved face, covered areas over one, which are
-  // measured again here). The moved faces join the focus, so the following steps relax and adapt
-  // only the M vertices within focus_rings() rings of them: only the edited region does real
-  // work. A position equal to the current one is no move, so an identity edit changes nothing.
+  // refreshed (Domain::move_vertices); the Hub clients update what they derived from the old
+  // geometry (DomainChange): local maps are kept unless their faces strained beyond
+  // LocalParamOptions::keep_strain, covered areas over moved faces are rescaled from their shares
+  // (measured again only without shares). The moved faces strained beyond
+  // RemeshParams::focus_strain since they were last focused join the focus, so the following
+  // steps relax and adapt only the M vertices within focus_rings() rings of them: only where the
+  // edit changed D's shape does real work (a rigid motion of the region: none). A position equal
+  // to the current one is no move, so an identity edit changes nothing.
   // Throws InputError (nothing changed) for a bad index, a repeated index or a non-finite
   // position.
   DomainMoveReport move_domain(std::span<const int> vertices, std::span<const Vec3> positions);
@@ -159,6 +165,11 @@ class Remesher {
   // Measures the faces whose C(Delta) collapses and flips merged (CoverageStore::take_merged).
   void measure_merged_coverage();
   std::vector<char> active_vertices() const;
+  // The moved D faces strained beyond focus_strain since they were last focused; they become the
+  // reference of their next strain.
+  std::vector<int> strained_faces(const std::vector<int>& moved);
+  // Adds the link faces of the corners of M faces around `relifted` that face against D.
+  void add_folded_faces(const std::vector<VertexHandle>& relifted, std::vector<int>& focus) const;
   // The relaxation weight of a D vertex as a neighbour while M = D (region_param.h).
   double weight_at_identity(int d_vertex) const;
 
@@ -182,6 +193,9 @@ class Remesher {
   bool focused_ = false;
   int focus_rings_ = 2;
   std::vector<char> focus_faces_;  // per D face
+  // Per D face, its squared edge lengths when it was last focused (or at the first move): the
+  // reference of the strain that puts it in focus again (empty until D first moves).
+  std::vector<std::array<double, 3>> focus_reference_;
 };
 
 // A compact copy of any mesh (live elements only, renumbered in order, points only).

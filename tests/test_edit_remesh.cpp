@@ -114,7 +114,10 @@ TEST(EditRemesh, Approach1AfterALargeLiftHasNoFoldOversGoodAnglesAndUntouchedFar
   EditRemesher er(m, region, options_for(EditRemeshApproach::Approach1));
   const EditRemesher::Update u = er.update(positions_of(edited), 6);
   EXPECT_GT(u.move.changes.vertices_moved.size(), 0u);
-  EXPECT_GT(u.move.dropped_maps + u.move.remeasured_faces, 0u);
+  // No step ran before the first edit, so there were no maps to keep or drop.
+  EXPECT_EQ(u.move.kept_maps + u.move.dropped_maps, 0u);
+  EXPECT_GT(u.move.rescaled_faces, 0u);
+  EXPECT_GT(u.move.strained_faces, 0u);
   for (std::size_t k = 0; k < u.steps.size(); ++k) {
     test::expect_link_valid(er.remesher(), "step " + std::to_string(k));
     test::expect_manifold(er.remesher().mesh(), "step " + std::to_string(k));
@@ -195,7 +198,9 @@ TEST(EditRemesh, MoveDomainRelinksDerivedDataAndRefusesBadInput) {
   EXPECT_EQ(report.moved_vertices, 1u);
   EXPECT_EQ(report.changed_faces, r.domain().vertex_faces(v).size());
   EXPECT_GT(report.dropped_maps, 0u);
-  EXPECT_GT(report.remeasured_faces, 0u);
+  EXPECT_GT(report.rescaled_faces, 0u);
+  EXPECT_EQ(report.remeasured_faces, 0u);                  // every covered area has its shares
+  EXPECT_EQ(report.strained_faces, report.changed_faces);  // 0.05 up on a 1/30 grid: strained
   EXPECT_GT(r.domain().area(r.domain().vertex_faces(v)[0]), area_before);
   EXPECT_TRUE(r.focused());
   EXPECT_FALSE(report.changes.vertices_moved.empty());
