@@ -6,6 +6,8 @@
 //   3. a 20k-vertex region of igea.obj: handle updates per second, the multi-band edit alone and
 //      with approach 1's incremental update after each.
 // Usage: dynremesh_bench_modeling [--mesh-dir DIR] [--skip-igea] [--updates N]
+#include <spdlog/spdlog.h>
+
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
@@ -122,11 +124,40 @@ void update_vs_rebuild(const std::string& dir) {
 // One drag of n handle updates, each followed by approach 1 (move D + 1 step), with the given
 // strain tolerances (negative: off, the behaviour before maps were kept across moves).
 struct DragFigures {
-  double wall = 0, cpu = 0, move_s = 0, step_s = 0;
+  double setup_s = 0, wall = 0, cpu = 0, move_s = 0, step_s = 0;
+  std::size_t prepared = 0;
   std::size_t kept = 0, dropped = 0, rescaled = 0, remeasured = 0, strained = 0, focus = 0;
   std::size_t cache_hits = 0, cache_misses = 0;
   QualityReport q;
+  // Over the region only (M faces whose corners all link into a D face touching the region of
+  // influence; igea's own slivers elsewhere set the whole mesh's minimum): the smallest angle of
+  // M and of the edited D there, and M's faces facing against D under a corner.
+  double region_min_angle = M_PI, region_d_min_angle = M_PI;  // radians
+  std::size_t region_faces = 0, region_folds = 0;
 };
+
+void region_quality(const EditRemesher& er, DragFigures& d) {
+  const Remesher& r = er.remesher();
+  std::vector<char> in(r.domain().num_faces(), 0);
+  for (int f : er.region_faces()) {
+    in[f] = 1;
+    const auto& c = r.domain().corners(f);
+    d.region_d_min_angle =
+        std::min(d.region_d_min_angle,
+                 min_angle(r.domain().point(c[0]), r.domain().point(c[1]), r.domain().point(c[2])));
+  }
+  const Mesh& m = r.mesh();
+  for (auto f : m.faces()) {
+    auto it = m.cfv_iter(f);
+    const VertexHandle a = *it, b = *++it, c = *++it;
+    if (!in[r.link(a).face] || !in[r.link(b).face] || !in[r.link(c).face]) continue;
+    ++d.region_faces;
+    d.region_min_angle = std::min(d.region_min_angle, face_min_angle(m, f));
+    if (!faces_like_domain(r.domain(), m.point(a), m.point(b), m.point(c), r.link(a), r.link(b),
+                           r.link(c)))
+      ++d.region_folds;
+  }
+}
 
 DragFigures drag(const Mesh& igea, const EditRegion& region, MultiresEdit& edit, int n,
                  const std::function<Eigen::Matrix4d(int)>& blend, double mean_edge,
@@ -135,8 +166,12 @@ DragFigures drag(const Mesh& igea, const EditRegion& region, MultiresEdit& edit,
   o.target_edge = mean_edge;
   o.keep_strain = keep_strain;
   o.focus_strain = focus_strain;
-  EditRemesher er(igea, region, o);
+  o.prepare_maps = keep_strain >= 0;  // with every map dropped by the first move, no use
   DragFigures d;
+  const Timer setup;
+  EditRemesher er(igea, region, o);
+  d.setup_s = setup.wall_s();
+  d.prepared = er.prepared_maps();
   const Timer with;
   for (int k = 1; k <= n; ++k) {
     const std::vector<Vec3>& p = edit.edit(blend(k));
@@ -161,23 +196,29 @@ DragFigures drag(const Mesh& igea, const EditRegion& region, MultiresEdit& edit,
   const auto& p = edit.edit(blend(n));
   for (auto v : edited.vertices()) edited.set_point(v, p[v.idx()]);
   d.q = quality(edited, er.remesher().result(), mean_edge);
+  region_quality(er, d);
   return d;
 }
 
 void print_drag(const char* label, int n, const DragFigures& d) {
   std::printf(
-      "   %s: %.1f updates/s wall, %.1f per CPU s; per update %.3f s move D, %.3f s step\n"
+      "   %s: %.1f updates/s wall, %.1f per CPU s; per update %.3f s move D, %.3f s step "
+      "(set-up before the drag %.2f s wall, %zu maps built)\n"
       "      maps over moved faces kept %zu, rebuilt (dropped) %zu; cache hits %zu, misses %zu in "
       "the steps; covered areas rescaled %zu, measured again %zu; D faces strained into focus "
       "%zu; focus vertices per step %zu\n"
       "      after the drag: min angle %.1f deg (the edited mesh itself: %.1f deg), %zu "
-      "fold-overs, Hausdorff %.2e of the diagonal\n",
-      label, n / d.wall, n / d.cpu, d.move_s / n, d.step_s / n, d.kept, d.dropped, d.cache_hits,
-      d.cache_misses, d.rescaled, d.remeasured, d.strained, d.focus / n, d.q.result.min_angle,
-      d.q.original.min_angle, d.q.fold_overs, d.q.hausdorff / d.q.bbox_diagonal);
+      "fold-overs, Hausdorff %.2e of the diagonal; in the region (%zu M faces): min angle %.1f "
+      "deg (edited D there: %.1f deg), %zu faces against D\n",
+      label, n / d.wall, n / d.cpu, d.move_s / n, d.step_s / n, d.setup_s, d.prepared, d.kept,
+      d.dropped, d.cache_hits, d.cache_misses, d.rescaled, d.remeasured, d.strained, d.focus / n,
+      d.q.result.min_angle, d.q.original.min_angle, d.q.fold_overs,
+      d.q.hausdorff / d.q.bbox_diagonal, d.region_faces, d.region_min_angle * 180 / M_PI,
+      d.region_d_min_angle * 180 / M_PI, d.region_folds);
 }
 
-void igea_updates(const std::string& dir, int n, bool run_off, bool run_on) {
+void igea_updates(const std::string& dir, int n, bool run_off, bool run_on, double keep_strain,
+                  double focus_strain) {
   const Mesh igea = load(dir + "/igea.obj");
   const EditRegion region = region_around(igea, 1000, 20000, 300);
   const double mean_edge = Domain(igea).mean_edge_length();
@@ -210,12 +251,11 @@ void igea_updates(const std::string& dir, int n, bool run_off, bool run_on) {
     std::fflush(stdout);
   }
   if (run_on) {
-    on = drag(igea, region, edit, n, blend, mean_edge, LocalParamOptions{}.keep_strain,
-              RemeshParams{}.focus_strain);
+    on = drag(igea, region, edit, n, blend, mean_edge, keep_strain, focus_strain);
     char label[160];
     std::snprintf(label, sizeof label,
-                  "default tolerances (maps kept up to %.0f %% strain, focus beyond %.0f %%)",
-                  100 * LocalParamOptions{}.keep_strain, 100 * RemeshParams{}.focus_strain);
+                  "strain tolerances on (maps kept up to %.1f %% strain, focus beyond %.1f %%)",
+                  100 * keep_strain, 100 * focus_strain);
     print_drag(label, n, on);
   }
   if (run_off && run_on)
@@ -230,6 +270,8 @@ int main(int argc, char** argv) {
   std::string dir = DYNREMESH_BENCH_MESH_DIR;
   bool skip_igea = false, only_igea = false;
   std::string tolerances = "both";
+  double keep_strain = dynremesh::LocalParamOptions{}.keep_strain;
+  double focus_strain = dynremesh::RemeshParams{}.focus_strain;
   int updates = 20;
   app.add_option("--mesh-dir", dir, "Folder of the shared meshes");
   app.add_flag("--skip-igea", skip_igea, "Skip the igea figures (the slowest part)");
@@ -238,15 +280,23 @@ int main(int argc, char** argv) {
          "--tolerances", tolerances,
          "Section 3's runs: both, on (the default strain tolerances) or off (for profiling)")
       ->check(CLI::IsMember({"both", "on", "off"}));
+  app.add_option("--keep-strain", keep_strain, "Section 3's map tolerance when on (default 0.05)");
+  app.add_option("--focus-strain", focus_strain,
+                 "Section 3's focus tolerance when on (default 0.02)");
   app.add_option("--updates", updates, "Handle updates for the igea figures")
       ->check(CLI::PositiveNumber);
+  bool debug = false;
+  app.add_flag("--debug", debug, "Log the engine's per-step timing (spdlog debug)");
   CLI11_PARSE(app, argc, argv);
+  if (debug) spdlog::set_level(spdlog::level::debug);
   try {
     if (!only_igea) {
       dynremesh::hierarchy_build(dir);
       dynremesh::update_vs_rebuild(dir);
     }
-    if (!skip_igea) dynremesh::igea_updates(dir, updates, tolerances != "on", tolerances != "off");
+    if (!skip_igea)
+      dynremesh::igea_updates(dir, updates, tolerances != "on", tolerances != "off", keep_strain,
+                              focus_strain);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "dynremesh_bench_modeling: %s\n", e.what());
     return 1;

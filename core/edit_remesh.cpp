@@ -70,6 +70,10 @@ EditRemesher::EditRemesher(const Mesh& original, const EditRegion& region,
   remesher_->focus_on({});
   if (options.approach == EditRemeshApproach::Approach2)
     remesher_->use_region_parameterization(region_faces_);
+  else if (options.prepare_maps)
+    // Maps now survive moves within keep_strain, so building them while the user sets up the
+    // edit saves the first update from building all of them (it was as slow as the rebuilds).
+    prepared_maps_ = remesher_->prepare_maps(region_faces_);
 }
 
 EditRemesher::Update EditRemesher::update(const std::vector<Vec3>& positions, int steps) {
@@ -82,6 +86,13 @@ EditRemesher::Update EditRemesher::update(const std::vector<Vec3>& positions, in
   for (int v : roi_) moved.push_back(positions[v]);
   Update u;
   u.move = remesher_->move_domain(roi_, moved);
+  if (!remeshed_ && u.move.changed_faces > 0) {
+    // M over the region is still D's own triangulation, never remeshed: the first edit puts all
+    // of it in focus whatever it strained (the strain tolerance says when a remesh is still good
+    // for the moved D, and there is none yet). The focus then stays until clear_focus.
+    remesher_->focus_on(region_faces_);
+    remeshed_ = true;
+  }
   const int n = steps < 0 ? options_.iterations : steps;
   for (int k = 0; k < n; ++k) u.steps.push_back(remesher_->step());
   return u;

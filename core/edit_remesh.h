@@ -32,6 +32,9 @@ struct EditRemeshOptions {
   // every moved face focused): LocalParamOptions::keep_strain, RemeshParams::focus_strain.
   double keep_strain = LocalParamOptions{}.keep_strain;
   double focus_strain = RemeshParams{}.focus_strain;
+  // Approach 1: build the local maps of the region's M vertices at set-up (Remesher::
+  // prepare_maps), so the first update finds them cached like the later ones do.
+  bool prepare_maps = true;
 };
 
 // "none", "approach1", "approach2" (none: no remesher; returns false and leaves `out` alone);
@@ -57,12 +60,16 @@ class EditRemesher {
   const Remesher& remesher() const { return *remesher_; }
   // D faces with a corner in the region of influence (approach 2's map spans them).
   const std::vector<int>& region_faces() const { return region_faces_; }
+  // Local maps built at set-up (EditRemeshOptions::prepare_maps).
+  std::size_t prepared_maps() const { return prepared_maps_; }
 
  private:
   EditRemeshOptions options_;
   std::vector<int> roi_;
   std::vector<int> region_faces_;  // D faces with a corner in the region of influence
   std::unique_ptr<Remesher> remesher_;
+  std::size_t prepared_maps_ = 0;
+  bool remeshed_ = false;  // an update moved D, so the region was put in focus
 };
 
 }  // namespace dynremesh

@@ -370,6 +370,17 @@ RelaxOutcome relax_vertex(RemeshContext& ctx, VertexHandle v) {
   return move_with(ctx, v, relaxation_finder(ctx, v, role));
 }
 
+bool prepare_map(RemeshContext& ctx, VertexHandle v) {
+  if (inert(ctx, v) || stays(ctx, v, role_of(ctx, v))) return false;
+  const FaceList start = faces_containing(ctx.domain, ctx.link_of(v));
+  const RequiredFaces required = required_faces(ctx, v, start);
+  RingList<LinkPoint> points;
+  for (auto n : ctx.mesh.vv_range(v)) points.push_back(ctx.link_of(n));
+  return ctx.cache.get(v, ctx.mesh.point(v), {start.data(), start.size()},
+                       {required.data(), required.size()},
+                       {points.data(), points.size()}) != nullptr;
+}
+
 RelaxOutcome relax_vertex_in(RemeshContext& ctx, VertexHandle v, const LocalParam& param) {
   if (inert(ctx, v)) return RelaxOutcome::Unmoved;
   const SkeletonRole role = role_of(ctx, v);

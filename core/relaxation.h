@@ -17,6 +17,10 @@ enum class RelaxOutcome { Moved, Unmoved, Vetoed, Skipped };
 // halved up to params.max_step_halvings times, then v keeps its place (Vetoed). Skipped: no
 // valid local parameterization this time. Boundary vertices slide along D's boundary only.
 RelaxOutcome relax_vertex(RemeshContext& ctx, VertexHandle v);
+// Makes sure v's cached local map serves its current 1-ring, building it if needed, without
+// moving anything (what relax_vertex would fetch first). False when v does not relax (deleted,
+// isolated, a corner) or no map could be built.
+bool prepare_map(RemeshContext& ctx, VertexHandle v);
 
 // v's 1-ring as a move chooser sees it: v's local map, v and its neighbours in the plane.
 struct RingView {

@@ -307,6 +307,28 @@ std::vector<VertexHandle> Remesher::focus_vertices() const {
   return out;
 }
 
+std::size_t Remesher::prepare_maps(std::span<const int> d_faces) {
+  std::vector<char> faces(domain_.num_faces(), 0);
+  for (int f : d_faces) {
+    if (f < 0 || f >= domain_.num_faces())
+      throw InputError("prepare_maps: D face " + std::to_string(f) + " is out of range");
+    faces[f] = 1;
+  }
+  std::vector<char> marked(mesh_.n_vertices(), 0);
+  std::vector<VertexHandle> front;
+  for (auto v : mesh_.vertices())
+    if (faces[mesh_.property(link_, v).face]) {
+      marked[v.idx()] = 1;
+      front.push_back(v);
+    }
+  mark_rings(mesh_, std::move(front), focus_rings_, marked);
+  RemeshContext ctx = context();
+  const std::size_t misses = cache_->stats().misses;
+  for (auto v : mesh_.vertices())
+    if (marked[v.idx()]) prepare_map(ctx, v);
+  return cache_->stats().misses - misses;
+}
+
 double Remesher::weight_at_identity(int d_vertex) const {
   // relaxation.cpp's neighbour weight with M = D: the covered area of a 1-ring is D's 1-ring
   // area, and the area ratio is 1.

@@ -144,6 +144,10 @@ class Remesher {
                                     // up to two rings out: their faces, and those faces' angles)
   // The M vertices the next step would work on (all live vertices when not focused).
   std::vector<VertexHandle> focus_vertices() const;
+  // Builds the cached local maps of the M vertices over the given D faces and focus_rings()
+  // rings around them, moving nothing (e.g. before a drag of a region: maps kept across the moves
+  // then need not all be built during the first update). Returns the maps built.
+  std::size_t prepare_maps(std::span<const int> d_faces);
 
   // Approach 2: one parameterization of the modeling region (D faces forming a disk), made now
   // on D's current geometry and kept when D moves, installed as the fixed map of the

@@ -114,8 +114,8 @@ TEST(EditRemesh, Approach1AfterALargeLiftHasNoFoldOversGoodAnglesAndUntouchedFar
   EditRemesher er(m, region, options_for(EditRemeshApproach::Approach1));
   const EditRemesher::Update u = er.update(positions_of(edited), 6);
   EXPECT_GT(u.move.changes.vertices_moved.size(), 0u);
-  // No step ran before the first edit, so there were no maps to keep or drop.
-  EXPECT_EQ(u.move.kept_maps + u.move.dropped_maps, 0u);
+  EXPECT_GT(er.prepared_maps(), 0u);   // built at set-up
+  EXPECT_GT(u.move.dropped_maps, 0u);  // a steep lift strains them beyond keep_strain
   EXPECT_GT(u.move.rescaled_faces, 0u);
   EXPECT_GT(u.move.strained_faces, 0u);
   for (std::size_t k = 0; k < u.steps.size(); ++k) {
