@@ -161,7 +161,7 @@ void region_quality(const EditRemesher& er, DragFigures& d) {
 
 DragFigures drag(const Mesh& igea, const EditRegion& region, MultiresEdit& edit, int n,
                  const std::function<Eigen::Matrix4d(int)>& blend, double mean_edge,
-                 double keep_strain, double focus_strain) {
+                 double keep_strain, double focus_strain, int pre_steps) {
   EditRemeshOptions o;
   o.target_edge = mean_edge;
   o.keep_strain = keep_strain;
@@ -170,6 +170,10 @@ DragFigures drag(const Mesh& igea, const EditRegion& region, MultiresEdit& edit,
   DragFigures d;
   const Timer setup;
   EditRemesher er(igea, region, o);
+  // A session that remeshed the region before the drag (as the service's sessions converge
+  // before the user picks a handle): the drag then measures only what the edits cost.
+  er.remesher().focus_on(er.region_faces());
+  for (int k = 0; k < pre_steps; ++k) er.remesher().step();
   d.setup_s = setup.wall_s();
   d.prepared = er.prepared_maps();
   const Timer with;
@@ -242,24 +246,32 @@ void igea_updates(const std::string& dir, int n, bool run_off, bool run_on, doub
       n / alone_cpu >= 20 ? "met" : "NOT met");
   std::fflush(stdout);
   DragFigures off, on;
-  if (run_off) {
-    off = drag(igea, region, edit, n, blend, mean_edge, -1, -1);
-    print_drag(
-        "strain tolerances off (every map over a moved face rebuilt, every moved face in "
-        "focus)",
-        n, off);
+  for (int pre : {0, 10}) {
+    if (pre > 0)
+      std::printf(
+          "   the same after %d steps over the region before the drag (M remeshed there "
+          "first, as in a session that converged before the user drags):\n",
+          pre);
+    if (run_off) {
+      off = drag(igea, region, edit, n, blend, mean_edge, -1, -1, pre);
+      print_drag(
+          "strain tolerances off (every map over a moved face rebuilt, every moved face in "
+          "focus)",
+          n, off);
+      std::fflush(stdout);
+    }
+    if (run_on) {
+      on = drag(igea, region, edit, n, blend, mean_edge, keep_strain, focus_strain, pre);
+      char label[160];
+      std::snprintf(label, sizeof label,
+                    "strain tolerances on (maps kept up to %.1f %% strain, focus beyond %.1f %%)",
+                    100 * keep_strain, 100 * focus_strain);
+      print_drag(label, n, on);
+    }
+    if (run_off && run_on)
+      std::printf("   speed-up %.1fx wall, %.1fx CPU\n", off.wall / on.wall, off.cpu / on.cpu);
     std::fflush(stdout);
   }
-  if (run_on) {
-    on = drag(igea, region, edit, n, blend, mean_edge, keep_strain, focus_strain);
-    char label[160];
-    std::snprintf(label, sizeof label,
-                  "strain tolerances on (maps kept up to %.1f %% strain, focus beyond %.1f %%)",
-                  100 * keep_strain, 100 * focus_strain);
-    print_drag(label, n, on);
-  }
-  if (run_off && run_on)
-    std::printf("   speed-up %.1fx wall, %.1fx CPU\n", off.wall / on.wall, off.cpu / on.cpu);
 }
 
 }  // namespace

@@ -75,7 +75,7 @@ void ActiveSet::post_move(const OpData& d) {
 }
 
 void ActiveSet::domain_moved(const DomainChange& change) {
-  for (auto v : change.relifted) seed(v);
+  for (auto v : params_.in_focus ? change.strained_relifted : change.relifted) seed(v);
 }
 
 bool ActiveSet::next_step(int iteration, std::vector<char>& active) {

@@ -12,7 +12,8 @@
 //     small moves thus add up, so a slow drift is not lost), L the local target edge length;
 //   - connectivity changed around it (a flip's, split's or collapse's quad, a face split's
 //     corners, a new vertex);
-//   - D moved under it (re-lifted by Remesher::move_domain);
+//   - D moved under it (re-lifted by Remesher::move_domain; with in_focus, only where D's faces
+//     strained beyond RemeshParams::focus_strain);
 //   - an edit concerned it (Remesher::set_targets, set_region, edit_skeleton, ...: activate).
 // Whole-mesh convergence: the first `full_iterations` steps, every `full_sweep_every`-th step and
 // a step with no seeds at all work on every vertex (a full step is also the only kind that may
@@ -33,6 +34,12 @@ struct ActiveSetParams {
   int full_iterations = 3;   // the first steps work on every vertex
   int full_sweep_every = 0;  // every K-th step works on every vertex; 0: never
   int rings = 1;             // active = seeds and this many rings of neighbours around them
+  // Modeling drags (Remesher::move_domain): focused steps, too, work only on the active
+  // vertices of the focus, and D moving seeds only the vertices re-lifted over a face strained
+  // beyond RemeshParams::focus_strain (DomainChange::strained_relifted), so a region whose shape
+  // barely changed is not relaxed again at every update. Off: focused steps work on all of the
+  // focus and every re-lifted vertex is a seed.
+  bool in_focus = false;
   // Throws InputError naming the bad field.
   void validate() const;
 };

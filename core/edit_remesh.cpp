@@ -58,6 +58,15 @@ EditRemesher::EditRemesher(const Mesh& original, const EditRegion& region,
   params.targets = EdgeTargets::from_length(options.target_edge);
   params.local_param.keep_strain = options.keep_strain;
   params.focus_strain = options.focus_strain;
+  if (options.approach == EditRemeshApproach::Approach1 && options.focus_strain >= 0) {
+    // Within the focus, steps after the first work only where something happens: vertices over
+    // faces strained beyond focus_strain, vertices that moved more than tau L, and the quads of
+    // DCM's operations, one ring around them (active_set.h). The first step (the first edit's)
+    // still relaxes the whole region, which is D's own triangulation until then.
+    params.active_set.enabled = true;
+    params.active_set.in_focus = true;
+    params.active_set.full_iterations = 1;
+  }
   params.skeleton =
       select_features(original, FeatureOptions::parse(options.features, options.feature_angle));
   if (options.approach == EditRemeshApproach::Approach2) {

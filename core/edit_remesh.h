@@ -29,7 +29,9 @@ struct EditRemeshOptions {
   std::string features = "auto";
   double feature_angle = 40;  // kDefaultFeatureAngle
   // Approach 1's tolerances when D moves (negative: off, every map over a moved face rebuilt and
-  // every moved face focused): LocalParamOptions::keep_strain, RemeshParams::focus_strain.
+  // every moved face focused): LocalParamOptions::keep_strain, RemeshParams::focus_strain. With
+  // focus_strain >= 0 the steps after the first also use active-set iterations within the focus
+  // (ActiveSetParams::in_focus).
   double keep_strain = LocalParamOptions{}.keep_strain;
   double focus_strain = RemeshParams{}.focus_strain;
   // Approach 1: build the local maps of the region's M vertices at set-up (Remesher::

@@ -193,6 +193,15 @@ Remesher::DomainMoveReport Remesher::move_domain(std::span<const int> vertices,
       mesh_.set_point(v, lift(domain_, lp));
       change.relifted.push_back(v);
     }
+    std::vector<int> strained = strained_faces(change.changed_faces);
+    report.strained_faces = strained.size();
+    add_folded_faces(change.relifted, strained);
+    {
+      std::vector<char> is_strained(domain_.num_faces(), 0);
+      for (int f : strained) is_strained[f] = 1;
+      for (auto v : change.relifted)
+        if (is_strained[mesh_.property(link_, v).face]) change.strained_relifted.push_back(v);
+    }
     const ParamCacheStats before = cache_->stats();
     dynamic_.domain_moved(change);
     report.dropped_maps = cache_->stats().dropped_maps - before.dropped_maps;
@@ -208,9 +217,6 @@ Remesher::DomainMoveReport Remesher::move_domain(std::span<const int> vertices,
         ++report.remeasured_faces;
       }
     }
-    std::vector<int> strained = strained_faces(change.changed_faces);
-    report.strained_faces = strained.size();
-    add_folded_faces(change.relifted, strained);
     focus_on(strained);
     converged_ = false;
   }
@@ -411,6 +417,9 @@ ChangeSet Remesher::step() {
   if (focused_) {
     active = active_vertices();
     ctx.active = &active;
+    std::vector<char> seeded;
+    if (active_set_ && params_.active_set.in_focus && active_set_->next_step(iteration_, seeded))
+      for (std::size_t i = 0; i < active.size(); ++i) active[i] = active[i] && seeded[i];
   } else if (active_set_ && active_set_->next_step(iteration_, active)) {
     ctx.active = &active;
     restricted = true;
