@@ -256,7 +256,7 @@ void igea_updates(const std::string& dir, int n, bool run_off, bool run_on, doub
       off = drag(igea, region, edit, n, blend, mean_edge, -1, -1, pre);
       print_drag(
           "strain tolerances off (every map over a moved face rebuilt, every moved face in "
-          "focus)",
+          "focus; covered areas rescaled all the same)",
           n, off);
       std::fflush(stdout);
     }
