@@ -12,7 +12,8 @@
 //     small moves thus add up, so a slow drift is not lost), L the local target edge length;
 //   - connectivity changed around it (a flip's, split's or collapse's quad, a face split's
 //     corners, a new vertex);
-//   - D moved under it (re-lifted by Remesher::move_domain);
+//   - D moved under it (re-lifted by Remesher::move_domain; with in_focus, only where D's faces
+//     strained beyond RemeshParams::focus_strain);
 //   - an edit concerned it (Remesher::set_targets, set_region, edit_skeleton, ...: activate).
 // Whole-mesh convergence: the first `full_iterations` steps and every `full_sweep_every`-th step
 // work on every vertex. When the set runs empty, M is checked whole: with check_slices = 1 by one
@@ -40,6 +41,12 @@ struct ActiveSetParams {
   // The whole-mesh check when the set runs empty, spread over this many steps (>= 1; 1: one full
   // step).
   int check_slices = 1;
+  // Modeling drags (Remesher::move_domain): focused steps, too, work only on the active
+  // vertices of the focus, and D moving seeds only the vertices re-lifted over a face strained
+  // beyond RemeshParams::focus_strain (DomainChange::strained_relifted), so a region whose shape
+  // barely changed is not relaxed again at every update. Off: focused steps work on all of the
+  // focus and every re-lifted vertex is a seed.
+  bool in_focus = false;
   // Throws InputError naming the bad field.
   void validate() const;
 };

@@ -56,6 +56,17 @@ EditRemesher::EditRemesher(const Mesh& original, const EditRegion& region,
   region_faces_ = faces_touching(original, roi_);
   RemeshParams params;
   params.targets = EdgeTargets::from_length(options.target_edge);
+  params.local_param.keep_strain = options.keep_strain;
+  params.focus_strain = options.focus_strain;
+  if (options.approach == EditRemeshApproach::Approach1 && options.focus_strain >= 0) {
+    // Within the focus, steps after the first work only where something happens: vertices over
+    // faces strained beyond focus_strain, vertices that moved more than tau L, and the quads of
+    // DCM's operations, one ring around them (active_set.h). The first step (the first edit's)
+    // still relaxes the whole region, which is D's own triangulation until then.
+    params.active_set.enabled = true;
+    params.active_set.in_focus = true;
+    params.active_set.full_iterations = 1;
+  }
   params.skeleton =
       select_features(original, FeatureOptions::parse(options.features, options.feature_angle));
   if (options.approach == EditRemeshApproach::Approach2) {
@@ -68,6 +79,10 @@ EditRemesher::EditRemesher(const Mesh& original, const EditRegion& region,
   remesher_->focus_on({});
   if (options.approach == EditRemeshApproach::Approach2)
     remesher_->use_region_parameterization(region_faces_);
+  else if (options.prepare_maps)
+    // Maps now survive moves within keep_strain, so building them while the user sets up the
+    // edit saves the first update from building all of them (it was as slow as the rebuilds).
+    prepared_maps_ = remesher_->prepare_maps(region_faces_);
 }
 
 EditRemesher::Update EditRemesher::update(const std::vector<Vec3>& positions, int steps) {
@@ -80,6 +95,13 @@ EditRemesher::Update EditRemesher::update(const std::vector<Vec3>& positions, in
   for (int v : roi_) moved.push_back(positions[v]);
   Update u;
   u.move = remesher_->move_domain(roi_, moved);
+  if (!remeshed_ && u.move.changed_faces > 0) {
+    // M over the region is still D's own triangulation, never remeshed: the first edit puts all
+    // of it in focus whatever it strained (the strain tolerance says when a remesh is still good
+    // for the moved D, and there is none yet). The focus then stays until clear_focus.
+    remesher_->focus_on(region_faces_);
+    remeshed_ = true;
+  }
   const int n = steps < 0 ? options_.iterations : steps;
   for (int k = 0; k < n; ++k) u.steps.push_back(remesher_->step());
   return u;

@@ -119,7 +119,7 @@ void Remesher::register_clients() {
 
 void Remesher::init_identity_coverage() {
   // M = D: each M triangle covers exactly its own D triangle.
-  for (auto f : mesh_.faces()) coverage_->set(f, Coverage{{f.idx()}, domain_.area(f.idx())});
+  for (auto f : mesh_.faces()) coverage_->set(f, Coverage{{f.idx()}, domain_.area(f.idx()), {1.0}});
 }
 
 void Remesher::init_coverage_from_link() {
@@ -175,6 +175,11 @@ Remesher::DomainMoveReport Remesher::move_domain(std::span<const int> vertices,
     if (vertices[i] >= 0 && std::size_t(vertices[i]) < domain_.mesh().n_vertices() &&
         domain_.point(vertices[i]) != positions[i])
       ++moved;
+  if (focus_reference_.empty()) {  // the first move: D as it was is every face's reference
+    focus_reference_.resize(domain_.num_faces());
+    for (int f = 0; f < domain_.num_faces(); ++f)
+      focus_reference_[f] = domain_.squared_edge_lengths(f);
+  }
   DomainChange change;
   change.changed_faces = domain_.move_vertices(vertices, positions);  // validates first
   focus_on({});  // an edit always puts the steps in focus mode, even an identity edit
@@ -189,13 +194,31 @@ Remesher::DomainMoveReport Remesher::move_domain(std::span<const int> vertices,
       mesh_.set_point(v, lift(domain_, lp));
       change.relifted.push_back(v);
     }
-    const std::size_t dropped_before = cache_->stats().dropped_maps;
+    std::vector<int> strained = strained_faces(change.changed_faces);
+    report.strained_faces = strained.size();
+    add_folded_faces(change.relifted, strained);
+    {
+      std::vector<char> is_strained(domain_.num_faces(), 0);
+      for (int f : strained) is_strained[f] = 1;
+      for (auto v : change.relifted)
+        if (is_strained[mesh_.property(link_, v).face]) change.strained_relifted.push_back(v);
+    }
+    const ParamCacheStats before = cache_->stats();
     dynamic_.domain_moved(change);
-    report.dropped_maps = cache_->stats().dropped_maps - dropped_before;
-    const std::vector<FaceHandle> stale = coverage_->take_stale();
-    for (auto f : stale) measure_face_coverage(f);
-    report.remeasured_faces = stale.size();
-    focus_on(change.changed_faces);
+    report.dropped_maps = cache_->stats().dropped_maps - before.dropped_maps;
+    report.kept_maps = cache_->stats().kept_maps - before.kept_maps;
+    // Covered areas follow D's areas through their shares, which is what measuring them again in
+    // the maps they were measured in would give (those maps' 2D positions did not change); the
+    // faces the steps work on are measured again by the relaxation anyway.
+    for (auto f : coverage_->take_stale()) {
+      if (coverage_->rescale(f, domain_)) {
+        ++report.rescaled_faces;
+      } else {
+        measure_face_coverage(f);
+        ++report.remeasured_faces;
+      }
+    }
+    focus_on(strained);
     converged_ = false;
   }
   report.changes = recorder_.finish();
@@ -205,11 +228,43 @@ Remesher::DomainMoveReport Remesher::move_domain(std::span<const int> vertices,
   report.moved_vertices = moved;
   report.changed_faces = change.changed_faces.size();
   spdlog::debug(
-      "D moved: {} vertices, {} faces; {} M vertices re-lifted, {} maps dropped, {} "
-      "covered areas measured again",
-      moved, report.changed_faces, report.changes.vertices_moved.size(), report.dropped_maps,
-      report.remeasured_faces);
+      "D moved: {} vertices, {} faces ({} strained into focus); {} M vertices re-lifted, {} maps "
+      "kept, {} dropped; {} covered areas rescaled, {} measured again",
+      moved, report.changed_faces, report.strained_faces, report.changes.vertices_moved.size(),
+      report.kept_maps, report.dropped_maps, report.rescaled_faces, report.remeasured_faces);
   return report;
+}
+
+std::vector<int> Remesher::strained_faces(const std::vector<int>& moved) {
+  // Against the shape the face had when it was last focused, not before this move: many small
+  // strains of a slow drag add up until the face is relaxed again.
+  std::vector<int> out;
+  for (int f : moved) {
+    if (params_.focus_strain >= 0 && domain_.strain(f, focus_reference_[f]) <= params_.focus_strain)
+      continue;
+    out.push_back(f);
+    focus_reference_[f] = domain_.squared_edge_lengths(f);
+  }
+  return out;
+}
+
+void Remesher::add_folded_faces(const std::vector<VertexHandle>& relifted,
+                                std::vector<int>& focus) const {
+  // The strain sees each D face alone, not how D bends between faces: an M triangle that now
+  // faces against D under a corner (the fold test of every move) brings its corners' link faces
+  // into focus whatever their strain, so the steps mend it.
+  std::vector<char> seen(mesh_.n_faces(), 0);
+  for (auto v : relifted)
+    for (auto f : mesh_.vf_range(v)) {
+      if (seen[f.idx()]) continue;
+      seen[f.idx()] = 1;
+      auto c = mesh_.cfv_iter(f);
+      const VertexHandle a = *c, b = *++c, d = *++c;
+      if (faces_like_domain(domain_, mesh_.point(a), mesh_.point(b), mesh_.point(d), link(a),
+                            link(b), link(d)))
+        continue;
+      for (auto u : {a, b, d}) focus.push_back(link(u).face);
+    }
 }
 
 void Remesher::focus_on(std::span<const int> d_faces) {
@@ -257,6 +312,28 @@ std::vector<VertexHandle> Remesher::focus_vertices() const {
   for (auto v : mesh_.vertices())
     if (active[v.idx()]) out.push_back(v);
   return out;
+}
+
+std::size_t Remesher::prepare_maps(std::span<const int> d_faces) {
+  std::vector<char> faces(domain_.num_faces(), 0);
+  for (int f : d_faces) {
+    if (f < 0 || f >= domain_.num_faces())
+      throw InputError("prepare_maps: D face " + std::to_string(f) + " is out of range");
+    faces[f] = 1;
+  }
+  std::vector<char> marked(mesh_.n_vertices(), 0);
+  std::vector<VertexHandle> front;
+  for (auto v : mesh_.vertices())
+    if (faces[mesh_.property(link_, v).face]) {
+      marked[v.idx()] = 1;
+      front.push_back(v);
+    }
+  mark_rings(mesh_, std::move(front), focus_rings_, marked);
+  RemeshContext ctx = context();
+  const std::size_t misses = cache_->stats().misses;
+  for (auto v : mesh_.vertices())
+    if (marked[v.idx()]) prepare_map(ctx, v);
+  return cache_->stats().misses - misses;
 }
 
 double Remesher::weight_at_identity(int d_vertex) const {
@@ -341,6 +418,11 @@ ChangeSet Remesher::step() {
   if (focused_) {
     active = active_vertices();
     ctx.active = &active;
+    // Modeling drags: the active set narrows the focus to its seeds and their rings.
+    std::vector<char> seeded;
+    if (active_set_ && params_.active_set.in_focus &&
+        active_set_->next_step(iteration_, seeded) != ActiveSet::Step::Full)
+      for (std::size_t i = 0; i < active.size(); ++i) active[i] = active[i] && seeded[i];
   } else if (active_set_) {
     kind = active_set_->next_step(iteration_, active);
     if (kind != ActiveSet::Step::Full) ctx.active = &active;
