@@ -290,17 +290,19 @@ void Remesher::set_focus_rings(int rings) {
   focus_rings_ = rings;
 }
 
-std::vector<char> Remesher::active_vertices() const {
-  std::vector<char> active(mesh_.n_vertices(), 0);
+std::vector<char> Remesher::vertices_over(const std::vector<char>& d_faces) const {
+  std::vector<char> marked(mesh_.n_vertices(), 0);
   std::vector<VertexHandle> front;
   for (auto v : mesh_.vertices())
-    if (focus_faces_[mesh_.property(link_, v).face]) {
-      active[v.idx()] = 1;
+    if (d_faces[mesh_.property(link_, v).face]) {
+      marked[v.idx()] = 1;
       front.push_back(v);
     }
-  mark_rings(mesh_, std::move(front), focus_rings_, active);
-  return active;
+  mark_rings(mesh_, std::move(front), focus_rings_, marked);
+  return marked;
 }
+
+std::vector<char> Remesher::active_vertices() const { return vertices_over(focus_faces_); }
 
 std::vector<VertexHandle> Remesher::focus_vertices() const {
   std::vector<VertexHandle> out;
@@ -321,14 +323,7 @@ std::size_t Remesher::prepare_maps(std::span<const int> d_faces) {
       throw InputError("prepare_maps: D face " + std::to_string(f) + " is out of range");
     faces[f] = 1;
   }
-  std::vector<char> marked(mesh_.n_vertices(), 0);
-  std::vector<VertexHandle> front;
-  for (auto v : mesh_.vertices())
-    if (faces[mesh_.property(link_, v).face]) {
-      marked[v.idx()] = 1;
-      front.push_back(v);
-    }
-  mark_rings(mesh_, std::move(front), focus_rings_, marked);
+  const std::vector<char> marked = vertices_over(faces);
   RemeshContext ctx = context();
   const std::size_t misses = cache_->stats().misses;
   for (auto v : mesh_.vertices())

@@ -168,6 +168,8 @@ class Remesher {
   void measure_face_coverage(FaceHandle f);
   // Measures the faces whose C(Delta) collapses and flips merged (CoverageStore::take_merged).
   void measure_merged_coverage();
+  // The M vertices whose link point lies on a flagged D face, and focus_rings_ rings around them.
+  std::vector<char> vertices_over(const std::vector<char>& d_faces) const;
   std::vector<char> active_vertices() const;
   // The moved D faces strained beyond focus_strain since they were last focused; they become the
   // reference of their next strain.
