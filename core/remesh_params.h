@@ -50,6 +50,9 @@ struct RemeshParams {
   // around it and the step's sweep relaxes it; when coarsening far from D's resolution each such
   // relaxation needs a local map of the ring's growing coverage, the main cost of simplification.
   bool relax_after_collapse = true;
+  // The chord tolerance on creases (crease_chord.h) as a fraction of L; <= 0 turns it off
+  // (simplification does: a coarse mesh spends its faces on the surface, not on round creases).
+  double crease_chord_tolerance = 0.03;
   // Converged when a step changes no connectivity and no vertex moves farther than this fraction
   // of the target edge length.
   double convergence_tolerance = 2e-3;

@@ -70,6 +70,8 @@ class Remesher {
   void set_targets(const EdgeTargets& targets);  // validated; takes effect at the next step
   // RemeshParams::relax_after_collapse, between steps.
   void set_relax_after_collapse(bool on) { params_.relax_after_collapse = on; }
+  // RemeshParams::crease_chord_tolerance, between steps.
+  void set_crease_chord_tolerance(double t) { params_.crease_chord_tolerance = t; }
   // Replaces the region (thesis 4.1) between steps; empty: all of D. Throws InputError (from
   // RegionSpec::validate) and changes nothing for a bad region.
   void set_region(const RegionSpec& region);

@@ -113,8 +113,24 @@ SimplifyResult simplify(const Mesh& d, const SimplifyOptions& o) {
   return simplify(r, o);
 }
 
+namespace {
+SimplifyResult simplify_with(Remesher& r, const SimplifyOptions& o);
+}  // namespace
+
 SimplifyResult simplify(Remesher& r, const SimplifyOptions& o) {
   validate(o);
+  // No chord tolerance on creases while coarsening (RemeshParams::crease_chord_tolerance): at a
+  // few hundred faces it would spend them on splitting round creases (fandisk at 2 %: Hausdorff
+  // 0.12x -> 0.41x the quadric decimater's, min angle 10.3 -> 5.5 degrees).
+  const double chord = r.params().crease_chord_tolerance;
+  r.set_crease_chord_tolerance(0);
+  SimplifyResult out = simplify_with(r, o);
+  r.set_crease_chord_tolerance(chord);
+  return out;
+}
+
+namespace {
+SimplifyResult simplify_with(Remesher& r, const SimplifyOptions& o) {
   if (o.order == SimplifyOrder::Quadric) return simplify_quadric(r, o);
   SimplifyResult out;
   const double area = surface_area(r.domain().mesh());
@@ -152,5 +168,6 @@ SimplifyResult simplify(Remesher& r, const SimplifyOptions& o) {
   out.faces = r.num_faces();
   return out;
 }
+}  // namespace
 
 }  // namespace dynremesh
