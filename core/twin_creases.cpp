@@ -99,13 +99,19 @@ double distance_to_edge(const Mesh& d, EdgeHandle e, const Vec3& p) {
 // of the cell: a point within half a cell of an edge finds it in its own or a neighbouring cell.
 class EdgeGrid {
  public:
+  static constexpr int kMaxSamples = 1024;
+
   EdgeGrid(const Mesh& d, const std::vector<char>& feature, double cell) : d_(d), cell_(cell) {
     for (auto e : d.edges()) {
       if (!feature[e.idx()]) continue;
       const auto h = d.halfedge_handle(e, 0);
       const Vec3& a = d.point(d.from_vertex_handle(h));
       const Vec3& b = d.point(d.to_vertex_handle(h));
-      const int n = 1 + static_cast<int>((b - a).norm() / (0.25 * cell));
+      // At most kMaxSamples per edge: an edge thousands of cells long (a pathological mix of
+      // scales) is then sampled more coarsely and may be missed as a neighbour, which only keeps
+      // both lines (the safe side), instead of filling memory.
+      const double steps = std::min((b - a).norm() / (0.25 * cell), double(kMaxSamples));
+      const int n = 1 + static_cast<int>(steps);
       for (int i = 0; i <= n; ++i) {
         auto& list = cells_[key(a + (b - a) * (double(i) / n))];
         if (list.empty() || list.back() != e.idx()) list.push_back(e.idx());
