@@ -36,11 +36,7 @@ namespace {
 // is left: on scanned surfaces noise makes a few isolated edges exceed any angle, and each would
 // pin two corners.
 void prune_spurs(const Mesh& d, std::vector<char>& feature, int min_edges, double min_length) {
-  auto degree = [&](VertexHandle v) {
-    int n = 0;
-    for (auto e : d.ve_range(v)) n += feature[e.idx()];
-    return n;
-  };
+  auto degree = [&](VertexHandle v) { return flagged_degree(d, feature, v); };
   // A chain of at least min_edges edges is kept unless min_length asks for its whole length.
   const std::size_t walk_limit =
       min_length > 0 ? d.n_edges() : static_cast<std::size_t>(std::max(min_edges, 0));
@@ -126,11 +122,7 @@ void undouble_creases(const Mesh& d, std::vector<char>& feature) {
 constexpr double kDetourTolerance = 0.1;
 
 void straighten_sliver_detours(const Mesh& d, std::vector<char>& feature) {
-  auto degree = [&](VertexHandle v) {
-    int n = 0;
-    for (auto e : d.ve_range(v)) n += feature[e.idx()];
-    return n;
-  };
+  auto degree = [&](VertexHandle v) { return flagged_degree(d, feature, v); };
   for (auto f : d.faces()) {
     HalfedgeHandle shortcut;  // the face's one edge that is not sharp
     int sharp = 0;
@@ -161,11 +153,7 @@ constexpr int kMaxGapEdges = 3;
 constexpr double kGapTurnDegrees = 30.0;
 
 void close_gaps(const Mesh& d, std::vector<char>& feature, double angle_degrees) {
-  auto degree = [&](VertexHandle v) {
-    int n = 0;
-    for (auto e : d.ve_range(v)) n += feature[e.idx()];
-    return n;
-  };
+  auto degree = [&](VertexHandle v) { return flagged_degree(d, feature, v); };
   const double cos_turn = std::cos(kGapTurnDegrees * M_PI / 180.0);
   for (auto v : d.vertices()) {
     if (degree(v) != 1) continue;

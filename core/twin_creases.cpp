@@ -21,12 +21,6 @@ struct Line {
   double tolerance() const { return kTwinTolerance * length / edges.size(); }
 };
 
-int flagged_degree(const Mesh& d, const std::vector<char>& feature, VertexHandle v) {
-  int n = 0;
-  for (auto e : d.ve_range(v)) n += feature[e.idx()];
-  return n;
-}
-
 VertexHandle other_end(const Mesh& d, EdgeHandle e, VertexHandle v) {
   const auto h = d.halfedge_handle(e, 0);
   return d.from_vertex_handle(h) == v ? d.to_vertex_handle(h) : d.from_vertex_handle(h);
@@ -206,6 +200,12 @@ void drop_twin_runs(const Mesh& d, const Line& line, const std::vector<char>& co
   }
 }
 }  // namespace
+
+int flagged_degree(const Mesh& d, const std::vector<char>& feature, VertexHandle v) {
+  int n = 0;
+  for (auto e : d.ve_range(v)) n += feature[e.idx()];
+  return n;
+}
 
 void merge_twin_creases(const Mesh& d, std::vector<char>& feature) {
   const std::vector<Line> lines = feature_lines(d, feature);

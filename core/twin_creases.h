@@ -16,6 +16,9 @@ namespace dynremesh {
 // designed chamfer as wide as a row of faces stays two creases.
 inline constexpr double kTwinTolerance = 0.1;
 
+// The number of flagged edges at v (`feature` per D edge index).
+int flagged_degree(const Mesh& d, const std::vector<char>& feature, VertexHandle v);
+
 // `feature` flags D's edges (by index). Splits the flagged edges into lines (maximal chains
 // between vertices of other than two flagged edges or sharp bends; closed loops whole) and drops
 // the weaker line
