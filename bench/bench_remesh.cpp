@@ -438,6 +438,17 @@ void print_row(const std::string& mesh, const std::string& side, const SideResul
       q.topology_matches ? "yes" : "NO");
 }
 
+// The feature samples that lie on the input's own fold-overs (feature_fidelity.h), apart.
+void print_fold_split(const std::string& mesh, const std::string& side, const SideResult& r) {
+  if (!r.ok || !r.report->feature_fidelity) return;
+  const FeatureFidelity& f = *r.report->feature_fidelity;
+  std::printf(
+      "%-14s %-6s feature samples %zu, missed %zu (%.3f%%); on the input's %zu fold faces %zu, "
+      "missed %zu; off them missed %.3f%%\n",
+      mesh.c_str(), side.c_str(), f.samples, f.missed, f.percent_missed, f.fold_faces,
+      f.fold_samples, f.fold_missed, f.percent_missed_off_folds);
+}
+
 void print_input_row(const std::string& mesh, const ElementQuality& e, double L) {
   std::printf("%-14s %-6s %10zu %8s %9s %8.2f %8.2f %7.4f %7.4f %6.1f %11s %11s %6s  L=%.4g\n",
               mesh.c_str(), "input", e.faces, "", "", e.min_angle, e.percent_min_angle_below_30,
@@ -614,7 +625,7 @@ void features_section(const std::string& mesh_dir, const std::vector<std::string
       kFeatureAngle, kFeatureAngle, kHeader);
   print_rule();
   jall["features"] = json::array();
-  int fidelity = 0, angle = 0, folds = 0, haus = 0;
+  int fidelity = 0, fidelity_off_folds = 0, angle = 0, folds = 0, haus = 0;
   std::string notes;
   for (const std::string& name : cad) {
     const std::string path = (fs::path(mesh_dir) / name).string();
@@ -632,10 +643,14 @@ void features_section(const std::string& mesh_dir, const std::vector<std::string
     print_row(name, "ours", o);
     print_row(name, "CGAL", c);
     print_ratio_row(name, o, c);
+    print_fold_split(name, "ours", o);
+    print_fold_split(name, "CGAL", c);
     print_rule();
     if (o.ok) {
       const auto& q = *o.report;
       fidelity += q.feature_fidelity && q.feature_fidelity->percent_missed <= 0.1;
+      fidelity_off_folds +=
+          q.feature_fidelity && q.feature_fidelity->percent_missed_off_folds <= 0.1;
       angle += q.result.min_angle >= 20.0;
       folds += q.fold_overs == 0;
       haus += c.ok && q.hausdorff <= c.report->hausdorff;
@@ -646,8 +661,9 @@ void features_section(const std::string& mesh_dir, const std::vector<std::string
   std::printf(
       "\nFeature targets (ours, of %d): feature samples missed <= 0.1%%: %d; min angle >= 20 "
       "deg: %d (the input's own smaller angles at corners excepted: compare the input rows); "
-      "0 fold-overs: %d; Hausdorff <= CGAL with features: %d\n",
-      n, fidelity, angle, folds, haus);
+      "0 fold-overs: %d; Hausdorff <= CGAL with features: %d; missed <= 0.1%% of the samples on "
+      "no fold face of the input: %d\n",
+      n, fidelity, angle, folds, haus, fidelity_off_folds);
   std::fflush(stdout);
 }
 

@@ -22,20 +22,35 @@ double distance_to_segment(const Vec3& p, const Segment& s) {
   return dynremesh::distance_to_segment(p, s.a, s.b);
 }
 
-std::vector<Segment> feature_segments(const Mesh& m, double angle) {
-  std::vector<Segment> out;
+struct FeatureSegment : Segment {
+  bool on_fold = false;  // an edge of a fold face (fold_faces)
+};
+
+std::vector<FeatureSegment> feature_segments(const Mesh& m, double angle,
+                                             const std::vector<bool>& folds = {}) {
+  std::vector<FeatureSegment> out;
   for (auto e : m.edges()) {
     if (m.status(e).deleted() || dihedral_angle_degrees(m, e) <= angle) continue;
     const auto h = m.halfedge_handle(e, 0);
-    out.push_back({m.point(m.from_vertex_handle(h)), m.point(m.to_vertex_handle(h))});
+    FeatureSegment s{{m.point(m.from_vertex_handle(h)), m.point(m.to_vertex_handle(h))}};
+    for (auto g : {m.face_handle(h), m.opposite_face_handle(h)})
+      s.on_fold = s.on_fold || (g.is_valid() && !folds.empty() && folds[g.idx()]);
+    out.push_back(s);
   }
   return out;
+}
+
+double face_area(const Mesh& m, FaceHandle f) {
+  auto fv = m.cfv_iter(f);
+  const Vec3 a = m.point(*fv), b = m.point(*++fv), c = m.point(*++fv);
+  return 0.5 * ((b - a) % (c - a)).norm();
 }
 
 // A uniform grid over segments: which segments pass near a cell.
 class SegmentGrid {
  public:
-  SegmentGrid(const std::vector<Segment>& segments, double cell) : segs_(segments), cell_(cell) {
+  SegmentGrid(const std::vector<FeatureSegment>& segments, double cell)
+      : segs_(segments), cell_(cell) {
     for (std::size_t i = 0; i < segs_.size(); ++i) {
       Vec3 lo = segs_[i].a, hi = segs_[i].a;
       lo.minimize(segs_[i].b);
@@ -70,18 +85,32 @@ class SegmentGrid {
     return std::size_t(k[0]) * 73856093u ^ std::size_t(k[1]) * 19349663u ^
            std::size_t(k[2]) * 83492791u;
   }
-  const std::vector<Segment>& segs_;
+  const std::vector<FeatureSegment>& segs_;
   double cell_;
   // Hash collisions only add candidates; distances are always computed exactly.
   std::unordered_map<std::size_t, std::vector<std::size_t>> cells_;
 };
 }  // namespace
 
+std::vector<bool> fold_faces(const Mesh& m, double fold_angle) {
+  std::vector<bool> fold(m.n_faces(), false);
+  for (auto e : m.edges()) {
+    if (m.status(e).deleted() || m.is_boundary(e) || dihedral_angle_degrees(m, e) <= fold_angle)
+      continue;
+    const auto h = m.halfedge_handle(e, 0);
+    const FaceHandle f = m.face_handle(h), g = m.opposite_face_handle(h);
+    fold[(face_area(m, f) <= face_area(m, g) ? f : g).idx()] = true;
+  }
+  return fold;
+}
+
 FeatureFidelity feature_fidelity(const Mesh& original, const Mesh& result, double feature_angle,
                                  double bbox_diagonal) {
   FeatureFidelity r;
   r.feature_angle = feature_angle;
-  const auto reference = feature_segments(original, feature_angle);
+  const std::vector<bool> folds = fold_faces(original);
+  r.fold_faces = std::size_t(std::count(folds.begin(), folds.end(), true));
+  const auto reference = feature_segments(original, feature_angle, folds);
   const auto kept = feature_segments(result, feature_angle / 2);
   r.original_feature_edges = reference.size();
   r.result_feature_edges = kept.size();
@@ -94,9 +123,11 @@ FeatureFidelity feature_fidelity(const Mesh& original, const Mesh& result, doubl
     for (int i = 0; i < n; ++i) {
       const Vec3 p = s.a + (s.b - s.a) * ((i + 0.5) / n);
       ++r.samples;
+      r.fold_samples += s.on_fold;
       double nearest = grid.nearest_nearby(p);
       if (nearest > tolerance) {
         ++r.missed;
+        r.fold_missed += s.on_fold;
         for (const auto& k : kept) nearest = std::min(nearest, distance_to_segment(p, k));
         spdlog::trace("feature sample missed at ({}, {}, {}): {:.3g} from the result's creases",
                       p[0], p[1], p[2], nearest);
@@ -105,6 +136,9 @@ FeatureFidelity feature_fidelity(const Mesh& original, const Mesh& result, doubl
     }
   }
   r.percent_missed = 100.0 * double(r.missed) / double(r.samples);
+  if (r.samples > r.fold_samples)
+    r.percent_missed_off_folds =
+        100.0 * double(r.missed - r.fold_missed) / double(r.samples - r.fold_samples);
   if (std::isfinite(worst)) r.max_distance = worst;  // unset: the result has no feature edge
 
   return r;

@@ -473,6 +473,10 @@ nlohmann::json QualityReport::to_json() const {
         {"samples", f.samples},
         {"missed", f.missed},
         {"percent_missed", f.percent_missed},
+        {"fold_faces", f.fold_faces},
+        {"fold_samples", f.fold_samples},
+        {"fold_missed", f.fold_missed},
+        {"percent_missed_off_folds", f.percent_missed_off_folds},
         {"max_distance", f.max_distance ? nlohmann::json(*f.max_distance) : nlohmann::json()},
         {"max_distance_relative",
          f.max_distance ? nlohmann::json(relative(*f.max_distance)) : nlohmann::json()}};
