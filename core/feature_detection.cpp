@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/crease_scale.h"
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "core/skeleton_file.h"
@@ -197,6 +198,9 @@ SkeletonSpec detect_features(const Mesh& d, double angle_degrees, int min_spur_e
   undouble_creases(d, feature);
   close_gaps(d, feature, angle_degrees);
   merge_twin_creases(d, feature);
+  // A result of edges about min_length long sees D at that scale: a crease counts only when its
+  // sides, half an edge deep, still meet at the angle (crease_scale.h).
+  if (min_length > 0) drop_creases_flat_at_scale(d, feature, angle_degrees, min_length / 2);
   if (min_spur_edges > 1 || min_length > 0) prune_spurs(d, feature, min_spur_edges, min_length);
   if (min_length > 0) prune_short_groups(d, feature, min_length);
   SkeletonSpec spec;

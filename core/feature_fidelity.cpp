@@ -41,9 +41,8 @@ std::vector<FeatureSegment> feature_segments(const Mesh& m, double angle,
 }
 
 double face_area(const Mesh& m, FaceHandle f) {
-  auto fv = m.cfv_iter(f);
-  const Vec3 a = m.point(*fv), b = m.point(*++fv), c = m.point(*++fv);
-  return 0.5 * ((b - a) % (c - a)).norm();
+  const auto c = face_corners(m, f);
+  return triangle_area(c[0], c[1], c[2]);
 }
 
 // A uniform grid over segments: which segments pass near a cell.
