@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "core/active_elements.h"
+#include "core/angle_smoothing.h"
 #include "core/crease_chord.h"
 #include "core/relaxation.h"
 #include "core/sizing_field.h"
@@ -287,7 +288,11 @@ std::string roles(const RemeshContext& ctx, FaceHandle f) {
 }  // namespace
 
 constexpr double kSliverEdgeFactor = 1.5;
-constexpr int kSliverPasses = 3;
+// Passes of the mending while one still mends something. The faces a pass's collapses make are
+// seen by the next pass only, so the last pass can leave new slivers: 3 passes left tweety.off
+// with one 29.8-degree triangle; 6 mend it (measured: the min angle target on 9 of the 10 shared
+// meshes with the angle move below, 7 before).
+constexpr int kSliverPasses = 6;
 
 namespace {
 // One pass over the faces that exist now; returns how many slivers it mended.
@@ -323,6 +328,17 @@ std::size_t mend_slivers(RemeshContext& ctx, double threshold, std::size_t& stuc
       settle(ctx, kept);
       mended = true;
       break;
+    }
+    // Neither a flip nor a collapse: move a free corner to where its ring's angles are best.
+    if (!mended) {
+      std::array<VertexHandle, 3> corners;
+      std::size_t k = 0;
+      for (auto v : ctx.mesh.fv_range(f)) corners[k++] = v;
+      for (auto v : corners)
+        if (improve_ring_angles(ctx, v, threshold)) {
+          mended = true;
+          break;
+        }
     }
     if (mended) ++mended_total;
     if (!mended) {
