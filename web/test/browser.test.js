@@ -117,7 +117,9 @@ async function setSlider(v) {
 
 async function pauseAndSettle() {
   await page.click("#pause");
-  await waitFor("state paused", async () => (await text("state")) === "paused");
+  // The pause lands after the step in progress and its frame: minutes on a loaded 2-core machine
+  // (a clean-clone CI run under load once missed 60 s here).
+  await waitFor("state paused", async () => (await text("state")) === "paused", 180000);
   const frames = await waitQuiet();
   // A loaded machine may still be applying the last frames in the worker.
   await waitFor("the worker to apply every frame", () => page.evaluate(() => window.dynremesh.framesInFlight() === 0));
