@@ -620,13 +620,18 @@ void run_session(std::shared_ptr<Session> s, RemeshService& svc) {
   const EdgeTargets band = s->engine->params().targets;
   elock.unlock();
 
-  bool again = false, checkpoint = false;
+  bool again = false, checkpoint = false, unapplied = false;
   {
     std::lock_guard lock(s->m);
     if (s->closed) {
       s->scheduled = false;
       return;
     }
+    // Edits that arrived after this round's last look (during the picture and figures) found the
+    // engine busy; publish_edits applies them as soon as it is free, instead of the round after
+    // this one, which waits its turn behind every other session's (the 1 % of edits that took
+    // 250 ms and more with 50 sessions).
+    unapplied = s->seq_to_apply != seq;
     if (stepped && s->pending_steps > 0) --s->pending_steps;
     if (!failure.empty()) {
       fail_locked(*s);
@@ -668,6 +673,7 @@ void run_session(std::shared_ptr<Session> s, RemeshService& svc) {
   }
   if (!failure.empty()) spdlog::warn("session {}: {}", s->id, failure);
   s->notify();
+  if (unapplied) svc.frame_pool().post([s] { publish_edits(s); });
   if (checkpoint) svc.write_checkpoint(s);
   if (again) svc.pool().post([s, &svc] { run_session(s, svc); });
 }

@@ -44,6 +44,7 @@
 #include "server/delta.h"
 #include "server/engine_params.h"
 #include "server/frame_quality.h"
+#include "server/metrics.h"
 #include "server/server.h"
 #include "server/session_picture.h"
 
@@ -293,6 +294,23 @@ StreamFigures bench_stream(const std::string& mesh_path, double rel, double seco
   return out;
 }
 
+// The server's own edit-to-frame histogram (arrival to the frame handed to gRPC): what the
+// client's figure adds on top is its own reading of the stream, in the same process here.
+void print_server_latency(service::Metrics& metrics) {
+  for (const auto& family : metrics.registry()->Collect()) {
+    if (family.name != "dynremesh_edit_to_frame_seconds" || family.metric.empty()) continue;
+    const auto& h = family.metric.front().histogram;
+    std::printf("server-side edit-to-frame: %llu edits;", (unsigned long long)h.sample_count);
+    for (const auto& b : h.bucket)
+      if (b.upper_bound == 0.01 || b.upper_bound == 0.05 || b.upper_bound == 0.1 ||
+          b.upper_bound == 0.25)
+        std::printf(
+            " <= %.0f ms %.2f%%", b.upper_bound * 1e3,
+            h.sample_count ? 100.0 * double(b.cumulative_count) / double(h.sample_count) : 0.0);
+    std::printf("\n");
+  }
+}
+
 client::LoadtestReport bench_sessions(int sessions, double seconds, const std::string& mesh_bytes,
                                       const std::string& name, double rel) {
   service::ServiceOptions o;
@@ -307,7 +325,39 @@ client::LoadtestReport bench_sessions(int sessions, double seconds, const std::s
   lt.mesh_name = name;
   lt.mesh_format = "off";
   lt.target_edge_rel = rel;
-  return client::run_loadtest(lt);
+  client::LoadtestReport report = client::run_loadtest(lt);
+  print_server_latency(server.service().metrics());
+  return report;
+}
+
+// Part 3: concurrent edited sessions on the sample bracket and on kitten.
+std::pair<client::LoadtestReport, client::LoadtestReport> bench_latency(int sessions,
+                                                                        double load_seconds,
+                                                                        const std::string& meshes) {
+  std::printf("\n3. %d concurrent sessions, an edit every 0.25 s each (%.0f s per mesh)\n",
+              sessions, load_seconds);
+  const std::string bracket = write_mesh_to_memory(make_bracket(16), "off");
+  client::LoadtestReport lb = bench_sessions(sessions, load_seconds, bracket, "bracket.off", 0.5);
+  std::printf("-- bracket (sample part, %d faces):\n",
+              static_cast<int>(make_bracket(16).n_faces()));
+  client::print_report(lb);
+  std::ifstream kin(meshes + "/kitten.off", std::ios::binary);
+  std::ostringstream kitten;
+  kitten << kin.rdbuf();
+  client::LoadtestReport lk =
+      bench_sessions(sessions, load_seconds, kitten.str(), "kitten.off", 1.0);
+  std::printf("-- kitten.off (5000 faces, target 1.0 x mean edge):\n");
+  client::print_report(lk);
+
+  return {lb, lk};
+}
+
+void print_latency_target(int sessions, const client::LoadtestReport& lb,
+                          const client::LoadtestReport& lk) {
+  std::printf(
+      "edit-to-frame p99, %d sessions bracket %.1f ms, kitten %.1f ms  [< 100 ms] %s\n", sessions,
+      lb.percentile(99) * 1e3, lk.percentile(99) * 1e3,
+      std::max(lb.percentile(99), lk.percentile(99)) < 0.1 ? "met" : "NOT met (kitten or bracket)");
 }
 
 }  // namespace
@@ -329,7 +379,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--load-seconds", load_seconds, "Latency run per mesh")->capture_default_str();
   ActiveSetParams active = service::session_active_set(true);  // what sessions run
-  bool codec_only = false, skip_full = false;
+  bool codec_only = false, skip_full = false, latency_only = false;
   app.add_option("--tau", active.tau, "Active-set run: move threshold (x L)")
       ->capture_default_str();
   app.add_option("--full-iterations", active.full_iterations, "Active-set run: first full steps")
@@ -345,10 +395,16 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--codec-only", codec_only, "Only the codec runs (1 and 1b)");
   app.add_flag("--skip-full", skip_full, "Skip the full-iteration codec run (1)");
+  app.add_flag("--latency-only", latency_only, "Only the concurrent sessions' latency run (3)");
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::warn);
   const std::string big_path = meshes + "/" + big;
   try {
+    if (latency_only) {
+      const auto [lb, lk] = bench_latency(sessions, load_seconds, meshes);
+      print_latency_target(sessions, lb, lk);
+      return 0;
+    }
     const LoadedMesh input = load_mesh(big_path);
     std::printf("service benchmark: %s (%zu faces) at %.3f x mean edge; %u hardware threads\n",
                 big_path.c_str(), input.mesh.n_faces(), rel, std::thread::hardware_concurrency());
@@ -420,21 +476,7 @@ int main(int argc, char** argv) {
           codec_active.steady_from, stream.steady_frames_per_second, stream_seconds,
           stream.steady_first_iteration, stream.steady_last_iteration, stream.steady_frames);
 
-    std::printf("\n3. %d concurrent sessions, an edit every 0.25 s each (%.0f s per mesh)\n",
-                sessions, load_seconds);
-    const std::string bracket = write_mesh_to_memory(make_bracket(16), "off");
-    const client::LoadtestReport lb =
-        bench_sessions(sessions, load_seconds, bracket, "bracket.off", 0.5);
-    std::printf("-- bracket (sample part, %d faces):\n",
-                static_cast<int>(make_bracket(16).n_faces()));
-    client::print_report(lb);
-    std::ifstream kin(meshes + "/kitten.off", std::ios::binary);
-    std::ostringstream kitten;
-    kitten << kin.rdbuf();
-    const client::LoadtestReport lk =
-        bench_sessions(sessions, load_seconds, kitten.str(), "kitten.off", 1.0);
-    std::printf("-- kitten.off (5000 faces, target 1.0 x mean edge):\n");
-    client::print_report(lk);
+    const auto [lb, lk] = bench_latency(sessions, load_seconds, meshes);
 
     // The sessions run active-set iterations by default: their figures.
     const CodecFigures& ca = codec_active;
@@ -465,11 +507,7 @@ int main(int argc, char** argv) {
     std::printf(
         "delta / keyframe, local change  %.1f%% (%.1f%% of the vertices resent)  [<= 15%%] %s\n",
         ca.local_percent, ca.local_resent, ca.local_percent <= 15 ? "met" : "NOT met");
-    std::printf("edit-to-frame p99, %d sessions bracket %.1f ms, kitten %.1f ms  [< 100 ms] %s\n",
-                sessions, lb.percentile(99) * 1e3, lk.percentile(99) * 1e3,
-                std::max(lb.percentile(99), lk.percentile(99)) < 0.1
-                    ? "met"
-                    : "NOT met (kitten or bracket)");
+    print_latency_target(sessions, lb, lk);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;
