@@ -11,34 +11,50 @@ namespace dynremesh {
 namespace {
 constexpr double kInsideTol = 1e-12;
 
-// A set of D faces with O(1) insert and no allocation per use: one stamp per face, and a new
-// stamp for every local domain grown. Per thread, so that vertices may later be relaxed in
-// parallel.
-class FaceMarks {
+// A set of D faces or vertices with O(1) insert and lookup and no allocation per use: one stamp
+// per element, and a new stamp for every use. An element may carry a value (its local index).
+// Per thread, so that vertices may later be relaxed in parallel.
+class StampedIndex {
  public:
-  void reset(int num_faces) {
-    if (static_cast<int>(stamps_.size()) < num_faces) stamps_.resize(num_faces, 0);
+  void reset(int size) {
+    if (static_cast<int>(stamps_.size()) < size) {
+      stamps_.resize(size, 0);
+      values_.resize(size, -1);
+    }
     if (++current_ == 0) {  // wrapped around: forget every old stamp
       std::fill(stamps_.begin(), stamps_.end(), 0);
       current_ = 1;
     }
   }
-  // True when f was not in the set yet.
-  bool insert(int f) {
-    if (stamps_[f] == current_) return false;
-    stamps_[f] = current_;
+  bool contains(int k) const { return stamps_[k] == current_; }
+  // True when k was not in the set yet.
+  bool insert(int k) {
+    if (stamps_[k] == current_) return false;
+    stamps_[k] = current_;
     return true;
   }
+  void set(int k, int value) {
+    stamps_[k] = current_;
+    values_[k] = value;
+  }
+  int get(int k) const { return contains(k) ? values_[k] : -1; }
 
  private:
   std::vector<unsigned> stamps_;
+  std::vector<int> values_;
   unsigned current_ = 0;
 };
 
-FaceMarks& face_marks(const Domain& d) {
-  thread_local FaceMarks marks;
-  marks.reset(d.num_faces());
-  return marks;
+// The distinct per-thread indices: a local domain's growth holds two of them (faces queued and
+// faces taken, vertices taken) while the builder fills its own two (local face and vertex
+// numbers).
+enum class Marks { Queued, Taken, TakenVertices, LocalFaces, LocalVertices };
+
+StampedIndex& marks(Marks which, int size) {
+  thread_local std::array<StampedIndex, 5> all;
+  StampedIndex& m = all[static_cast<int>(which)];
+  m.reset(size);
+  return m;
 }
 
 int sorted_index(const std::vector<int>& sorted, int key) {
@@ -173,18 +189,25 @@ class LocalParamBuilder {
     auto p = std::make_shared<LocalParam>();
     std::sort(faces.begin(), faces.end());
     p->faces_ = std::move(faces);
+    // Local numbers through per-thread indices over D instead of binary searches in the sorted
+    // lists: the maps of a coarse M's rings hold thousands of faces (same numbers either way).
+    StampedIndex& local_vertex = marks(Marks::LocalVertices, d_.mesh().n_vertices());
     for (int f : p->faces_)
-      for (int v : d_.corners(f)) p->vertices_.push_back(v);
+      for (int v : d_.corners(f))
+        if (local_vertex.insert(v)) p->vertices_.push_back(v);
     std::sort(p->vertices_.begin(), p->vertices_.end());
-    p->vertices_.erase(std::unique(p->vertices_.begin(), p->vertices_.end()), p->vertices_.end());
+    for (std::size_t i = 0; i < p->vertices_.size(); ++i)
+      local_vertex.set(p->vertices_[i], static_cast<int>(i));
     p->local_corners_.reserve(p->faces_.size());
     for (int f : p->faces_) {
       const auto& c = d_.corners(f);
       p->local_corners_.push_back(
-          {p->local_vertex(c[0]), p->local_vertex(c[1]), p->local_vertex(c[2])});
+          {local_vertex.get(c[0]), local_vertex.get(c[1]), local_vertex.get(c[2])});
     }
+    StampedIndex& local_face = marks(Marks::LocalFaces, d_.num_faces());
+    for (int f : p->faces_) local_face.insert(f);
     std::vector<int> loop;
-    if (!boundary_loop(*p, loop)) return {nullptr, LocalParamStatus::NotDisk};
+    if (!boundary_loop(*p, local_face, loop)) return {nullptr, LocalParamStatus::NotDisk};
     p->uv_.assign(p->vertices_.size(), Vec2(0, 0));
     if (place) {
       p->kind_ = LocalParam::Kind::Region;
@@ -202,14 +225,15 @@ class LocalParamBuilder {
  private:
   // The single boundary loop of a disk, counter-clockwise (faces on its left). Returns false when
   // the face set is not a topological disk (several loops, pinched vertices, or chi != 1).
-  bool boundary_loop(const LocalParam& p, std::vector<int>& loop) const {
+  bool boundary_loop(const LocalParam& p, const StampedIndex& in_domain,
+                     std::vector<int>& loop) const {
     const int nv = static_cast<int>(p.vertices_.size());
     std::vector<int> next(nv, -1);
     int boundary_edges = 0, interior_halfedges = 0;
     for (std::size_t i = 0; i < p.faces_.size(); ++i)
       for (int k = 0; k < 3; ++k) {
         const int across = d_.neighbor(p.faces_[i], k);
-        if (across >= 0 && p.contains_face(across)) {
+        if (across >= 0 && in_domain.contains(across)) {
           ++interior_halfedges;
           continue;
         }
@@ -385,12 +409,29 @@ LocalParamResult build_local_param(const Domain& d, const Vec3& center, std::spa
 
   using Entry = std::pair<double, int>;  // (squared distance of centroid to center, face)
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> front;
-  FaceMarks& queued = face_marks(d);
+  StampedIndex& queued = marks(Marks::Queued, d.num_faces());
   for (int f : start)
     if (queued.insert(f)) front.push({-1.0, f});  // start faces first
 
   std::vector<int> faces;
   LocalParamBuilder builder(d, opt);
+  // The Euler characteristic V - E + F of the faces taken, kept as they are taken: a disk has 1,
+  // so a build (sorting, numbering, tracing the boundary: most of a failed attempt's cost on the
+  // large domains of a coarse M) is only tried when it can succeed. The builder's own disk test
+  // stays the judge; this only skips attempts it would refuse.
+  StampedIndex& taken = marks(Marks::Taken, d.num_faces());
+  StampedIndex& taken_vertices = marks(Marks::TakenVertices, d.mesh().n_vertices());
+  int euler = 0;
+  auto take = [&](int f) {
+    ++euler;
+    for (int k = 0; k < 3; ++k) {
+      const int g = d.neighbor(f, k);
+      if (g < 0 || !taken.contains(g)) --euler;  // an edge not shared with a face taken before
+    }
+    for (int v : d.corners(f))
+      if (taken_vertices.insert(v)) ++euler;
+    taken.insert(f);
+  };
 
   int extra = 0;
   bool tried_last = false;
@@ -398,6 +439,7 @@ LocalParamResult build_local_param(const Domain& d, const Vec3& center, std::spa
     const int f = front.top().second;
     front.pop();
     faces.push_back(f);
+    take(f);
     for (auto it = std::lower_bound(meets.begin(), meets.end(), std::pair{f, -1});
          it != meets.end() && it->first == f; ++it)
       if (!met[it->second]) {
@@ -416,13 +458,15 @@ LocalParamResult build_local_param(const Domain& d, const Vec3& center, std::spa
     // All requirements are met: accept the first disk. Growing a little further closes holes
     // and removes pinches, so try again every few faces before giving up.
     if (extra % 4 == 0) {
-      auto result = builder.build(faces);
-      if (result.status != LocalParamStatus::NotDisk) return result;
+      if (euler == 1) {
+        auto result = builder.build(faces);
+        if (result.status != LocalParamStatus::NotDisk) return result;
+      }
       tried_last = true;
     }
     if (++extra > 48) break;
   }
-  if (missing == 0 && !tried_last) {
+  if (missing == 0 && !tried_last && euler == 1) {
     auto result = builder.build(faces);  // the front ran out: D itself is small
     if (result.status != LocalParamStatus::NotDisk) return result;
   }
