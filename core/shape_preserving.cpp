@@ -4,6 +4,8 @@
 #include <Eigen/SparseLU>
 #include <cmath>
 
+#include "core/profile_lu.h"
+
 namespace dynremesh {
 
 namespace {
@@ -119,16 +121,16 @@ bool shape_preserving_parameterization(const std::vector<Vec3>& positions,
       }
     }
   }
+  Eigen::SparseMatrix<double> a(m, m);
+  a.setFromTriplets(triplets.begin(), triplets.end());
+  // I - W of convex weights is an M-matrix: eliminated without pivoting in an RCM profile
+  // (profile_lu.h), several times faster than a general sparse LU at local-map sizes and than
+  // the dense LU below 200 unknowns. The pivoting LU stays as the fallback.
   Eigen::MatrixXd x;
-  if (m <= 200) {
-    // Small local domains (the common case) are solved densely: cheaper than a sparse
-    // factorization.
-    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(m, m);
-    for (const auto& t : triplets) a(t.row(), t.col()) += t.value();
-    x = a.partialPivLu().solve(rhs);
+  ProfileLu profile;
+  if (profile.factor(a)) {
+    x = profile.solve(rhs);
   } else {
-    Eigen::SparseMatrix<double> a(m, m);
-    a.setFromTriplets(triplets.begin(), triplets.end());
     Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
     lu.compute(a);
     if (lu.info() != Eigen::Success) return false;
