@@ -16,47 +16,66 @@ double angle_between(const Vec3& a, const Vec3& b) {
 }
 
 // Neighbours of every vertex in counter-clockwise order, for interior vertices only (an empty
-// list for boundary vertices or when the fan does not close).
-std::vector<std::vector<int>> ordered_rings(int n, const std::vector<std::array<int, 3>>& faces,
-                                            const std::vector<char>& boundary) {
-  // next[v] maps neighbour j to the following neighbour k for each face (v, j, k).
-  std::vector<std::vector<std::pair<int, int>>> next(n);
+// list for boundary vertices or when the fan does not close), as compressed rows: a local map of
+// a coarse ring has thousands of vertices, and a vector per vertex was a fifth of its build.
+struct Rings {
+  std::vector<int> offset, neighbors;
+  int size(int v) const { return offset[v + 1] - offset[v]; }
+  const int* begin(int v) const { return neighbors.data() + offset[v]; }
+};
+
+Rings ordered_rings(int n, const std::vector<std::array<int, 3>>& faces,
+                    const std::vector<char>& boundary) {
+  // next[first[v] ...] maps neighbour j to the following neighbour k for each face (v, j, k).
+  std::vector<int> first(n + 1, 0);
   for (const auto& f : faces)
-    for (int k = 0; k < 3; ++k) next[f[k]].push_back({f[(k + 1) % 3], f[(k + 2) % 3]});
-  std::vector<std::vector<int>> rings(n);
+    for (int k = 0; k < 3; ++k) ++first[f[k] + 1];
+  for (int v = 0; v < n; ++v) first[v + 1] += first[v];
+  std::vector<std::pair<int, int>> next(first[n]);
+  std::vector<int> fill(first.begin(), first.end() - 1);
+  for (const auto& f : faces)
+    for (int k = 0; k < 3; ++k) next[fill[f[k]]++] = {f[(k + 1) % 3], f[(k + 2) % 3]};
+  Rings rings;
+  rings.offset.assign(n + 1, 0);
+  rings.neighbors.reserve(first[n]);
   for (int v = 0; v < n; ++v) {
-    if (boundary[v] || next[v].empty()) continue;
-    auto& ring = rings[v];
-    int j = next[v].front().first;
-    for (std::size_t step = 0; step <= next[v].size(); ++step) {
-      ring.push_back(j);
-      int k = -1;
-      for (const auto& [a, b] : next[v])
-        if (a == j) k = b;
-      if (k < 0) {
-        ring.clear();
-        break;
+    const std::size_t begin = rings.neighbors.size();
+    const int count = first[v + 1] - first[v];
+    if (!boundary[v] && count > 0) {
+      int j = next[first[v]].first;
+      for (int step = 0; step <= count; ++step) {
+        rings.neighbors.push_back(j);
+        int k = -1;
+        for (int i = first[v]; i < first[v + 1]; ++i)
+          if (next[i].first == j) k = next[i].second;
+        if (k < 0) {
+          rings.neighbors.resize(begin);
+          break;
+        }
+        j = k;
+        if (j == rings.neighbors[begin]) break;
       }
-      j = k;
-      if (j == ring.front()) break;
+      if (rings.neighbors.size() - begin != static_cast<std::size_t>(count))
+        rings.neighbors.resize(begin);
     }
-    if (ring.size() != next[v].size()) ring.clear();
+    rings.offset[v + 1] = static_cast<int>(rings.neighbors.size());
   }
   return rings;
 }
 
-}  // namespace
-
-std::vector<double> shape_preserving_weights(const Vec3& p, const std::vector<Vec3>& ring) {
-  const int d = static_cast<int>(ring.size());
+// Floater's weights of p with the ring of d points at ring[0..d) into w[0..d): small buffers
+// reused across the vertices of a map instead of three vectors per vertex.
+void weights_into(const Vec3& p, const Vec3* ring, int d, double* w) {
+  thread_local std::vector<double> angles;
+  thread_local std::vector<Vec2> q;
+  angles.resize(d);
+  q.resize(d);
   // Geodesic polar map: lengths kept, angles scaled to sum to 2*pi.
-  std::vector<double> angles(d);
   double total = 0;
   for (int j = 0; j < d; ++j) {
     angles[j] = angle_between(ring[j] - p, ring[(j + 1) % d] - p);
     total += angles[j];
   }
-  std::vector<Vec2> q(d);
   double phi = 0;
   for (int j = 0; j < d; ++j) {
     const double r = (ring[j] - p).norm();
@@ -65,7 +84,7 @@ std::vector<double> shape_preserving_weights(const Vec3& p, const std::vector<Ve
   }
   // For each neighbour l, the origin lies in a triangle (q_l, q_r, q_r+1); average the
   // barycentric coordinates over all l.
-  std::vector<double> w(d, 0.0);
+  std::fill(w, w + d, 0.0);
   const Vec2 origin(0, 0);
   for (int l = 0; l < d; ++l) {
     for (int r = 0; r < d; ++r) {
@@ -83,9 +102,19 @@ std::vector<double> shape_preserving_weights(const Vec3& p, const std::vector<Ve
     }
   }
   double sum = 0;
-  for (double x : w) sum += x;
-  if (sum <= 0) return std::vector<double>(d, 1.0 / d);  // fully degenerate ring: uniform
-  for (double& x : w) x /= sum;
+  for (int j = 0; j < d; ++j) sum += w[j];
+  if (sum <= 0) {
+    std::fill(w, w + d, 1.0 / d);  // fully degenerate ring: uniform
+    return;
+  }
+  for (int j = 0; j < d; ++j) w[j] /= sum;
+}
+
+}  // namespace
+
+std::vector<double> shape_preserving_weights(const Vec3& p, const std::vector<Vec3>& ring) {
+  std::vector<double> w(ring.size());
+  weights_into(p, ring.data(), static_cast<int>(ring.size()), w.data());
   return w;
 }
 
@@ -98,21 +127,26 @@ bool shape_preserving_parameterization(const std::vector<Vec3>& positions,
   int m = 0;
   for (int v = 0; v < n; ++v)
     if (!boundary[v]) {
-      if (rings[v].empty()) return false;  // an interior vertex whose fan does not close
+      if (rings.size(v) == 0) return false;  // an interior vertex whose fan does not close
       unknown[v] = m++;
     }
   if (m == 0) return true;
 
   std::vector<Eigen::Triplet<double>> triplets;
+  triplets.reserve(rings.neighbors.size() + m);
   Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(m, 2);
+  std::vector<Vec3> ring;
+  std::vector<double> w;
   for (int v = 0; v < n; ++v) {
     if (unknown[v] < 0) continue;
-    std::vector<Vec3> ring;
-    for (int j : rings[v]) ring.push_back(positions[j]);
-    const auto w = shape_preserving_weights(positions[v], ring);
+    const int d = rings.size(v);
+    ring.clear();
+    for (int j = 0; j < d; ++j) ring.push_back(positions[rings.begin(v)[j]]);
+    w.resize(d);
+    weights_into(positions[v], ring.data(), d, w.data());
     triplets.emplace_back(unknown[v], unknown[v], 1.0);
-    for (std::size_t j = 0; j < ring.size(); ++j) {
-      const int u = rings[v][j];
+    for (int j = 0; j < d; ++j) {
+      const int u = rings.begin(v)[j];
       if (unknown[u] >= 0) {
         triplets.emplace_back(unknown[v], unknown[u], -w[j]);
       } else {
