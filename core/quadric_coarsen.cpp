@@ -104,17 +104,15 @@ class QuadricQueue {
     min_angle_ = min_angle_deg * M_PI / 180.0;
     heap_.clear();
     for (auto v : m_.vertices()) push_outgoing(v);
+    compact_at_ = 2 * heap_.size();
     RemeshContext ctx = r_.context();
     while (faces_ > faces && !heap_.empty()) {
       std::pop_heap(heap_.begin(), heap_.end());
       const Candidate c = heap_.back();
       heap_.pop_back();
+      if (stale(c)) continue;
       const HalfedgeHandle h(c.halfedge);
-      if (m_.status(m_.edge_handle(h)).deleted()) continue;
       const VertexHandle from = m_.from_vertex_handle(h), to = m_.to_vertex_handle(h);
-      // A collapse hands the removed vertex's halfedges to the kept one: the same halfedge may
-      // now start elsewhere.
-      if (from.idx() != c.from || to.idx() != c.to || stamp_[from.idx()] != c.stamp) continue;
       if (!legal(ctx, h)) continue;
       const std::size_t removed =
           (m_.is_boundary(h) ? 0 : 1) + (m_.is_boundary(m_.opposite_halfedge_handle(h)) ? 0 : 1);
@@ -126,6 +124,7 @@ class QuadricQueue {
       faces_ -= removed;
       q_[to.idx()] += q_[from.idx()];
       touch(to);
+      if (heap_.size() > compact_at_) compact();
     }
     r_.dynamic().end(Op::Collapse);
     return faces_;
@@ -142,6 +141,28 @@ class QuadricQueue {
                        to.idx(), stamp_[v.idx()]});
       std::push_heap(heap_.begin(), heap_.end());
     }
+  }
+
+  // A candidate that can never be taken: its edge is gone, one of its ends was removed (a
+  // collapse hands the removed vertex's halfedges to the kept one, so the same halfedge may now
+  // start elsewhere), or its start's ring changed since (a newer candidate was pushed). Edges,
+  // removed vertices and stamps never come back, so a stale candidate stays stale.
+  bool stale(const Candidate& c) const {
+    const HalfedgeHandle h(c.halfedge);
+    if (m_.status(m_.edge_handle(h)).deleted()) return true;
+    return m_.from_vertex_handle(h).idx() != c.from || m_.to_vertex_handle(h).idx() != c.to ||
+           stamp_[c.from] != c.stamp;
+  }
+
+  // Every collapse pushes about forty candidates and takes one, so the heap fills with stale
+  // ones (bunny to 300 faces: 1.5 M pushes), and its pushes and pops miss the cache. Dropping the
+  // stale ones changes no pop: the order (cost, halfedge) is strict, and they would be skipped.
+  void compact() {
+    heap_.erase(
+        std::remove_if(heap_.begin(), heap_.end(), [&](const Candidate& c) { return stale(c); }),
+        heap_.end());
+    std::make_heap(heap_.begin(), heap_.end());
+    compact_at_ = std::max<std::size_t>(2 * heap_.size(), 1024);
   }
 
   // The kept vertex and its neighbours have new rings (and `to` a new quadric): their candidates
@@ -195,6 +216,7 @@ class QuadricQueue {
   std::vector<unsigned> stamp_;
   std::vector<Candidate> heap_;
   std::size_t faces_ = 0;
+  std::size_t compact_at_ = 0;
   double min_angle_ = 0;
   QuadricCoarsenReport::Refusals refused_;
 };
