@@ -103,7 +103,7 @@ std::optional<Vec2> LocalParam::map(const Domain& d, const LinkPoint& lp) const 
 
 void LocalParam::faces_near(const std::array<double, 4>& box, std::vector<int>& out) const {
   out.clear();
-  if (cells_.empty()) {
+  if (cell_start_.empty()) {
     for (int i = 0; i < num_faces(); ++i) {
       const auto& b = boxes_[i];
       if (!(b[2] < box[0] || box[2] < b[0] || b[3] < box[1] || box[3] < b[1])) out.push_back(i);
@@ -117,7 +117,8 @@ void LocalParam::faces_near(const std::array<double, 4>& box, std::vector<int>& 
   const int j0 = cell(box[1], grid_y0_, grid_ny_), j1 = cell(box[3], grid_y0_, grid_ny_);
   for (int j = j0; j <= j1; ++j)
     for (int i = i0; i <= i1; ++i)
-      for (int f : cells_[j * grid_nx_ + i]) {
+      for (int k = cell_start_[j * grid_nx_ + i]; k < cell_start_[j * grid_nx_ + i + 1]; ++k) {
+        const int f = cell_faces_[k];
         const auto& b = boxes_[f];
         if (!(b[2] < box[0] || box[2] < b[0] || b[3] < box[1] || box[3] < b[1])) out.push_back(f);
       }
@@ -131,16 +132,17 @@ std::optional<LinkPoint> LocalParam::locate(const Domain& d, const Vec2& p) cons
   // its box grown by the tolerance's reach, so faces_near finds every candidate, in the order of
   // a full scan.
   std::vector<int> candidates;
-  if (!cells_.empty()) {
+  if (!cell_start_.empty()) {
     const double e = 1e-9 * grid_cell_;
     faces_near({p[0] - e, p[1] - e, p[0] + e, p[1] + e}, candidates);
   }
   int best = -1;
   double best_min = -kInsideTol;
   Eigen::Vector3d best_b = Eigen::Vector3d::Zero();
-  const int n = cells_.empty() ? num_faces() : static_cast<int>(candidates.size());
+  const bool all = cell_start_.empty();
+  const int n = all ? num_faces() : static_cast<int>(candidates.size());
   for (int k = 0; k < n; ++k) {
-    const int i = cells_.empty() ? k : candidates[k];
+    const int i = all ? k : candidates[k];
     Vec2 t[3];
     triangle(i, t);
     if (orient2d(t[0], t[1], t[2]) <= 0) continue;
@@ -355,19 +357,27 @@ class LocalParamBuilder {
     p.grid_ny_ = std::max(1, static_cast<int>(std::ceil(h / p.grid_cell_)));
     p.grid_x0_ = all[0];
     p.grid_y0_ = all[1];
-    p.cells_.assign(static_cast<std::size_t>(p.grid_nx_) * p.grid_ny_, {});
+    const int cells = p.grid_nx_ * p.grid_ny_;
     const double e = 1e-6 * p.grid_cell_;
     auto cell = [&](double x, double x0, int n) {
       return std::clamp(static_cast<int>(std::floor((x - x0) / p.grid_cell_)), 0, n - 1);
     };
-    for (int f = 0; f < p.num_faces(); ++f) {
+    // Two passes over the faces' cell ranges: count per cell, then fill in face order.
+    auto for_cells = [&](int f, auto&& visit) {
       const auto& b = p.boxes_[f];
       for (int j = cell(b[1] - e, p.grid_y0_, p.grid_ny_);
            j <= cell(b[3] + e, p.grid_y0_, p.grid_ny_); ++j)
         for (int i = cell(b[0] - e, p.grid_x0_, p.grid_nx_);
              i <= cell(b[2] + e, p.grid_x0_, p.grid_nx_); ++i)
-          p.cells_[j * p.grid_nx_ + i].push_back(f);
-    }
+          visit(j * p.grid_nx_ + i);
+    };
+    p.cell_start_.assign(cells + 1, 0);
+    for (int f = 0; f < p.num_faces(); ++f) for_cells(f, [&](int c) { ++p.cell_start_[c + 1]; });
+    for (int c = 0; c < cells; ++c) p.cell_start_[c + 1] += p.cell_start_[c];
+    p.cell_faces_.resize(p.cell_start_[cells]);
+    std::vector<int> fill(p.cell_start_.begin(), p.cell_start_.end() - 1);
+    for (int f = 0; f < p.num_faces(); ++f)
+      for_cells(f, [&](int c) { p.cell_faces_[fill[c]++] = f; });
   }
   static constexpr int kGridFaces = 256;
 

@@ -59,11 +59,12 @@ class LocalParam {
   std::vector<Vec2> uv_;                              // parallel to vertices_
   std::vector<std::array<double, 4>> boxes_;          // parallel to faces_, filled once mapped
   std::vector<std::array<double, 3>> built_lengths_;  // squared 3D edge lengths when built
-  // A uniform grid of face boxes for large maps (empty cells_: none): cell (i, j) at
-  // grid_x0_ + i grid_cell_, grid_y0_ + j grid_cell_ lists the faces overlapping it.
+  // A uniform grid of face boxes for large maps (empty cell_start_: none): cell c = j nx + i at
+  // grid_x0_ + i grid_cell_, grid_y0_ + j grid_cell_ lists the faces overlapping it, ascending,
+  // in cell_faces_[cell_start_[c] .. cell_start_[c + 1]) (flat: one allocation, not one per cell).
   double grid_x0_ = 0, grid_y0_ = 0, grid_cell_ = 0;
   int grid_nx_ = 0, grid_ny_ = 0;
-  std::vector<std::vector<int>> cells_;
+  std::vector<int> cell_start_, cell_faces_;
 };
 
 using LocalParamPtr = std::shared_ptr<const LocalParam>;
