@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <vector>
 
@@ -90,6 +91,17 @@ bool holds_ring(const Remesher& r, const LocalParam& map, VertexHandle v) {
   return true;
 }
 
+// True when neither v nor a neighbour moved farther than tol in its latest move: v's umbrella
+// sees the ring it saw when it last moved by at most tol, so it would move by about as little.
+// The thesis stops the relaxation once the relaxation vectors fall below a threshold; applying
+// that vertex by vertex spares the sweeps over the parts that have settled.
+bool at_rest(const Remesher& r, VertexHandle v, const std::vector<double>& last_move, double tol) {
+  if (!(last_move[v.idx()] <= tol)) return false;
+  for (auto n : r.mesh().vv_range(v))
+    if (!(last_move[n.idx()] <= tol)) return false;
+  return true;
+}
+
 // Relaxation with connectivity fixed: sweeps of the umbrella over all vertices (thesis 4.3: the
 // hierarchy converges in a few sweeps since each level starts close to its rest state).
 void relax(Remesher& r, const SemiRegularOptions& o, SemiRegularLevel& level) {
@@ -97,11 +109,18 @@ void relax(Remesher& r, const SemiRegularOptions& o, SemiRegularLevel& level) {
   // A vertex's ring map is kept for the next sweep while it still holds the ring: the moves of
   // a sweep are small, and building the maps is most of a level's time.
   std::vector<LocalParamPtr> maps(r.mesh().n_vertices());
+  // The length of each vertex's latest move (this sweep's if it came already, else the last's).
+  std::vector<double> last_move;
+  last_move.assign(r.mesh().n_vertices(), std::numeric_limits<double>::infinity());
   for (int sweep = 0; sweep < o.relax_sweeps; ++sweep) {
     double longest = 0;
     for (std::size_t i = 0; i < r.mesh().n_vertices(); ++i) {
       const VertexHandle v(static_cast<int>(i));
       if (r.mesh().status(v).deleted()) continue;
+      if (at_rest(r, v, last_move, tol)) {
+        last_move[i] = 0;
+        continue;
+      }
       const Vec3 before = r.mesh().point(v);
       // In the ring's own map, not the cached one: that must hold C(Delta) of the whole ring,
       // on a coarse M so much of D that it is often no disk, and failing to build it (growing
@@ -109,7 +128,8 @@ void relax(Remesher& r, const SemiRegularOptions& o, SemiRegularLevel& level) {
       LocalParamPtr& map = maps[i];
       if (!map || !holds_ring(r, *map, v)) map = ring_map(r, v);
       if (map) r.relax(v, *map);
-      longest = std::max(longest, (r.mesh().point(v) - before).norm());
+      last_move[i] = (r.mesh().point(v) - before).norm();
+      longest = std::max(longest, last_move[i]);
     }
     r.dynamic().end(Op::Move);
     level.relax_sweeps = sweep + 1;
