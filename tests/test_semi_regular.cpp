@@ -345,3 +345,17 @@ TEST(SemiRegular, CommandWritesEveryLevel) {
   EXPECT_EQ(load_mesh(prefix + "_L2.obj").mesh.n_faces(), 16 * base);
   EXPECT_NE(output.find("\"levels\""), std::string::npos);
 }
+
+TEST(SemiRegular, SameInputSameOutput) {
+  // Deterministic: the per-thread buffers of the map builder and the profile LU, reused from one
+  // map to the next, and the relaxation's settled-vertex skips leave no trace between runs.
+  const Mesh d = test::sphere(4);
+  const auto a = run(d, 120, 2, SubdivisionScheme::Midpoint);
+  const auto b = run(d, 120, 2, SubdivisionScheme::Midpoint);
+  ASSERT_EQ(a.levels.size(), b.levels.size());
+  for (std::size_t i = 0; i < a.levels.size(); ++i) {
+    ASSERT_EQ(a.levels[i].mesh.n_vertices(), b.levels[i].mesh.n_vertices());
+    for (auto v : a.levels[i].mesh.vertices())
+      EXPECT_EQ(a.levels[i].mesh.point(v), b.levels[i].mesh.point(v)) << "level " << i;
+  }
+}
