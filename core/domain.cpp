@@ -1,6 +1,7 @@
 #include "core/domain.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -10,7 +11,14 @@
 
 namespace dynremesh {
 
-Domain::Domain(Mesh mesh) : mesh_(std::move(mesh)) {
+namespace {
+std::uint64_t new_revision() {
+  static std::atomic<std::uint64_t> last{0};
+  return ++last;
+}
+}  // namespace
+
+Domain::Domain(Mesh mesh) : mesh_(std::move(mesh)), revision_(new_revision()) {
   // Handles must be dense: a domain is built from a compact mesh.
   if (mesh_.has_face_status()) mesh_.garbage_collection();
   const int nf = static_cast<int>(mesh_.n_faces());
@@ -106,6 +114,7 @@ std::vector<int> Domain::move_vertices(std::span<const int> vertices,
   changed.erase(std::unique(changed.begin(), changed.end()), changed.end());
   for (int f : changed) update_face(f);
   update_extent();
+  revision_ = new_revision();
   return changed;
 }
 

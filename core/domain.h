@@ -5,6 +5,7 @@
 // its vertex positions may change (an edit, thesis 4.4.5 approach 1) through move_vertices, which
 // refreshes the derived data.
 #include <array>
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -31,6 +32,9 @@ class Domain {
   // Faces around D vertex v (one-ring), in circulator order.
   const std::vector<int>& vertex_faces(int v) const { return vertex_faces_[v]; }
   double bbox_diagonal() const { return diagonal_; }
+  // An id of D's geometry, unique across all domains of the process and renewed by every
+  // move_vertices that moves something: what caches of derived data key on.
+  std::uint64_t revision() const { return revision_; }
   double mean_edge_length() const { return mean_edge_; }
   // Squared lengths of face f's edges (corner k to corner k+1), the reference for strain().
   std::array<double, 3> squared_edge_lengths(int f) const;
@@ -57,6 +61,7 @@ class Domain {
   std::vector<double> areas_;
   std::vector<Vec3> centroids_;
   std::vector<std::vector<int>> vertex_faces_;
+  std::uint64_t revision_ = 0;
   double diagonal_ = 0;
   double mean_edge_ = 0;
 };

@@ -300,7 +300,10 @@ class LocalParamBuilder {
     std::vector<Vec3> positions;
     positions.reserve(p.vertices_.size());
     for (int v : p.vertices_) positions.push_back(d_.point(v));
-    if (shape_preserving_parameterization(positions, p.local_corners_, boundary, p.uv_) &&
+    thread_local FloaterWeightCache weights;
+    weights.bind(d_.revision());
+    if (shape_preserving_parameterization(positions, p.local_corners_, boundary, p.uv_, p.vertices_,
+                                          weights) &&
         is_valid(p))
       return true;
     if (opt_.circle_boundary) return false;

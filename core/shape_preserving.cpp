@@ -118,9 +118,29 @@ std::vector<double> shape_preserving_weights(const Vec3& p, const std::vector<Ve
   return w;
 }
 
-bool shape_preserving_parameterization(const std::vector<Vec3>& positions,
-                                       const std::vector<std::array<int, 3>>& faces,
-                                       const std::vector<char>& boundary, std::vector<Vec2>& uv) {
+void FloaterWeightCache::bind(std::uint64_t revision) {
+  if (revision == revision_) return;
+  revision_ = revision;
+  entries_.clear();
+}
+
+const double* FloaterWeightCache::weights(int id, const Vec3& p, const int* ring_ids,
+                                          const Vec3* ring, int d) {
+  if (static_cast<std::size_t>(id) >= entries_.size()) entries_.resize(id + 1);
+  Entry& e = entries_[id];
+  if (static_cast<int>(e.ring.size()) != d || !std::equal(e.ring.begin(), e.ring.end(), ring_ids)) {
+    e.ring.assign(ring_ids, ring_ids + d);
+    e.weights.resize(d);
+    weights_into(p, ring, d, e.weights.data());
+  }
+  return e.weights.data();
+}
+
+namespace {
+
+bool parameterize(const std::vector<Vec3>& positions, const std::vector<std::array<int, 3>>& faces,
+                  const std::vector<char>& boundary, std::vector<Vec2>& uv,
+                  const std::vector<int>* ids, FloaterWeightCache* cache) {
   const int n = static_cast<int>(positions.size());
   const auto rings = ordered_rings(n, faces, boundary);
   std::vector<int> unknown(n, -1);
@@ -136,14 +156,23 @@ bool shape_preserving_parameterization(const std::vector<Vec3>& positions,
   triplets.reserve(rings.neighbors.size() + m);
   Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(m, 2);
   std::vector<Vec3> ring;
-  std::vector<double> w;
+  std::vector<int> ring_ids;
+  std::vector<double> fresh;
   for (int v = 0; v < n; ++v) {
     if (unknown[v] < 0) continue;
     const int d = rings.size(v);
     ring.clear();
     for (int j = 0; j < d; ++j) ring.push_back(positions[rings.begin(v)[j]]);
-    w.resize(d);
-    weights_into(positions[v], ring.data(), d, w.data());
+    const double* w;
+    if (cache) {
+      ring_ids.clear();
+      for (int j = 0; j < d; ++j) ring_ids.push_back((*ids)[rings.begin(v)[j]]);
+      w = cache->weights((*ids)[v], positions[v], ring_ids.data(), ring.data(), d);
+    } else {
+      fresh.resize(d);
+      weights_into(positions[v], ring.data(), d, fresh.data());
+      w = fresh.data();
+    }
     triplets.emplace_back(unknown[v], unknown[v], 1.0);
     for (int j = 0; j < d; ++j) {
       const int u = rings.begin(v)[j];
@@ -174,6 +203,21 @@ bool shape_preserving_parameterization(const std::vector<Vec3>& positions,
   for (int v = 0; v < n; ++v)
     if (unknown[v] >= 0) uv[v] = Vec2(x(unknown[v], 0), x(unknown[v], 1));
   return true;
+}
+
+}  // namespace
+
+bool shape_preserving_parameterization(const std::vector<Vec3>& positions,
+                                       const std::vector<std::array<int, 3>>& faces,
+                                       const std::vector<char>& boundary, std::vector<Vec2>& uv) {
+  return parameterize(positions, faces, boundary, uv, nullptr, nullptr);
+}
+
+bool shape_preserving_parameterization(const std::vector<Vec3>& positions,
+                                       const std::vector<std::array<int, 3>>& faces,
+                                       const std::vector<char>& boundary, std::vector<Vec2>& uv,
+                                       const std::vector<int>& ids, FloaterWeightCache& cache) {
+  return parameterize(positions, faces, boundary, uv, &ids, &cache);
 }
 
 }  // namespace dynremesh

@@ -59,6 +59,36 @@ TEST(ShapePreserving, ReproducesPlanarPatches) {
   }
 }
 
+TEST(ShapePreserving, CachedWeightsGiveTheFreshMapBitForBit) {
+  // A curved patch (Floater's map differs from the projection), its boundary on a square.
+  Patch p = jittered_planar_patch(7, 5);
+  for (auto& x : p.positions) x[2] = 0.3 * std::sin(3 * x[0]) * std::cos(2 * x[1]);
+  std::vector<Vec2> start(p.positions.size(), Vec2(0, 0));
+  for (std::size_t i = 0; i < start.size(); ++i)
+    if (p.boundary[i]) start[i] = Vec2(p.positions[i][0], p.positions[i][1]);
+  std::vector<int> ids(p.positions.size());
+  for (std::size_t i = 0; i < ids.size(); ++i) ids[i] = static_cast<int>(3 * i + 1);
+  auto solve = [&](FloaterWeightCache* cache) {
+    std::vector<Vec2> uv = start;
+    const bool ok =
+        cache ? shape_preserving_parameterization(p.positions, p.faces, p.boundary, uv, ids, *cache)
+              : shape_preserving_parameterization(p.positions, p.faces, p.boundary, uv);
+    EXPECT_TRUE(ok);
+    return uv;
+  };
+  FloaterWeightCache cache;
+  cache.bind(1);
+  const auto fresh = solve(nullptr);
+  EXPECT_EQ(solve(&cache), fresh);  // filled
+  EXPECT_EQ(solve(&cache), fresh);  // answered from the cache
+  // A moved vertex with a new revision: the cache forgets, and the map follows the new shape.
+  p.positions[24][2] += 0.2;
+  cache.bind(2);
+  const auto moved = solve(nullptr);
+  EXPECT_NE(moved, fresh);
+  EXPECT_EQ(solve(&cache), moved);
+}
+
 TEST(ShapePreserving, WeightsAreConvexAndReproduceTheCenter) {
   // A planar star: the weights must reproduce the center exactly (linear precision).
   const Vec3 center(0.1, -0.2, 0);
