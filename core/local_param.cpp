@@ -57,6 +57,27 @@ StampedIndex& marks(Marks which, int size) {
   return m;
 }
 
+// Sorts distinct non-negative ids ascending: LSD radix sort, one pass per 8 bits of the largest
+// id. A local domain of a coarse ring has thousands of faces and vertices, sorted on every
+// build: comparison sorts were 6 % of a semi-regular level. (Distinct keys: any correct sort
+// gives the same order.)
+void sort_ids(std::vector<int>& ids) {
+  if (ids.size() < 64) {
+    std::sort(ids.begin(), ids.end());
+    return;
+  }
+  const int largest = *std::max_element(ids.begin(), ids.end());
+  thread_local std::vector<int> buffer;
+  buffer.resize(ids.size());
+  for (int shift = 0; shift == 0 || (largest >> shift) > 0; shift += 8) {
+    std::array<int, 257> start{};
+    for (int id : ids) ++start[((id >> shift) & 255) + 1];
+    for (int b = 0; b < 256; ++b) start[b + 1] += start[b];
+    for (int id : ids) buffer[start[(id >> shift) & 255]++] = id;
+    ids.swap(buffer);
+  }
+}
+
 int sorted_index(const std::vector<int>& sorted, int key) {
   auto it = std::lower_bound(sorted.begin(), sorted.end(), key);
   return (it != sorted.end() && *it == key) ? static_cast<int>(it - sorted.begin()) : -1;
@@ -189,7 +210,7 @@ class LocalParamBuilder {
 
   LocalParamResult build(std::vector<int> faces, const UvPlacer* place = nullptr) {
     auto p = std::make_shared<LocalParam>();
-    std::sort(faces.begin(), faces.end());
+    sort_ids(faces);
     p->faces_ = std::move(faces);
     // Local numbers through per-thread indices over D instead of binary searches in the sorted
     // lists: the maps of a coarse M's rings hold thousands of faces (same numbers either way).
@@ -197,7 +218,7 @@ class LocalParamBuilder {
     for (int f : p->faces_)
       for (int v : d_.corners(f))
         if (local_vertex.insert(v)) p->vertices_.push_back(v);
-    std::sort(p->vertices_.begin(), p->vertices_.end());
+    sort_ids(p->vertices_);
     for (std::size_t i = 0; i < p->vertices_.size(); ++i)
       local_vertex.set(p->vertices_[i], static_cast<int>(i));
     p->local_corners_.reserve(p->faces_.size());
