@@ -83,7 +83,7 @@ struct Candidate {
   double cost;
   int halfedge;
   int from, to;    // its ends when pushed
-  unsigned stamp;  // of the halfedge when pushed
+  unsigned stamp;  // of the from vertex when pushed
   // Min-heap by cost, ties by halfedge index (deterministic).
   bool operator<(const Candidate& o) const {
     return cost != o.cost ? cost > o.cost : halfedge > o.halfedge;
@@ -97,8 +97,7 @@ class QuadricQueue {
         m_(r.mesh()),
         o_(o),
         q_(initial_quadrics(r, o.boundary_weight)),
-        stamp_(m_.n_halfedges(), 0),
-        refused_halfedge_(m_.n_halfedges(), 0) {}
+        stamp_(m_.n_vertices(), 0) {}
 
   // Collapses until `faces` faces remain or no candidate passes; returns the face count.
   std::size_t run(std::size_t faces, double min_angle_deg, QuadricCoarsenReport& report) {
@@ -114,15 +113,11 @@ class QuadricQueue {
       if (stale(c)) continue;
       const HalfedgeHandle h(c.halfedge);
       const VertexHandle from = m_.from_vertex_handle(h), to = m_.to_vertex_handle(h);
-      if (!legal(ctx, h)) {
-        refused_halfedge_[h.idx()] = 1;
-        continue;
-      }
+      if (!legal(ctx, h)) continue;
       const std::size_t removed =
           (m_.is_boundary(h) ? 0 : 1) + (m_.is_boundary(m_.opposite_halfedge_handle(h)) ? 0 : 1);
       if (!r_.dynamic().collapse(h)) {
         ++refused_.vetoed;
-        refused_halfedge_[h.idx()] = 1;
         continue;
       }
       ++report.collapses;
@@ -139,33 +134,24 @@ class QuadricQueue {
   const QuadricCoarsenReport::Refusals& refusals() const { return refused_; }
 
  private:
-  void push(HalfedgeHandle h) {
-    const VertexHandle from = m_.from_vertex_handle(h), to = m_.to_vertex_handle(h);
-    heap_.push_back({error_sum(q_[from.idx()], q_[to.idx()], m_.point(to)), h.idx(), from.idx(),
-                     to.idx(), stamp_[h.idx()]});
-    std::push_heap(heap_.begin(), heap_.end());
-    refused_halfedge_[h.idx()] = 0;
-  }
-
   void push_outgoing(VertexHandle v) {
-    for (auto h : m_.voh_range(v)) push(h);
-  }
-
-  // Pushes h again; its older candidate goes stale.
-  void renew(HalfedgeHandle h) {
-    ++stamp_[h.idx()];
-    push(h);
+    for (auto h : m_.voh_range(v)) {
+      const VertexHandle to = m_.to_vertex_handle(h);
+      heap_.push_back({error_sum(q_[v.idx()], q_[to.idx()], m_.point(to)), h.idx(), v.idx(),
+                       to.idx(), stamp_[v.idx()]});
+      std::push_heap(heap_.begin(), heap_.end());
+    }
   }
 
   // A candidate that can never be taken: its edge is gone, one of its ends was removed (a
   // collapse hands the removed vertex's halfedges to the kept one, so the same halfedge may now
-  // start elsewhere), or a newer candidate of the halfedge was pushed since. Edges, removed
-  // vertices and stamps never come back, so a stale candidate stays stale.
+  // start elsewhere), or its start's ring changed since (a newer candidate was pushed). Edges,
+  // removed vertices and stamps never come back, so a stale candidate stays stale.
   bool stale(const Candidate& c) const {
     const HalfedgeHandle h(c.halfedge);
     if (m_.status(m_.edge_handle(h)).deleted()) return true;
     return m_.from_vertex_handle(h).idx() != c.from || m_.to_vertex_handle(h).idx() != c.to ||
-           stamp_[c.halfedge] != c.stamp;
+           stamp_[c.from] != c.stamp;
   }
 
   // Every collapse pushes about forty candidates and takes one, so the heap fills with stale
@@ -179,16 +165,15 @@ class QuadricQueue {
     compact_at_ = std::max<std::size_t>(2 * heap_.size(), 1024);
   }
 
-  // The kept vertex has a new quadric, so every halfedge into or out of it has a new cost; the
-  // neighbours have new rings, so their halfedges refused before get another chance. The other
-  // halfedges of the neighbours keep their candidates: their cost is unchanged and legality is
-  // tested when they come up, so pushing them again (as one stamp per vertex did, 40 pushes per
-  // collapse) would pop in the very same order (the order is strict) and only fill the heap.
+  // The kept vertex and its neighbours have new rings (and `to` a new quadric): their candidates
+  // are computed again and the old ones go stale.
   void touch(VertexHandle to) {
-    for (auto h : m_.voh_range(to)) renew(h);
-    for (auto n : m_.vv_range(to))
-      for (auto h : m_.voh_range(n))
-        if (m_.to_vertex_handle(h) == to || refused_halfedge_[h.idx()]) renew(h);
+    ++stamp_[to.idx()];
+    push_outgoing(to);
+    for (auto n : m_.vv_range(to)) {
+      ++stamp_[n.idx()];
+      push_outgoing(n);
+    }
   }
 
   // DCM's collapse test without its length limit, then the normal turn and angle tests on the
@@ -228,8 +213,7 @@ class QuadricQueue {
   const Mesh& m_;
   const QuadricCoarsenOptions& o_;
   std::vector<Quadric> q_;
-  std::vector<unsigned> stamp_;         // per halfedge
-  std::vector<char> refused_halfedge_;  // its last candidate was popped and refused
+  std::vector<unsigned> stamp_;
   std::vector<Candidate> heap_;
   std::size_t faces_ = 0;
   std::size_t compact_at_ = 0;
