@@ -11,34 +11,71 @@ namespace dynremesh {
 namespace {
 constexpr double kInsideTol = 1e-12;
 
-// A set of D faces with O(1) insert and no allocation per use: one stamp per face, and a new
-// stamp for every local domain grown. Per thread, so that vertices may later be relaxed in
-// parallel.
-class FaceMarks {
+// A set of D faces or vertices with O(1) insert and lookup and no allocation per use: one stamp
+// per element, and a new stamp for every use. An element may carry a value (its local index).
+// Per thread, so that vertices may later be relaxed in parallel.
+class StampedIndex {
  public:
-  void reset(int num_faces) {
-    if (static_cast<int>(stamps_.size()) < num_faces) stamps_.resize(num_faces, 0);
+  void reset(int size) {
+    if (static_cast<int>(stamps_.size()) < size) {
+      stamps_.resize(size, 0);
+      values_.resize(size, -1);
+    }
     if (++current_ == 0) {  // wrapped around: forget every old stamp
       std::fill(stamps_.begin(), stamps_.end(), 0);
       current_ = 1;
     }
   }
-  // True when f was not in the set yet.
-  bool insert(int f) {
-    if (stamps_[f] == current_) return false;
-    stamps_[f] = current_;
+  bool contains(int k) const { return stamps_[k] == current_; }
+  // True when k was not in the set yet.
+  bool insert(int k) {
+    if (stamps_[k] == current_) return false;
+    stamps_[k] = current_;
     return true;
   }
+  void set(int k, int value) {
+    stamps_[k] = current_;
+    values_[k] = value;
+  }
+  int get(int k) const { return contains(k) ? values_[k] : -1; }
 
  private:
   std::vector<unsigned> stamps_;
+  std::vector<int> values_;
   unsigned current_ = 0;
 };
 
-FaceMarks& face_marks(const Domain& d) {
-  thread_local FaceMarks marks;
-  marks.reset(d.num_faces());
-  return marks;
+// The distinct per-thread indices: a local domain's growth holds two of them (faces queued and
+// faces taken, vertices taken) while the builder fills its own two (local face and vertex
+// numbers).
+enum class Marks { Queued, Taken, TakenVertices, LocalFaces, LocalVertices };
+
+StampedIndex& marks(Marks which, int size) {
+  thread_local std::array<StampedIndex, 5> all;
+  StampedIndex& m = all[static_cast<int>(which)];
+  m.reset(size);
+  return m;
+}
+
+// Sorts distinct non-negative ids ascending: LSD radix sort, one pass per 8 bits of the largest
+// id. A local domain of a coarse ring has thousands of faces and vertices, sorted on every
+// build: comparison sorts were 6 % of a semi-regular level. (Distinct keys: any correct sort
+// gives the same order.)
+void sort_ids(std::vector<int>& ids) {
+  if (ids.size() < 64) {
+    std::sort(ids.begin(), ids.end());
+    return;
+  }
+  const int largest = *std::max_element(ids.begin(), ids.end());
+  thread_local std::vector<int> buffer;
+  buffer.resize(ids.size());
+  for (int shift = 0; shift == 0 || (largest >> shift) > 0; shift += 8) {
+    std::array<int, 257> start{};
+    for (int id : ids) ++start[((id >> shift) & 255) + 1];
+    for (int b = 0; b < 256; ++b) start[b + 1] += start[b];
+    for (int id : ids) buffer[start[(id >> shift) & 255]++] = id;
+    ids.swap(buffer);
+  }
 }
 
 int sorted_index(const std::vector<int>& sorted, int key) {
@@ -87,7 +124,7 @@ std::optional<Vec2> LocalParam::map(const Domain& d, const LinkPoint& lp) const 
 
 void LocalParam::faces_near(const std::array<double, 4>& box, std::vector<int>& out) const {
   out.clear();
-  if (cells_.empty()) {
+  if (cell_start_.empty()) {
     for (int i = 0; i < num_faces(); ++i) {
       const auto& b = boxes_[i];
       if (!(b[2] < box[0] || box[2] < b[0] || b[3] < box[1] || box[3] < b[1])) out.push_back(i);
@@ -101,7 +138,8 @@ void LocalParam::faces_near(const std::array<double, 4>& box, std::vector<int>& 
   const int j0 = cell(box[1], grid_y0_, grid_ny_), j1 = cell(box[3], grid_y0_, grid_ny_);
   for (int j = j0; j <= j1; ++j)
     for (int i = i0; i <= i1; ++i)
-      for (int f : cells_[j * grid_nx_ + i]) {
+      for (int k = cell_start_[j * grid_nx_ + i]; k < cell_start_[j * grid_nx_ + i + 1]; ++k) {
+        const int f = cell_faces_[k];
         const auto& b = boxes_[f];
         if (!(b[2] < box[0] || box[2] < b[0] || b[3] < box[1] || box[3] < b[1])) out.push_back(f);
       }
@@ -115,16 +153,17 @@ std::optional<LinkPoint> LocalParam::locate(const Domain& d, const Vec2& p) cons
   // its box grown by the tolerance's reach, so faces_near finds every candidate, in the order of
   // a full scan.
   std::vector<int> candidates;
-  if (!cells_.empty()) {
+  if (!cell_start_.empty()) {
     const double e = 1e-9 * grid_cell_;
     faces_near({p[0] - e, p[1] - e, p[0] + e, p[1] + e}, candidates);
   }
   int best = -1;
   double best_min = -kInsideTol;
   Eigen::Vector3d best_b = Eigen::Vector3d::Zero();
-  const int n = cells_.empty() ? num_faces() : static_cast<int>(candidates.size());
+  const bool all = cell_start_.empty();
+  const int n = all ? num_faces() : static_cast<int>(candidates.size());
   for (int k = 0; k < n; ++k) {
-    const int i = cells_.empty() ? k : candidates[k];
+    const int i = all ? k : candidates[k];
     Vec2 t[3];
     triangle(i, t);
     if (orient2d(t[0], t[1], t[2]) <= 0) continue;
@@ -171,20 +210,27 @@ class LocalParamBuilder {
 
   LocalParamResult build(std::vector<int> faces, const UvPlacer* place = nullptr) {
     auto p = std::make_shared<LocalParam>();
-    std::sort(faces.begin(), faces.end());
+    sort_ids(faces);
     p->faces_ = std::move(faces);
+    // Local numbers through per-thread indices over D instead of binary searches in the sorted
+    // lists: the maps of a coarse M's rings hold thousands of faces (same numbers either way).
+    StampedIndex& local_vertex = marks(Marks::LocalVertices, d_.mesh().n_vertices());
     for (int f : p->faces_)
-      for (int v : d_.corners(f)) p->vertices_.push_back(v);
-    std::sort(p->vertices_.begin(), p->vertices_.end());
-    p->vertices_.erase(std::unique(p->vertices_.begin(), p->vertices_.end()), p->vertices_.end());
+      for (int v : d_.corners(f))
+        if (local_vertex.insert(v)) p->vertices_.push_back(v);
+    sort_ids(p->vertices_);
+    for (std::size_t i = 0; i < p->vertices_.size(); ++i)
+      local_vertex.set(p->vertices_[i], static_cast<int>(i));
     p->local_corners_.reserve(p->faces_.size());
     for (int f : p->faces_) {
       const auto& c = d_.corners(f);
       p->local_corners_.push_back(
-          {p->local_vertex(c[0]), p->local_vertex(c[1]), p->local_vertex(c[2])});
+          {local_vertex.get(c[0]), local_vertex.get(c[1]), local_vertex.get(c[2])});
     }
+    StampedIndex& local_face = marks(Marks::LocalFaces, d_.num_faces());
+    for (int f : p->faces_) local_face.insert(f);
     std::vector<int> loop;
-    if (!boundary_loop(*p, loop)) return {nullptr, LocalParamStatus::NotDisk};
+    if (!boundary_loop(*p, local_face, loop)) return {nullptr, LocalParamStatus::NotDisk};
     p->uv_.assign(p->vertices_.size(), Vec2(0, 0));
     if (place) {
       p->kind_ = LocalParam::Kind::Region;
@@ -202,14 +248,15 @@ class LocalParamBuilder {
  private:
   // The single boundary loop of a disk, counter-clockwise (faces on its left). Returns false when
   // the face set is not a topological disk (several loops, pinched vertices, or chi != 1).
-  bool boundary_loop(const LocalParam& p, std::vector<int>& loop) const {
+  bool boundary_loop(const LocalParam& p, const StampedIndex& in_domain,
+                     std::vector<int>& loop) const {
     const int nv = static_cast<int>(p.vertices_.size());
     std::vector<int> next(nv, -1);
     int boundary_edges = 0, interior_halfedges = 0;
     for (std::size_t i = 0; i < p.faces_.size(); ++i)
       for (int k = 0; k < 3; ++k) {
         const int across = d_.neighbor(p.faces_[i], k);
-        if (across >= 0 && p.contains_face(across)) {
+        if (across >= 0 && in_domain.contains(across)) {
           ++interior_halfedges;
           continue;
         }
@@ -274,7 +321,10 @@ class LocalParamBuilder {
     std::vector<Vec3> positions;
     positions.reserve(p.vertices_.size());
     for (int v : p.vertices_) positions.push_back(d_.point(v));
-    if (shape_preserving_parameterization(positions, p.local_corners_, boundary, p.uv_) &&
+    thread_local FloaterWeightCache weights;
+    weights.bind(d_.revision());
+    if (shape_preserving_parameterization(positions, p.local_corners_, boundary, p.uv_, p.vertices_,
+                                          weights) &&
         is_valid(p))
       return true;
     if (opt_.circle_boundary) return false;
@@ -331,19 +381,27 @@ class LocalParamBuilder {
     p.grid_ny_ = std::max(1, static_cast<int>(std::ceil(h / p.grid_cell_)));
     p.grid_x0_ = all[0];
     p.grid_y0_ = all[1];
-    p.cells_.assign(static_cast<std::size_t>(p.grid_nx_) * p.grid_ny_, {});
+    const int cells = p.grid_nx_ * p.grid_ny_;
     const double e = 1e-6 * p.grid_cell_;
     auto cell = [&](double x, double x0, int n) {
       return std::clamp(static_cast<int>(std::floor((x - x0) / p.grid_cell_)), 0, n - 1);
     };
-    for (int f = 0; f < p.num_faces(); ++f) {
+    // Two passes over the faces' cell ranges: count per cell, then fill in face order.
+    auto for_cells = [&](int f, auto&& visit) {
       const auto& b = p.boxes_[f];
       for (int j = cell(b[1] - e, p.grid_y0_, p.grid_ny_);
            j <= cell(b[3] + e, p.grid_y0_, p.grid_ny_); ++j)
         for (int i = cell(b[0] - e, p.grid_x0_, p.grid_nx_);
              i <= cell(b[2] + e, p.grid_x0_, p.grid_nx_); ++i)
-          p.cells_[j * p.grid_nx_ + i].push_back(f);
-    }
+          visit(j * p.grid_nx_ + i);
+    };
+    p.cell_start_.assign(cells + 1, 0);
+    for (int f = 0; f < p.num_faces(); ++f) for_cells(f, [&](int c) { ++p.cell_start_[c + 1]; });
+    for (int c = 0; c < cells; ++c) p.cell_start_[c + 1] += p.cell_start_[c];
+    p.cell_faces_.resize(p.cell_start_[cells]);
+    std::vector<int> fill(p.cell_start_.begin(), p.cell_start_.end() - 1);
+    for (int f = 0; f < p.num_faces(); ++f)
+      for_cells(f, [&](int c) { p.cell_faces_[fill[c]++] = f; });
   }
   static constexpr int kGridFaces = 256;
 
@@ -385,12 +443,29 @@ LocalParamResult build_local_param(const Domain& d, const Vec3& center, std::spa
 
   using Entry = std::pair<double, int>;  // (squared distance of centroid to center, face)
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> front;
-  FaceMarks& queued = face_marks(d);
+  StampedIndex& queued = marks(Marks::Queued, d.num_faces());
   for (int f : start)
     if (queued.insert(f)) front.push({-1.0, f});  // start faces first
 
   std::vector<int> faces;
   LocalParamBuilder builder(d, opt);
+  // The Euler characteristic V - E + F of the faces taken, kept as they are taken: a disk has 1,
+  // so a build (sorting, numbering, tracing the boundary: most of a failed attempt's cost on the
+  // large domains of a coarse M) is only tried when it can succeed. The builder's own disk test
+  // stays the judge; this only skips attempts it would refuse.
+  StampedIndex& taken = marks(Marks::Taken, d.num_faces());
+  StampedIndex& taken_vertices = marks(Marks::TakenVertices, d.mesh().n_vertices());
+  int euler = 0;
+  auto take = [&](int f) {
+    ++euler;
+    for (int k = 0; k < 3; ++k) {
+      const int g = d.neighbor(f, k);
+      if (g < 0 || !taken.contains(g)) --euler;  // an edge not shared with a face taken before
+    }
+    for (int v : d.corners(f))
+      if (taken_vertices.insert(v)) ++euler;
+    taken.insert(f);
+  };
 
   int extra = 0;
   bool tried_last = false;
@@ -398,6 +473,7 @@ LocalParamResult build_local_param(const Domain& d, const Vec3& center, std::spa
     const int f = front.top().second;
     front.pop();
     faces.push_back(f);
+    take(f);
     for (auto it = std::lower_bound(meets.begin(), meets.end(), std::pair{f, -1});
          it != meets.end() && it->first == f; ++it)
       if (!met[it->second]) {
@@ -416,13 +492,15 @@ LocalParamResult build_local_param(const Domain& d, const Vec3& center, std::spa
     // All requirements are met: accept the first disk. Growing a little further closes holes
     // and removes pinches, so try again every few faces before giving up.
     if (extra % 4 == 0) {
-      auto result = builder.build(faces);
-      if (result.status != LocalParamStatus::NotDisk) return result;
+      if (euler == 1) {
+        auto result = builder.build(faces);
+        if (result.status != LocalParamStatus::NotDisk) return result;
+      }
       tried_last = true;
     }
     if (++extra > 48) break;
   }
-  if (missing == 0 && !tried_last) {
+  if (missing == 0 && !tried_last && euler == 1) {
     auto result = builder.build(faces);  // the front ran out: D itself is small
     if (result.status != LocalParamStatus::NotDisk) return result;
   }
