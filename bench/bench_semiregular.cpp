@@ -38,7 +38,9 @@ int main(int argc, char** argv) {
     o.scheme = parse_subdivision_scheme(scheme);
     o.relax_sweeps = relax_sweeps;
     o.base_order = parse_simplify_order(order);
-    o.skeleton = select_features(d, FeatureOptions::parse(features, kDefaultFeatureAngle));
+    FeatureOptions fo = FeatureOptions::parse(features, kDefaultFeatureAngle);
+    fo.min_length = semi_regular_base_edge(d, base_faces);  // as `dynremesh semiregular` does
+    o.skeleton = select_features(d, fo);
     const SemiRegularResult r = semi_regular(d, o);
     std::printf("%s: %zu faces, scheme %s%s, base %zu faces requested (--order %s)\n", mesh.c_str(),
                 std::size_t(d.n_faces()), scheme.c_str(),

@@ -66,7 +66,9 @@ void run_semiregular(const SemiRegularCliOptions& o) {
   LoadOptions load;
   load.repair = o.repair;
   LoadedMesh loaded = load_mesh(o.input, load);
-  so.skeleton = select_features(loaded.mesh, o.features.options());
+  FeatureOptions fo = o.features.options();
+  fo.min_length = semi_regular_base_edge(loaded.mesh, so.base_faces);  // see semi_regular.h
+  so.skeleton = select_features(loaded.mesh, fo);
   nlohmann::json levels = nlohmann::json::array();
   const SemiRegularResult result = semi_regular(loaded.mesh, so, [&](const SemiRegularLevel& l) {
     const std::string file = o.prefix + "_L" + std::to_string(l.step) + ".obj";

@@ -140,12 +140,16 @@ void relax(Remesher& r, const SemiRegularOptions& o, SemiRegularLevel& level) {
 
 }  // namespace
 
+double semi_regular_base_edge(const Mesh& d, std::size_t base_faces) {
+  return edge_for_faces(surface_area(d), base_faces);
+}
+
 SemiRegularResult semi_regular(const Mesh& d, const SemiRegularOptions& o,
                                const std::function<void(const SemiRegularLevel&)>& on_level) {
   validate(o);
   const auto t0 = Clock::now();
   RemeshParams params;
-  params.targets = EdgeTargets::from_length(edge_for_faces(surface_area(d), o.base_faces));
+  params.targets = EdgeTargets::from_length(semi_regular_base_edge(d, o.base_faces));
   params.skeleton = o.skeleton;
   Remesher r(d, params);
   validate_pairs(o, r.domain_skeleton().num_bone_edges() > 0);

@@ -67,6 +67,12 @@ struct SemiRegularResult {
   double base_target_edge = 0;
 };
 
+// The base mesh's target edge: that of base_faces equilateral triangles covering D. An automatic
+// skeleton for the hierarchy is detected at this scale (FeatureOptions::min_length): the base
+// cannot hold creases shorter or flatter than its edges, and on a scan the noise it would keep
+// as corners and bones carries its slivers through every level.
+double semi_regular_base_edge(const Mesh& d, std::size_t base_faces);
+
 // Throws InputError for bad options (no base faces, negative levels, odd sqrt3 levels with a
 // skeleton, too many faces). `on_level` (optional) sees each level as soon as it is done.
 SemiRegularResult semi_regular(const Mesh& d, const SemiRegularOptions& options,
