@@ -1,6 +1,7 @@
 #include "core/profile_lu.h"
 
 #include <algorithm>
+#include <cstddef>
 
 namespace dynremesh {
 
@@ -107,24 +108,25 @@ bool ProfileLu::factor(const Eigen::SparseMatrix<double>& a) {
         diag_[r] += it.value();
     }
   // Doolittle in the profile: row i of L and column i of U from the rows and columns before.
+  // L(i, k) = lower_[oi + k] and U(k, i) = upper_[oi + k] for k in [first_[i], i), oi = start_[i]
+  // - first_[i]: offsets, not pointers biased before the array (undefined behaviour, and on an
+  // empty profile an offset from a null pointer).
   for (int i = 0; i < n_; ++i) {
     const int fi = first_[i];
-    double* li = lower_.data() + start_[i] - fi;  // li[k] = L(i, k)
-    double* ui = upper_.data() + start_[i] - fi;  // ui[k] = U(k, i)
+    const std::ptrdiff_t oi = std::ptrdiff_t(start_[i]) - fi;
     for (int j = fi; j < i; ++j) {
       const int fj = first_[j], k0 = std::max(fi, fj);
-      const double* lj = lower_.data() + start_[j] - fj;
-      const double* uj = upper_.data() + start_[j] - fj;
+      const std::ptrdiff_t oj = std::ptrdiff_t(start_[j]) - fj;
       double sl = 0, su = 0;
       for (int k = k0; k < j; ++k) {
-        sl += li[k] * uj[k];
-        su += lj[k] * ui[k];
+        sl += lower_[oi + k] * upper_[oj + k];
+        su += lower_[oj + k] * upper_[oi + k];
       }
-      ui[j] -= su;
-      li[j] = (li[j] - sl) / diag_[j];
+      upper_[oi + j] -= su;
+      lower_[oi + j] = (lower_[oi + j] - sl) / diag_[j];
     }
     double s = 0;
-    for (int k = fi; k < i; ++k) s += li[k] * ui[k];
+    for (int k = fi; k < i; ++k) s += lower_[oi + k] * upper_[oi + k];
     diag_[i] -= s;
     if (!(diag_[i] > 1e-12)) return false;
   }
@@ -136,15 +138,15 @@ Eigen::MatrixXd ProfileLu::solve(const Eigen::MatrixXd& b) const {
   std::vector<double> y(n_);
   for (int c = 0; c < b.cols(); ++c) {
     for (int i = 0; i < n_; ++i) {
-      const double* li = lower_.data() + start_[i] - first_[i];
+      const std::ptrdiff_t oi = std::ptrdiff_t(start_[i]) - first_[i];
       double s = b(perm_[i], c);
-      for (int k = first_[i]; k < i; ++k) s -= li[k] * y[k];
+      for (int k = first_[i]; k < i; ++k) s -= lower_[oi + k] * y[k];
       y[i] = s;
     }
     for (int i = n_ - 1; i >= 0; --i) {
-      const double* ui = upper_.data() + start_[i] - first_[i];
+      const std::ptrdiff_t oi = std::ptrdiff_t(start_[i]) - first_[i];
       const double xi = y[i] / diag_[i];
-      for (int k = first_[i]; k < i; ++k) y[k] -= ui[k] * xi;
+      for (int k = first_[i]; k < i; ++k) y[k] -= upper_[oi + k] * xi;
       x(perm_[i], c) = xi;
     }
   }
