@@ -4,6 +4,7 @@
 #include <cmath>
 #include <deque>
 #include <unordered_set>
+#include <utility>
 
 #include "core/geometry.h"
 
@@ -32,22 +33,25 @@ double crease_angle_at_scale(const Mesh& d, EdgeHandle e, double radius) {
   Vec3 across = centroid(d, f0) - centroid(d, f1);
   across -= along * OpenMesh::dot(across, along);
   Vec3 side[2] = {Vec3(0, 0, 0), Vec3(0, 0, 0)};
+  // Each face with its centroid, measured once: for the radius test when it is reached and for
+  // its side when it is taken.
   std::unordered_set<int> seen{f0.idx(), f1.idx()};
-  std::deque<FaceHandle> queue{f0, f1};
+  std::deque<std::pair<FaceHandle, Vec3>> queue{{f0, centroid(d, f0)}, {f1, centroid(d, f1)}};
   while (!queue.empty()) {
-    const FaceHandle f = queue.front();
+    const auto [f, at] = queue.front();
     queue.pop_front();
     const auto c = face_corners(d, f);
     const Vec3 normal = triangle_normal_unnormalized(c[0], c[1], c[2]);  // |n| = 2 area
-    const bool first = f == f0 || (f != f1 && OpenMesh::dot(centroid(d, f) - mid, across) >= 0);
+    const bool first = f == f0 || (f != f1 && OpenMesh::dot(at - mid, across) >= 0);
     side[first ? 0 : 1] += normal;
     for (auto fh : d.fh_range(f)) {
       if (d.edge_handle(fh) == e) continue;
       const FaceHandle g = d.opposite_face_handle(fh);
       if (!g.is_valid() || seen.count(g.idx())) continue;
-      if ((centroid(d, g) - mid).norm() > radius) continue;
+      const Vec3 cg = centroid(d, g);
+      if ((cg - mid).norm() > radius) continue;
       seen.insert(g.idx());
-      queue.push_back(g);
+      queue.emplace_back(g, cg);
     }
   }
   return angle_degrees_between(side[0], side[1]);
