@@ -23,6 +23,7 @@ struct SemiRegularCliOptions {
   std::string order = "quadric";
   FeatureFlags features;
   int relax_sweeps = 3;
+  int threads = 0;
   bool repair = false;
   bool no_quality = false;
 };
@@ -62,6 +63,7 @@ void run_semiregular(const SemiRegularCliOptions& o) {
   so.base_faces = o.base_faces;
   so.levels = o.levels;
   so.relax_sweeps = o.relax_sweeps;
+  so.threads = o.threads;
   so.base_order = parse_simplify_order(o.order);
   LoadOptions load;
   load.repair = o.repair;
@@ -118,6 +120,10 @@ void setup_semiregular(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--relax-sweeps", o->relax_sweeps, "Relaxation sweeps per level (at most)")
       ->check(CLI::Range(0, 100))
+      ->capture_default_str();
+  sub->add_option("--threads", o->threads,
+                  "Threads for the relaxation (0: the machine's); the output is the same for any")
+      ->check(CLI::Range(0, 256))
       ->capture_default_str();
   sub->add_flag("--repair", o->repair, "Repair input defects instead of refusing the file");
   sub->add_flag("--no-quality", o->no_quality, "Skip the per-level quality report");

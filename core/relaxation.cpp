@@ -203,7 +203,7 @@ struct Candidate {
 
 // Tests a candidate position: inside the kernel of the 1-ring in the plane, and folding no
 // triangle of M in 3D.
-std::optional<Candidate> accept(RemeshContext& ctx, VertexHandle v, const RingInParam& r,
+std::optional<Candidate> accept(const RemeshContext& ctx, VertexHandle v, const RingInParam& r,
                                 const LinkPoint& lp, const Vec2& q) {
   if (!keeps_kernel(r, q)) return std::nullopt;
   const Vec3 pos = lift(ctx.domain, lp);
@@ -212,8 +212,8 @@ std::optional<Candidate> accept(RemeshContext& ctx, VertexHandle v, const RingIn
 }
 
 // A free vertex: the 2D umbrella in its local parameterization, halved while it folds.
-std::optional<Candidate> find_free_move(RemeshContext& ctx, const LocalParam& param, VertexHandle v,
-                                        const RingInParam& r) {
+std::optional<Candidate> find_free_move(const RemeshContext& ctx, const LocalParam& param,
+                                        VertexHandle v, const RingInParam& r) {
   RingList<std::size_t> which;
   for (std::size_t i = 0; i < r.neighbors.size(); ++i) which.push_back(i);
   const Vec2 u = umbrella(ctx, r, {which.data(), which.size()});
@@ -251,8 +251,8 @@ bool keeps_crease_chords(const RemeshContext& ctx, VertexHandle v, const LinkPoi
 
 // A bone vertex (thesis 3.3.3): the 1D umbrella along D's bones (bone_slide.h), halved while it
 // folds or lets a bone edge cut its crease.
-std::optional<Candidate> find_bone_move(RemeshContext& ctx, const LocalParam& param, VertexHandle v,
-                                        const RingInParam& r) {
+std::optional<Candidate> find_bone_move(const RemeshContext& ctx, const LocalParam& param,
+                                        VertexHandle v, const RingInParam& r) {
   const auto [a, b] = ctx.skeleton->bone_neighbors(v);
   if (!a.is_valid()) return std::nullopt;
   auto slide = bone_slide(ctx.domain, ctx.skeleton->domain_skeleton(), ctx.link_of(v),
@@ -271,10 +271,8 @@ std::optional<Candidate> find_bone_move(RemeshContext& ctx, const LocalParam& pa
 }
 
 // Measures C(Delta) of the moved 1-ring. Returns false when the local domain does not cover it.
-using RingCoverage = RingList<std::pair<FaceHandle, Coverage>>;
-
 bool measure_ring(const RemeshContext& ctx, const LocalParam& param, const RingInParam& r,
-                  const Vec2& q, RingCoverage& out) {
+                  const Vec2& q, PlannedMove::RingCoverage& out) {
   std::array<double, 4> box = {q.x(), q.y(), q.x(), q.y()};
   for (const auto& f : r.faces)
     for (const Vec2& p : {f.pa, f.pb})
@@ -297,35 +295,68 @@ bool measure_ring(const RemeshContext& ctx, const LocalParam& param, const RingI
 namespace {
 using MoveFinder = std::function<std::optional<Candidate>(const LocalParam&, const RingInParam&)>;
 
-// One move of v in `param`: the 1-ring in the plane, the move `find` proposes, C(Delta) of the
-// moved ring, and the move itself through Dynamic. nullopt: try again in a rebuilt map (the ring
+// One move of v in `param` worked out: the 1-ring in the plane, the move `find` proposes, C(Delta)
+// of the moved ring. Reads M, D and the link only. Retry: try again in a rebuilt map (the ring
 // does not map into a cached map, or the moved ring leaves it and `may_retry`).
-std::optional<RelaxOutcome> move_in(RemeshContext& ctx, VertexHandle v, const LocalParam& param,
-                                    const MoveFinder& find, bool fresh, bool may_retry) {
+PlannedMove plan_in(const RemeshContext& ctx, VertexHandle v, const LocalParam& param,
+                    const MoveFinder& find, bool fresh, bool may_retry) {
+  PlannedMove plan;
+  plan.vertex = v;
   RingInParam ring;
   if (!map_ring(ctx, param, v, ring)) {
-    if (!fresh) return std::nullopt;
-    ++ctx.counts.skipped_vertices;
-    return RelaxOutcome::Skipped;
+    plan.kind = fresh ? PlannedMove::Kind::Skipped : PlannedMove::Kind::Retry;
+    return plan;
   }
   auto move = find(param, ring);
   if (!move) {
-    ++ctx.counts.vetoed_moves;
-    return RelaxOutcome::Vetoed;
+    plan.kind = PlannedMove::Kind::Vetoed;
+    return plan;
   }
-  RingCoverage coverage;
-  if (!measure_ring(ctx, param, ring, move->uv, coverage) && may_retry) return std::nullopt;
-  const double distance = (move->position - ctx.mesh.point(v)).norm();
-  if (distance == 0) return RelaxOutcome::Unmoved;
-  ctx.coverage.set_pending({coverage.data(), coverage.size()});
-  if (!ctx.dynamic.move(v, move->link, move->position, &param)) {
+  if (!measure_ring(ctx, param, ring, move->uv, plan.coverage) && may_retry) {
+    plan.kind = PlannedMove::Kind::Retry;
+    return plan;
+  }
+  plan.distance = (move->position - ctx.mesh.point(v)).norm();
+  if (plan.distance == 0) return plan;  // Unmoved
+  plan.kind = PlannedMove::Kind::Move;
+  plan.link = move->link;
+  plan.position = move->position;
+  plan.param = &param;
+  return plan;
+}
+
+// The move of a plan through Dynamic, with its counts; nullopt for Retry.
+std::optional<RelaxOutcome> make(RemeshContext& ctx, PlannedMove& plan) {
+  switch (plan.kind) {
+    case PlannedMove::Kind::Retry:
+      return std::nullopt;
+    case PlannedMove::Kind::Skipped:
+      ++ctx.counts.skipped_vertices;
+      return RelaxOutcome::Skipped;
+    case PlannedMove::Kind::Vetoed:
+      ++ctx.counts.vetoed_moves;
+      return RelaxOutcome::Vetoed;
+    case PlannedMove::Kind::Unmoved:
+      return RelaxOutcome::Unmoved;
+    case PlannedMove::Kind::Move:
+      break;
+  }
+  ctx.coverage.set_pending({plan.coverage.data(), plan.coverage.size()});
+  if (!ctx.dynamic.move(plan.vertex, plan.link, plan.position, plan.param)) {
     ctx.coverage.set_pending({});
     ++ctx.counts.vetoed_moves;
     return RelaxOutcome::Vetoed;
   }
   ++ctx.counts.moves;
-  ctx.max_relaxation = std::max(ctx.max_relaxation, distance);
+  ctx.max_relaxation = std::max(ctx.max_relaxation, plan.distance);
   return RelaxOutcome::Moved;
+}
+
+// One move of v in `param`: planned and made at once.
+std::optional<RelaxOutcome> move_in(RemeshContext& ctx, VertexHandle v, const LocalParam& param,
+                                    const MoveFinder& find, bool fresh, bool may_retry) {
+  PlannedMove plan = plan_in(ctx, v, param, find, fresh, may_retry);
+  return make(ctx, plan);
 }
 
 // The frame of every move: v's cached local map (grown once if the moved 1-ring leaves it), then
@@ -353,14 +384,14 @@ RelaxOutcome move_with(RemeshContext& ctx, VertexHandle v, const MoveFinder& fin
   return RelaxOutcome::Skipped;
 }
 
-MoveFinder relaxation_finder(RemeshContext& ctx, VertexHandle v, SkeletonRole role) {
+MoveFinder relaxation_finder(const RemeshContext& ctx, VertexHandle v, SkeletonRole role) {
   return [&ctx, v, role](const LocalParam& param, const RingInParam& ring) {
     return role == SkeletonRole::Bone ? find_bone_move(ctx, param, v, ring)
                                       : find_free_move(ctx, param, v, ring);
   };
 }
 
-MoveFinder chooser_finder(RemeshContext& ctx, VertexHandle v, const MoveChooser& choose) {
+MoveFinder chooser_finder(const RemeshContext& ctx, VertexHandle v, const MoveChooser& choose) {
   return [&ctx, v, &choose](const LocalParam& param, const RingInParam& ring) {
     std::optional<Candidate> out;
     auto lp = choose(RingView{param,
@@ -422,5 +453,16 @@ RelaxOutcome move_vertex_in(RemeshContext& ctx, VertexHandle v, const LocalParam
   if (inert(ctx, v)) return RelaxOutcome::Unmoved;
   return *move_in(ctx, v, param, chooser_finder(ctx, v, choose), true, false);
 }
+
+PlannedMove plan_relax_in(const RemeshContext& ctx, VertexHandle v, const LocalParam& param) {
+  PlannedMove plan;
+  plan.vertex = v;
+  if (inert(ctx, v)) return plan;
+  const SkeletonRole role = role_of(ctx, v);
+  if (stays(ctx, v, role)) return plan;
+  return plan_in(ctx, v, param, relaxation_finder(ctx, v, role), true, false);
+}
+
+RelaxOutcome make_planned_move(RemeshContext& ctx, PlannedMove& plan) { return *make(ctx, plan); }
 
 }  // namespace dynremesh

@@ -1,6 +1,7 @@
 #pragma once
 // Vertex relaxation (thesis 3.1): the weighted 2D umbrella operator, evaluated in the vertex's
 // local parameterization and lifted back to D through the link.
+#include <boost/container/small_vector.hpp>
 #include <functional>
 #include <optional>
 #include <span>
@@ -42,5 +43,26 @@ RelaxOutcome move_vertex(RemeshContext& ctx, VertexHandle v, const MoveChooser& 
 RelaxOutcome relax_vertex_in(RemeshContext& ctx, VertexHandle v, const LocalParam& param);
 RelaxOutcome move_vertex_in(RemeshContext& ctx, VertexHandle v, const LocalParam& param,
                             const MoveChooser& choose);
+
+// Relaxation in two halves, so that the moves of vertices whose 2-rings are disjoint can be worked
+// out concurrently (they read nothing another one writes: a move changes its vertex and the
+// C(Delta) of its ring faces, which only vertices within two rings read, as neighbour weights)
+// and then made one after another in a fixed order, deterministically.
+struct PlannedMove {
+  enum class Kind { Move, Unmoved, Vetoed, Skipped, Retry };
+  using RingCoverage = boost::container::small_vector<std::pair<FaceHandle, Coverage>, 12>;
+  VertexHandle vertex;
+  Kind kind = Kind::Unmoved;
+  LinkPoint link;         // Move: where v goes
+  Vec3 position;          // its lift
+  double distance = 0;    // how far that is
+  RingCoverage coverage;  // C(Delta) of v's ring faces after the move
+  const LocalParam* param = nullptr;
+};
+// The first half of relax_vertex_in: reads M, D, the link and C(Delta), changes nothing. Safe to
+// run concurrently for vertices at least three edges apart while nothing else changes M.
+PlannedMove plan_relax_in(const RemeshContext& ctx, VertexHandle v, const LocalParam& param);
+// The second half: the move through Dynamic (which may still veto it) and the step's counts.
+RelaxOutcome make_planned_move(RemeshContext& ctx, PlannedMove& plan);
 
 }  // namespace dynremesh

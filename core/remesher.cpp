@@ -483,6 +483,15 @@ RelaxOutcome Remesher::relax(VertexHandle v, const LocalParam& param) {
   return relax_vertex_in(ctx, v, param);
 }
 
+PlannedMove Remesher::plan_relax(VertexHandle v, const LocalParam& param) {
+  return plan_relax_in(context(), v, param);
+}
+
+RelaxOutcome Remesher::make_move(PlannedMove& plan) {
+  RemeshContext ctx = context();
+  return make_planned_move(ctx, plan);
+}
+
 RelaxOutcome Remesher::move(VertexHandle v, const MoveChooser& choose, const LocalParam& param,
                             bool strict_fold_test) {
   RemeshContext ctx = context();

@@ -52,6 +52,11 @@ class Remesher {
   RelaxOutcome relax(VertexHandle v);
   // The same in a given local map instead of v's cached one (relax_vertex_in).
   RelaxOutcome relax(VertexHandle v, const LocalParam& param);
+  // relax(v, param) in two halves (relaxation.h, PlannedMove): plan_relax only reads, and may run
+  // concurrently for vertices three edges apart while nothing changes M; make_move makes the
+  // planned move.
+  PlannedMove plan_relax(VertexHandle v, const LocalParam& param);
+  RelaxOutcome make_move(PlannedMove& plan);
   // Moves v to the link point `choose` picks in v's local map, checked like a relaxation move
   // (kernel, fold test) and kept up to date in C(Delta); for tools that place vertices
   // themselves, e.g. the subdivision points of semi-regular refinement.

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/errors.h"
+#include "core/relaxation_classes.h"
 #include "core/remesher.h"
 #include "core/simplify.h"
 #include "core/uniform_refinement.h"
@@ -103,33 +104,50 @@ bool at_rest(const Remesher& r, VertexHandle v, const std::vector<double>& last_
 }
 
 // Relaxation with connectivity fixed: sweeps of the umbrella over all vertices (thesis 4.3: the
-// hierarchy converges in a few sweeps since each level starts close to its rest state).
+// hierarchy converges in a few sweeps since each level starts close to its rest state). Each
+// sweep goes class by class (relaxation_classes.h): the moves of a class are worked out on
+// o.threads threads, then made in vertex order.
 void relax(Remesher& r, const SemiRegularOptions& o, SemiRegularLevel& level) {
   const double tol = o.relax_tolerance * mean_edge_length(r.mesh());
+  const int threads = default_threads(o.threads);
+  const auto classes = distance2_classes(r.mesh());
   // A vertex's ring map is kept for the next sweep while it still holds the ring: the moves of
   // a sweep are small, and building the maps is most of a level's time.
   std::vector<LocalParamPtr> maps(r.mesh().n_vertices());
   // The length of each vertex's latest move (this sweep's if it came already, else the last's).
   std::vector<double> last_move;
   last_move.assign(r.mesh().n_vertices(), std::numeric_limits<double>::infinity());
+  std::vector<VertexHandle> todo;
+  std::vector<PlannedMove> plans;
   for (int sweep = 0; sweep < o.relax_sweeps; ++sweep) {
     double longest = 0;
-    for (std::size_t i = 0; i < r.mesh().n_vertices(); ++i) {
-      const VertexHandle v(static_cast<int>(i));
-      if (r.mesh().status(v).deleted()) continue;
-      if (at_rest(r, v, last_move, tol)) {
-        last_move[i] = 0;
-        continue;
+    for (const auto& members : classes) {
+      todo.clear();
+      for (auto v : members) {
+        if (at_rest(r, v, last_move, tol))
+          last_move[v.idx()] = 0;
+        else
+          todo.push_back(v);
       }
-      const Vec3 before = r.mesh().point(v);
-      // In the ring's own map, not the cached one: that must hold C(Delta) of the whole ring,
-      // on a coarse M so much of D that it is often no disk, and failing to build it (growing
-      // it face by face) is what a coarse level's relaxation would spend its time on.
-      LocalParamPtr& map = maps[i];
-      if (!map || !holds_ring(r, *map, v)) map = ring_map(r, v);
-      if (map) r.relax(v, *map);
-      last_move[i] = (r.mesh().point(v) - before).norm();
-      longest = std::max(longest, last_move[i]);
+      plans.clear();
+      plans.resize(todo.size());
+      for_each_concurrently(todo.size(), threads, [&](std::size_t k) {
+        const VertexHandle v = todo[k];
+        // In the ring's own map, not the cached one: that must hold C(Delta) of the whole ring,
+        // on a coarse M so much of D that it is often no disk, and failing to build it (growing
+        // it face by face) is what a coarse level's relaxation would spend its time on.
+        LocalParamPtr& map = maps[v.idx()];
+        if (!map || !holds_ring(r, *map, v)) map = ring_map(r, v);
+        plans[k].vertex = v;
+        if (map) plans[k] = r.plan_relax(v, *map);
+      });
+      for (auto& plan : plans) {
+        const VertexHandle v = plan.vertex;
+        const Vec3 before = r.mesh().point(v);
+        if (maps[v.idx()]) r.make_move(plan);
+        last_move[v.idx()] = (r.mesh().point(v) - before).norm();
+        longest = std::max(longest, last_move[v.idx()]);
+      }
     }
     r.dynamic().end(Op::Move);
     level.relax_sweeps = sweep + 1;

@@ -39,6 +39,9 @@ struct SemiRegularOptions {
   // vertex moves farther than relax_tolerance times the level's mean edge length.
   int relax_sweeps = 3;
   double relax_tolerance = 0.01;
+  // Threads that work out each vertex class's relaxation moves (relaxation_classes.h); 0: the
+  // machine's hardware threads. The hierarchy is the same for any count.
+  int threads = 0;
   // Refuse requests that would make more faces than this (memory and time).
   std::size_t max_faces = 20'000'000;
 };

@@ -1,0 +1,35 @@
+#pragma once
+// Concurrent relaxation by vertex classes. A relaxation move of v reads v's 1-ring and the C(Delta)
+// of the faces around v's neighbours, and writes v and the C(Delta) of v's own ring faces, so two
+// vertices at least three edges apart never read what the other writes (relaxation.h,
+// PlannedMove). A distance-2 colouring of M splits its vertices into such classes; the moves of
+// a class are worked out on several threads and then made one after another in vertex order.
+// This is Gauss-Seidel relaxation in class order instead of vertex order: the result depends on
+// the colouring (fixed by M's connectivity), never on the number of threads or their timing.
+//
+// The thesis relaxes one vertex after another; this is the design for running relaxation in
+// parallel (on the CPU's cores here; on a GPU the classes would be the kernel launches).
+#include <cstddef>
+#include <functional>
+#include <vector>
+
+#include "core/mesh.h"
+
+namespace dynremesh {
+
+// The live vertices of m in classes such that any two vertices of a class are at least three
+// edges apart: greedy colouring in vertex-id order, each vertex taking the first class that has
+// no vertex within two edges of it. Vertices are in id order within each class.
+std::vector<std::vector<VertexHandle>> distance2_classes(const Mesh& m);
+
+// Calls work(i) for every i in [0, n), on up to `threads` threads (the caller's among them;
+// threads <= 1 or a small n: all on the caller's). Work items must be independent. An exception
+// thrown by a work item is rethrown here after every thread has finished.
+void for_each_concurrently(std::size_t n, int threads,
+                           const std::function<void(std::size_t)>& work);
+
+// The thread count a `threads` option of 0 stands for: the machine's hardware threads (at least
+// 1).
+int default_threads(int threads);
+
+}  // namespace dynremesh
