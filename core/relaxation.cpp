@@ -463,6 +463,14 @@ PlannedMove plan_relax_in(const RemeshContext& ctx, VertexHandle v, const LocalP
   return plan_in(ctx, v, param, relaxation_finder(ctx, v, role), true, false);
 }
 
+PlannedMove plan_move_in(const RemeshContext& ctx, VertexHandle v, const LocalParam& param,
+                         const MoveChooser& choose) {
+  PlannedMove plan;
+  plan.vertex = v;
+  if (inert(ctx, v)) return plan;
+  return plan_in(ctx, v, param, chooser_finder(ctx, v, choose), true, false);
+}
+
 RelaxOutcome make_planned_move(RemeshContext& ctx, PlannedMove& plan) { return *make(ctx, plan); }
 
 }  // namespace dynremesh

@@ -62,6 +62,9 @@ struct PlannedMove {
 // The first half of relax_vertex_in: reads M, D, the link and C(Delta), changes nothing. Safe to
 // run concurrently for vertices at least three edges apart while nothing else changes M.
 PlannedMove plan_relax_in(const RemeshContext& ctx, VertexHandle v, const LocalParam& param);
+// The first half of move_vertex_in, likewise.
+PlannedMove plan_move_in(const RemeshContext& ctx, VertexHandle v, const LocalParam& param,
+                         const MoveChooser& choose);
 // The second half: the move through Dynamic (which may still veto it) and the step's counts.
 RelaxOutcome make_planned_move(RemeshContext& ctx, PlannedMove& plan);
 

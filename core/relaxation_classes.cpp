@@ -33,6 +33,30 @@ std::vector<std::vector<VertexHandle>> distance2_classes(const Mesh& m) {
   return classes;
 }
 
+std::vector<std::vector<std::size_t>> disjoint_classes(
+    std::size_t n, std::size_t num_vertices,
+    const std::function<void(std::size_t, std::vector<VertexHandle>&)>& core) {
+  std::vector<std::vector<int>> taken(num_vertices);  // per vertex: the classes holding it
+  std::vector<std::size_t> seen_by;                   // per class: the last item that met it
+  std::vector<std::vector<std::size_t>> classes;
+  std::vector<VertexHandle> vertices;
+  for (std::size_t i = 0; i < n; ++i) {
+    vertices.clear();
+    core(i, vertices);
+    for (auto v : vertices)
+      for (int c : taken[v.idx()]) seen_by[c] = i;
+    std::size_t c = 0;
+    while (c < classes.size() && seen_by[c] == i) ++c;
+    if (c == classes.size()) {
+      classes.emplace_back();
+      seen_by.push_back(n);  // no item yet
+    }
+    classes[c].push_back(i);
+    for (auto v : vertices) taken[v.idx()].push_back(static_cast<int>(c));
+  }
+  return classes;
+}
+
 void for_each_concurrently(std::size_t n, int threads,
                            const std::function<void(std::size_t)>& work) {
   // Below this many items a thread's start costs more than it saves.

@@ -22,6 +22,14 @@ namespace dynremesh {
 // no vertex within two edges of it. Vertices are in id order within each class.
 std::vector<std::vector<VertexHandle>> distance2_classes(const Mesh& m);
 
+// Items 0 .. n-1 in classes such that the vertex sets core(i) of any two items of a class are
+// disjoint: greedy colouring in item order, each item taking the first class that has no vertex
+// of its set yet. Items are in order within each class. (With core(v) = v's closed 1-ring this
+// is distance2_classes.)
+std::vector<std::vector<std::size_t>> disjoint_classes(
+    std::size_t n, std::size_t num_vertices,
+    const std::function<void(std::size_t, std::vector<VertexHandle>&)>& core);
+
 // Calls work(i) for every i in [0, n), on up to `threads` threads (the caller's among them;
 // threads <= 1 or a small n: all on the caller's). Work items must be independent. An exception
 // thrown by a work item is rethrown here after every thread has finished.

@@ -487,6 +487,11 @@ PlannedMove Remesher::plan_relax(VertexHandle v, const LocalParam& param) {
   return plan_relax_in(context(), v, param);
 }
 
+PlannedMove Remesher::plan_move(VertexHandle v, const MoveChooser& choose,
+                                const LocalParam& param) {
+  return plan_move_in(context(), v, param, choose);
+}
+
 RelaxOutcome Remesher::make_move(PlannedMove& plan) {
   RemeshContext ctx = context();
   return make_planned_move(ctx, plan);

@@ -56,6 +56,8 @@ class Remesher {
   // concurrently for vertices three edges apart while nothing changes M; make_move makes the
   // planned move.
   PlannedMove plan_relax(VertexHandle v, const LocalParam& param);
+  // The same for move(v, choose, param).
+  PlannedMove plan_move(VertexHandle v, const MoveChooser& choose, const LocalParam& param);
   RelaxOutcome make_move(PlannedMove& plan);
   // Moves v to the link point `choose` picks in v's local map, checked like a relaxation move
   // (kernel, fold test) and kept up to date in C(Delta); for tools that place vertices

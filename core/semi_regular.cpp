@@ -193,7 +193,7 @@ SemiRegularResult semi_regular(const Mesh& d, const SemiRegularOptions& o,
   if (on_level) on_level(out.levels.back());
   for (int step = per_level; step <= o.levels; step += per_level) {
     const auto t1 = Clock::now();
-    const Refinement refinement = refine_uniformly(r, kind);
+    const Refinement refinement = refine_uniformly(r, kind, default_threads(o.threads));
     const double refine_seconds = seconds_since(t1);
     SemiRegularLevel pending;
     relax(r, o, pending);

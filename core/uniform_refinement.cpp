@@ -8,6 +8,7 @@
 #include "core/aabb_tree.h"
 #include "core/bone_slide.h"
 #include "core/errors.h"
+#include "core/relaxation_classes.h"
 
 namespace dynremesh {
 
@@ -31,69 +32,88 @@ std::optional<LinkPoint> bone_point_between(const Remesher& r, VertexHandle v, V
   return link_on_edge(r.domain(), bp.h, bp.t);
 }
 
+using Target = std::function<std::optional<Vec2>(const RingView&)>;
+
+// The chooser that moves v a fraction s of the way from where it sits to `target`'s point.
+MoveChooser towards(const Remesher& r, const Target& target, double s) {
+  return [&r, &target, s](const RingView& ring) -> std::optional<LinkPoint> {
+    auto q = target(ring);
+    if (!q) return std::nullopt;
+    return ring.param.locate(r.domain(), ring.p + (*q - ring.p) * s);
+  };
+}
+
+// The first half of a placement, which only reads (so placements far enough apart are worked out
+// concurrently, relaxation_classes.h): v's ring map and the move to the subdivision point in it.
+struct PlacementStart {
+  LocalParamPtr map;
+  PlannedMove full;
+};
+
+PlacementStart start_placement(Remesher& r, VertexHandle v, const Target& target) {
+  PlacementStart start;
+  start.map = ring_map(r, v);
+  if (start.map) start.full = r.plan_move(v, towards(r, target, 1.0), *start.map);
+  return start;
+}
+
 // Places v at the point `target` picks in a map of its 1-ring (ring_map): the subdivision point
 // first, then halfway back towards where v sits, as a relaxation move is halved while it folds.
 // Relaxation after the level moves whatever is left short of its point.
-bool place(Remesher& r, VertexHandle v,
-           const std::function<std::optional<Vec2>(const RingView&)>& target) {
-  const LocalParamPtr map = ring_map(r, v);
-  auto at = [&](double s) {
-    return [&, s](const RingView& ring) -> std::optional<LinkPoint> {
-      auto q = target(ring);
-      if (!q) return std::nullopt;
-      return ring.param.locate(r.domain(), ring.p + (*q - ring.p) * s);
-    };
-  };
-  if (!map) {
+bool finish_placement(Remesher& r, VertexHandle v, const Target& target, PlacementStart& start) {
+  if (!start.map) {
     // No disk around the ring (a thin part of D): the cached map, grown from C(Delta), may be one.
-    r.move(v, at(1.0));
+    r.move(v, towards(r, target, 1.0));
     return false;
   }
+  const LocalParam& map = *start.map;
   for (double s = 1.0; s > 0.2; s *= 0.5) {
-    const RelaxOutcome outcome = r.move(v, at(s), *map);
+    const RelaxOutcome outcome =
+        s == 1.0 ? r.make_move(start.full) : r.move(v, towards(r, target, s), map);
     if (outcome == RelaxOutcome::Moved) return s == 1.0;
     if (outcome == RelaxOutcome::Skipped) return false;
   }
   // Still on its parent, v would leave two degenerate triangles: take the subdivision point with
   // the mean-normal fold test, which noisy D normals under a coarse triangle do not block.
   std::optional<LinkPoint> wanted;
+  const MoveChooser full = towards(r, target, 1.0);
   const RelaxOutcome outcome = r.move(
       v,
       [&](const RingView& ring) {
-        wanted = at(1.0)(ring);
+        wanted = full(ring);
         return wanted;
       },
-      *map, /*strict_fold_test=*/false);
+      map, /*strict_fold_test=*/false);
   if (outcome == RelaxOutcome::Moved) return true;
   // Last resort: a degenerate triangle in a level is worse than a triangle that leans against
   // D (it breaks every later map and is dropped by loaders), so the point is taken unchecked,
   // still through Dynamic so every client follows.
-  if (wanted) r.dynamic().move(v, *wanted, lift(r.domain(), *wanted), map.get());
+  if (wanted) r.dynamic().move(v, *wanted, lift(r.domain(), *wanted), &map);
   return false;
 }
 
-// Places the vertex just split off edge a-b at fraction t of a -> b.
-bool place_on_edge(Remesher& r, VertexHandle v, VertexHandle a, VertexHandle b, double t) {
+// The subdivision point of the vertex just split off edge a-b, at fraction t of a -> b: in the
+// plane of v's ring map, or along D's bones for a bone vertex (nullopt: no bone point found).
+std::optional<Target> edge_target(const Remesher& r, VertexHandle v, VertexHandle a, VertexHandle b,
+                                  double t) {
   if (r.skeleton().role(v) == SkeletonRole::Bone) {
     auto lp = bone_point_between(r, v, a, b, t);
-    if (!lp) return false;
-    return place(r, v, [&](const RingView& ring) { return ring.param.map(r.domain(), *lp); });
+    if (!lp) return std::nullopt;
+    return Target([&r, at = *lp](const RingView& ring) { return ring.param.map(r.domain(), at); });
   }
-  return place(r, v, [&](const RingView& ring) -> std::optional<Vec2> {
+  return Target([a, b, t](const RingView& ring) -> std::optional<Vec2> {
     auto ua = uv_of(ring, a), ub = uv_of(ring, b);
     if (!ua || !ub) return std::nullopt;
     return *ua + (*ub - *ua) * t;
   });
 }
 
-// Places a face centre at the centroid of its three neighbours in the plane.
-bool place_at_centroid(Remesher& r, VertexHandle g) {
-  return place(r, g, [&](const RingView& ring) -> std::optional<Vec2> {
-    if (ring.neighbors.empty()) return std::nullopt;
-    Vec2 sum(0, 0);
-    for (const Vec2& uv : ring.neighbor_uv) sum += uv;
-    return sum / double(ring.neighbor_uv.size());
-  });
+// A face centre: the centroid of its three neighbours in the plane.
+std::optional<Vec2> centroid_target(const RingView& ring) {
+  if (ring.neighbors.empty()) return std::nullopt;
+  Vec2 sum(0, 0);
+  for (const Vec2& uv : ring.neighbor_uv) sum += uv;
+  return sum / double(ring.neighbor_uv.size());
 }
 
 // The link point of point p on D face f.
@@ -125,46 +145,94 @@ std::vector<FaceHandle> live_faces(const Mesh& m) {
   return out;
 }
 
+// A split whose new vertex awaits its placement.
+struct Pending {
+  VertexHandle v;       // invalid: Dynamic refused the split
+  VertexHandle parent;  // where v sits until placed
+  std::optional<Target> target;
+  Vec3 fallback;  // the subdivision point in space (the projection's aim when unplaced)
+  PlacementStart start;
+};
+
 class Refiner {
  public:
-  explicit Refiner(Remesher& r) : r_(r), m_(r.dynamic().mesh()) {}
+  Refiner(Remesher& r, int threads) : r_(r), m_(r.dynamic().mesh()), threads_(threads) {}
 
-  // Splits the edge from a to b with the new vertex at a, then places it at fraction t.
-  VertexHandle split(VertexHandle a, VertexHandle b, double t) {
+  // Splits the edge from a to b with the new vertex at a, to go at fraction t.
+  Pending split_edge(VertexHandle a, VertexHandle b, double t) {
+    Pending p;
     const auto h = m_.find_halfedge(a, b);
     if (!h.is_valid() || !r_.dynamic().split(m_.edge_handle(h), a)) {
       ++out_.refused;
-      return VertexHandle();
+      return p;
     }
-    const VertexHandle v = r_.dynamic().data().new_vertex;
-    record(v, {a.idx(), b.idx(), -1});
-    if (!place_on_edge(r_, v, a, b, t)) {
-      ++out_.unplaced;
-      if (m_.point(v) == m_.point(a)) project(v, m_.point(a) + (m_.point(b) - m_.point(a)) * t);
-    }
-    return v;
+    p.v = r_.dynamic().data().new_vertex;
+    p.parent = a;
+    record(p.v, {a.idx(), b.idx(), -1});
+    p.target = edge_target(r_, p.v, a, b, t);
+    p.fallback = m_.point(a) + (m_.point(b) - m_.point(a)) * t;
+    return p;
   }
 
-  VertexHandle split_face(FaceHandle f) {
+  // Splits f 1-to-3 with the new vertex at its first corner, to go at the centroid.
+  Pending split_face(FaceHandle f) {
+    Pending p;
     std::array<int, 3> corners{};
     int k = 0;
     for (auto v : m_.fv_range(f)) corners[k++] = v.idx();
     const VertexHandle a(corners[0]);
     if (!r_.dynamic().face_split(f, r_.link(a), m_.point(a))) {
       ++out_.refused;
-      return VertexHandle();
+      return p;
     }
-    const VertexHandle g = r_.dynamic().data().new_vertex;
-    record(g, corners);
-    if (!place_at_centroid(r_, g)) {
-      ++out_.unplaced;
-      if (m_.point(g) == m_.point(a)) {
-        Vec3 c(0, 0, 0);
-        for (int k = 0; k < 3; ++k) c += m_.point(VertexHandle(corners[k])) / 3.0;
-        project(g, c);
-      }
+    p.v = r_.dynamic().data().new_vertex;
+    p.parent = a;
+    record(p.v, corners);
+    p.target = Target(centroid_target);
+    p.fallback = Vec3(0, 0, 0);
+    for (int c : corners) p.fallback += m_.point(VertexHandle(c)) / 3.0;
+    return p;
+  }
+
+  // The read-only half of a placement (concurrent for splits of one class).
+  void start(Pending& p) {
+    if (p.v.is_valid() && p.target) p.start = start_placement(r_, p.v, *p.target);
+  }
+
+  void finish(Pending& p) {
+    if (!p.v.is_valid()) return;
+    if (p.target && finish_placement(r_, p.v, *p.target, p.start)) return;
+    ++out_.unplaced;
+    // Still on its parent: the nearest point of D, which beats zero-area faces.
+    if (m_.point(p.v) == m_.point(p.parent)) project(p.v, p.fallback);
+  }
+
+  // One split placed at once (the triadic edges, whose second split needs the first's place).
+  VertexHandle split(VertexHandle a, VertexHandle b, double t) {
+    Pending p = split_edge(a, b, t);
+    start(p);
+    finish(p);
+    return p.v;
+  }
+
+  // Splits many edges (or faces) in classes whose placements do not interact
+  // (relaxation_classes.h): a placement reads the ring of its vertex and the C(Delta) around
+  // that ring's vertices, all within the old faces touching the split element's corners (an
+  // edge's: its ends and the two opposite corners), and writes only the split element's own
+  // old faces. Elements with disjoint corner sets thus neither read what another writes, and a
+  // class is split, then placed on several threads, then its moves made in order.
+  template <typename Element, typename Corners, typename SplitOne>
+  void split_in_classes(const std::vector<Element>& elements, Corners corners, SplitOne split_one) {
+    const auto classes = disjoint_classes(
+        elements.size(), m_.n_vertices(),
+        [&](std::size_t i, std::vector<VertexHandle>& out) { corners(elements[i], out); });
+    std::vector<Pending> pending;
+    for (const auto& members : classes) {
+      pending.clear();
+      for (std::size_t i : members) pending.push_back(split_one(elements[i]));
+      for_each_concurrently(pending.size(), threads_, [&](std::size_t k) { start(pending[k]); });
+      for (auto& p : pending) finish(p);
     }
-    return g;
   }
 
   void flip(EdgeHandle e) {
@@ -194,6 +262,12 @@ class Refiner {
     r_.dynamic().move(v, lp, lift(r_.domain(), lp), nullptr);
   }
 
+  void split_faces(const std::vector<FaceHandle>& faces) {
+    split_in_classes(
+        faces, [&](FaceHandle f, std::vector<VertexHandle>& out) { face_corners(f, out); },
+        [&](FaceHandle f) { return split_face(f); });
+  }
+
   void dyadic();
   void sqrt3();
   void triadic();
@@ -204,18 +278,34 @@ class Refiner {
     out_.added.push_back(v);
     out_.parents.push_back(parents);
   }
+
+  // The corners of the faces on either side of edge e.
+  void edge_corners(EdgeHandle e, std::vector<VertexHandle>& out) const {
+    for (int side = 0; side < 2; ++side) {
+      const auto h = m_.halfedge_handle(e, side);
+      out.push_back(m_.to_vertex_handle(h));
+      if (!m_.is_boundary(h)) out.push_back(m_.to_vertex_handle(m_.next_halfedge_handle(h)));
+    }
+  }
+  void face_corners(FaceHandle f, std::vector<VertexHandle>& out) const {
+    for (auto v : m_.fv_range(f)) out.push_back(v);
+  }
+
   Remesher& r_;
   Mesh& m_;
+  int threads_;
   Refinement out_;
   std::unique_ptr<AabbTree> tree_;
 };
 
 void Refiner::dyadic() {
   const int old_vertices = static_cast<int>(m_.n_vertices());
-  for (auto e : live_edges(m_)) {
-    const auto h = m_.halfedge_handle(e, 0);
-    split(m_.from_vertex_handle(h), m_.to_vertex_handle(h), 0.5);
-  }
+  split_in_classes(
+      live_edges(m_), [&](EdgeHandle e, std::vector<VertexHandle>& out) { edge_corners(e, out); },
+      [&](EdgeHandle e) {
+        const auto h = m_.halfedge_handle(e, 0);
+        return split_edge(m_.from_vertex_handle(h), m_.to_vertex_handle(h), 0.5);
+      });
   r_.dynamic().end(Op::Split);
   // In every old face the first split vertex is joined to the opposite old corner (later splits
   // of that face join the first split vertex): the one edge from a new vertex to an old vertex
@@ -233,7 +323,7 @@ void Refiner::dyadic() {
 
 void Refiner::sqrt3() {
   const auto edges = live_edges(m_);
-  for (auto f : live_faces(m_)) split_face(f);
+  split_faces(live_faces(m_));
   r_.dynamic().end(Op::FaceSplit);
   for (auto e : edges)
     if (!m_.is_boundary(e)) flip(e);
@@ -242,8 +332,7 @@ void Refiner::sqrt3() {
 
 void Refiner::triadic() {
   const auto edges = live_edges(m_);
-  std::vector<VertexHandle> centres;
-  for (auto f : live_faces(m_)) centres.push_back(split_face(f));
+  split_faces(live_faces(m_));
   r_.dynamic().end(Op::FaceSplit);
   for (auto e : edges) {
     const auto h = m_.halfedge_handle(e, 0);
@@ -303,12 +392,12 @@ int face_factor(RefinementKind kind) {
   return 1;
 }
 
-Refinement refine_uniformly(Remesher& r, RefinementKind kind) {
+Refinement refine_uniformly(Remesher& r, RefinementKind kind, int threads) {
   if (kind == RefinementKind::Sqrt3 && r.skeleton().num_bone_edges() > 0)
     throw InputError(
         "a single sqrt3 step would flip bone edges (features or the boundary); apply two steps "
         "at once (the triadic split)");
-  Refiner refiner(r);
+  Refiner refiner(r, threads);
   switch (kind) {
     case RefinementKind::Dyadic:
       refiner.dyadic();

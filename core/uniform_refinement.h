@@ -41,7 +41,9 @@ struct Refinement {
 };
 
 // One refinement step of every face of r's M. Throws InputError for Sqrt3 on an M with bone edges.
-Refinement refine_uniformly(Remesher& r, RefinementKind kind);
+// The placements of the new vertices are worked out on up to `threads` threads; the result is
+// the same for any count.
+Refinement refine_uniformly(Remesher& r, RefinementKind kind, int threads = 1);
 
 // A local map of D around v's 1-ring: a disk grown from v's place towards the ring's centre until
 // it holds v's and every neighbour's link point. Unlike the relaxation's cached map it need not

@@ -346,6 +346,39 @@ TEST(SemiRegular, CommandWritesEveryLevel) {
   EXPECT_NE(output.find("\"levels\""), std::string::npos);
 }
 
+TEST(SemiRegular, SameHierarchyOnAnyThreadCount) {
+  // The placements and relaxation moves of a class are worked out concurrently and made in a
+  // fixed order (relaxation_classes.h), so the thread count leaves no trace; fandisk has bones.
+  const Mesh d = load_mesh(test::shared_mesh("fandisk.obj")).mesh;
+  FeatureOptions fo = FeatureOptions::parse("auto", kDefaultFeatureAngle);
+  fo.min_length = semi_regular_base_edge(d, 200);
+  std::vector<SemiRegularResult> runs;
+  for (int threads : {1, 2, 3}) {
+    SemiRegularOptions o;
+    o.base_faces = 200;
+    o.levels = 2;
+    o.skeleton = select_features(d, fo);
+    o.threads = threads;
+    runs.push_back(semi_regular(d, o));
+  }
+  for (std::size_t k = 1; k < runs.size(); ++k) {
+    ASSERT_EQ(runs[k].levels.size(), runs[0].levels.size());
+    for (std::size_t i = 0; i < runs[0].levels.size(); ++i) {
+      const Mesh& a = runs[0].levels[i].mesh;
+      const Mesh& b = runs[k].levels[i].mesh;
+      ASSERT_EQ(a.n_vertices(), b.n_vertices()) << "level " << i;
+      ASSERT_EQ(a.n_faces(), b.n_faces()) << "level " << i;
+      for (auto v : a.vertices()) ASSERT_EQ(a.point(v), b.point(v)) << "level " << i;
+      for (auto f : a.faces()) {
+        std::vector<int> fa, fb;
+        for (auto v : a.fv_range(f)) fa.push_back(v.idx());
+        for (auto v : b.fv_range(f)) fb.push_back(v.idx());
+        ASSERT_EQ(fa, fb) << "level " << i << ", face " << f.idx();
+      }
+    }
+  }
+}
+
 TEST(SemiRegular, SameInputSameOutput) {
   // Deterministic: the per-thread buffers of the map builder and the profile LU, reused from one
   // map to the next, and the relaxation's settled-vertex skips leave no trace between runs.
