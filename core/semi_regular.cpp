@@ -191,9 +191,11 @@ SemiRegularResult semi_regular(const Mesh& d, const SemiRegularOptions& o,
   out.levels.push_back(snapshot(r, 0, nullptr));
   out.levels.back().seconds = seconds_since(t0);
   if (on_level) on_level(out.levels.back());
+  std::unique_ptr<AabbTree> domain_tree;  // D's, for the refinement's last resort
   for (int step = per_level; step <= o.levels; step += per_level) {
     const auto t1 = Clock::now();
-    const Refinement refinement = refine_uniformly(r, kind, default_threads(o.threads));
+    const Refinement refinement =
+        refine_uniformly(r, kind, default_threads(o.threads), &domain_tree);
     const double refine_seconds = seconds_since(t1);
     SemiRegularLevel pending;
     relax(r, o, pending);

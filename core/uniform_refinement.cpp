@@ -156,7 +156,8 @@ struct Pending {
 
 class Refiner {
  public:
-  Refiner(Remesher& r, int threads) : r_(r), m_(r.dynamic().mesh()), threads_(threads) {}
+  Refiner(Remesher& r, int threads, std::unique_ptr<AabbTree>& tree)
+      : r_(r), m_(r.dynamic().mesh()), threads_(threads), tree_(tree) {}
 
   // Splits the edge from a to b with the new vertex at a, to go at fraction t.
   Pending split_edge(VertexHandle a, VertexHandle b, double t) {
@@ -295,7 +296,7 @@ class Refiner {
   Mesh& m_;
   int threads_;
   Refinement out_;
-  std::unique_ptr<AabbTree> tree_;
+  std::unique_ptr<AabbTree>& tree_;  // of D, built on first need
 };
 
 void Refiner::dyadic() {
@@ -392,12 +393,14 @@ int face_factor(RefinementKind kind) {
   return 1;
 }
 
-Refinement refine_uniformly(Remesher& r, RefinementKind kind, int threads) {
+Refinement refine_uniformly(Remesher& r, RefinementKind kind, int threads,
+                            std::unique_ptr<AabbTree>* domain_tree) {
   if (kind == RefinementKind::Sqrt3 && r.skeleton().num_bone_edges() > 0)
     throw InputError(
         "a single sqrt3 step would flip bone edges (features or the boundary); apply two steps "
         "at once (the triadic split)");
-  Refiner refiner(r, threads);
+  std::unique_ptr<AabbTree> own_tree;
+  Refiner refiner(r, threads, domain_tree ? *domain_tree : own_tree);
   switch (kind) {
     case RefinementKind::Dyadic:
       refiner.dyadic();

@@ -15,8 +15,10 @@
 // bone polyline for a bone vertex, the centroid of the face for a sqrt3 centre. Connectivity is
 // never changed beyond the scheme (no DCM), so the result is exactly the uniform refinement.
 #include <array>
+#include <memory>
 #include <vector>
 
+#include "core/aabb_tree.h"
 #include "core/remesher.h"
 
 namespace dynremesh {
@@ -42,8 +44,10 @@ struct Refinement {
 
 // One refinement step of every face of r's M. Throws InputError for Sqrt3 on an M with bone edges.
 // The placements of the new vertices are worked out on up to `threads` threads; the result is
-// the same for any count.
-Refinement refine_uniformly(Remesher& r, RefinementKind kind, int threads = 1);
+// the same for any count. `domain_tree` (optional) keeps the AABB tree of D that the last-resort
+// projection needs from one call to the next (D must not change in between).
+Refinement refine_uniformly(Remesher& r, RefinementKind kind, int threads = 1,
+                            std::unique_ptr<AabbTree>* domain_tree = nullptr);
 
 // A local map of D around v's 1-ring: a disk grown from v's place towards the ring's centre until
 // it holds v's and every neighbour's link point. Unlike the relaxation's cached map it need not
