@@ -302,7 +302,7 @@ std::vector<VertexHandle> sliver_vertices(const Mesh& m, double limit) {
 PolishReport polish_angles(Remesher& r, const PolishOptions& o) {
   PolishReport report;
   report.flips = angle_flips(r, o.flip_max_dihedral);
-  r.measure_all_coverage();
+  r.measure_all_coverage(o.threads);
   for (int sweep = 0; sweep < o.relax_sweeps && o.relax_below > 0; ++sweep) {
     const auto vertices = sliver_vertices(r.mesh(), o.relax_below * M_PI / 180.0);
     if (vertices.empty()) break;

@@ -49,6 +49,7 @@ struct PolishOptions {
   double flip_max_dihedral = 10.0;  // degrees: flip only pairs this close to planar (both ways)
   double relax_below = 0.0;         // degrees: relax the vertices of triangles under it (0: off)
   int relax_sweeps = 0;
+  int threads = 1;  // for measuring C(Delta) of every face (the same result for any count)
 };
 
 struct PolishReport {

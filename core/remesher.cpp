@@ -12,6 +12,7 @@
 #include "core/errors.h"
 #include "core/region_param.h"
 #include "core/relaxation.h"
+#include "core/relaxation_classes.h"
 #include "core/sizing_field.h"
 #include "core/skeleton_recovery.h"
 
@@ -127,7 +128,7 @@ void Remesher::init_coverage_from_link() {
   for (auto f : mesh_.faces()) measure_face_coverage(f);
 }
 
-void Remesher::measure_face_coverage(FaceHandle f) {
+Coverage Remesher::face_coverage(FaceHandle f) const {
   std::vector<LinkPoint> points;
   Vec3 center(0, 0, 0);
   for (auto v : mesh_.fv_range(f)) {
@@ -152,11 +153,18 @@ void Remesher::measure_face_coverage(FaceHandle f) {
     if (built.param) measured = measure_in(*built.param, c);
   }
   if (c.faces.empty()) c.area = mesh_.calc_face_area(f);  // fallback: M's own area
-  coverage_->set(f, std::move(c));
+  return c;
 }
 
-void Remesher::measure_all_coverage() {
-  for (auto f : mesh_.faces()) measure_face_coverage(f);
+void Remesher::measure_face_coverage(FaceHandle f) { coverage_->set(f, face_coverage(f)); }
+
+void Remesher::measure_all_coverage(int threads) {
+  // Each face is measured in a map of its own: concurrently, then stored in face order.
+  const std::vector<FaceHandle> faces(mesh_.faces().begin(), mesh_.faces().end());
+  std::vector<Coverage> measured(faces.size());
+  for_each_concurrently(faces.size(), threads,
+                        [&](std::size_t k) { measured[k] = face_coverage(faces[k]); });
+  for (std::size_t k = 0; k < faces.size(); ++k) coverage_->set(faces[k], std::move(measured[k]));
 }
 
 void Remesher::measure_merged_coverage() {

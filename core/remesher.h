@@ -114,8 +114,9 @@ class Remesher {
   // (quadric_coarsen.h). Every connectivity change must still go through dynamic().
   RemeshContext context();
   // Measures C(Delta) of every face again (in a map around its corners), e.g. after a strategy's
-  // collapses left the unions of the sets they replaced.
-  void measure_all_coverage();
+  // collapses left the unions of the sets they replaced. The faces are measured on up to `threads`
+  // threads (each in a map of its own); the result is the same for any count.
+  void measure_all_coverage(int threads = 1);
 
   // --- Modeling with changing connectivity (thesis 4.4.5) ---
   struct DomainMoveReport {
@@ -175,6 +176,7 @@ class Remesher {
   // Measures C(Delta) of M face f: in the fixed map when it holds the corners, otherwise in a
   // local parameterization around them.
   void measure_face_coverage(FaceHandle f);
+  Coverage face_coverage(FaceHandle f) const;  // the same measurement, not stored
   // Measures the faces whose C(Delta) collapses and flips merged (CoverageStore::take_merged).
   void measure_merged_coverage();
   // The M vertices whose link point lies on a flagged D face, and focus_rings_ rings around them.

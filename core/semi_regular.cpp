@@ -175,6 +175,7 @@ SemiRegularResult semi_regular(const Mesh& d, const SemiRegularOptions& o,
   SimplifyOptions so;
   so.faces = o.base_faces;
   so.order = o.base_order;
+  so.polish.threads = default_threads(o.threads);
   const SimplifyResult base = simplify(r, so);
   SemiRegularResult out;
   out.base_reached = base.reached;
