@@ -674,7 +674,15 @@ void run_session(std::shared_ptr<Session> s, RemeshService& svc) {
   if (!failure.empty()) spdlog::warn("session {}: {}", s->id, failure);
   s->notify();
   if (unapplied) svc.frame_pool().post([s] { publish_edits(s); });
-  if (checkpoint) svc.write_checkpoint(s);
+  // A running session's checkpoint is captured here (the engine is free) but encoded and written
+  // (28-180 ms at 110k faces, most of it the fsync) on the frame pool, so the next iteration need
+  // not wait for the disk; a session coming to rest writes it before this round ends.
+  std::optional<RemeshService::CapturedCheckpoint> captured;
+  if (checkpoint) captured = svc.capture_checkpoint(s);
+  if (captured && again)
+    svc.frame_pool().post([s, &svc, c = std::move(*captured)] { svc.store_checkpoint(s, c); });
+  else if (captured)
+    svc.store_checkpoint(s, *captured);
   if (again) svc.pool().post([s, &svc] { run_session(s, svc); });
 }
 
@@ -766,19 +774,39 @@ std::string RemeshService::checkpoint_path(const std::string& session_id) const 
 
 void RemeshService::write_checkpoint(const std::shared_ptr<Session>& s) {
   if (options_.checkpoint_dir.empty()) return;
-  // Capturing under checkpoint_m keeps a later picture from being overwritten by an earlier one.
+  if (auto c = capture_checkpoint(s)) store_checkpoint(s, *c);
+}
+
+std::optional<RemeshService::CapturedCheckpoint> RemeshService::capture_checkpoint(
+    const std::shared_ptr<Session>& s) {
+  if (options_.checkpoint_dir.empty()) return std::nullopt;
+  // Captures are numbered under checkpoint_m, in the order of the states they hold, so that a
+  // later picture is never overwritten by an earlier one (store_checkpoint).
   std::lock_guard lock(s->checkpoint_m);
-  if (s->checkpoint_deleted) return;
+  if (s->checkpoint_deleted) return std::nullopt;
+  const auto t0 = Clock::now();
+  CapturedCheckpoint c{std::make_shared<CheckpointData>(checkpoint_of(*s)),
+                       ++s->checkpoint_captured, 0.0};
+  c.capture_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  return c;
+}
+
+void RemeshService::store_checkpoint(const std::shared_ptr<Session>& s,
+                                     const CapturedCheckpoint& c) {
+  std::lock_guard lock(s->checkpoint_m);
+  if (s->checkpoint_deleted || c.number <= s->checkpoint_stored) return;
   const std::string path = checkpoint_path(s->id);
   try {
     const auto t0 = Clock::now();
-    const CheckpointData c = checkpoint_of(*s);
-    const std::string bytes = encode_checkpoint(c);
+    const std::string bytes = encode_checkpoint(*c.data);
     write_file_atomically(path, bytes);
+    s->checkpoint_stored = c.number;
     metrics_.add_checkpoint(true);
-    spdlog::debug("session {}: checkpoint at iteration {}: {} bytes in {:.1f} ms", s->id,
-                  c.iteration, bytes.size(),
-                  std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    spdlog::debug(
+        "session {}: checkpoint at iteration {}: {} bytes, captured in {:.1f} ms, written in "
+        "{:.1f} ms",
+        s->id, c.data->iteration, bytes.size(), c.capture_ms,
+        std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
   } catch (const std::exception& e) {
     metrics_.add_checkpoint(false);
     spdlog::error("session {}: checkpoint {} not written: {}", s->id, path, e.what());

@@ -10,11 +10,13 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "dynremesh/v1/remesh.grpc.pb.h"
+#include "server/checkpoint.h"
 #include "server/metrics.h"
 #include "server/session.h"
 
@@ -64,6 +66,16 @@ class RemeshService final : public v1::Remesh::CallbackService {
   void checkpoint_all();
   // Writes one session's checkpoint (no-op without a checkpoint folder); errors are logged.
   void write_checkpoint(const std::shared_ptr<Session>& s);
+  // The same in two halves: the state taken (with the engine held; none without a checkpoint
+  // folder or after the session's deletion), then encoded and written, unless a later capture
+  // was written already.
+  struct CapturedCheckpoint {
+    std::shared_ptr<const CheckpointData> data;
+    std::uint64_t number = 0;  // Session::checkpoint_captured when taken
+    double capture_ms = 0;
+  };
+  std::optional<CapturedCheckpoint> capture_checkpoint(const std::shared_ptr<Session>& s);
+  void store_checkpoint(const std::shared_ptr<Session>& s, const CapturedCheckpoint& c);
   // The file of a session's checkpoint.
   std::string checkpoint_path(const std::string& session_id) const;
 

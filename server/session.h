@@ -109,6 +109,9 @@ class Session {
   // Serializes checkpoint writes and the deletion at close (a write never resurrects a file).
   std::mutex checkpoint_m;
   bool checkpoint_deleted = false;  // guarded by checkpoint_m
+  // Captures taken and the latest one written (RemeshService::capture_checkpoint), guarded by
+  // checkpoint_m.
+  std::uint64_t checkpoint_captured = 0, checkpoint_stored = 0;
 
   std::shared_ptr<const Published> current() {
     std::lock_guard lock(m);

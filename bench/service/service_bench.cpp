@@ -18,7 +18,8 @@
 //     fewer than 10 % of the vertices active), and the encode-bound capacity 1 / (mean delta
 //     encode time). Run 1b prints the per-frame costs of that steady state (step, capture,
 //     quality figures, delta encode).
-//  --codec-only stops after 1 and 1b; --skip-full leaves out the full-iteration runs.
+//  --codec-only stops after 1 and 1b; --skip-full leaves out the full-iteration runs;
+//  --skip-latency leaves out 3; --log-level debug shows each step's timing and the checkpoints.
 //  3. 50 sessions: `dynremesh-client loadtest` logic against the in-process server: p50/p95/p99 of
 //     the time from sending an edit to the first frame reflecting it (the client runs on the same
 //     2 cores), on the sample bracket and on kitten.off.
@@ -379,7 +380,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--load-seconds", load_seconds, "Latency run per mesh")->capture_default_str();
   ActiveSetParams active = service::session_active_set(true);  // what sessions run
-  bool codec_only = false, skip_full = false, latency_only = false;
+  bool codec_only = false, skip_full = false, latency_only = false, skip_latency = false;
+  std::string log_level = "warn";
   app.add_option("--tau", active.tau, "Active-set run: move threshold (x L)")
       ->capture_default_str();
   app.add_option("--full-iterations", active.full_iterations, "Active-set run: first full steps")
@@ -396,8 +398,12 @@ int main(int argc, char** argv) {
   app.add_flag("--codec-only", codec_only, "Only the codec runs (1 and 1b)");
   app.add_flag("--skip-full", skip_full, "Skip the full-iteration codec run (1)");
   app.add_flag("--latency-only", latency_only, "Only the concurrent sessions' latency run (3)");
+  app.add_flag("--skip-latency", skip_latency,
+               "Leave out the concurrent sessions' latency run (3)");
+  app.add_option("--log-level", log_level, "spdlog level (debug: per-step timing, checkpoints)")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
-  spdlog::set_level(spdlog::level::warn);
+  spdlog::set_level(spdlog::level::from_str(log_level));
   const std::string big_path = meshes + "/" + big;
   try {
     if (latency_only) {
@@ -476,7 +482,8 @@ int main(int argc, char** argv) {
           codec_active.steady_from, stream.steady_frames_per_second, stream_seconds,
           stream.steady_first_iteration, stream.steady_last_iteration, stream.steady_frames);
 
-    const auto [lb, lk] = bench_latency(sessions, load_seconds, meshes);
+    const auto [lb, lk] = skip_latency ? std::pair<client::LoadtestReport, client::LoadtestReport>{}
+                                       : bench_latency(sessions, load_seconds, meshes);
 
     // The sessions run active-set iterations by default: their figures.
     const CodecFigures& ca = codec_active;
@@ -507,7 +514,7 @@ int main(int argc, char** argv) {
     std::printf(
         "delta / keyframe, local change  %.1f%% (%.1f%% of the vertices resent)  [<= 15%%] %s\n",
         ca.local_percent, ca.local_resent, ca.local_percent <= 15 ? "met" : "NOT met");
-    print_latency_target(sessions, lb, lk);
+    if (!skip_latency) print_latency_target(sessions, lb, lk);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;
