@@ -47,14 +47,28 @@ void ActiveSet::seed(VertexHandle v) {
   }
 }
 
+void ActiveSet::forget_ring(VertexHandle v) {
+  if (!params_.probe || !v.is_valid() || mesh_.status(v).deleted()) return;
+  auto forget = [this](VertexHandle u) {
+    const auto i = static_cast<std::size_t>(u.idx());
+    if (i < probed_.size()) probed_[i] = 0;
+  };
+  forget(v);
+  for (auto n : mesh_.vv_range(v)) forget(n);
+}
+
 void ActiveSet::seed_quad(const OpData& d) {
-  for (auto v : d.quad) seed(v);
+  for (auto v : d.quad) {
+    seed(v);
+    forget_ring(v);
+  }
 }
 
 void ActiveSet::post_flip(const OpData& d) { seed_quad(d); }
 
 void ActiveSet::post_split(const OpData& d) {
   seed(d.new_vertex);
+  forget_ring(d.new_vertex);
   seed_quad(d);
 }
 
@@ -66,10 +80,15 @@ void ActiveSet::post_collapse(const OpData& d) {
 
 void ActiveSet::post_face_split(const OpData& d) {
   seed(d.new_vertex);
-  for (auto n : mesh_.vv_range(d.new_vertex)) seed(n);
+  forget_ring(d.new_vertex);
+  for (auto n : mesh_.vv_range(d.new_vertex)) {
+    seed(n);
+    forget_ring(n);
+  }
 }
 
 void ActiveSet::post_move(const OpData& d) {
+  forget_ring(d.vertex);  // its position and link are in its own ring and its neighbours'
   const auto i = static_cast<std::size_t>(d.vertex.idx());
   if (i >= anchor_.size()) return seed(d.vertex);
   // Against the anchor, not the last position: many small moves add up to a seed.
@@ -79,6 +98,43 @@ void ActiveSet::post_move(const OpData& d) {
 
 void ActiveSet::domain_moved(const DomainChange& change) {
   for (auto v : params_.in_focus ? change.strained_relifted : change.relifted) seed(v);
+  probed_.assign(probed_.size(), 0);  // D under the rings, and their maps, may have changed
+}
+
+bool ActiveSet::needs_probe(VertexHandle v) const {
+  const auto i = static_cast<std::size_t>(v.idx());
+  if (mesh_.status(v).deleted() || (i < is_seed_.size() && is_seed_[i])) return false;
+  return !params_.probe_reuse || i >= probed_.size() || !probed_[i];
+}
+
+bool ActiveSet::would_seed(VertexHandle v, const Vec3& p) const {
+  const auto i = static_cast<std::size_t>(v.idx());
+  if (i >= anchor_.size()) return true;
+  const double l = length_(v), limit = params_.tau * l, here = params_.probe_tau * l;
+  return (p - anchor_[i]).sqrnorm() > limit * limit ||
+         (here > 0 && (p - mesh_.point(v)).sqrnorm() > here * here);
+}
+
+void ActiveSet::mark_probed(VertexHandle v) {
+  const auto i = static_cast<std::size_t>(v.idx());
+  if (i >= probed_.size()) probed_.resize(mesh_.n_vertices(), 0);
+  probed_[i] = 1;
+}
+
+ActiveSet::Step ActiveSet::take_probe_seeds(std::vector<char>& active) {
+  std::vector<VertexHandle> front;
+  for (auto v : seeds_)
+    if (!mesh_.status(v).deleted()) front.push_back(v);
+  for (auto v : seeds_) is_seed_[v.idx()] = 0;
+  seeds_.clear();
+  if (front.empty()) {
+    probe_quiet_ = true;
+    return Step::Full;
+  }
+  active.assign(mesh_.n_vertices(), 0);
+  for (auto v : front) active[v.idx()] = 1;
+  mark_rings(mesh_, std::move(front), params_.rings, active);
+  return Step::Restricted;
 }
 
 ActiveSet::Step ActiveSet::next_step(int iteration, std::vector<char>& active) {
@@ -91,7 +147,7 @@ ActiveSet::Step ActiveSet::next_step(int iteration, std::vector<char>& active) {
     for (auto v : seeds_)
       if (!mesh_.status(v).deleted()) front.push_back(v);
     if (slice_ >= 0 && !front.empty()) quiet_ = false;  // the check's last step seeded
-    if (!front.empty()) settled_ = false;
+    if (!front.empty()) settled_ = probe_quiet_ = false;
     if (slice_ == params_.check_slices) {  // the check's last slice was the previous step
       slice_ = -1;
       // A whole check in which nothing moved by tau L or changed connectivity may still have
@@ -102,7 +158,10 @@ ActiveSet::Step ActiveSet::next_step(int iteration, std::vector<char>& active) {
     }
     // Nothing moved and nothing changed: check M whole, which tells whether it has converged.
     if (!full && front.empty() && slice_ < 0) {
-      if (params_.check_slices <= 1 || settled_) {
+      if (params_.probe && params_.check_slices <= 1 && !probe_quiet_) {
+        all_ = false;
+        return Step::Probe;  // no seeds to use up: the set is empty
+      } else if (params_.check_slices <= 1 || settled_) {
         full = true;
       } else {
         slice_ = 0;

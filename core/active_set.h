@@ -22,6 +22,18 @@
 // a check in which nothing was seeded, checks are full steps again until something is (the
 // drift of relaxation in slices need not fall below the convergence tolerance). Only a complete
 // check may declare convergence: a full step, or K consecutive clean slice steps (check_passed).
+//
+// With `probe` (and check_slices = 1), the check when the set runs empty is a *probe* first: the
+// step runs DCM's passes over all of M, as a full step does (their changes seed as usual), then
+// asks every vertex where relaxing it would take it (relaxation_target, nothing moves) and seeds
+// those it would take beyond tau * L from their anchor; if anything was seeded, the step relaxes
+// only the seeds and their rings. Only when nothing was seeded does it relax all of M, and then
+// it is exactly a full step (its passes changed nothing): so convergence is still declared only
+// by a clean full step. The probe asks again only vertices whose 1-ring changed since they were
+// last asked (`probe_reuse`): the answer is a function of v's position and link, its neighbours',
+// the connectivity and coverage of its ring, its map (kept while the ring is unchanged), its
+// anchor and D, and every change to one of those clears the vertex's answer (post_move of it or
+// a neighbour, an operation around it, activate, activate_all, D moving).
 #include <functional>
 #include <vector>
 
@@ -41,6 +53,14 @@ struct ActiveSetParams {
   // The whole-mesh check when the set runs empty, spread over this many steps (>= 1; 1: one full
   // step).
   int check_slices = 1;
+  // The check when the set runs empty as a probe (see above), reusing the answers of vertices
+  // whose ring did not change since (false: every vertex is asked at every probe, the tests'
+  // reference).
+  bool probe = false;
+  bool probe_reuse = true;
+  // The probe also seeds a vertex that relaxing would move by more than probe_tau * L from where
+  // it is now (0: only the anchor test).
+  double probe_tau = 0;
   // Modeling drags (Remesher::move_domain): focused steps, too, work only on the active
   // vertices of the focus, and D moving seeds only the vertices re-lifted over a face strained
   // beyond RemeshParams::focus_strain (DomainChange::strained_relifted), so a region whose shape
@@ -67,6 +87,7 @@ class ActiveSet : public InfoBase {
     Full,        // every vertex
     Restricted,  // the seeds and their rings
     Slice,       // the same plus a slice of a whole-mesh check
+    Probe,       // DCM over all of M, then the probe decides (take_probe_seeds)
   };
   // At the start of step number `iteration` (0-based): what this step works on; unless Full,
   // fills `active` (per vertex id, 1 = active). Either way the seeds gathered so far are used
@@ -77,9 +98,27 @@ class ActiveSet : public InfoBase {
   // full step, or check_slices consecutive clean slice steps (one whole check).
   bool check_passed(Step step, bool clean);
 
+  // The probe, after the step's DCM passes: whether v must be asked (not a seed already, not
+  // answered since its ring last changed), whether moving to p takes v beyond tau * L from its
+  // anchor (or by more than probe_tau * L from where it is), and that v was asked and answered
+  // p without seeding.
+  bool needs_probe(VertexHandle v) const;
+  bool would_seed(VertexHandle v, const Vec3& p) const;
+  void mark_probed(VertexHandle v);
+  // Then: the seeds gathered in this step (the passes' and the probe's) and their rings, in
+  // `active`, used up: Restricted; none: Full (relax all of M; until something is seeded, the
+  // next checks are full steps, as without a probe).
+  Step take_probe_seeds(std::vector<char>& active);
+
   // Edits: v (and its rings) is active in the next step; activate_all: the next step is full.
-  void activate(VertexHandle v) { seed(v); }
-  void activate_all() { all_ = true; }
+  void activate(VertexHandle v) {
+    seed(v);
+    forget_ring(v);
+  }
+  void activate_all() {
+    all_ = true;
+    probed_.assign(probed_.size(), 0);
+  }
   const ActiveSetParams& params() const { return params_; }
   // Whether v is a seed of the next step (for tests and tools; the step adds the rings).
   bool is_seed(VertexHandle v) const {
@@ -97,6 +136,10 @@ class ActiveSet : public InfoBase {
  private:
   void seed(VertexHandle v);
   void seed_quad(const OpData& d);
+  // Clears the probe's answers of v and its neighbours (their 1-rings changed).
+  void forget_ring(VertexHandle v);
+  std::vector<char> probed_;  // per vertex id: answered by the probe since its ring changed
+  bool probe_quiet_ = false;  // a probe seeded nothing: full checks until a seed
   const Mesh& mesh_;
   ActiveSetParams params_;
   std::function<double(VertexHandle)> length_;

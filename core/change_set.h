@@ -15,6 +15,8 @@ struct StepCounts {
   std::size_t cache_hits = 0, cache_misses = 0, param_failures = 0;
   // Vertices the step worked on: all live ones, unless the focus or the active set restricted it.
   std::size_t active_vertices = 0;
+  // Vertices the active set's probe asked where relaxing would take them (active_set.h).
+  std::size_t probed_vertices = 0;
 };
 
 struct ChangeSet {

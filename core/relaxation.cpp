@@ -405,6 +405,34 @@ bool prepare_map(RemeshContext& ctx, VertexHandle v) {
                        {points.data(), points.size()}) != nullptr;
 }
 
+std::optional<Vec3> relaxation_target(RemeshContext& ctx, VertexHandle v) {
+  if (inert(ctx, v) || !ctx.is_active(v)) return std::nullopt;
+  const SkeletonRole role = role_of(ctx, v);
+  if (stays(ctx, v, role)) return std::nullopt;
+  const FaceList start = faces_containing(ctx.domain, ctx.link_of(v));
+  const RequiredFaces required = required_faces(ctx, v, start);
+  RingList<LinkPoint> points;
+  for (auto n : ctx.mesh.vv_range(v)) points.push_back(ctx.link_of(n));
+  const MoveFinder find = relaxation_finder(ctx, v, role);
+  // As move_with: the cached map, rebuilt once when the ring does not map into it.
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    const auto misses_before = ctx.cache.stats().misses;
+    const LocalParam* param =
+        ctx.cache.get(v, ctx.mesh.point(v), {start.data(), start.size()},
+                      {required.data(), required.size()}, {points.data(), points.size()},
+                      /*force_rebuild=*/attempt > 0);
+    if (!param) return std::nullopt;
+    RingInParam ring;
+    if (!map_ring(ctx, *param, v, ring)) {
+      if (ctx.cache.stats().misses != misses_before) return std::nullopt;  // fresh: no better
+      continue;
+    }
+    if (auto move = find(*param, ring)) return move->position;
+    return std::nullopt;
+  }
+  return std::nullopt;
+}
+
 RelaxOutcome relax_vertex_in(RemeshContext& ctx, VertexHandle v, const LocalParam& param) {
   if (inert(ctx, v)) return RelaxOutcome::Unmoved;
   const SkeletonRole role = role_of(ctx, v);

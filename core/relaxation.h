@@ -22,6 +22,12 @@ RelaxOutcome relax_vertex(RemeshContext& ctx, VertexHandle v);
 // isolated, a corner) or no map could be built.
 bool prepare_map(RemeshContext& ctx, VertexHandle v);
 
+// Where relax_vertex would move v now, without moving it (the active set's probe,
+// core/active_set.h): the position the relaxation finds in v's map, before C(Delta) of the moved
+// ring is measured and before Dynamic's vetoes. nullopt: v does not relax (deleted, isolated, a
+// corner, not active) or no move was found. Builds v's map when the cache has none that serves.
+std::optional<Vec3> relaxation_target(RemeshContext& ctx, VertexHandle v);
+
 // v's 1-ring as a move chooser sees it: v's local map, v and its neighbours in the plane.
 struct RingView {
   const LocalParam& param;

@@ -420,7 +420,7 @@ ChangeSet Remesher::step() {
       for (std::size_t i = 0; i < active.size(); ++i) active[i] = active[i] && seeded[i];
   } else if (active_set_) {
     kind = active_set_->next_step(iteration_, active);
-    if (kind != ActiveSet::Step::Full) ctx.active = &active;
+    if (kind == ActiveSet::Step::Restricted || kind == ActiveSet::Step::Slice) ctx.active = &active;
   }
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
@@ -430,6 +430,9 @@ ChangeSet Remesher::step() {
   const auto t2 = Clock::now();
   flip_edges(ctx);
   if (!params_.relax_after_collapse) measure_merged_coverage();
+  // The probe (active_set.h): the passes above worked on all of M; what relaxing would do
+  // decides whether this step relaxes all of M (then it is a full step) or only the seeds.
+  if (kind == ActiveSet::Step::Probe) kind = probe(ctx, active);
   const auto t3 = Clock::now();
   for (int v : pass_vertices(ctx, mesh_.n_vertices())) relax_vertex(ctx, VertexHandle(v));
   dynamic_.end(Op::Move);
@@ -466,6 +469,28 @@ ChangeSet Remesher::step() {
       cs.counts.moves, cs.counts.vetoed_moves, cs.counts.skipped_vertices, cs.counts.cache_hits,
       cs.counts.cache_misses, cs.counts.param_failures, cs.max_relaxation);
   return cs;
+}
+
+ActiveSet::Step Remesher::probe(RemeshContext& ctx, std::vector<char>& active) {
+  std::size_t asked = 0, seeded = 0;
+  for (auto v : mesh_.vertices()) {
+    if (!active_set_->needs_probe(v)) continue;
+    ++asked;
+    const std::optional<Vec3> target = relaxation_target(ctx, v);
+    if (!target) continue;  // asked again next time (a failed map build is not a pure answer)
+    if (active_set_->would_seed(v, *target)) {
+      active_set_->activate(v);
+      ++seeded;
+    } else {
+      active_set_->mark_probed(v);
+    }
+  }
+  ctx.counts.probed_vertices = asked;
+  const ActiveSet::Step kind = active_set_->take_probe_seeds(active);
+  ctx.active = kind == ActiveSet::Step::Full ? nullptr : &active;
+  spdlog::debug("iteration {} probe: {} vertices asked, {} seeded; {}", iteration_ + 1, asked,
+                seeded, kind == ActiveSet::Step::Full ? "full step" : "restricted");
+  return kind;
 }
 
 RelaxOutcome Remesher::relax(VertexHandle v) {

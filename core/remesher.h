@@ -178,6 +178,10 @@ class Remesher {
   std::vector<int> strained_faces(const std::vector<int>& moved);
   // Adds the link faces of the corners of M faces around `relifted` that face against D.
   void add_folded_faces(const std::vector<VertexHandle>& relifted, std::vector<int>& focus) const;
+  // The active set's probe after a probe step's DCM passes (active_set.h): asks the vertices
+  // where relaxing would take them, seeds those it takes beyond tau L, and sets ctx.active to
+  // the seeds' rings (Restricted) or to all of M when nothing was seeded (Full).
+  ActiveSet::Step probe(RemeshContext& ctx, std::vector<char>& active);
   // The relaxation weight of a D vertex as a neighbour while M = D (region_param.h).
   double weight_at_identity(int d_vertex) const;
 

@@ -253,6 +253,10 @@ ActiveSetParams session_active_set(bool enabled) {
   // 110k faces, iterations 14-60: 89 against 69 ms), since each slice's seeds spread while the
   // next slices are checked (server/README.md).
   p.check_slices = 1;
+  // ... but a probe first (active_set.h): DCM over all of M and a look at where relaxing would
+  // take each vertex whose ring changed since it was last asked; a full relaxation only when
+  // that seeds nothing (bench/service, server/README.md).
+  p.probe = true;
   return p;
 }
 

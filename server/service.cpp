@@ -1052,6 +1052,7 @@ Status RemeshService::create_session(const v1::SessionParams& params, std::strin
       return st;
     if (Status st = to_active_set(params.active_set(), /*batch=*/start, &rp.active_set); !st.ok())
       return st;
+    rp.active_set.probe = rp.active_set.probe && options_.active_set_probe;
     const auto& r = loaded.report;
     s->quant = wire::Quantization::for_box({r.bbox_min[0], r.bbox_min[1], r.bbox_min[2]},
                                            {r.bbox_max[0], r.bbox_max[1], r.bbox_max[2]});

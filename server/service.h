@@ -39,6 +39,10 @@ struct ServiceOptions {
   // start. Empty: no checkpoints (dynremesh-server's default is ./dynremesh-checkpoints).
   std::string checkpoint_dir;
   std::uint32_t checkpoint_every = 10;  // iterations between checkpoints of a running session
+  // Active-set sessions created here check M whole with a probe first (ActiveSetParams::probe,
+  // the default); false: with a full step, as before (the service benchmark's comparison).
+  // Restored sessions use the default.
+  bool active_set_probe = true;
   // Prometheus endpoint (server/metrics.h) "host:port"; empty: none (dynremesh-server's default
   // is 127.0.0.1:9464). Used by Server.
   std::string metrics_listen;

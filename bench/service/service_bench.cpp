@@ -219,14 +219,17 @@ struct StreamFigures {
   double steady_frames_per_second = 0;
   std::size_t steady_frames = 0;
   std::uint32_t steady_first_iteration = 0, steady_last_iteration = 0;
+  // The quality figures of the last frame of the first window (what a viewer sees after it).
+  double last_min_angle = 0, last_mean_quality = 0, last_valence_6 = 0;
 };
 
 StreamFigures bench_stream(const std::string& mesh_path, double rel, double seconds,
                            const std::string& checkpoint_dir, v1::ActiveSetMode active_set,
-                           std::uint32_t steady_from) {
+                           std::uint32_t steady_from, bool probe) {
   service::ServiceOptions o;
   o.workers = 2;
   o.checkpoint_dir = checkpoint_dir;
+  o.active_set_probe = probe;
   service::Server server("127.0.0.1:0", o);
   client::RemeshClient c(client::RemeshClient::connect(server.address()));
   std::ifstream in(mesh_path, std::ios::binary);
@@ -272,6 +275,11 @@ StreamFigures bench_stream(const std::string& mesh_path, double rel, double seco
     if (!first_done) {
       ++out.frames;
       if (ms_since(t0) >= seconds * 500) ++late;
+      if (f.has_quality()) {
+        out.last_min_angle = f.quality().min_angle();
+        out.last_mean_quality = f.quality().mean_quality();
+        out.last_valence_6 = f.quality().percent_valence_6();
+      }
     }
     if (steady_started && ms_since(ts) < seconds * 1000) {
       ++out.steady_frames;
@@ -395,6 +403,12 @@ int main(int argc, char** argv) {
                  "Active-set run: the whole-mesh check spread over this many steps (1: one full "
                  "step)")
       ->capture_default_str();
+  app.add_option("--probe", active.probe,
+                 "Active-set run: the whole-mesh check as a probe first (active_set.h)")
+      ->capture_default_str();
+  app.add_option("--probe-tau", active.probe_tau,
+                 "Active-set run: the probe also seeds moves beyond this (x L) from here")
+      ->capture_default_str();
   app.add_flag("--codec-only", codec_only, "Only the codec runs (1 and 1b)");
   app.add_flag("--skip-full", skip_full, "Skip the full-iteration codec run (1)");
   app.add_flag("--latency-only", latency_only, "Only the concurrent sessions' latency run (3)");
@@ -459,7 +473,8 @@ int main(int argc, char** argv) {
     std::filesystem::remove_all(ckpt);
     StreamFigures stream_full;
     if (!skip_full) {
-      stream_full = bench_stream(big_path, rel, stream_seconds, ckpt, v1::ACTIVE_SET_MODE_OFF, 0);
+      stream_full =
+          bench_stream(big_path, rel, stream_seconds, ckpt, v1::ACTIVE_SET_MODE_OFF, 0, false);
       std::filesystem::remove_all(ckpt);
       std::printf(
           "full iterations: frames/s %.2f, second half %.2f (iterations %u..%u, %zu deltas)\n",
@@ -468,13 +483,14 @@ int main(int argc, char** argv) {
     }
     const StreamFigures stream =
         bench_stream(big_path, rel, stream_seconds, ckpt, v1::ACTIVE_SET_MODE_UNSPECIFIED,
-                     static_cast<std::uint32_t>(codec_active.steady_from));
+                     static_cast<std::uint32_t>(codec_active.steady_from), active.probe);
     std::filesystem::remove_all(ckpt);
     std::printf(
-        "active-set (session default): frames/s %.2f, second half %.2f (iterations %u..%u, %zu "
-        "deltas)\n",
-        stream.frames_per_second, stream.late_frames_per_second, stream.first_iteration,
-        stream.last_iteration, stream.frames);
+        "active-set (session default%s): frames/s %.2f, second half %.2f (iterations %u..%u, %zu "
+        "deltas); last frame: min angle %.2f, mean Q %.4f, valence 6 %.1f%%\n",
+        active.probe ? "" : ", probe off", stream.frames_per_second, stream.late_frames_per_second,
+        stream.first_iteration, stream.last_iteration, stream.frames, stream.last_min_angle,
+        stream.last_mean_quality, stream.last_valence_6);
     if (stream.steady_frames)
       std::printf(
           "active-set, steady state (from iteration %d, the first with < 10%% active): frames/s "

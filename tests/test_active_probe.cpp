@@ -1,0 +1,109 @@
+// The active set's probe (ActiveSetParams::probe, core/active_set.h): the whole-mesh check when
+// the set runs empty asks only the vertices whose 1-ring changed since they were last asked, and
+// that gives bit for bit what asking every vertex gives; convergence is declared only by a step
+// that relaxed all of M and was clean, as a full step's check demands.
+#include <gtest/gtest.h>
+
+#include "core/domain.h"
+#include "core/io.h"
+#include "core/remesher.h"
+#include "tests/remesh_checks.h"
+#include "tests/test_mesh_fixtures.h"
+
+using namespace dynremesh;
+
+namespace {
+
+RemeshParams probe_params(const Mesh& d, double factor) {
+  RemeshParams p;
+  p.targets = EdgeTargets::from_length(factor * Domain(d).mean_edge_length());
+  p.active_set.enabled = true;
+  p.active_set.tau = 0.1;
+  p.active_set.full_iterations = 2;
+  p.active_set.probe = true;
+  return p;
+}
+
+void expect_same_points(const Mesh& a, const Mesh& b, int iteration) {
+  ASSERT_EQ(a.n_vertices(), b.n_vertices()) << "iteration " << iteration;
+  ASSERT_EQ(a.n_faces(), b.n_faces()) << "iteration " << iteration;
+  for (std::size_t i = 0; i < a.n_vertices(); ++i) {
+    const VertexHandle v(static_cast<int>(i));
+    ASSERT_EQ(a.status(v).deleted(), b.status(v).deleted()) << "vertex " << i;
+    if (!a.status(v).deleted()) {
+      ASSERT_EQ(a.point(v), b.point(v)) << "vertex " << i << ", iteration " << iteration;
+    }
+  }
+}
+
+// Is step cs a full step that a full step's check calls clean?
+bool clean_full_step(const Remesher& r, const ChangeSet& cs) {
+  return cs.counts.active_vertices == cs.num_vertices && !cs.topology_changed() &&
+         cs.max_relaxation <= r.params().convergence_tolerance * r.params().targets.target();
+}
+
+}  // namespace
+
+// kitten at its mean edge: the checks find work again and again (the set grows back after each),
+// with an edit (a region) halfway. Reusing the answers of unchanged rings asks far fewer
+// vertices and changes nothing.
+TEST(ActiveSetProbe, ReusedAnswersEqualAskingEveryVertex) {
+  const Mesh d = load_mesh(test::shared_mesh("kitten.off")).mesh;
+  RemeshParams p = probe_params(d, 1.0);
+  Remesher reusing(d, p);
+  p.active_set.probe_reuse = false;
+  Remesher asking_all(d, p);
+  std::size_t asked_reusing = 0, asked_all = 0, probes = 0;
+  for (int it = 1; it <= 60; ++it) {
+    if (it == 25) {
+      RegionSpec ball;
+      ball.center = reusing.mesh().point(VertexHandle(0));
+      ball.radius = 4 * p.targets.target();
+      reusing.set_region(ball);
+      asking_all.set_region(ball);
+    }
+    if (it == 28) {
+      reusing.set_region({});
+      asking_all.set_region({});
+    }
+    const ChangeSet a = reusing.step(), b = asking_all.step();
+    EXPECT_EQ(a.counts.active_vertices, b.counts.active_vertices) << "iteration " << it;
+    EXPECT_EQ(a.counts.flips + a.counts.splits + a.counts.collapses,
+              b.counts.flips + b.counts.splits + b.counts.collapses)
+        << "iteration " << it;
+    EXPECT_EQ(a.vertices_moved, b.vertices_moved) << "iteration " << it;
+    EXPECT_EQ(reusing.converged(), asking_all.converged()) << "iteration " << it;
+    expect_same_points(reusing.mesh(), asking_all.mesh(), it);
+    if (::testing::Test::HasFatalFailure()) return;
+    asked_reusing += a.counts.probed_vertices;
+    asked_all += b.counts.probed_vertices;
+    probes += b.counts.probed_vertices > 0;
+  }
+  EXPECT_GE(probes, 3u);                // several probes were compared
+  EXPECT_LT(asked_reusing, asked_all);  // and the reuse saved asking
+  EXPECT_GT(asked_reusing, 0u);
+}
+
+// Convergence: on the shared meshes neither a probing nor a full-step check converges within
+// 300 steps at the default tolerance (block, fertility, kitten, tweety at 1-4x their mean edge:
+// DCM keeps changing something), so the subdivided sphere, which does. Every step that declares
+// convergence relaxed all of M and was clean by a full step's own test (the probe never declares
+// it: when it seeds nothing its step relaxes all of M, and that full step's test decides).
+TEST(ActiveSetProbe, ConvergenceIsDeclaredOnlyByACleanFullStep) {
+  const Mesh d = test::sphere(3);
+  Remesher r(d, probe_params(d, 1.5));
+  int steps = 0, probes = 0;
+  bool converged = false;
+  while (steps < 300 && !converged) {
+    const ChangeSet cs = r.step();
+    ++steps;
+    probes += cs.counts.probed_vertices > 0;
+    converged = r.converged();
+    if (converged) {
+      EXPECT_TRUE(clean_full_step(r, cs)) << "step " << steps;
+    }
+  }
+  EXPECT_TRUE(converged) << "not converged after " << steps << " steps";
+  EXPECT_GT(probes, 0);
+  test::expect_link_valid(r, "converged sphere");
+}
