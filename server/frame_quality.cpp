@@ -84,37 +84,54 @@ FrameFigures FrameQuality::figures(const Mesh& mesh, const ChangeSet* step) {
 }
 
 // The sums of element_quality, in its order (ids ascending, deleted elements skipped), over
-// the kept values.
+// the kept values. Plain loops over M's status arrays with the skip test of OpenMesh's iterators
+// (deleted or hidden): the same additions in the same order, without the iterators' per-element
+// calls (which made the sums ~5 ms per frame at 110k faces, most of a frame's quality figures).
 FrameFigures FrameQuality::sum(const Mesh& mesh) const {
+  using OpenMesh::Attributes::StatusInfo;
+  constexpr unsigned kSkip = OpenMesh::Attributes::DELETED | OpenMesh::Attributes::HIDDEN;
+  auto live = [](const StatusInfo* status, std::size_t i) { return !(status[i].bits() & kSkip); };
   FrameFigures out;
   double sum_quality = 0.0;
   std::size_t regular = 0;
   out.min_angle = std::numeric_limits<double>::infinity();
-  for (auto f : mesh.faces()) {
-    ++out.faces;
-    sum_quality += face_quality_[f.idx()];
-    if (const auto& a = face_min_angle_[f.idx()]) {
-      out.min_angle = std::min(out.min_angle, *a);
-      ++regular;
+  if (const std::size_t n = mesh.n_faces()) {
+    const StatusInfo* status = &mesh.status(FaceHandle(0));
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!live(status, i)) continue;
+      ++out.faces;
+      sum_quality += face_quality_[i];
+      if (const auto& a = face_min_angle_[i]) {
+        out.min_angle = std::min(out.min_angle, *a);
+        ++regular;
+      }
     }
   }
   if (regular == 0) out.min_angle = 0.0;
   out.mean_quality = out.faces ? sum_quality / static_cast<double>(out.faces) : 0.0;
   std::size_t interior = 0, interior_6 = 0;
-  for (auto v : mesh.vertices()) {
-    ++out.vertices;
-    interior += vertex_class_[v.idx()] >= 2;
-    interior_6 += vertex_class_[v.idx()] == 3;
+  if (const std::size_t n = mesh.n_vertices()) {
+    const StatusInfo* status = &mesh.status(VertexHandle(0));
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!live(status, i)) continue;
+      ++out.vertices;
+      interior += vertex_class_[i] >= 2;
+      interior_6 += vertex_class_[i] == 3;
+    }
   }
   out.percent_valence_6 =
       interior ? 100.0 * static_cast<double>(interior_6) / static_cast<double>(interior) : 0.0;
   double sum_length = 0.0;
   std::size_t edges = 0;
-  for (auto e : mesh.edges())
-    if (const auto& l = edge_length_[e.idx()]) {
-      sum_length += *l;
-      ++edges;
-    }
+  if (const std::size_t n = mesh.n_edges()) {
+    const StatusInfo* status = &mesh.status(EdgeHandle(0));
+    for (std::size_t i = 0; i < n; ++i)
+      if (live(status, i))
+        if (const auto& l = edge_length_[i]) {
+          sum_length += *l;
+          ++edges;
+        }
+  }
   out.mean_edge_length = edges ? sum_length / static_cast<double>(edges) : 0.0;
   return out;
 }
