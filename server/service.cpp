@@ -674,13 +674,15 @@ void run_session(std::shared_ptr<Session> s, RemeshService& svc) {
   if (!failure.empty()) spdlog::warn("session {}: {}", s->id, failure);
   s->notify();
   if (unapplied) svc.frame_pool().post([s] { publish_edits(s); });
-  // A running session's checkpoint is captured here (the engine is free) but encoded and written
-  // (28-180 ms at 110k faces, most of it the fsync) on the frame pool, so the next iteration need
-  // not wait for the disk; a session coming to rest writes it before this round ends.
+  // A running session's checkpoint is captured here (the engine is free, 8-11 ms at 110k faces)
+  // but encoded and written (20-70 ms, most of it the fsync) in a task of its own on the worker
+  // pool, so the next iteration need not wait for the disk (on the frame pool it would hold up
+  // frames and edit publication instead); a session coming to rest writes it before this round
+  // ends.
   std::optional<RemeshService::CapturedCheckpoint> captured;
   if (checkpoint) captured = svc.capture_checkpoint(s);
   if (captured && again)
-    svc.frame_pool().post([s, &svc, c = std::move(*captured)] { svc.store_checkpoint(s, c); });
+    svc.pool().post([s, &svc, c = std::move(*captured)] { svc.store_checkpoint(s, c); });
   else if (captured)
     svc.store_checkpoint(s, *captured);
   if (again) svc.pool().post([s, &svc] { run_session(s, svc); });
