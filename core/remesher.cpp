@@ -414,9 +414,12 @@ ChangeSet Remesher::step() {
     active = active_vertices();
     ctx.active = &active;
     // Modeling drags: the active set narrows the focus to its seeds and their rings.
+    // A probe (nothing seeded) works on all of the focus, as a full step does.
     std::vector<char> seeded;
-    if (active_set_ && params_.active_set.in_focus &&
-        active_set_->next_step(iteration_, seeded) != ActiveSet::Step::Full)
+    const ActiveSet::Step narrowed = active_set_ && params_.active_set.in_focus
+                                         ? active_set_->next_step(iteration_, seeded)
+                                         : ActiveSet::Step::Full;
+    if (narrowed == ActiveSet::Step::Restricted || narrowed == ActiveSet::Step::Slice)
       for (std::size_t i = 0; i < active.size(); ++i) active[i] = active[i] && seeded[i];
   } else if (active_set_) {
     kind = active_set_->next_step(iteration_, active);
