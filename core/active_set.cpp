@@ -110,9 +110,8 @@ bool ActiveSet::needs_probe(VertexHandle v) const {
 bool ActiveSet::would_seed(VertexHandle v, const Vec3& p) const {
   const auto i = static_cast<std::size_t>(v.idx());
   if (i >= anchor_.size()) return true;
-  const double l = length_(v), limit = params_.tau * l, here = params_.probe_tau * l;
-  return (p - anchor_[i]).sqrnorm() > limit * limit ||
-         (here > 0 && (p - mesh_.point(v)).sqrnorm() > here * here);
+  const double limit = params_.tau * length_(v);
+  return (p - anchor_[i]).sqrnorm() > limit * limit;
 }
 
 void ActiveSet::mark_probed(VertexHandle v) {

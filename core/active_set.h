@@ -28,12 +28,13 @@
 // asks every vertex where relaxing it would take it (relaxation_target, nothing moves) and seeds
 // those it would take beyond tau * L from their anchor; if anything was seeded, the step relaxes
 // only the seeds and their rings. Only when nothing was seeded does it relax all of M, and then
-// it is exactly a full step (its passes changed nothing): so convergence is still declared only
-// by a clean full step. The probe asks again only vertices whose 1-ring changed since they were
-// last asked (`probe_reuse`): the answer is a function of v's position and link, its neighbours',
-// the connectivity and coverage of its ring, its map (kept while the ring is unchanged), its
-// anchor and D, and every change to one of those clears the vertex's answer (post_move of it or
-// a neighbour, an operation around it, activate, activate_all, D moving).
+// it is a full step (its passes changed nothing, every vertex relaxes in id order; only some of
+// the maps were built by the probe, a moment earlier): so convergence is still declared only by
+// a clean full step, by its own test. The probe asks again only vertices whose 1-ring changed since
+// they were last asked (`probe_reuse`): the answer is a function of v's position and link, its
+// neighbours', the connectivity and coverage of its ring, its map (kept while the ring is
+// unchanged), its anchor and D, and every change to one of those clears the vertex's answer
+// (post_move of it or a neighbour, an operation around it, activate, activate_all, D moving).
 #include <functional>
 #include <vector>
 
@@ -58,9 +59,6 @@ struct ActiveSetParams {
   // reference).
   bool probe = false;
   bool probe_reuse = true;
-  // The probe also seeds a vertex that relaxing would move by more than probe_tau * L from where
-  // it is now (0: only the anchor test).
-  double probe_tau = 0;
   // Modeling drags (Remesher::move_domain): focused steps, too, work only on the active
   // vertices of the focus, and D moving seeds only the vertices re-lifted over a face strained
   // beyond RemeshParams::focus_strain (DomainChange::strained_relifted), so a region whose shape
@@ -100,8 +98,7 @@ class ActiveSet : public InfoBase {
 
   // The probe, after the step's DCM passes: whether v must be asked (not a seed already, not
   // answered since its ring last changed), whether moving to p takes v beyond tau * L from its
-  // anchor (or by more than probe_tau * L from where it is), and that v was asked and answered
-  // p without seeding.
+  // anchor, and that v was asked and answered p without seeding.
   bool needs_probe(VertexHandle v) const;
   bool would_seed(VertexHandle v, const Vec3& p) const;
   void mark_probed(VertexHandle v);

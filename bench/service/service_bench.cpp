@@ -404,10 +404,8 @@ int main(int argc, char** argv) {
                  "step)")
       ->capture_default_str();
   app.add_option("--probe", active.probe,
-                 "Active-set run: the whole-mesh check as a probe first (active_set.h)")
-      ->capture_default_str();
-  app.add_option("--probe-tau", active.probe_tau,
-                 "Active-set run: the probe also seeds moves beyond this (x L) from here")
+                 "Active-set runs (1b and the streamed session): the whole-mesh check as a probe "
+                 "first (active_set.h)")
       ->capture_default_str();
   app.add_flag("--codec-only", codec_only, "Only the codec runs (1 and 1b)");
   app.add_flag("--skip-full", skip_full, "Skip the full-iteration codec run (1)");
