@@ -10,11 +10,13 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "dynremesh/v1/remesh.grpc.pb.h"
+#include "server/checkpoint.h"
 #include "server/metrics.h"
 #include "server/session.h"
 
@@ -37,6 +39,10 @@ struct ServiceOptions {
   // start. Empty: no checkpoints (dynremesh-server's default is ./dynremesh-checkpoints).
   std::string checkpoint_dir;
   std::uint32_t checkpoint_every = 10;  // iterations between checkpoints of a running session
+  // Active-set sessions created here check M whole with a probe first (ActiveSetParams::probe,
+  // the default); false: with a full step, as before (the service benchmark's comparison).
+  // Restored sessions use the default.
+  bool active_set_probe = true;
   // Prometheus endpoint (server/metrics.h) "host:port"; empty: none (dynremesh-server's default
   // is 127.0.0.1:9464). Used by Server.
   std::string metrics_listen;
@@ -64,6 +70,16 @@ class RemeshService final : public v1::Remesh::CallbackService {
   void checkpoint_all();
   // Writes one session's checkpoint (no-op without a checkpoint folder); errors are logged.
   void write_checkpoint(const std::shared_ptr<Session>& s);
+  // The same in two halves: the state taken (with the engine held; none without a checkpoint
+  // folder or after the session's deletion), then encoded and written, unless a later capture
+  // was written already.
+  struct CapturedCheckpoint {
+    std::shared_ptr<const CheckpointData> data;
+    std::uint64_t number = 0;  // Session::checkpoint_captured when taken
+    double capture_ms = 0;
+  };
+  std::optional<CapturedCheckpoint> capture_checkpoint(const std::shared_ptr<Session>& s);
+  void store_checkpoint(const std::shared_ptr<Session>& s, const CapturedCheckpoint& c);
   // The file of a session's checkpoint.
   std::string checkpoint_path(const std::string& session_id) const;
 

@@ -18,7 +18,8 @@
 //     fewer than 10 % of the vertices active), and the encode-bound capacity 1 / (mean delta
 //     encode time). Run 1b prints the per-frame costs of that steady state (step, capture,
 //     quality figures, delta encode).
-//  --codec-only stops after 1 and 1b; --skip-full leaves out the full-iteration runs.
+//  --codec-only stops after 1 and 1b; --skip-full leaves out the full-iteration runs;
+//  --skip-latency leaves out 3; --log-level debug shows each step's timing and the checkpoints.
 //  3. 50 sessions: `dynremesh-client loadtest` logic against the in-process server: p50/p95/p99 of
 //     the time from sending an edit to the first frame reflecting it (the client runs on the same
 //     2 cores), on the sample bracket and on kitten.off.
@@ -218,14 +219,17 @@ struct StreamFigures {
   double steady_frames_per_second = 0;
   std::size_t steady_frames = 0;
   std::uint32_t steady_first_iteration = 0, steady_last_iteration = 0;
+  // The quality figures of the last frame of the first window (what a viewer sees after it).
+  double last_min_angle = 0, last_mean_quality = 0, last_valence_6 = 0;
 };
 
 StreamFigures bench_stream(const std::string& mesh_path, double rel, double seconds,
                            const std::string& checkpoint_dir, v1::ActiveSetMode active_set,
-                           std::uint32_t steady_from) {
+                           std::uint32_t steady_from, bool probe) {
   service::ServiceOptions o;
   o.workers = 2;
   o.checkpoint_dir = checkpoint_dir;
+  o.active_set_probe = probe;
   service::Server server("127.0.0.1:0", o);
   client::RemeshClient c(client::RemeshClient::connect(server.address()));
   std::ifstream in(mesh_path, std::ios::binary);
@@ -271,6 +275,11 @@ StreamFigures bench_stream(const std::string& mesh_path, double rel, double seco
     if (!first_done) {
       ++out.frames;
       if (ms_since(t0) >= seconds * 500) ++late;
+      if (f.has_quality()) {
+        out.last_min_angle = f.quality().min_angle();
+        out.last_mean_quality = f.quality().mean_quality();
+        out.last_valence_6 = f.quality().percent_valence_6();
+      }
     }
     if (steady_started && ms_since(ts) < seconds * 1000) {
       ++out.steady_frames;
@@ -379,7 +388,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--load-seconds", load_seconds, "Latency run per mesh")->capture_default_str();
   ActiveSetParams active = service::session_active_set(true);  // what sessions run
-  bool codec_only = false, skip_full = false, latency_only = false;
+  bool codec_only = false, skip_full = false, latency_only = false, skip_latency = false;
+  std::string log_level = "warn";
   app.add_option("--tau", active.tau, "Active-set run: move threshold (x L)")
       ->capture_default_str();
   app.add_option("--full-iterations", active.full_iterations, "Active-set run: first full steps")
@@ -393,11 +403,19 @@ int main(int argc, char** argv) {
                  "Active-set run: the whole-mesh check spread over this many steps (1: one full "
                  "step)")
       ->capture_default_str();
+  app.add_option("--probe", active.probe,
+                 "Active-set runs (1b and the streamed session): the whole-mesh check as a probe "
+                 "first (active_set.h)")
+      ->capture_default_str();
   app.add_flag("--codec-only", codec_only, "Only the codec runs (1 and 1b)");
   app.add_flag("--skip-full", skip_full, "Skip the full-iteration codec run (1)");
   app.add_flag("--latency-only", latency_only, "Only the concurrent sessions' latency run (3)");
+  app.add_flag("--skip-latency", skip_latency,
+               "Leave out the concurrent sessions' latency run (3)");
+  app.add_option("--log-level", log_level, "spdlog level (debug: per-step timing, checkpoints)")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
-  spdlog::set_level(spdlog::level::warn);
+  spdlog::set_level(spdlog::level::from_str(log_level));
   const std::string big_path = meshes + "/" + big;
   try {
     if (latency_only) {
@@ -453,7 +471,8 @@ int main(int argc, char** argv) {
     std::filesystem::remove_all(ckpt);
     StreamFigures stream_full;
     if (!skip_full) {
-      stream_full = bench_stream(big_path, rel, stream_seconds, ckpt, v1::ACTIVE_SET_MODE_OFF, 0);
+      stream_full =
+          bench_stream(big_path, rel, stream_seconds, ckpt, v1::ACTIVE_SET_MODE_OFF, 0, false);
       std::filesystem::remove_all(ckpt);
       std::printf(
           "full iterations: frames/s %.2f, second half %.2f (iterations %u..%u, %zu deltas)\n",
@@ -462,13 +481,14 @@ int main(int argc, char** argv) {
     }
     const StreamFigures stream =
         bench_stream(big_path, rel, stream_seconds, ckpt, v1::ACTIVE_SET_MODE_UNSPECIFIED,
-                     static_cast<std::uint32_t>(codec_active.steady_from));
+                     static_cast<std::uint32_t>(codec_active.steady_from), active.probe);
     std::filesystem::remove_all(ckpt);
     std::printf(
-        "active-set (session default): frames/s %.2f, second half %.2f (iterations %u..%u, %zu "
-        "deltas)\n",
-        stream.frames_per_second, stream.late_frames_per_second, stream.first_iteration,
-        stream.last_iteration, stream.frames);
+        "active-set (session default%s): frames/s %.2f, second half %.2f (iterations %u..%u, %zu "
+        "deltas); last frame: min angle %.2f, mean Q %.4f, valence 6 %.1f%%\n",
+        active.probe ? "" : ", probe off", stream.frames_per_second, stream.late_frames_per_second,
+        stream.first_iteration, stream.last_iteration, stream.frames, stream.last_min_angle,
+        stream.last_mean_quality, stream.last_valence_6);
     if (stream.steady_frames)
       std::printf(
           "active-set, steady state (from iteration %d, the first with < 10%% active): frames/s "
@@ -476,7 +496,8 @@ int main(int argc, char** argv) {
           codec_active.steady_from, stream.steady_frames_per_second, stream_seconds,
           stream.steady_first_iteration, stream.steady_last_iteration, stream.steady_frames);
 
-    const auto [lb, lk] = bench_latency(sessions, load_seconds, meshes);
+    const auto [lb, lk] = skip_latency ? std::pair<client::LoadtestReport, client::LoadtestReport>{}
+                                       : bench_latency(sessions, load_seconds, meshes);
 
     // The sessions run active-set iterations by default: their figures.
     const CodecFigures& ca = codec_active;
@@ -507,7 +528,7 @@ int main(int argc, char** argv) {
     std::printf(
         "delta / keyframe, local change  %.1f%% (%.1f%% of the vertices resent)  [<= 15%%] %s\n",
         ca.local_percent, ca.local_resent, ca.local_percent <= 15 ? "met" : "NOT met");
-    print_latency_target(sessions, lb, lk);
+    if (!skip_latency) print_latency_target(sessions, lb, lk);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;
