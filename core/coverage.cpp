@@ -120,7 +120,7 @@ void CoverageStore::ring_faces(VertexHandle v,
 }
 
 void CoverageStore::post_move(const OpData&) {
-  for (const auto& [f, c] : pending_) set(f, c);
+  for (auto& [f, c] : pending_) set(f, std::move(c));
   pending_.clear();
 }
 

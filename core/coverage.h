@@ -8,6 +8,7 @@
 // Delta in the parameter plane), not the whole area of every touched domain triangle, so the
 // weights do not jump when a corner of Delta crosses a domain edge.
 #include <boost/container/small_vector.hpp>
+#include <iterator>
 #include <span>
 #include <utility>
 #include <vector>
@@ -63,9 +64,11 @@ class CoverageStore : public InfoBase {
 
   // The moved vertex's faces get the coverage the relaxation measured (pending_ is filled by it
   // just before Dynamic::move).
-  // (Copied into a buffer kept between moves: a move happens for every vertex every iteration.)
-  void set_pending(std::span<const std::pair<FaceHandle, Coverage>> pending) {
-    pending_.assign(pending.begin(), pending.end());
+  // The sets are moved from `pending` into a buffer kept between moves, and from there into the
+  // faces: a move happens for every vertex every iteration, and copies cost an allocation each.
+  void set_pending(std::span<std::pair<FaceHandle, Coverage>> pending) {
+    pending_.assign(std::make_move_iterator(pending.begin()),
+                    std::make_move_iterator(pending.end()));
   }
   void post_move(const OpData& d) override;
   bool pre_split(const OpData& d) override;
