@@ -53,8 +53,14 @@ void ActiveSet::forget_ring(VertexHandle v) {
     const auto i = static_cast<std::size_t>(u.idx());
     if (i < probed_.size()) probed_[i] = 0;
   };
+  // Two rings, not one: a vertex's umbrella weighs each neighbour by the area around that
+  // neighbour (RelaxationWeights), so a change at v reaches the answers of vertices two edges
+  // away.
   forget(v);
-  for (auto n : mesh_.vv_range(v)) forget(n);
+  for (auto n : mesh_.vv_range(v)) {
+    forget(n);
+    for (auto nn : mesh_.vv_range(n)) forget(nn);
+  }
 }
 
 void ActiveSet::seed_quad(const OpData& d) {

@@ -32,9 +32,10 @@
 // the maps were built by the probe, a moment earlier): so convergence is still declared only by
 // a clean full step, by its own test. The probe asks again only vertices whose 1-ring changed since
 // they were last asked (`probe_reuse`): the answer is a function of v's position and link, its
-// neighbours', the connectivity and coverage of its ring, its map (kept while the ring is
-// unchanged), its anchor and D, and every change to one of those clears the vertex's answer
-// (post_move of it or a neighbour, an operation around it, activate, activate_all, D moving).
+// neighbours', the connectivity and coverage of its ring and of its neighbours' rings (the
+// umbrella's weights), its map (kept while the ring is unchanged), its anchor and D, and every
+// change to one of those clears the vertex's answer (post_move of it or a vertex within two
+// edges, an operation within two edges, activate, activate_all, D moving).
 #include <functional>
 #include <vector>
 
@@ -133,7 +134,8 @@ class ActiveSet : public InfoBase {
  private:
   void seed(VertexHandle v);
   void seed_quad(const OpData& d);
-  // Clears the probe's answers of v and its neighbours (their 1-rings changed).
+  // Clears the probe's answers of v and the vertices within two edges of it (their umbrellas read
+  // what changed at v).
   void forget_ring(VertexHandle v);
   std::vector<char> probed_;  // per vertex id: answered by the probe since its ring changed
   bool probe_quiet_ = false;  // a probe seeded nothing: full checks until a seed
