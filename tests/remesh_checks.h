@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <vector>
 
 #include "core/remesher.h"
 
@@ -31,6 +32,39 @@ inline void expect_manifold(const Mesh& m, const std::string& where) {
         m.is_boundary(m.halfedge_handle(e, 1)))
       ++bad;
   EXPECT_EQ(bad, 0u) << where << ": non-manifold elements";
+}
+
+// Active-set parameters of the tests: tau 0.1, two full iterations first, at `factor` times D's
+// mean edge.
+inline RemeshParams active_set_params(const Mesh& d, double factor) {
+  RemeshParams p;
+  p.targets = EdgeTargets::from_length(factor * Domain(d).mean_edge_length());
+  p.active_set.enabled = true;
+  p.active_set.tau = 0.1;
+  p.active_set.full_iterations = 2;
+  return p;
+}
+
+// Same ids alive, same positions bit for bit, same faces.
+inline void expect_same_mesh(const Mesh& a, const Mesh& b, int iteration) {
+  ASSERT_EQ(a.n_vertices(), b.n_vertices()) << "iteration " << iteration;
+  ASSERT_EQ(a.n_faces(), b.n_faces()) << "iteration " << iteration;
+  for (std::size_t i = 0; i < a.n_vertices(); ++i) {
+    const VertexHandle v(static_cast<int>(i));
+    ASSERT_EQ(a.status(v).deleted(), b.status(v).deleted()) << "vertex " << i;
+    if (!a.status(v).deleted()) {
+      ASSERT_EQ(a.point(v), b.point(v)) << "vertex " << i << ", iteration " << iteration;
+    }
+  }
+  for (std::size_t i = 0; i < a.n_faces(); ++i) {
+    const FaceHandle f(static_cast<int>(i));
+    ASSERT_EQ(a.status(f).deleted(), b.status(f).deleted()) << "face " << i;
+    if (a.status(f).deleted()) continue;
+    std::vector<int> ca, cb;
+    for (auto v : a.fv_range(f)) ca.push_back(v.idx());
+    for (auto v : b.fv_range(f)) cb.push_back(v.idx());
+    ASSERT_EQ(ca, cb) << "face " << i << ", iteration " << iteration;
+  }
 }
 
 }  // namespace dynremesh::test

@@ -15,25 +15,9 @@ using namespace dynremesh;
 namespace {
 
 RemeshParams probe_params(const Mesh& d, double factor) {
-  RemeshParams p;
-  p.targets = EdgeTargets::from_length(factor * Domain(d).mean_edge_length());
-  p.active_set.enabled = true;
-  p.active_set.tau = 0.1;
-  p.active_set.full_iterations = 2;
+  RemeshParams p = test::active_set_params(d, factor);
   p.active_set.probe = true;
   return p;
-}
-
-void expect_same_points(const Mesh& a, const Mesh& b, int iteration) {
-  ASSERT_EQ(a.n_vertices(), b.n_vertices()) << "iteration " << iteration;
-  ASSERT_EQ(a.n_faces(), b.n_faces()) << "iteration " << iteration;
-  for (std::size_t i = 0; i < a.n_vertices(); ++i) {
-    const VertexHandle v(static_cast<int>(i));
-    ASSERT_EQ(a.status(v).deleted(), b.status(v).deleted()) << "vertex " << i;
-    if (!a.status(v).deleted()) {
-      ASSERT_EQ(a.point(v), b.point(v)) << "vertex " << i << ", iteration " << iteration;
-    }
-  }
 }
 
 // Is step cs a full step that a full step's check calls clean?
@@ -73,7 +57,7 @@ TEST(ActiveSetProbe, ReusedAnswersEqualAskingEveryVertex) {
         << "iteration " << it;
     EXPECT_EQ(a.vertices_moved, b.vertices_moved) << "iteration " << it;
     EXPECT_EQ(reusing.converged(), asking_all.converged()) << "iteration " << it;
-    expect_same_points(reusing.mesh(), asking_all.mesh(), it);
+    test::expect_same_mesh(reusing.mesh(), asking_all.mesh(), it);
     if (::testing::Test::HasFatalFailure()) return;
     asked_reusing += a.counts.probed_vertices;
     asked_all += b.counts.probed_vertices;

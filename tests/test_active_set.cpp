@@ -16,15 +16,6 @@ using namespace dynremesh;
 
 namespace {
 
-RemeshParams active_params(const Mesh& d, double factor) {
-  RemeshParams p;
-  p.targets = EdgeTargets::from_length(factor * Domain(d).mean_edge_length());
-  p.active_set.enabled = true;
-  p.active_set.tau = 0.1;
-  p.active_set.full_iterations = 2;
-  return p;
-}
-
 // Steps until a step works on fewer than `share` of the vertices (the active set took over).
 void step_until_restricted(Remesher& r, double share) {
   for (int i = 0; i < 60; ++i) {
@@ -62,7 +53,7 @@ Mesh kitten() { return load_mesh(test::shared_mesh("kitten.off")).mesh; }
 
 TEST(ActiveSet, VerticesAwayFromTheActiveSetAreBitIdentical) {
   const Mesh d = kitten();
-  Remesher r(d, active_params(d, 1.0));
+  Remesher r(d, test::active_set_params(d, 1.0));
   step_until_restricted(r, 0.5);
   ASSERT_NE(r.active_set(), nullptr);
   const std::vector<int> dist = distance_from_seeds(r);
@@ -86,7 +77,7 @@ TEST(ActiveSet, VerticesAwayFromTheActiveSetAreBitIdentical) {
 
 TEST(ActiveSet, ARegionEditReactivatesItsArea) {
   const Mesh d = kitten();
-  const RemeshParams p = active_params(d, 1.0);
+  const RemeshParams p = test::active_set_params(d, 1.0);
   // Two engines in lockstep (the remesher is deterministic); only one gets the edit.
   Remesher edited(d, p), control(d, p);
   step_until_restricted(edited, 0.2);
@@ -131,7 +122,7 @@ TEST(ActiveSet, ARegionEditReactivatesItsArea) {
 
 TEST(ActiveSet, TheWholeMeshStillConverges) {
   const Mesh d = test::sphere(3);
-  RemeshParams p = active_params(d, 1.5);
+  RemeshParams p = test::active_set_params(d, 1.5);
   Remesher r(d, p);
   Remesher::RunOptions run;
   run.max_iterations = 100;
@@ -143,7 +134,7 @@ TEST(ActiveSet, TheWholeMeshStillConverges) {
 
 TEST(ActiveSet, BadParametersAreRefused) {
   const Mesh d = test::sphere(1);
-  RemeshParams p = active_params(d, 1.0);
+  RemeshParams p = test::active_set_params(d, 1.0);
   p.active_set.tau = -1;
   EXPECT_NE(test::error_of([&] { Remesher r(d, p); }).find("tau"), std::string::npos);
   p.active_set.tau = 0.1;

@@ -16,35 +16,9 @@ using namespace dynremesh;
 namespace {
 
 RemeshParams active_params(const Mesh& d, double factor, int check_slices) {
-  RemeshParams p;
-  p.targets = EdgeTargets::from_length(factor * Domain(d).mean_edge_length());
-  p.active_set.enabled = true;
-  p.active_set.tau = 0.1;
-  p.active_set.full_iterations = 2;
+  RemeshParams p = test::active_set_params(d, factor);
   p.active_set.check_slices = check_slices;
   return p;
-}
-
-// Same ids alive, same positions bit for bit, same faces.
-void expect_same_mesh(const Mesh& a, const Mesh& b, int iteration) {
-  ASSERT_EQ(a.n_vertices(), b.n_vertices()) << "iteration " << iteration;
-  ASSERT_EQ(a.n_faces(), b.n_faces()) << "iteration " << iteration;
-  for (std::size_t i = 0; i < a.n_vertices(); ++i) {
-    const VertexHandle v(static_cast<int>(i));
-    ASSERT_EQ(a.status(v).deleted(), b.status(v).deleted()) << "vertex " << i;
-    if (!a.status(v).deleted()) {
-      ASSERT_EQ(a.point(v), b.point(v)) << "vertex " << i << ", iteration " << iteration;
-    }
-  }
-  for (std::size_t i = 0; i < a.n_faces(); ++i) {
-    const FaceHandle f(static_cast<int>(i));
-    ASSERT_EQ(a.status(f).deleted(), b.status(f).deleted()) << "face " << i;
-    if (a.status(f).deleted()) continue;
-    std::vector<int> ca, cb;
-    for (auto v : a.fv_range(f)) ca.push_back(v.idx());
-    for (auto v : b.fv_range(f)) cb.push_back(v.idx());
-    ASSERT_EQ(ca, cb) << "face " << i << ", iteration " << iteration;
-  }
 }
 
 // Two engines in lockstep, one walking every element; an edit halfway (a region) reactivates an
@@ -76,7 +50,7 @@ int compare_walks(int check_slices) {
     EXPECT_EQ(a.vertices_moved, b.vertices_moved) << "iteration " << it;
     EXPECT_EQ(a.faces_added, b.faces_added) << "iteration " << it;
     EXPECT_EQ(walked.converged(), reference.converged()) << "iteration " << it;
-    expect_same_mesh(walked.mesh(), reference.mesh(), it);
+    test::expect_same_mesh(walked.mesh(), reference.mesh(), it);
     if (::testing::Test::HasFatalFailure()) return restricted;
     restricted += a.counts.active_vertices < a.num_vertices;
   }
