@@ -118,8 +118,10 @@ async function setSlider(v) {
 async function pauseAndSettle() {
   await page.click("#pause");
   // The pause lands after the step in progress and its frame: minutes on a loaded 2-core machine
-  // (a clean-clone CI run under load once missed 60 s here).
-  await waitFor("state paused", async () => (await text("state")) === "paused", 180000);
+  // (a clean-clone CI run under load once missed 60 s here). A session that reached its cap (or
+  // converged) in the meantime is finished, which a pause does not change: it holds still too
+  // (a clean-clone CI run waited 180 s for "paused" on a session shown "finished, 400 / 400").
+  await waitFor("state paused or finished", async () => ["paused", "finished"].includes(await text("state")), 180000);
   const frames = await waitQuiet();
   // A loaded machine may still be applying the last frames in the worker.
   await waitFor("the worker to apply every frame", () => page.evaluate(() => window.dynremesh.framesInFlight() === 0));
