@@ -10,31 +10,6 @@
 
 namespace dynremesh {
 
-std::vector<std::vector<VertexHandle>> distance2_classes(const Mesh& m) {
-  std::vector<int> colour(m.n_vertices(), -1);
-  std::vector<int> seen_by;  // per class: the last vertex that found it taken
-  std::vector<std::vector<VertexHandle>> classes;
-  for (auto v : m.vertices()) {
-    auto mark = [&](VertexHandle u) {
-      const int c = colour[u.idx()];
-      if (c >= 0) seen_by[c] = v.idx();
-    };
-    for (auto n : m.vv_range(v)) {
-      mark(n);
-      for (auto nn : m.vv_range(n)) mark(nn);
-    }
-    int c = 0;
-    while (c < static_cast<int>(classes.size()) && seen_by[c] == v.idx()) ++c;
-    if (c == static_cast<int>(classes.size())) {
-      classes.emplace_back();
-      seen_by.push_back(-1);
-    }
-    colour[v.idx()] = c;
-    classes[c].push_back(v);
-  }
-  return classes;
-}
-
 std::vector<std::vector<std::size_t>> disjoint_classes(
     std::size_t n, std::size_t num_vertices,
     const std::function<void(std::size_t, std::vector<VertexHandle>&)>& core) {
@@ -162,6 +137,22 @@ void for_each_concurrently(std::size_t n, int threads,
     return;
   }
   WorkerPool::instance().run(n, count - 1, work);
+}
+
+std::vector<std::vector<VertexHandle>> distance2_classes(const Mesh& m) {
+  // Two closed 1-rings meet exactly when their vertices are within two edges of each other.
+  std::vector<VertexHandle> live(m.vertices().begin(), m.vertices().end());
+  const auto items = disjoint_classes(live.size(), m.n_vertices(),
+                                      [&](std::size_t i, std::vector<VertexHandle>& out) {
+                                        out.push_back(live[i]);
+                                        for (auto n : m.vv_range(live[i])) out.push_back(n);
+                                      });
+  std::vector<std::vector<VertexHandle>> classes;
+  for (const auto& members : items) {
+    classes.emplace_back();
+    for (std::size_t i : members) classes.back().push_back(live[i]);
+  }
+  return classes;
 }
 
 int default_threads(int threads) {

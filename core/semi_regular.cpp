@@ -106,10 +106,9 @@ bool at_rest(const Remesher& r, VertexHandle v, const std::vector<double>& last_
 // Relaxation with connectivity fixed: sweeps of the umbrella over all vertices (thesis 4.3: the
 // hierarchy converges in a few sweeps since each level starts close to its rest state). Each
 // sweep goes class by class (relaxation_classes.h): the moves of a class are worked out on
-// o.threads threads, then made in vertex order.
-void relax(Remesher& r, const SemiRegularOptions& o, SemiRegularLevel& level) {
+// `threads` threads, then made in vertex order.
+void relax(Remesher& r, const SemiRegularOptions& o, int threads, SemiRegularLevel& level) {
   const double tol = o.relax_tolerance * mean_edge_length(r.mesh());
-  const int threads = default_threads(o.threads);
   const auto classes = distance2_classes(r.mesh());
   // A vertex's ring map is kept for the next sweep while it still holds the ring: the moves of
   // a sweep are small, and building the maps is most of a level's time.
@@ -144,7 +143,7 @@ void relax(Remesher& r, const SemiRegularOptions& o, SemiRegularLevel& level) {
       for (auto& plan : plans) {
         const VertexHandle v = plan.vertex;
         const Vec3 before = r.mesh().point(v);
-        if (maps[v.idx()]) r.make_move(plan);
+        r.make_move(plan);  // a vertex without a map has an Unmoved plan
         last_move[v.idx()] = (r.mesh().point(v) - before).norm();
         longest = std::max(longest, last_move[v.idx()]);
       }
@@ -172,10 +171,11 @@ SemiRegularResult semi_regular(const Mesh& d, const SemiRegularOptions& o,
   Remesher r(d, params);
   validate_pairs(o, r.domain_skeleton().num_bone_edges() > 0);
 
+  const int threads = default_threads(o.threads);
   SimplifyOptions so;
   so.faces = o.base_faces;
   so.order = o.base_order;
-  so.polish.threads = default_threads(o.threads);
+  so.polish.threads = threads;
   const SimplifyResult base = simplify(r, so);
   SemiRegularResult out;
   out.base_reached = base.reached;
@@ -195,11 +195,10 @@ SemiRegularResult semi_regular(const Mesh& d, const SemiRegularOptions& o,
   std::unique_ptr<AabbTree> domain_tree;  // D's, for the refinement's last resort
   for (int step = per_level; step <= o.levels; step += per_level) {
     const auto t1 = Clock::now();
-    const Refinement refinement =
-        refine_uniformly(r, kind, default_threads(o.threads), &domain_tree);
+    const Refinement refinement = refine_uniformly(r, kind, threads, &domain_tree);
     const double refine_seconds = seconds_since(t1);
     SemiRegularLevel pending;
-    relax(r, o, pending);
+    relax(r, o, threads, pending);
     SemiRegularLevel level = snapshot(r, step, &refinement);
     level.refine_seconds = refine_seconds;
     level.relax_sweeps = pending.relax_sweeps;
