@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
   std::string mesh = std::string(DYNREMESH_BENCH_MESH_DIR) + "/bunny.off";
   std::string scheme = "midpoint", features = "auto", order = "quadric";
   std::size_t base_faces = 300;
-  int levels = 4, relax_sweeps = 3, threads = 0;
+  int levels = 4, relax_sweeps = 3, threads = 0, map_reuse = 1;
   double target_seconds = 5.0;
   app.add_option("--mesh", mesh, "Input mesh")->capture_default_str();
   app.add_option("--base-faces", base_faces, "Faces of the base mesh")->capture_default_str();
@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
   app.add_option("--features", features, "auto, none or a skeleton file")->capture_default_str();
   app.add_option("--order", order, "Base mesh: quadric or coarse-eps")->capture_default_str();
   app.add_option("--relax-sweeps", relax_sweeps, "Sweeps per level")->capture_default_str();
+  app.add_option("--map-reuse-levels", map_reuse, "Levels a ring map is reused for")
+      ->capture_default_str();
   app.add_option("--threads", threads, "Relaxation threads (0: the machine's)")
       ->capture_default_str();
   app.add_option("--target-seconds", target_seconds, "Target total time")->capture_default_str();
@@ -39,6 +41,7 @@ int main(int argc, char** argv) {
     o.levels = levels;
     o.scheme = parse_subdivision_scheme(scheme);
     o.relax_sweeps = relax_sweeps;
+    o.map_reuse_levels = map_reuse;
     o.threads = threads;
     o.base_order = parse_simplify_order(order);
     FeatureOptions fo = FeatureOptions::parse(features, kDefaultFeatureAngle);

@@ -84,13 +84,39 @@ SemiRegularLevel snapshot(const Remesher& r, int step, const Refinement* refinem
   return level;
 }
 
-// True when v's and every neighbour's link point lie in `map`'s domain (it can relax v again).
-bool holds_ring(const Remesher& r, const LocalParam& map, VertexHandle v) {
-  if (!map.map(r.domain(), r.link(v))) return false;
-  for (auto n : r.mesh().vv_range(v))
-    if (!map.map(r.domain(), r.link(n))) return false;
-  return true;
-}
+// Each vertex's ring map and the level it was built for (thesis 3.1: maps are cached and rebuilt
+// only when they no longer hold what the vertex needs). A map is kept while it holds the ring,
+// from sweep to sweep and into the next level, where a new vertex starts from its split
+// corner's map (refine_uniformly): building maps was most of a coarse level's time. A map built
+// for a coarser level spans about four times the faces its vertex now needs, and flattening a
+// larger disk distorts more, so maps more than `max_age` levels old are dropped.
+struct RingMaps {
+  std::vector<LocalParamPtr> maps;
+  std::vector<int> level;
+  int current = 0;
+
+  // Starts level `step`: drops maps too old for it.
+  void begin_level(int step, int max_age) {
+    current = step;
+    for (std::size_t i = 0; i < maps.size(); ++i)
+      if (step - level[i] > max_age) maps[i].reset();
+  }
+  // Takes the maps the refinement placed its new vertices in.
+  void add(const Refinement& refinement, std::size_t n_vertices) {
+    maps.resize(n_vertices);
+    level.resize(n_vertices, current);
+    for (std::size_t i = 0; i < refinement.added.size(); ++i) {
+      const int v = refinement.added[i].idx();
+      maps[v] = refinement.maps[i];
+      level[v] = current;
+      if (refinement.borrowed[i]) {
+        // The map of one of its split corners: as old as that corner's.
+        for (int c : refinement.parents[i])
+          if (c >= 0 && maps[c] == maps[v]) level[v] = std::min(level[v], level[c]);
+      }
+    }
+  }
+};
 
 // True when neither v nor a neighbour moved farther than tol in its latest move: v's umbrella
 // sees the ring it saw when it last moved by at most tol, so it would move by about as little.
@@ -107,12 +133,10 @@ bool at_rest(const Remesher& r, VertexHandle v, const std::vector<double>& last_
 // hierarchy converges in a few sweeps since each level starts close to its rest state). Each
 // sweep goes class by class (relaxation_classes.h): the moves of a class are worked out on
 // `threads` threads, then made in vertex order.
-void relax(Remesher& r, const SemiRegularOptions& o, int threads, SemiRegularLevel& level) {
+void relax(Remesher& r, const SemiRegularOptions& o, int threads, RingMaps& kept,
+           SemiRegularLevel& level) {
   const double tol = o.relax_tolerance * mean_edge_length(r.mesh());
   const auto classes = distance2_classes(r.mesh());
-  // A vertex's ring map is kept for the next sweep while it still holds the ring: the moves of
-  // a sweep are small, and building the maps is most of a level's time.
-  std::vector<LocalParamPtr> maps(r.mesh().n_vertices());
   // The length of each vertex's latest move (this sweep's if it came already, else the last's).
   std::vector<double> last_move;
   last_move.assign(r.mesh().n_vertices(), std::numeric_limits<double>::infinity());
@@ -135,8 +159,11 @@ void relax(Remesher& r, const SemiRegularOptions& o, int threads, SemiRegularLev
         // In the ring's own map, not the cached one: that must hold C(Delta) of the whole ring,
         // on a coarse M so much of D that it is often no disk, and failing to build it (growing
         // it face by face) is what a coarse level's relaxation would spend its time on.
-        LocalParamPtr& map = maps[v.idx()];
-        if (!map || !holds_ring(r, *map, v)) map = ring_map(r, v);
+        LocalParamPtr& map = kept.maps[v.idx()];
+        if (!map || !holds_ring(r, *map, v)) {
+          map = ring_map(r, v);
+          kept.level[v.idx()] = kept.current;
+        }
         plans[k].vertex = v;
         if (map) plans[k] = r.plan_relax(v, *map);
       });
@@ -193,12 +220,17 @@ SemiRegularResult semi_regular(const Mesh& d, const SemiRegularOptions& o,
   out.levels.back().seconds = seconds_since(t0);
   if (on_level) on_level(out.levels.back());
   std::unique_ptr<AabbTree> domain_tree;  // D's, for the refinement's last resort
+  RingMaps kept;
+  kept.maps.resize(r.mesh().n_vertices());
+  kept.level.assign(r.mesh().n_vertices(), 0);
   for (int step = per_level; step <= o.levels; step += per_level) {
     const auto t1 = Clock::now();
-    const Refinement refinement = refine_uniformly(r, kind, threads, &domain_tree);
+    kept.begin_level(step, o.map_reuse_levels);
+    const Refinement refinement = refine_uniformly(r, kind, threads, &domain_tree, kept.maps);
     const double refine_seconds = seconds_since(t1);
+    kept.add(refinement, r.mesh().n_vertices());
     SemiRegularLevel pending;
-    relax(r, o, threads, pending);
+    relax(r, o, threads, kept, pending);
     SemiRegularLevel level = snapshot(r, step, &refinement);
     level.refine_seconds = refine_seconds;
     level.relax_sweeps = pending.relax_sweeps;

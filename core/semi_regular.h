@@ -39,6 +39,10 @@ struct SemiRegularOptions {
   // vertex moves farther than relax_tolerance times the level's mean edge length.
   int relax_sweeps = 3;
   double relax_tolerance = 0.01;
+  // A vertex's ring map is reused at finer levels while it holds the ring and was built at most
+  // this many levels before (0: every level builds its own maps). Older maps span many more
+  // faces than a ring needs, and a larger flattened disk is more distorted.
+  int map_reuse_levels = 1;
   // Threads that work out each vertex class's relaxation moves (relaxation_classes.h); 0: the
   // machine's hardware threads. The hierarchy is the same for any count.
   int threads = 0;

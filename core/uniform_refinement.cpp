@@ -4,6 +4,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 
 #include "core/aabb_tree.h"
 #include "core/bone_slide.h"
@@ -47,12 +48,21 @@ MoveChooser towards(const Remesher& r, const Target& target, double s) {
 // concurrently, relaxation_classes.h): v's ring map and the move to the subdivision point in it.
 struct PlacementStart {
   LocalParamPtr map;
+  bool borrowed = false;  // a split corner's kept map, not one built for v
   PlannedMove full;
 };
 
-PlacementStart start_placement(Remesher& r, VertexHandle v, const Target& target) {
+PlacementStart start_placement(Remesher& r, VertexHandle v, const Target& target,
+                               std::span<const LocalParamPtr> donors) {
   PlacementStart start;
-  start.map = ring_map(r, v);
+  for (const LocalParamPtr& map : donors) {
+    if (map && holds_ring(r, *map, v)) {
+      start.map = map;
+      start.borrowed = true;
+      break;
+    }
+  }
+  if (!start.map) start.map = ring_map(r, v);
   if (start.map) start.full = r.plan_move(v, towards(r, target, 1.0), *start.map);
   return start;
 }
@@ -147,8 +157,9 @@ std::vector<FaceHandle> live_faces(const Mesh& m) {
 
 // A split whose new vertex awaits its placement.
 struct Pending {
-  VertexHandle v;       // invalid: Dynamic refused the split
-  VertexHandle parent;  // where v sits until placed
+  VertexHandle v;         // invalid: Dynamic refused the split
+  VertexHandle parent;    // where v sits until placed
+  std::size_t index = 0;  // v's position in Refinement::added
   std::optional<Target> target;
   Vec3 fallback;  // the subdivision point in space (the projection's aim when unplaced)
   PlacementStart start;
@@ -156,8 +167,9 @@ struct Pending {
 
 class Refiner {
  public:
-  Refiner(Remesher& r, int threads, std::unique_ptr<AabbTree>& tree)
-      : r_(r), m_(r.dynamic().mesh()), threads_(threads), tree_(tree) {}
+  Refiner(Remesher& r, int threads, std::unique_ptr<AabbTree>& tree,
+          std::span<const LocalParamPtr> kept)
+      : r_(r), m_(r.dynamic().mesh()), threads_(threads), tree_(tree), kept_(kept) {}
 
   // Splits the edge from a to b with the new vertex at a, to go at fraction t.
   Pending split_edge(VertexHandle a, VertexHandle b, double t) {
@@ -169,7 +181,7 @@ class Refiner {
     }
     p.v = r_.dynamic().data().new_vertex;
     p.parent = a;
-    record(p.v, {a.idx(), b.idx(), -1});
+    p.index = record(p.v, {a.idx(), b.idx(), -1});
     p.target = edge_target(r_, p.v, a, b, t);
     p.fallback = m_.point(a) + (m_.point(b) - m_.point(a)) * t;
     return p;
@@ -188,7 +200,7 @@ class Refiner {
     }
     p.v = r_.dynamic().data().new_vertex;
     p.parent = a;
-    record(p.v, corners);
+    p.index = record(p.v, corners);
     p.target = Target(centroid_target);
     p.fallback = Vec3(0, 0, 0);
     for (int c : corners) p.fallback += m_.point(VertexHandle(c)) / 3.0;
@@ -197,11 +209,19 @@ class Refiner {
 
   // The read-only half of a placement (concurrent for splits of one class).
   void start(Pending& p) {
-    if (p.v.is_valid() && p.target) p.start = start_placement(r_, p.v, *p.target);
+    if (!p.v.is_valid() || !p.target) return;
+    // The maps of the split element's corners, which hold its old faces and so v's ring.
+    std::array<LocalParamPtr, 3> donors;
+    std::size_t n = 0;
+    for (int c : out_.parents[p.index])
+      if (c >= 0 && static_cast<std::size_t>(c) < kept_.size()) donors[n++] = kept_[c];
+    p.start = start_placement(r_, p.v, *p.target, {donors.data(), n});
   }
 
   void finish(Pending& p) {
     if (!p.v.is_valid()) return;
+    out_.maps[p.index] = p.start.map;
+    out_.borrowed[p.index] = p.start.borrowed;
     if (p.target && finish_placement(r_, p.v, *p.target, p.start)) return;
     ++out_.unplaced;
     // Still on its parent: the nearest point of D, which beats zero-area faces.
@@ -275,9 +295,13 @@ class Refiner {
   Refinement take() { return std::move(out_); }
 
  private:
-  void record(VertexHandle v, std::array<int, 3> parents) {
+  // Returns v's position in out_.added.
+  std::size_t record(VertexHandle v, std::array<int, 3> parents) {
     out_.added.push_back(v);
     out_.parents.push_back(parents);
+    out_.maps.emplace_back();
+    out_.borrowed.push_back(false);
+    return out_.added.size() - 1;
   }
 
   // The corners of the faces on either side of edge e.
@@ -297,6 +321,7 @@ class Refiner {
   int threads_;
   Refinement out_;
   std::unique_ptr<AabbTree>& tree_;  // of D, built on first need
+  std::span<const LocalParamPtr> kept_;
 };
 
 void Refiner::dyadic() {
@@ -359,6 +384,13 @@ void Refiner::triadic() {
 
 }  // namespace
 
+bool holds_ring(const Remesher& r, const LocalParam& map, VertexHandle v) {
+  if (!map.map(r.domain(), r.link(v))) return false;
+  for (auto n : r.mesh().vv_range(v))
+    if (!map.map(r.domain(), r.link(n))) return false;
+  return true;
+}
+
 LocalParamPtr ring_map(const Remesher& r, VertexHandle v) {
   const Mesh& m = r.mesh();
   std::vector<LinkPoint> points{r.link(v)};
@@ -394,13 +426,14 @@ int face_factor(RefinementKind kind) {
 }
 
 Refinement refine_uniformly(Remesher& r, RefinementKind kind, int threads,
-                            std::unique_ptr<AabbTree>* domain_tree) {
+                            std::unique_ptr<AabbTree>* domain_tree,
+                            std::span<const LocalParamPtr> kept_maps) {
   if (kind == RefinementKind::Sqrt3 && r.skeleton().num_bone_edges() > 0)
     throw InputError(
         "a single sqrt3 step would flip bone edges (features or the boundary); apply two steps "
         "at once (the triadic split)");
   std::unique_ptr<AabbTree> own_tree;
-  Refiner refiner(r, threads, domain_tree ? *domain_tree : own_tree);
+  Refiner refiner(r, threads, domain_tree ? *domain_tree : own_tree, kept_maps);
   switch (kind) {
     case RefinementKind::Dyadic:
       refiner.dyadic();

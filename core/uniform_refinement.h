@@ -16,6 +16,7 @@
 // never changed beyond the scheme (no DCM), so the result is exactly the uniform refinement.
 #include <array>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "core/aabb_tree.h"
@@ -32,6 +33,12 @@ enum class RefinementKind { Dyadic, Sqrt3, Triadic };
 struct Refinement {
   std::vector<VertexHandle> added;
   std::vector<std::array<int, 3>> parents;
+  // The ring map each added vertex was placed in (nullptr: none could be built), in the order of
+  // `added`, and whether it was a split corner's kept map (refine_uniformly) rather than built
+  // for the vertex. It spans the old faces around the split element, which hold the vertex's
+  // final ring, so the relaxation after the level can start from it.
+  std::vector<LocalParamPtr> maps;
+  std::vector<char> borrowed;
   std::size_t flips = 0;
   // New vertices no checked move could put at their subdivision point (the kernel or fold test
   // refused it, halved too): they took the point unchecked (a degenerate triangle would be
@@ -45,9 +52,16 @@ struct Refinement {
 // One refinement step of every face of r's M. Throws InputError for Sqrt3 on an M with bone edges.
 // The placements of the new vertices are worked out on up to `threads` threads; the result is
 // the same for any count. `domain_tree` (optional) keeps the AABB tree of D that the last-resort
-// projection needs from one call to the next (D must not change in between).
+// projection needs from one call to the next (D must not change in between). `kept_maps`
+// (optional, indexed by M vertex) are ring maps of the old vertices: a new vertex is placed in
+// the first of its split corners' maps that holds its ring (the thesis' cache: a split vertex
+// inherits its parent's map), and a ring map is built only when none does.
 Refinement refine_uniformly(Remesher& r, RefinementKind kind, int threads = 1,
-                            std::unique_ptr<AabbTree>* domain_tree = nullptr);
+                            std::unique_ptr<AabbTree>* domain_tree = nullptr,
+                            std::span<const LocalParamPtr> kept_maps = {});
+
+// True when v's and every neighbour's link point lie in `map`'s domain (it can relax v).
+bool holds_ring(const Remesher& r, const LocalParam& map, VertexHandle v);
 
 // A local map of D around v's 1-ring: a disk grown from v's place towards the ring's centre until
 // it holds v's and every neighbour's link point. Unlike the relaxation's cached map it need not

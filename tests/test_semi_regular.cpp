@@ -16,6 +16,8 @@
 #include "core/io.h"
 #include "core/quality.h"
 #include "core/semi_regular.h"
+#include "core/simplify.h"
+#include "core/uniform_refinement.h"
 #include "tests/remesh_checks.h"
 #include "tests/test_mesh_fixtures.h"
 
@@ -376,6 +378,48 @@ TEST(SemiRegular, SameHierarchyOnAnyThreadCount) {
         ASSERT_EQ(fa, fb) << "level " << i << ", face " << f.idx();
       }
     }
+  }
+}
+
+TEST(SemiRegular, PlacementsBorrowTheSplitCornersKeptMaps) {
+  // A new vertex is placed in a split corner's kept map when one holds its ring, and in a map
+  // built for it only when none does; the kept maps change where it goes, never the connectivity.
+  const Mesh d = test::sphere(4);
+  RemeshParams params;
+  params.targets = EdgeTargets::from_length(semi_regular_base_edge(d, 120));
+  Remesher r(d, params);
+  SimplifyOptions so;
+  so.faces = 120;
+  simplify(r, so);
+  std::vector<LocalParamPtr> kept(r.mesh().n_vertices());  // by handle: M keeps deleted slots
+  for (auto v : r.mesh().vertices()) kept[v.idx()] = ring_map(r, v);
+  const std::size_t old_vertices = kept.size();
+  const Refinement ref = refine_uniformly(r, RefinementKind::Dyadic, 1, nullptr, kept);
+  ASSERT_EQ(ref.maps.size(), ref.added.size());
+  ASSERT_EQ(ref.borrowed.size(), ref.added.size());
+  std::size_t borrowed = 0;
+  for (std::size_t i = 0; i < ref.added.size(); ++i) {
+    ASSERT_TRUE(ref.maps[i]) << "vertex " << ref.added[i].idx();
+    const auto& p = ref.parents[i];
+    const bool from_corner = std::any_of(p.begin(), p.end(), [&](int c) {
+      return c >= 0 && std::size_t(c) < old_vertices && kept[c] == ref.maps[i];
+    });
+    EXPECT_EQ(from_corner, bool(ref.borrowed[i])) << "vertex " << ref.added[i].idx();
+    borrowed += ref.borrowed[i];
+  }
+  // On a smooth sphere the corners' ring maps hold almost every new ring.
+  EXPECT_GT(borrowed, ref.added.size() * 9 / 10);
+  EXPECT_EQ(ref.refused, 0u);
+}
+
+TEST(SemiRegular, AnyMapReuseGivesTheUniformRefinement) {
+  const Mesh d = test::sphere(4);
+  for (int reuse : {0, 2}) {
+    SemiRegularOptions o;
+    o.base_faces = 120;
+    o.levels = 3;
+    o.map_reuse_levels = reuse;
+    expect_hierarchy(d, semi_regular(d, o), "midpoint", false);
   }
 }
 
