@@ -190,7 +190,10 @@ bool parameterize(const std::vector<Vec3>& positions, const std::vector<std::arr
   // (profile_lu.h), several times faster than a general sparse LU at local-map sizes and than
   // the dense LU below 200 unknowns. The pivoting LU stays as the fallback.
   Eigen::MatrixXd x;
-  ProfileLu profile;
+  // One factorization per thread, reused: its profile arrays keep their capacity, so building a
+  // large map (a coarse semi-regular level: ~800 faces) no longer maps, zeroes and unmaps fresh
+  // pages for them every time. factor() overwrites all of its state.
+  thread_local ProfileLu profile;
   if (profile.factor(a)) {
     x = profile.solve(rhs);
   } else {
