@@ -23,6 +23,7 @@ struct SemiRegularCliOptions {
   std::string order = "quadric";
   FeatureFlags features;
   int relax_sweeps = 3;
+  int map_reuse_levels = SemiRegularOptions{}.map_reuse_levels;
   int threads = 0;
   bool repair = false;
   bool no_quality = false;
@@ -63,6 +64,7 @@ void run_semiregular(const SemiRegularCliOptions& o) {
   so.base_faces = o.base_faces;
   so.levels = o.levels;
   so.relax_sweeps = o.relax_sweeps;
+  so.map_reuse_levels = o.map_reuse_levels;
   so.threads = o.threads;
   so.base_order = parse_simplify_order(o.order);
   LoadOptions load;
@@ -120,6 +122,11 @@ void setup_semiregular(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--relax-sweeps", o->relax_sweeps, "Relaxation sweeps per level (at most)")
       ->check(CLI::Range(0, 100))
+      ->capture_default_str();
+  sub->add_option("--map-reuse-levels", o->map_reuse_levels,
+                  "Levels a vertex's ring map is reused for at finer levels (0: each level builds "
+                  "its own; faster with 1, the maps of coarser rings distort more)")
+      ->check(CLI::Range(0, 16))
       ->capture_default_str();
   sub->add_option("--threads", o->threads,
                   "Threads for the relaxation (0: the machine's); the output is the same for any")
