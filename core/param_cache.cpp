@@ -35,20 +35,32 @@ bool LocalParamCache::FailedRequest::same(const Vec3& c, std::span<const int> s,
          std::ranges::equal(r, required) && std::ranges::equal(p, points, same_link);
 }
 
+void LocalParamCache::add_stats(const ParamCacheStats& s) {
+  stats_.hits += s.hits;
+  stats_.misses += s.misses;
+  stats_.failures += s.failures;
+  stats_.circle_fallbacks += s.circle_fallbacks;
+  stats_.fixed_hits += s.fixed_hits;
+  stats_.repeated_failures += s.repeated_failures;
+  stats_.dropped_maps += s.dropped_maps;
+  stats_.kept_maps += s.kept_maps;
+}
+
 const LocalParam* LocalParamCache::get(VertexHandle v, const Vec3& center,
                                        std::span<const int> start, std::span<const int> required,
-                                       std::span<const LinkPoint> points, bool force_rebuild) {
+                                       std::span<const LinkPoint> points, bool force_rebuild,
+                                       ParamCacheStats& stats) {
   if (fixed_ && serves(*fixed_, start, required, points)) {
-    ++stats_.hits;
-    ++stats_.fixed_hits;
+    ++stats.hits;
+    ++stats.fixed_hits;
     return fixed_.get();
   }
   Entry& entry = mesh_.property(prop_, v);
   if (entry.param && !force_rebuild && serves(*entry.param, start, required, points)) {
-    ++stats_.hits;
+    ++stats.hits;
     return entry.param.get();
   }
-  ++stats_.misses;
+  ++stats.misses;
   LocalParamOptions opt = options_;
   opt.circle_boundary = entry.failures >= kCircleAfterFailures;
   // When rebuilding because the old map was too small, keep its faces: the new map must contain
@@ -62,8 +74,8 @@ const LocalParam* LocalParamCache::get(VertexHandle v, const Vec3& center,
     }
   }
   if (entry.failed && entry.failed->same(center, start, needed, points, opt.circle_boundary)) {
-    ++stats_.failures;
-    ++stats_.repeated_failures;
+    ++stats.failures;
+    ++stats.repeated_failures;
     ++entry.failures;
     return nullptr;
   }
@@ -76,12 +88,12 @@ const LocalParam* LocalParamCache::get(VertexHandle v, const Vec3& center,
     // sliver in the making.
     opt.circle_boundary = true;
     result = build_local_param(domain_, center, start, needed, points, opt);
-    ++stats_.circle_fallbacks;
+    ++stats.circle_fallbacks;
   }
   if (!result.param) {
     spdlog::trace("local parameterization of vertex {} failed: status {}, {} required faces",
                   v.idx(), static_cast<int>(result.status), needed.size());
-    ++stats_.failures;
+    ++stats.failures;
     ++entry.failures;
     entry.failed = std::make_shared<const FailedRequest>(
         FailedRequest{center, std::vector<int>(start.begin(), start.end()), std::move(needed),

@@ -36,7 +36,16 @@ class LocalParamCache : public InfoBase {
   // `kCircleAfterFailures` failures in a row the boundary is mapped to a circle.
   const LocalParam* get(VertexHandle v, const Vec3& center, std::span<const int> start,
                         std::span<const int> required, std::span<const LinkPoint> points,
-                        bool force_rebuild = false);
+                        bool force_rebuild = false) {
+    return get(v, center, start, required, points, force_rebuild, stats_);
+  }
+  // The same, counting into `stats` instead of the cache's own figures (add_stats adds them).
+  // It reads and writes only v's entry, so it may run concurrently for distinct vertices while
+  // nothing changes M (the concurrent relaxation: relaxation.h, plan_relax), each call with
+  // stats of its own.
+  const LocalParam* get(VertexHandle v, const Vec3& center, std::span<const int> start,
+                        std::span<const int> required, std::span<const LinkPoint> points,
+                        bool force_rebuild, ParamCacheStats& stats);
   void drop(VertexHandle v) { mesh_.property(prop_, v).param.reset(); }
   // Installs (or with nullptr removes) the fixed map.
   void set_fixed(LocalParamPtr param) { fixed_ = std::move(param); }
@@ -44,6 +53,7 @@ class LocalParamCache : public InfoBase {
 
   const ParamCacheStats& stats() const { return stats_; }
   void reset_stats() { stats_ = {}; }
+  void add_stats(const ParamCacheStats& s);
 
   void post_split(const OpData& d) override;
   void post_collapse(const OpData& d) override;

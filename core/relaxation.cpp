@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <utility>
 
 #include "core/bone_slide.h"
 #include "core/crease_chord.h"
@@ -359,29 +360,37 @@ std::optional<RelaxOutcome> move_in(RemeshContext& ctx, VertexHandle v, const Lo
   return make(ctx, plan);
 }
 
-// The frame of every move: v's cached local map (grown once if the moved 1-ring leaves it), then
-// move_in.
-RelaxOutcome move_with(RemeshContext& ctx, VertexHandle v, const MoveFinder& find) {
+// The frame of every move, planned: v's cached local map (grown once if the moved 1-ring leaves
+// it), then plan_in. Counts the cache's work into `stats`; writes nothing but v's cache entry.
+PlannedMove plan_with(const RemeshContext& ctx, VertexHandle v, const MoveFinder& find,
+                      ParamCacheStats& stats) {
   const FaceList start = faces_containing(ctx.domain, ctx.link_of(v));
   const RequiredFaces required = required_faces(ctx, v, start);
   RingList<LinkPoint> points;
   for (auto n : ctx.mesh.vv_range(v)) points.push_back(ctx.link_of(n));
 
+  PlannedMove skipped;
+  skipped.vertex = v;
+  skipped.kind = PlannedMove::Kind::Skipped;
   for (int attempt = 0; attempt < 2; ++attempt) {
-    const auto misses_before = ctx.cache.stats().misses;
-    const LocalParam* param =
-        ctx.cache.get(v, ctx.mesh.point(v), {start.data(), start.size()},
-                      {required.data(), required.size()}, {points.data(), points.size()},
-                      /*force_rebuild=*/attempt > 0);
-    if (!param) {
-      ++ctx.counts.skipped_vertices;
-      return RelaxOutcome::Skipped;
-    }
-    const bool fresh = ctx.cache.stats().misses != misses_before;
-    if (auto out = move_in(ctx, v, *param, find, fresh, attempt == 0)) return *out;
+    const auto misses_before = stats.misses;
+    const LocalParam* param = ctx.cache.get(
+        v, ctx.mesh.point(v), {start.data(), start.size()}, {required.data(), required.size()},
+        {points.data(), points.size()}, /*force_rebuild=*/attempt > 0, stats);
+    if (!param) return skipped;
+    const bool fresh = stats.misses != misses_before;
+    PlannedMove plan = plan_in(ctx, v, *param, find, fresh, attempt == 0);
+    if (plan.kind != PlannedMove::Kind::Retry) return plan;
   }
-  ++ctx.counts.skipped_vertices;
-  return RelaxOutcome::Skipped;
+  return skipped;
+}
+
+// The frame of every move: planned (plan_with) and made at once.
+RelaxOutcome move_with(RemeshContext& ctx, VertexHandle v, const MoveFinder& find) {
+  ParamCacheStats stats;
+  PlannedMove plan = plan_with(ctx, v, find, stats);
+  ctx.cache.add_stats(stats);
+  return *make(ctx, plan);
 }
 
 MoveFinder relaxation_finder(const RemeshContext& ctx, VertexHandle v, SkeletonRole role) {
@@ -437,6 +446,14 @@ bool prepare_map(RemeshContext& ctx, VertexHandle v) {
 }
 
 std::optional<Vec3> relaxation_target(RemeshContext& ctx, VertexHandle v) {
+  ParamCacheStats stats;
+  auto out = relaxation_target(std::as_const(ctx), v, stats);
+  ctx.cache.add_stats(stats);
+  return out;
+}
+
+std::optional<Vec3> relaxation_target(const RemeshContext& ctx, VertexHandle v,
+                                      ParamCacheStats& stats) {
   if (inert(ctx, v) || !ctx.is_active(v)) return std::nullopt;
   const SkeletonRole role = role_of(ctx, v);
   if (stays(ctx, v, role)) return std::nullopt;
@@ -445,17 +462,16 @@ std::optional<Vec3> relaxation_target(RemeshContext& ctx, VertexHandle v) {
   RingList<LinkPoint> points;
   for (auto n : ctx.mesh.vv_range(v)) points.push_back(ctx.link_of(n));
   const MoveFinder find = relaxation_finder(ctx, v, role);
-  // As move_with: the cached map, rebuilt once when the ring does not map into it.
+  // As plan_with: the cached map, rebuilt once when the ring does not map into it.
   for (int attempt = 0; attempt < 2; ++attempt) {
-    const auto misses_before = ctx.cache.stats().misses;
-    const LocalParam* param =
-        ctx.cache.get(v, ctx.mesh.point(v), {start.data(), start.size()},
-                      {required.data(), required.size()}, {points.data(), points.size()},
-                      /*force_rebuild=*/attempt > 0);
+    const auto misses_before = stats.misses;
+    const LocalParam* param = ctx.cache.get(
+        v, ctx.mesh.point(v), {start.data(), start.size()}, {required.data(), required.size()},
+        {points.data(), points.size()}, /*force_rebuild=*/attempt > 0, stats);
     if (!param) return std::nullopt;
     RingInParam ring;
     if (!map_ring(ctx, *param, v, ring)) {
-      if (ctx.cache.stats().misses != misses_before) return std::nullopt;  // fresh: no better
+      if (stats.misses != misses_before) return std::nullopt;  // fresh: no better
       continue;
     }
     if (auto move = find(*param, ring)) return move->position;
@@ -497,6 +513,15 @@ PlannedMove plan_move_in(const RemeshContext& ctx, VertexHandle v, const LocalPa
   plan.vertex = v;
   if (inert(ctx, v)) return plan;
   return plan_in(ctx, v, param, chooser_finder(ctx, v, choose), true, false);
+}
+
+PlannedMove plan_relax(const RemeshContext& ctx, VertexHandle v, ParamCacheStats& stats) {
+  PlannedMove plan;
+  plan.vertex = v;
+  if (inert(ctx, v) || !ctx.is_active(v)) return plan;
+  const SkeletonRole role = role_of(ctx, v);
+  if (stays(ctx, v, role)) return plan;
+  return plan_with(ctx, v, relaxation_finder(ctx, v, role), stats);
 }
 
 RelaxOutcome make_planned_move(RemeshContext& ctx, PlannedMove& plan) { return *make(ctx, plan); }

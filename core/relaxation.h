@@ -28,6 +28,10 @@ bool prepare_map(RemeshContext& ctx, VertexHandle v);
 // ring is measured and before Dynamic's vetoes. nullopt: v does not relax (deleted, isolated, a
 // corner, not active) or no move was found. Builds v's map when the cache has none that serves.
 std::optional<Vec3> relaxation_target(RemeshContext& ctx, VertexHandle v);
+// The same, counting the cache's work into `stats`: it moves nothing and writes only v's cache
+// entry, so the probe may ask many vertices concurrently (each call with stats of its own).
+std::optional<Vec3> relaxation_target(const RemeshContext& ctx, VertexHandle v,
+                                      ParamCacheStats& stats);
 
 // v's 1-ring as a move chooser sees it: v's local map, v and its neighbours in the plane.
 struct RingView {
@@ -71,6 +75,12 @@ PlannedMove plan_relax_in(const RemeshContext& ctx, VertexHandle v, const LocalP
 // The first half of move_vertex_in, likewise.
 PlannedMove plan_move_in(const RemeshContext& ctx, VertexHandle v, const LocalParam& param,
                          const MoveChooser& choose);
+// relax_vertex's first half: v's cached map (built or grown when needed, as relax_vertex does)
+// and the move planned in it, the cache's work counted into `stats` (add them to the cache's
+// figures afterwards). Writes nothing but v's cache entry, so it is safe to run concurrently for
+// vertices at least three edges apart while nothing changes M; make_planned_move then makes the
+// move, and planning then making gives exactly what relax_vertex gives.
+PlannedMove plan_relax(const RemeshContext& ctx, VertexHandle v, ParamCacheStats& stats);
 // The second half: the move through Dynamic (which may still veto it) and the step's counts.
 RelaxOutcome make_planned_move(RemeshContext& ctx, PlannedMove& plan);
 

@@ -74,6 +74,16 @@ struct RemeshParams {
   // visiting only those around the active vertices (active_elements.h). The same result bit for
   // bit, only slower: the reference the tests hold the restricted walk to.
   bool walk_all_elements = false;
+  // The relaxation sweep of a step in vertex classes (relaxation_classes.h: any two vertices of
+  // a class at least three edges apart), each class's moves worked out on `threads` threads and
+  // then made in vertex order: Gauss-Seidel in class order instead of vertex order. The result
+  // depends on the classes (M's connectivity and the step's active vertices), never on the
+  // thread count. Off by default, so `dynremesh remesh` relaxes in vertex order as before (its
+  // comparison with CGAL is single-threaded); on in the service's sessions.
+  bool relax_in_classes = false;
+  // Threads for the class sweep and for the active set's probe (0: the machine's hardware
+  // threads). Leaves no trace in the result.
+  int threads = 1;
   // Modeling (Remesher::move_domain, thesis 4.4.5): a moved D face joins the focus of the steps
   // only once its strain (Domain::strain) since it was last focused exceeds this; below it M
   // just follows D through its link. A rigid motion strains nothing, so M moves with it and the

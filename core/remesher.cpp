@@ -6,6 +6,7 @@
 #include <chrono>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include "core/active_elements.h"
 #include "core/dcm.h"
@@ -445,7 +446,7 @@ ChangeSet Remesher::step() {
   // decides whether this step relaxes all of M (then it is a full step) or only the seeds.
   if (kind == ActiveSet::Step::Probe) kind = probe(ctx, active);
   const auto t3 = Clock::now();
-  for (int v : pass_vertices(ctx, mesh_.n_vertices())) relax_vertex(ctx, VertexHandle(v));
+  relax_sweep(ctx);
   dynamic_.end(Op::Move);
   if (params_.sliver_angle > 0) remove_slivers(ctx, params_.sliver_angle);
   if (!params_.relax_after_collapse) measure_merged_coverage();
@@ -482,12 +483,73 @@ ChangeSet Remesher::step() {
   return cs;
 }
 
+void Remesher::relax_sweep(RemeshContext& ctx) {
+  const std::vector<int> vertices = pass_vertices(ctx, mesh_.n_vertices());
+  if (params_.relax_in_classes) return relax_in_classes(ctx, vertices);
+  for (int v : vertices) relax_vertex(ctx, VertexHandle(v));
+}
+
+void Remesher::relax_in_classes(RemeshContext& ctx, const std::vector<int>& vertices) {
+  // A class smaller than this is planned on the caller's thread: its work would not pay for
+  // handing it out (and the many small sessions of a server keep both cores busy anyway).
+  constexpr std::size_t kMinClassForThreads = 64;
+  std::vector<VertexHandle> todo;
+  todo.reserve(vertices.size());
+  for (int i : vertices) {
+    const VertexHandle v(i);
+    if (!mesh_.status(v).deleted() && !mesh_.is_isolated(v) && ctx.is_active(v)) todo.push_back(v);
+  }
+  const auto classes = disjoint_classes(todo.size(), mesh_.n_vertices(),
+                                        [&](std::size_t k, std::vector<VertexHandle>& out) {
+                                          out.push_back(todo[k]);
+                                          for (auto n : mesh_.vv_range(todo[k])) out.push_back(n);
+                                        });
+  const int threads = default_threads(params_.threads);
+  std::vector<PlannedMove> plans;
+  std::vector<ParamCacheStats> stats;
+  for (const auto& members : classes) {
+    plans.clear();
+    plans.resize(members.size());
+    stats.assign(members.size(), ParamCacheStats{});
+    // Class mates read nothing another one's plan writes (its own cache entry), and nothing
+    // changes M until every plan of the class is made: the order of planning leaves no trace.
+    for_each_concurrently(
+        members.size(), members.size() >= kMinClassForThreads ? threads : 1,
+        [&](std::size_t k) { plans[k] = dynremesh::plan_relax(ctx, todo[members[k]], stats[k]); });
+    for (std::size_t k = 0; k < members.size(); ++k) {
+      cache_->add_stats(stats[k]);
+      make_planned_move(ctx, plans[k]);
+    }
+  }
+}
+
 ActiveSet::Step Remesher::probe(RemeshContext& ctx, std::vector<char>& active) {
-  std::size_t asked = 0, seeded = 0;
+  // The probe moves nothing, so every answer is a function of M as the DCM passes left it (and
+  // of the vertex's own map): the vertices that need asking now are asked concurrently first.
+  // The loop below then goes in id order as before; a vertex a seed before it made to be asked
+  // again (forget_ring) is asked there.
+  std::vector<VertexHandle> first;
+  for (auto v : mesh_.vertices())
+    if (active_set_->needs_probe(v)) first.push_back(v);
+  std::vector<std::optional<Vec3>> answers(first.size());
+  std::vector<ParamCacheStats> stats(first.size());
+  constexpr std::size_t kMinForThreads = 64;  // fewer: asked on the caller's thread
+  const int threads = first.size() >= kMinForThreads ? default_threads(params_.threads) : 1;
+  for_each_concurrently(first.size(), threads, [&](std::size_t k) {
+    answers[k] = relaxation_target(std::as_const(ctx), first[k], stats[k]);
+  });
+  for (const auto& s : stats) cache_->add_stats(s);
+  std::size_t asked = 0, seeded = 0, next = 0, late = 0;
   for (auto v : mesh_.vertices()) {
     if (!active_set_->needs_probe(v)) continue;
     ++asked;
-    const std::optional<Vec3> target = relaxation_target(ctx, v);
+    std::optional<Vec3> target;
+    if (next < first.size() && first[next] == v) {
+      target = answers[next++];
+    } else {
+      target = relaxation_target(ctx, v);
+      ++late;
+    }
     if (!target) continue;  // asked again next time (a failed map build is not a pure answer)
     if (active_set_->would_seed(v, *target)) {
       active_set_->activate(v);
@@ -499,8 +561,9 @@ ActiveSet::Step Remesher::probe(RemeshContext& ctx, std::vector<char>& active) {
   ctx.counts.probed_vertices = asked;
   const ActiveSet::Step kind = active_set_->take_probe_seeds(active);
   ctx.active = kind == ActiveSet::Step::Full ? nullptr : &active;
-  spdlog::debug("iteration {} probe: {} vertices asked, {} seeded; {}", iteration_ + 1, asked,
-                seeded, kind == ActiveSet::Step::Full ? "full step" : "restricted");
+  spdlog::debug("iteration {} probe: {} vertices asked ({} after a seed), {} seeded; {}",
+                iteration_ + 1, asked, late, seeded,
+                kind == ActiveSet::Step::Full ? "full step" : "restricted");
   return kind;
 }
 

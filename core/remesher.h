@@ -191,6 +191,11 @@ class Remesher {
   // where relaxing would take them, seeds those it takes beyond tau L, and sets ctx.active to
   // the seeds' rings (Restricted) or to all of M when nothing was seeded (Full).
   ActiveSet::Step probe(RemeshContext& ctx, std::vector<char>& active);
+  // The step's relaxation sweep over the pass's vertices: in vertex order, or with
+  // RemeshParams::relax_in_classes in classes of vertices three edges apart, each class planned
+  // on several threads and made in vertex order (relaxation_classes.h).
+  void relax_sweep(RemeshContext& ctx);
+  void relax_in_classes(RemeshContext& ctx, const std::vector<int>& vertices);
   // The relaxation weight of a D vertex as a neighbour while M = D (region_param.h).
   double weight_at_identity(int d_vertex) const;
 

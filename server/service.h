@@ -43,6 +43,10 @@ struct ServiceOptions {
   // the default); false: with a full step, as before (the service benchmark's comparison).
   // Restored sessions use the default.
   bool active_set_probe = true;
+  // Sessions created here relax in vertex classes on the machine's threads
+  // (RemeshParams::relax_in_classes, threads 0, the default); false: in vertex order on one
+  // thread, as before (the service benchmark's comparison). Restored sessions use the default.
+  bool relax_in_classes = true;
   // Prometheus endpoint (server/metrics.h) "host:port"; empty: none (dynremesh-server's default
   // is 127.0.0.1:9464). Used by Server.
   std::string metrics_listen;

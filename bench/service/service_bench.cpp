@@ -108,10 +108,12 @@ std::pair<double, double> local_change(Remesher& engine, service::SubscriberView
 }
 
 CodecFigures bench_codec(const Mesh& input, double rel, int iterations,
-                         const ActiveSetParams& active_set) {
+                         const ActiveSetParams& active_set, bool classes) {
   RemeshParams p;
   p.targets = EdgeTargets::from_length(rel * mean_edge_length(input));
   p.active_set = active_set;
+  p.relax_in_classes = classes;  // as sessions relax (ServiceOptions::relax_in_classes)
+  p.threads = classes ? 0 : 1;
   const wire::Quantization q = service::quantization_for(input);
   Remesher engine(input, p);
   service::SubscriberView view;
@@ -124,8 +126,9 @@ CodecFigures bench_codec(const Mesh& input, double rel, int iterations,
   (void)frame_quality.figures(engine.mesh(), nullptr);
   if (active_set.enabled)
     std::printf(
-        "\n1b. codec, active-set iterations (tau %.3g, %d full iterations, full every %d)\n",
-        active_set.tau, active_set.full_iterations, active_set.full_sweep_every);
+        "\n1b. codec, active-set iterations (tau %.3g, %d full iterations, full every %d%s)\n",
+        active_set.tau, active_set.full_iterations, active_set.full_sweep_every,
+        classes ? ", relaxation in classes" : "");
   else
     std::printf("\n1. codec (one subscriber following every iteration), full iterations\n");
   std::printf("%4s %8s %8s %8s %8s %10s %10s %8s %8s %9s\n", "it", "faces", "active%", "step ms",
@@ -225,11 +228,12 @@ struct StreamFigures {
 
 StreamFigures bench_stream(const std::string& mesh_path, double rel, double seconds,
                            const std::string& checkpoint_dir, v1::ActiveSetMode active_set,
-                           std::uint32_t steady_from, bool probe) {
+                           std::uint32_t steady_from, bool probe, bool classes) {
   service::ServiceOptions o;
   o.workers = 2;
   o.checkpoint_dir = checkpoint_dir;
   o.active_set_probe = probe;
+  o.relax_in_classes = classes;
   service::Server server("127.0.0.1:0", o);
   client::RemeshClient c(client::RemeshClient::connect(server.address()));
   std::ifstream in(mesh_path, std::ios::binary);
@@ -388,6 +392,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--load-seconds", load_seconds, "Latency run per mesh")->capture_default_str();
   ActiveSetParams active = service::session_active_set(true);  // what sessions run
+  bool classes = true;
   bool codec_only = false, skip_full = false, latency_only = false, skip_latency = false;
   std::string log_level = "warn";
   app.add_option("--tau", active.tau, "Active-set run: move threshold (x L)")
@@ -406,6 +411,10 @@ int main(int argc, char** argv) {
   app.add_option("--probe", active.probe,
                  "Active-set runs (1b and the streamed session): the whole-mesh check as a probe "
                  "first (active_set.h)")
+      ->capture_default_str();
+  app.add_option("--classes", classes,
+                 "Active-set runs (1b and the streamed session): relaxation in vertex classes on "
+                 "the machine's threads, as sessions relax (0: in vertex order on one thread)")
       ->capture_default_str();
   app.add_flag("--codec-only", codec_only, "Only the codec runs (1 and 1b)");
   app.add_flag("--skip-full", skip_full, "Skip the full-iteration codec run (1)");
@@ -427,8 +436,9 @@ int main(int argc, char** argv) {
     std::printf("service benchmark: %s (%zu faces) at %.3f x mean edge; %u hardware threads\n",
                 big_path.c_str(), input.mesh.n_faces(), rel, std::thread::hardware_concurrency());
     const CodecFigures codec =
-        skip_full ? CodecFigures{} : bench_codec(input.mesh, rel, iterations, ActiveSetParams{});
-    const CodecFigures codec_active = bench_codec(input.mesh, rel, iterations, active);
+        skip_full ? CodecFigures{}
+                  : bench_codec(input.mesh, rel, iterations, ActiveSetParams{}, false);
+    const CodecFigures codec_active = bench_codec(input.mesh, rel, iterations, active, classes);
     std::printf("\nfull vs active-set iterations after %d iterations\n", iterations);
     std::printf("%-28s %12s %12s\n", "", "full", "active-set");
     std::printf("%-28s %12zu %12zu\n", "faces", codec.faces, codec_active.faces);
@@ -471,8 +481,8 @@ int main(int argc, char** argv) {
     std::filesystem::remove_all(ckpt);
     StreamFigures stream_full;
     if (!skip_full) {
-      stream_full =
-          bench_stream(big_path, rel, stream_seconds, ckpt, v1::ACTIVE_SET_MODE_OFF, 0, false);
+      stream_full = bench_stream(big_path, rel, stream_seconds, ckpt, v1::ACTIVE_SET_MODE_OFF, 0,
+                                 false, false);
       std::filesystem::remove_all(ckpt);
       std::printf(
           "full iterations: frames/s %.2f, second half %.2f (iterations %u..%u, %zu deltas)\n",
@@ -481,7 +491,7 @@ int main(int argc, char** argv) {
     }
     const StreamFigures stream =
         bench_stream(big_path, rel, stream_seconds, ckpt, v1::ACTIVE_SET_MODE_UNSPECIFIED,
-                     static_cast<std::uint32_t>(codec_active.steady_from), active.probe);
+                     static_cast<std::uint32_t>(codec_active.steady_from), active.probe, classes);
     std::filesystem::remove_all(ckpt);
     std::printf(
         "active-set (session default%s): frames/s %.2f, second half %.2f (iterations %u..%u, %zu "

@@ -1,0 +1,100 @@
+// The Remesher's relaxation sweep in vertex classes (RemeshParams::relax_in_classes, the
+// sessions' choice): each class's moves are planned on several threads and made in vertex order,
+// and the active set's probe asks its vertices on several threads, so the thread count must
+// leave no trace: the same mesh after every step on 1, 2 and 3 threads.
+#include <gtest/gtest.h>
+
+#include "core/domain.h"
+#include "core/feature_detection.h"
+#include "core/io.h"
+#include "core/quality.h"
+#include "core/remesher.h"
+#include "tests/remesh_checks.h"
+#include "tests/test_mesh_fixtures.h"
+
+using namespace dynremesh;
+
+namespace {
+
+// What a session runs: active set with the probe, relaxation in classes.
+RemeshParams session_like(const Mesh& d, double factor, int threads) {
+  RemeshParams p = test::active_set_params(d, factor);
+  p.active_set.probe = true;
+  p.relax_in_classes = true;
+  p.threads = threads;
+  return p;
+}
+
+// Steps three remeshers of the same input on 1, 2 and 3 threads side by side and compares them
+// after every step; counts the steps whose probe asked vertices into `probes`.
+void expect_same_on_any_thread_count(const Mesh& d, const RemeshParams& base, int steps,
+                                     int& probes) {
+  std::vector<std::unique_ptr<Remesher>> runs;
+  for (int threads : {1, 2, 3}) {
+    RemeshParams p = base;
+    p.threads = threads;
+    runs.push_back(std::make_unique<Remesher>(d, p));
+  }
+  probes = 0;
+  for (int it = 1; it <= steps; ++it) {
+    const ChangeSet a = runs[0]->step();
+    probes += a.counts.probed_vertices > 0;
+    for (std::size_t k = 1; k < runs.size(); ++k) {
+      const ChangeSet b = runs[k]->step();
+      EXPECT_EQ(a.counts.moves, b.counts.moves) << "iteration " << it;
+      EXPECT_EQ(a.counts.cache_misses, b.counts.cache_misses) << "iteration " << it;
+      EXPECT_EQ(a.counts.probed_vertices, b.counts.probed_vertices) << "iteration " << it;
+      EXPECT_EQ(a.vertices_moved, b.vertices_moved) << "iteration " << it;
+      EXPECT_EQ(runs[0]->converged(), runs[k]->converged()) << "iteration " << it;
+      test::expect_same_mesh(runs[0]->mesh(), runs[k]->mesh(), it);
+      if (::testing::Test::HasFatalFailure()) return;
+      for (auto v : runs[0]->mesh().vertices()) {
+        const LinkPoint &la = runs[0]->link(v), &lb = runs[k]->link(v);
+        ASSERT_EQ(la.face, lb.face) << "vertex " << v.idx() << ", iteration " << it;
+        ASSERT_EQ(la.bary, lb.bary) << "vertex " << v.idx() << ", iteration " << it;
+      }
+    }
+  }
+}
+
+}  // namespace
+
+// kitten at its mean edge: full steps, restricted steps and several probes (the set runs empty
+// again and again there, test_active_probe.cpp).
+TEST(RemesherClassOrder, SameMeshOnAnyThreadCount) {
+  const Mesh d = load_mesh(test::shared_mesh("kitten.off")).mesh;
+  int probes = 0;
+  expect_same_on_any_thread_count(d, session_like(d, 1.0, 1), 40, probes);
+  EXPECT_GE(probes, 2);  // the probe's concurrent asking was compared too
+}
+
+// fandisk with its skeleton: bone vertices slide along D's creases, corners stay.
+TEST(RemesherClassOrder, SameMeshOnAnyThreadCountWithSkeleton) {
+  const Mesh d = load_mesh(test::shared_mesh("fandisk.obj")).mesh;
+  RemeshParams p = session_like(d, 1.0, 1);
+  p.skeleton = select_features(d, FeatureOptions{});
+  int probes = 0;
+  expect_same_on_any_thread_count(d, p, 12, probes);
+}
+
+// Classes change the order of the Gauss-Seidel sweep, not what a step does with a vertex: the
+// mesh stays valid and its quality is that of the vertex-order sweep within a small margin.
+TEST(RemesherClassOrder, QualityLikeVertexOrder) {
+  const Mesh d = load_mesh(test::shared_mesh("kitten.off")).mesh;
+  RemeshParams p = session_like(d, 1.0, 2);
+  Remesher classes(d, p);
+  p.relax_in_classes = false;
+  p.threads = 1;
+  Remesher in_order(d, p);
+  for (int it = 1; it <= 20; ++it) {
+    classes.step();
+    in_order.step();
+    test::expect_link_valid(classes, "classes, iteration " + std::to_string(it));
+    test::expect_manifold(classes.mesh(), "classes, iteration " + std::to_string(it));
+  }
+  const QualityReport a = quality(d, classes.result(), p.targets.target());
+  const QualityReport b = quality(d, in_order.result(), p.targets.target());
+  EXPECT_NEAR(a.result.mean_triangle_quality, b.result.mean_triangle_quality, 0.01);
+  EXPECT_GE(a.result.min_angle, b.result.min_angle - 5.0);
+  EXPECT_EQ(a.fold_overs, b.fold_overs);
+}
