@@ -499,11 +499,16 @@ void Remesher::relax_in_classes(RemeshContext& ctx, const std::vector<int>& vert
     const VertexHandle v(i);
     if (!mesh_.status(v).deleted() && !mesh_.is_isolated(v) && ctx.is_active(v)) todo.push_back(v);
   }
+  const auto t0 = std::chrono::steady_clock::now();
   const auto classes = disjoint_classes(todo.size(), mesh_.n_vertices(),
                                         [&](std::size_t k, std::vector<VertexHandle>& out) {
                                           out.push_back(todo[k]);
                                           for (auto n : mesh_.vv_range(todo[k])) out.push_back(n);
                                         });
+  spdlog::debug(
+      "iteration {}: {} vertices to relax in {} classes (colouring {:.1f} ms)", iteration_ + 1,
+      todo.size(), classes.size(),
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   const int threads = default_threads(params_.threads);
   std::vector<PlannedMove> plans;
   std::vector<ParamCacheStats> stats;

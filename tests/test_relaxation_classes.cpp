@@ -68,6 +68,45 @@ TEST(RelaxationClasses, DisjointClassesNeverShareAVertex) {
   EXPECT_EQ(total, faces.size());
 }
 
+// The greedy rule, item by item, also past the 64 classes the colouring keeps as bits: each item
+// is in the first class that holds no earlier item sharing a vertex with it. Items here are sets
+// of vertices drawn so that 150 items share vertex 0 (150 classes at least).
+TEST(RelaxationClasses, DisjointClassesAreTheGreedyColouringBeyondSixtyFourClasses) {
+  const std::size_t n = 600, num_vertices = 400;
+  std::vector<std::vector<VertexHandle>> items(n);
+  std::uint32_t state = 12345;
+  auto next = [&] {
+    state = state * 1664525u + 1013904223u;
+    return state >> 8;
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i % 4 == 0) items[i].push_back(VertexHandle(0));
+    for (int k = 0; k < 5; ++k)
+      items[i].push_back(VertexHandle(static_cast<int>(1 + next() % (num_vertices - 1))));
+  }
+  const auto classes = disjoint_classes(
+      n, num_vertices, [&](std::size_t i, std::vector<VertexHandle>& out) { out = items[i]; });
+  ASSERT_GE(classes.size(), 150u);
+  std::vector<int> class_of(n, -1);
+  for (std::size_t c = 0; c < classes.size(); ++c)
+    for (std::size_t i : classes[c]) class_of[i] = static_cast<int>(c);
+  auto meet = [&](std::size_t a, std::size_t b) {
+    for (auto u : items[a])
+      for (auto v : items[b])
+        if (u == v) return true;
+    return false;
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    ASSERT_GE(class_of[i], 0) << "item " << i;
+    std::vector<char> blocked(classes.size(), 0);
+    for (std::size_t j = 0; j < i; ++j)
+      if (meet(i, j)) blocked[class_of[j]] = 1;
+    int first = 0;
+    while (first < static_cast<int>(blocked.size()) && blocked[first]) ++first;
+    ASSERT_EQ(class_of[i], first) << "item " << i;
+  }
+}
+
 TEST(RelaxationClasses, EachItemRunsOnceOnAnyThreadCount) {
   for (int threads : {1, 2, 4}) {
     std::vector<std::atomic<int>> runs(1000);
