@@ -1,9 +1,11 @@
 #include "server/frame_quality.h"
 
 #include <algorithm>
+#include <functional>
 #include <limits>
 
 #include "core/quality.h"
+#include "core/relaxation_classes.h"
 
 namespace dynremesh::service {
 
@@ -37,9 +39,29 @@ void FrameQuality::measure_all(const Mesh& mesh) {
   face_min_angle_.assign(mesh.n_faces(), std::nullopt);
   vertex_class_.assign(mesh.n_vertices(), 0);
   edge_length_.assign(mesh.n_edges(), std::nullopt);
-  for (auto f : mesh.faces()) measure_face(mesh, f);
-  for (auto v : mesh.vertices()) measure_vertex(mesh, v);
-  for (auto e : mesh.edges()) measure_edge(mesh, e);
+  // Every element's figures go to a slot of its own, so chunks of ids are measured on the
+  // machine's threads (the values are those of one element after another; the sums stay in id
+  // order). The live test is that of OpenMesh's skipping iterators, as in sum().
+  constexpr unsigned kSkip = OpenMesh::Attributes::DELETED | OpenMesh::Attributes::HIDDEN;
+  constexpr std::size_t kChunk = 256;
+  const int threads = default_threads(0);
+  auto in_chunks = [&](std::size_t n, const std::function<void(std::size_t)>& measure) {
+    for_each_concurrently((n + kChunk - 1) / kChunk, threads, [&](std::size_t c) {
+      for (std::size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) measure(i);
+    });
+  };
+  in_chunks(mesh.n_faces(), [&](std::size_t i) {
+    const FaceHandle f(static_cast<int>(i));
+    if (!(mesh.status(f).bits() & kSkip)) measure_face(mesh, f);
+  });
+  in_chunks(mesh.n_vertices(), [&](std::size_t i) {
+    const VertexHandle v(static_cast<int>(i));
+    if (!(mesh.status(v).bits() & kSkip)) measure_vertex(mesh, v);
+  });
+  in_chunks(mesh.n_edges(), [&](std::size_t i) {
+    const EdgeHandle e(static_cast<int>(i));
+    if (!(mesh.status(e).bits() & kSkip)) measure_edge(mesh, e);
+  });
   valid_ = true;
 }
 
