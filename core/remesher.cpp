@@ -505,27 +505,34 @@ void Remesher::relax_in_classes(RemeshContext& ctx, const std::vector<int>& vert
                                           out.push_back(todo[k]);
                                           for (auto n : mesh_.vv_range(todo[k])) out.push_back(n);
                                         });
-  spdlog::debug(
-      "iteration {}: {} vertices to relax in {} classes (colouring {:.1f} ms)", iteration_ + 1,
-      todo.size(), classes.size(),
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  const auto t1 = std::chrono::steady_clock::now();
   const int threads = default_threads(params_.threads);
   std::vector<PlannedMove> plans;
   std::vector<ParamCacheStats> stats;
+  double plan_ms = 0, make_ms = 0;
+  auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
   for (const auto& members : classes) {
     plans.clear();
     plans.resize(members.size());
     stats.assign(members.size(), ParamCacheStats{});
     // Class mates read nothing another one's plan writes (its own cache entry), and nothing
     // changes M until every plan of the class is made: the order of planning leaves no trace.
+    const auto p0 = std::chrono::steady_clock::now();
     for_each_concurrently(
         members.size(), members.size() >= kMinClassForThreads ? threads : 1,
         [&](std::size_t k) { plans[k] = dynremesh::plan_relax(ctx, todo[members[k]], stats[k]); });
+    const auto p1 = std::chrono::steady_clock::now();
     for (std::size_t k = 0; k < members.size(); ++k) {
       cache_->add_stats(stats[k]);
       make_planned_move(ctx, plans[k]);
     }
+    plan_ms += ms(p0, p1);
+    make_ms += ms(p1, std::chrono::steady_clock::now());
   }
+  spdlog::debug(
+      "iteration {}: {} vertices relaxed in {} classes: colouring {:.1f} ms, plans {:.0f} ms, "
+      "moves {:.0f} ms",
+      iteration_ + 1, todo.size(), classes.size(), ms(t0, t1), plan_ms, make_ms);
 }
 
 ActiveSet::Step Remesher::probe(RemeshContext& ctx, std::vector<char>& active) {
@@ -538,10 +545,13 @@ ActiveSet::Step Remesher::probe(RemeshContext& ctx, std::vector<char>& active) {
     if (active_set_->needs_probe(v)) first.push_back(v);
   std::vector<std::optional<Vec3>> answers(first.size());
   std::vector<ParamCacheStats> stats(first.size());
-  constexpr std::size_t kMinForThreads = 64;  // fewer: asked on the caller's thread
-  const int threads = first.size() >= kMinForThreads ? default_threads(params_.threads) : 1;
-  for_each_concurrently(first.size(), threads, [&](std::size_t k) {
-    answers[k] = relaxation_target(std::as_const(ctx), first[k], stats[k]);
+  // In chunks of consecutive ids, each asked in id order on one thread: neighbouring vertices
+  // read the same rings, which stay in that core's cache.
+  constexpr std::size_t kChunk = 32;
+  const std::size_t chunks = (first.size() + kChunk - 1) / kChunk;
+  for_each_concurrently(chunks, default_threads(params_.threads), [&](std::size_t c) {
+    for (std::size_t k = c * kChunk; k < std::min(first.size(), (c + 1) * kChunk); ++k)
+      answers[k] = relaxation_target(std::as_const(ctx), first[k], stats[k]);
   });
   for (const auto& s : stats) cache_->add_stats(s);
   std::size_t asked = 0, seeded = 0, next = 0, late = 0;

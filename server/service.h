@@ -43,10 +43,13 @@ struct ServiceOptions {
   // the default); false: with a full step, as before (the service benchmark's comparison).
   // Restored sessions use the default.
   bool active_set_probe = true;
-  // Sessions created here relax in vertex classes on the machine's threads
-  // (RemeshParams::relax_in_classes, threads 0, the default); false: in vertex order on one
-  // thread, as before (the service benchmark's comparison). Restored sessions use the default.
-  bool relax_in_classes = true;
+  // Sessions created here relax in vertex classes (RemeshParams::relax_in_classes), each class
+  // planned on the machine's threads; false (the default): in vertex order, as before. Measured
+  // on the 100k-face session (server/README.md): class order costs about a quarter more on one
+  // thread (consecutive vertices of a class share no ring, so no cached data), and the second
+  // core of this shared machine did not win it back. Restored sessions use the default. Either
+  // way the probe's questions run on the machine's threads (RemeshParams::threads 0).
+  bool relax_in_classes = false;
   // Prometheus endpoint (server/metrics.h) "host:port"; empty: none (dynremesh-server's default
   // is 127.0.0.1:9464). Used by Server.
   std::string metrics_listen;

@@ -125,8 +125,7 @@ std::shared_ptr<Session> session_from(const CheckpointData& c) {
   if (!c.sizing.empty()) p.sizing = std::make_shared<SizingField>(c.sizing);
   p.region = c.region;
   p.active_set = session_active_set(c.active_set);
-  p.relax_in_classes = true;  // the sessions' default (ServiceOptions::relax_in_classes)
-  p.threads = 0;
+  p.threads = 0;  // as new sessions (ServiceOptions::relax_in_classes is off by default)
   Mesh dm = domain_mesh(c);
   s->topology = std::make_shared<const Mesh>(dm);
   s->engine = std::make_unique<Remesher>(std::move(dm), remesh_mesh(c), c.link, p);

@@ -1,7 +1,7 @@
-// The Remesher's relaxation sweep in vertex classes (RemeshParams::relax_in_classes, the
-// sessions' choice): each class's moves are planned on several threads and made in vertex order,
-// and the active set's probe asks its vertices on several threads, so the thread count must
-// leave no trace: the same mesh after every step on 1, 2 and 3 threads.
+// The Remesher on several threads (RemeshParams::threads): the relaxation sweep in vertex classes
+// (RemeshParams::relax_in_classes) plans each class's moves concurrently and makes them in vertex
+// order, and the active set's probe (in sessions) asks its vertices concurrently, so the thread
+// count must leave no trace: the same mesh after every step on 1, 2 and 3 threads.
 #include <gtest/gtest.h>
 
 #include "core/domain.h"
@@ -66,6 +66,17 @@ TEST(RemesherClassOrder, SameMeshOnAnyThreadCount) {
   int probes = 0;
   expect_same_on_any_thread_count(d, session_like(d, 1.0, 1), 40, probes);
   EXPECT_GE(probes, 2);  // the probe's concurrent asking was compared too
+}
+
+// The sessions' default: the sweep in vertex order, only the probe's questions on several
+// threads.
+TEST(RemesherClassOrder, SameMeshOnAnyThreadCountInVertexOrder) {
+  const Mesh d = load_mesh(test::shared_mesh("kitten.off")).mesh;
+  RemeshParams p = session_like(d, 1.0, 1);
+  p.relax_in_classes = false;
+  int probes = 0;
+  expect_same_on_any_thread_count(d, p, 40, probes);
+  EXPECT_GE(probes, 2);
 }
 
 // fandisk with its skeleton: bone vertices slide along D's creases, corners stay.

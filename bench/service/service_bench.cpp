@@ -108,12 +108,12 @@ std::pair<double, double> local_change(Remesher& engine, service::SubscriberView
 }
 
 CodecFigures bench_codec(const Mesh& input, double rel, int iterations,
-                         const ActiveSetParams& active_set, bool classes) {
+                         const ActiveSetParams& active_set, bool classes, int threads) {
   RemeshParams p;
   p.targets = EdgeTargets::from_length(rel * mean_edge_length(input));
   p.active_set = active_set;
   p.relax_in_classes = classes;  // as sessions relax (ServiceOptions::relax_in_classes)
-  p.threads = classes ? 0 : 1;
+  p.threads = threads;
   const wire::Quantization q = service::quantization_for(input);
   Remesher engine(input, p);
   service::SubscriberView view;
@@ -392,7 +392,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--load-seconds", load_seconds, "Latency run per mesh")->capture_default_str();
   ActiveSetParams active = service::session_active_set(true);  // what sessions run
-  bool classes = true;
+  bool classes = false;
+  int threads = 0;
   bool codec_only = false, skip_full = false, latency_only = false, skip_latency = false;
   std::string log_level = "warn";
   app.add_option("--tau", active.tau, "Active-set run: move threshold (x L)")
@@ -412,9 +413,16 @@ int main(int argc, char** argv) {
                  "Active-set runs (1b and the streamed session): the whole-mesh check as a probe "
                  "first (active_set.h)")
       ->capture_default_str();
-  app.add_option("--classes", classes,
-                 "Active-set runs (1b and the streamed session): relaxation in vertex classes on "
-                 "the machine's threads, as sessions relax (0: in vertex order on one thread)")
+  app.add_option(
+         "--classes", classes,
+         "Active-set runs (1b and the streamed session): relaxation in vertex classes, each "
+         "class planned on the machine's threads (0: in vertex order, the sessions' "
+         "default)")
+      ->capture_default_str();
+  app.add_option(
+         "--threads", threads,
+         "Codec run 1b: threads of the probe and, with --classes, of the class sweep (0: all; "
+         "sessions use all)")
       ->capture_default_str();
   app.add_flag("--codec-only", codec_only, "Only the codec runs (1 and 1b)");
   app.add_flag("--skip-full", skip_full, "Skip the full-iteration codec run (1)");
@@ -437,8 +445,9 @@ int main(int argc, char** argv) {
                 big_path.c_str(), input.mesh.n_faces(), rel, std::thread::hardware_concurrency());
     const CodecFigures codec =
         skip_full ? CodecFigures{}
-                  : bench_codec(input.mesh, rel, iterations, ActiveSetParams{}, false);
-    const CodecFigures codec_active = bench_codec(input.mesh, rel, iterations, active, classes);
+                  : bench_codec(input.mesh, rel, iterations, ActiveSetParams{}, false, 1);
+    const CodecFigures codec_active =
+        bench_codec(input.mesh, rel, iterations, active, classes, threads);
     std::printf("\nfull vs active-set iterations after %d iterations\n", iterations);
     std::printf("%-28s %12s %12s\n", "", "full", "active-set");
     std::printf("%-28s %12zu %12zu\n", "faces", codec.faces, codec_active.faces);
