@@ -127,18 +127,13 @@ void ActiveSet::mark_probed(VertexHandle v) {
 }
 
 ActiveSet::Step ActiveSet::take_probe_seeds(std::vector<char>& active) {
-  std::vector<VertexHandle> front;
-  for (auto v : seeds_)
-    if (!mesh_.status(v).deleted()) front.push_back(v);
-  for (auto v : seeds_) is_seed_[v.idx()] = 0;
-  seeds_.clear();
+  std::vector<VertexHandle> front = live_seeds();
+  clear_seeds();
   if (front.empty()) {
     probe_quiet_ = true;
     return Step::Full;
   }
-  active.assign(mesh_.n_vertices(), 0);
-  for (auto v : front) active[v.idx()] = 1;
-  mark_rings(mesh_, std::move(front), params_.rings, active);
+  mark_active(std::move(front), active);
   return Step::Restricted;
 }
 
@@ -149,8 +144,7 @@ ActiveSet::Step ActiveSet::next_step(int iteration, std::vector<char>& active) {
   std::vector<VertexHandle> front;
   bool slice = false;
   if (!full) {
-    for (auto v : seeds_)
-      if (!mesh_.status(v).deleted()) front.push_back(v);
+    front = live_seeds();
     if (slice_ >= 0 && !front.empty()) quiet_ = false;  // the check's last step seeded
     if (!front.empty()) settled_ = probe_quiet_ = false;
     if (slice_ == params_.check_slices) {  // the check's last slice was the previous step
@@ -180,17 +174,32 @@ ActiveSet::Step ActiveSet::next_step(int iteration, std::vector<char>& active) {
       slice = true;
     }
   }
-  for (auto v : seeds_) is_seed_[v.idx()] = 0;
-  seeds_.clear();
+  clear_seeds();
   all_ = false;
   if (full) {
     slice_ = -1;  // a full step is a whole check by itself
     return Step::Full;
   }
+  mark_active(std::move(front), active);
+  return slice ? Step::Slice : Step::Restricted;
+}
+
+std::vector<VertexHandle> ActiveSet::live_seeds() const {
+  std::vector<VertexHandle> out;
+  for (auto v : seeds_)
+    if (!mesh_.status(v).deleted()) out.push_back(v);
+  return out;
+}
+
+void ActiveSet::clear_seeds() {
+  for (auto v : seeds_) is_seed_[v.idx()] = 0;
+  seeds_.clear();
+}
+
+void ActiveSet::mark_active(std::vector<VertexHandle> front, std::vector<char>& active) const {
   active.assign(mesh_.n_vertices(), 0);
   for (auto v : front) active[v.idx()] = 1;
   mark_rings(mesh_, std::move(front), params_.rings, active);
-  return slice ? Step::Slice : Step::Restricted;
 }
 
 void ActiveSet::add_slice(std::vector<VertexHandle>& front) {

@@ -137,6 +137,11 @@ class ActiveSet : public InfoBase {
   // Clears the probe's answers of v and the vertices within two edges of it (their umbrellas read
   // what changed at v).
   void forget_ring(VertexHandle v);
+  // The seeds gathered since the last step that are still live; the seeds forgotten (used up);
+  // `front` and `params_.rings` rings around it marked in `active` (per vertex id).
+  std::vector<VertexHandle> live_seeds() const;
+  void clear_seeds();
+  void mark_active(std::vector<VertexHandle> front, std::vector<char>& active) const;
   std::vector<char> probed_;  // per vertex id: answered by the probe since its ring changed
   bool probe_quiet_ = false;  // a probe seeded nothing: full checks until a seed
   const Mesh& mesh_;

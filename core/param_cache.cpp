@@ -35,17 +35,6 @@ bool LocalParamCache::FailedRequest::same(const Vec3& c, std::span<const int> s,
          std::ranges::equal(r, required) && std::ranges::equal(p, points, same_link);
 }
 
-void LocalParamCache::add_stats(const ParamCacheStats& s) {
-  stats_.hits += s.hits;
-  stats_.misses += s.misses;
-  stats_.failures += s.failures;
-  stats_.circle_fallbacks += s.circle_fallbacks;
-  stats_.fixed_hits += s.fixed_hits;
-  stats_.repeated_failures += s.repeated_failures;
-  stats_.dropped_maps += s.dropped_maps;
-  stats_.kept_maps += s.kept_maps;
-}
-
 const LocalParam* LocalParamCache::get(VertexHandle v, const Vec3& center,
                                        std::span<const int> start, std::span<const int> required,
                                        std::span<const LinkPoint> points, bool force_rebuild,

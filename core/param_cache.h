@@ -23,6 +23,18 @@ struct ParamCacheStats {
   std::size_t repeated_failures = 0;  // failures answered from the vertex's last failed request
   std::size_t dropped_maps = 0;       // maps dropped because D strained them too much
   std::size_t kept_maps = 0;          // maps holding a moved face, kept (strain within tolerance)
+
+  ParamCacheStats& operator+=(const ParamCacheStats& o) {
+    hits += o.hits;
+    misses += o.misses;
+    failures += o.failures;
+    circle_fallbacks += o.circle_fallbacks;
+    fixed_hits += o.fixed_hits;
+    repeated_failures += o.repeated_failures;
+    dropped_maps += o.dropped_maps;
+    kept_maps += o.kept_maps;
+    return *this;
+  }
 };
 
 class LocalParamCache : public InfoBase {
@@ -53,7 +65,7 @@ class LocalParamCache : public InfoBase {
 
   const ParamCacheStats& stats() const { return stats_; }
   void reset_stats() { stats_ = {}; }
-  void add_stats(const ParamCacheStats& s);
+  void add_stats(const ParamCacheStats& s) { stats_ += s; }
 
   void post_split(const OpData& d) override;
   void post_collapse(const OpData& d) override;

@@ -105,6 +105,28 @@ RequiredFaces required_faces(const RemeshContext& ctx, VertexHandle v, const Fac
   return req;
 }
 
+// What v's cached map must hold (thesis 3.1): D_L^v (the faces holding v's link point), C(Delta)
+// of v's ring, and a face holding each neighbour's link point.
+struct MapRequest {
+  FaceList start;
+  RequiredFaces required;
+  RingList<LinkPoint> points;
+
+  MapRequest(const RemeshContext& ctx, VertexHandle v)
+      : start(faces_containing(ctx.domain, ctx.link_of(v))),
+        required(required_faces(ctx, v, start)) {
+    for (auto n : ctx.mesh.vv_range(v)) points.push_back(ctx.link_of(n));
+  }
+  // v's map from the cache (built, or with `rebuild` grown, when none serves), its work counted
+  // into `stats`; nullptr when none could be built.
+  const LocalParam* get(const RemeshContext& ctx, VertexHandle v, bool rebuild,
+                        ParamCacheStats& stats) const {
+    return ctx.cache.get(v, ctx.mesh.point(v), {start.data(), start.size()},
+                         {required.data(), required.size()}, {points.data(), points.size()},
+                         rebuild, stats);
+  }
+};
+
 double ring_area_of_m(const Mesh& m, VertexHandle v) {
   double sum = 0;
   for (auto h : m.voh_range(v)) {
@@ -364,19 +386,13 @@ std::optional<RelaxOutcome> move_in(RemeshContext& ctx, VertexHandle v, const Lo
 // it), then plan_in. Counts the cache's work into `stats`; writes nothing but v's cache entry.
 PlannedMove plan_with(const RemeshContext& ctx, VertexHandle v, const MoveFinder& find,
                       ParamCacheStats& stats) {
-  const FaceList start = faces_containing(ctx.domain, ctx.link_of(v));
-  const RequiredFaces required = required_faces(ctx, v, start);
-  RingList<LinkPoint> points;
-  for (auto n : ctx.mesh.vv_range(v)) points.push_back(ctx.link_of(n));
-
+  const MapRequest request(ctx, v);
   PlannedMove skipped;
   skipped.vertex = v;
   skipped.kind = PlannedMove::Kind::Skipped;
   for (int attempt = 0; attempt < 2; ++attempt) {
     const auto misses_before = stats.misses;
-    const LocalParam* param = ctx.cache.get(
-        v, ctx.mesh.point(v), {start.data(), start.size()}, {required.data(), required.size()},
-        {points.data(), points.size()}, /*force_rebuild=*/attempt > 0, stats);
+    const LocalParam* param = request.get(ctx, v, /*rebuild=*/attempt > 0, stats);
     if (!param) return skipped;
     const bool fresh = stats.misses != misses_before;
     PlannedMove plan = plan_in(ctx, v, *param, find, fresh, attempt == 0);
@@ -436,13 +452,10 @@ RelaxOutcome relax_vertex(RemeshContext& ctx, VertexHandle v) {
 
 bool prepare_map(RemeshContext& ctx, VertexHandle v) {
   if (inert(ctx, v) || stays(ctx, v, role_of(ctx, v))) return false;
-  const FaceList start = faces_containing(ctx.domain, ctx.link_of(v));
-  const RequiredFaces required = required_faces(ctx, v, start);
-  RingList<LinkPoint> points;
-  for (auto n : ctx.mesh.vv_range(v)) points.push_back(ctx.link_of(n));
-  return ctx.cache.get(v, ctx.mesh.point(v), {start.data(), start.size()},
-                       {required.data(), required.size()},
-                       {points.data(), points.size()}) != nullptr;
+  ParamCacheStats stats;
+  const bool built = MapRequest(ctx, v).get(ctx, v, /*rebuild=*/false, stats) != nullptr;
+  ctx.cache.add_stats(stats);
+  return built;
 }
 
 std::optional<Vec3> relaxation_target(RemeshContext& ctx, VertexHandle v) {
@@ -457,17 +470,12 @@ std::optional<Vec3> relaxation_target(const RemeshContext& ctx, VertexHandle v,
   if (inert(ctx, v) || !ctx.is_active(v)) return std::nullopt;
   const SkeletonRole role = role_of(ctx, v);
   if (stays(ctx, v, role)) return std::nullopt;
-  const FaceList start = faces_containing(ctx.domain, ctx.link_of(v));
-  const RequiredFaces required = required_faces(ctx, v, start);
-  RingList<LinkPoint> points;
-  for (auto n : ctx.mesh.vv_range(v)) points.push_back(ctx.link_of(n));
+  const MapRequest request(ctx, v);
   const MoveFinder find = relaxation_finder(ctx, v, role);
   // As plan_with: the cached map, rebuilt once when the ring does not map into it.
   for (int attempt = 0; attempt < 2; ++attempt) {
     const auto misses_before = stats.misses;
-    const LocalParam* param = ctx.cache.get(
-        v, ctx.mesh.point(v), {start.data(), start.size()}, {required.data(), required.size()},
-        {points.data(), points.size()}, /*force_rebuild=*/attempt > 0, stats);
+    const LocalParam* param = request.get(ctx, v, /*rebuild=*/attempt > 0, stats);
     if (!param) return std::nullopt;
     RingInParam ring;
     if (!map_ring(ctx, *param, v, ring)) {

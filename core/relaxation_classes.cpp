@@ -159,17 +159,21 @@ void for_each_concurrently(std::size_t n, int threads,
 }
 
 std::vector<std::vector<VertexHandle>> distance2_classes(const Mesh& m) {
-  // Two closed 1-rings meet exactly when their vertices are within two edges of each other.
-  std::vector<VertexHandle> live(m.vertices().begin(), m.vertices().end());
-  const auto items = disjoint_classes(live.size(), m.n_vertices(),
+  const std::vector<VertexHandle> live(m.vertices().begin(), m.vertices().end());
+  return distance2_classes(m, live);
+}
+
+std::vector<std::vector<VertexHandle>> distance2_classes(const Mesh& m,
+                                                         std::span<const VertexHandle> vertices) {
+  const auto items = disjoint_classes(vertices.size(), m.n_vertices(),
                                       [&](std::size_t i, std::vector<VertexHandle>& out) {
-                                        out.push_back(live[i]);
-                                        for (auto n : m.vv_range(live[i])) out.push_back(n);
+                                        out.push_back(vertices[i]);
+                                        for (auto n : m.vv_range(vertices[i])) out.push_back(n);
                                       });
   std::vector<std::vector<VertexHandle>> classes;
   for (const auto& members : items) {
     classes.emplace_back();
-    for (std::size_t i : members) classes.back().push_back(live[i]);
+    for (std::size_t i : members) classes.back().push_back(vertices[i]);
   }
   return classes;
 }

@@ -11,6 +11,7 @@
 // parallel (on the CPU's cores here; on a GPU the classes would be the kernel launches).
 #include <cstddef>
 #include <functional>
+#include <span>
 #include <vector>
 
 #include "core/mesh.h"
@@ -21,6 +22,10 @@ namespace dynremesh {
 // edges apart: greedy colouring in vertex-id order, each vertex taking the first class that has
 // no vertex within two edges of it. Vertices are in id order within each class.
 std::vector<std::vector<VertexHandle>> distance2_classes(const Mesh& m);
+// The same for the given vertices only (in their order; two closed 1-rings meet exactly when
+// their vertices are within two edges of each other).
+std::vector<std::vector<VertexHandle>> distance2_classes(const Mesh& m,
+                                                         std::span<const VertexHandle> vertices);
 
 // Items 0 .. n-1 in classes such that the vertex sets core(i) of any two items of a class are
 // disjoint: greedy colouring in item order, each item taking the first class that has no vertex

@@ -78,8 +78,8 @@ struct RemeshParams {
   // a class at least three edges apart), each class's moves worked out on `threads` threads and
   // then made in vertex order: Gauss-Seidel in class order instead of vertex order. The result
   // depends on the classes (M's connectivity and the step's active vertices), never on the
-  // thread count. Off by default, so `dynremesh remesh` relaxes in vertex order as before (its
-  // comparison with CGAL is single-threaded); on in the service's sessions.
+  // thread count. Off by default and in the service's sessions: class order cost about a
+  // quarter more on one thread, and a second core did not win it back (docs/engine.md).
   bool relax_in_classes = false;
   // Threads for the class sweep and for the active set's probe (0: the machine's hardware
   // threads). Leaves no trace in the result.

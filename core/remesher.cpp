@@ -500,11 +500,7 @@ void Remesher::relax_in_classes(RemeshContext& ctx, const std::vector<int>& vert
     if (!mesh_.status(v).deleted() && !mesh_.is_isolated(v) && ctx.is_active(v)) todo.push_back(v);
   }
   const auto t0 = std::chrono::steady_clock::now();
-  const auto classes = disjoint_classes(todo.size(), mesh_.n_vertices(),
-                                        [&](std::size_t k, std::vector<VertexHandle>& out) {
-                                          out.push_back(todo[k]);
-                                          for (auto n : mesh_.vv_range(todo[k])) out.push_back(n);
-                                        });
+  const auto classes = distance2_classes(mesh_, todo);
   const auto t1 = std::chrono::steady_clock::now();
   const int threads = default_threads(params_.threads);
   std::vector<PlannedMove> plans;
@@ -520,7 +516,7 @@ void Remesher::relax_in_classes(RemeshContext& ctx, const std::vector<int>& vert
     const auto p0 = std::chrono::steady_clock::now();
     for_each_concurrently(
         members.size(), members.size() >= kMinClassForThreads ? threads : 1,
-        [&](std::size_t k) { plans[k] = dynremesh::plan_relax(ctx, todo[members[k]], stats[k]); });
+        [&](std::size_t k) { plans[k] = dynremesh::plan_relax(ctx, members[k], stats[k]); });
     const auto p1 = std::chrono::steady_clock::now();
     for (std::size_t k = 0; k < members.size(); ++k) {
       cache_->add_stats(stats[k]);

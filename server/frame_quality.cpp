@@ -10,6 +10,12 @@
 namespace dynremesh::service {
 
 namespace {
+// The skip test of OpenMesh's skipping iterators (deleted or hidden), on an element's status.
+constexpr unsigned kSkip = OpenMesh::Attributes::DELETED | OpenMesh::Attributes::HIDDEN;
+bool live(const OpenMesh::Attributes::StatusInfo& status) { return !(status.bits() & kSkip); }
+}  // namespace
+
+namespace {
 // Above 1 / kTouchedShare of the vertices moved, everything is measured again.
 constexpr std::size_t kTouchedShare = 8;
 
@@ -42,7 +48,6 @@ void FrameQuality::measure_all(const Mesh& mesh) {
   // Every element's figures go to a slot of its own, so chunks of ids are measured on the
   // machine's threads (the values are those of one element after another; the sums stay in id
   // order). The live test is that of OpenMesh's skipping iterators, as in sum().
-  constexpr unsigned kSkip = OpenMesh::Attributes::DELETED | OpenMesh::Attributes::HIDDEN;
   constexpr std::size_t kChunk = 256;
   const int threads = default_threads(0);
   auto in_chunks = [&](std::size_t n, const std::function<void(std::size_t)>& measure) {
@@ -52,15 +57,15 @@ void FrameQuality::measure_all(const Mesh& mesh) {
   };
   in_chunks(mesh.n_faces(), [&](std::size_t i) {
     const FaceHandle f(static_cast<int>(i));
-    if (!(mesh.status(f).bits() & kSkip)) measure_face(mesh, f);
+    if (live(mesh.status(f))) measure_face(mesh, f);
   });
   in_chunks(mesh.n_vertices(), [&](std::size_t i) {
     const VertexHandle v(static_cast<int>(i));
-    if (!(mesh.status(v).bits() & kSkip)) measure_vertex(mesh, v);
+    if (live(mesh.status(v))) measure_vertex(mesh, v);
   });
   in_chunks(mesh.n_edges(), [&](std::size_t i) {
     const EdgeHandle e(static_cast<int>(i));
-    if (!(mesh.status(e).bits() & kSkip)) measure_edge(mesh, e);
+    if (live(mesh.status(e))) measure_edge(mesh, e);
   });
   valid_ = true;
 }
@@ -111,8 +116,6 @@ FrameFigures FrameQuality::figures(const Mesh& mesh, const ChangeSet* step) {
 // calls (which made the sums ~5 ms per frame at 110k faces, most of a frame's quality figures).
 FrameFigures FrameQuality::sum(const Mesh& mesh) const {
   using OpenMesh::Attributes::StatusInfo;
-  constexpr unsigned kSkip = OpenMesh::Attributes::DELETED | OpenMesh::Attributes::HIDDEN;
-  auto live = [](const StatusInfo* status, std::size_t i) { return !(status[i].bits() & kSkip); };
   FrameFigures out;
   double sum_quality = 0.0;
   std::size_t regular = 0;
@@ -120,7 +123,7 @@ FrameFigures FrameQuality::sum(const Mesh& mesh) const {
   if (const std::size_t n = mesh.n_faces()) {
     const StatusInfo* status = &mesh.status(FaceHandle(0));
     for (std::size_t i = 0; i < n; ++i) {
-      if (!live(status, i)) continue;
+      if (!live(status[i])) continue;
       ++out.faces;
       sum_quality += face_quality_[i];
       if (const auto& a = face_min_angle_[i]) {
@@ -135,7 +138,7 @@ FrameFigures FrameQuality::sum(const Mesh& mesh) const {
   if (const std::size_t n = mesh.n_vertices()) {
     const StatusInfo* status = &mesh.status(VertexHandle(0));
     for (std::size_t i = 0; i < n; ++i) {
-      if (!live(status, i)) continue;
+      if (!live(status[i])) continue;
       ++out.vertices;
       interior += vertex_class_[i] >= 2;
       interior_6 += vertex_class_[i] == 3;
@@ -148,7 +151,7 @@ FrameFigures FrameQuality::sum(const Mesh& mesh) const {
   if (const std::size_t n = mesh.n_edges()) {
     const StatusInfo* status = &mesh.status(EdgeHandle(0));
     for (std::size_t i = 0; i < n; ++i)
-      if (live(status, i))
+      if (live(status[i]))
         if (const auto& l = edge_length_[i]) {
           sum_length += *l;
           ++edges;
