@@ -217,3 +217,71 @@ TEST(Coverage, RingSearchGivesTheSameCoverageAsOneSearchPerTriangle) {
     EXPECT_TRUE(std::is_sorted(one.faces.begin(), one.faces.end()));
   }
 }
+
+namespace {
+using Triangle2 = std::array<Vec2, 3>;
+
+// A fan of `n` triangles around `center` with corners at radius r (jittered), counter-clockwise.
+std::vector<Triangle2> random_fan(std::mt19937& rng, const Vec2& center, int n, double r) {
+  std::uniform_real_distribution<double> jitter(0.7, 1.3);
+  std::vector<Vec2> corners;
+  for (int k = 0; k < n; ++k) {
+    const double phi = (k + 0.4 * (jitter(rng) - 1.0)) * 2 * M_PI / n;
+    corners.push_back(center + Vec2(std::cos(phi), std::sin(phi)) * (r * jitter(rng)));
+  }
+  std::vector<Triangle2> fan;
+  for (int k = 0; k < n; ++k) fan.push_back({center, corners[k], corners[(k + 1) % n]});
+  return fan;
+}
+}  // namespace
+
+TEST(Coverage, MeasurementAgreesWithClippingEveryFace) {
+  // The measurement skips faces by their boxes and counts whole faces without clipping; the
+  // result must be what clipping every face of the map against the triangle gives: the same
+  // faces (but for slivers of rounding size) and the same shares. Triangles as the relaxation
+  // measures them: the fans of moved 1-rings.
+  Domain d(test::grid(12, 1.0, [](double x, double y) { return 0.05 * std::sin(2 * x + y); }));
+  const int s[1] = {140};
+  std::vector<int> required;
+  for (int f = 60; f < 230; f += 3) required.push_back(f);
+  auto built = build_local_param(d, d.centroid(140), s, required, {}, LocalParamOptions{});
+  ASSERT_TRUE(built.param);
+  const LocalParam& param = *built.param;
+  std::vector<int> all(param.num_faces());
+  for (int i = 0; i < param.num_faces(); ++i) all[i] = i;
+  std::mt19937 rng(11);
+  Vec2 t0[3];
+  param.triangle(param.local_face(140), t0);
+  const Vec2 center = (t0[0] + t0[1] + t0[2]) / 3.0;
+  const double edge = (t0[1] - t0[0]).norm();
+  std::size_t clipped_faces = 0;
+  // Triangles smaller than D's, about as large and larger.
+  for (auto [n, r] : {std::pair{6, 0.4}, {7, 1.0}, {5, 2.5}, {25, 1.5}}) {
+    for (int trial = 0; trial < 10; ++trial) {
+      const auto fan = random_fan(rng, center, n, r * edge);
+      for (std::size_t k = 0; k < fan.size(); ++k) {
+        const Vec2 tri[3] = {fan[k][0], fan[k][1], fan[k][2]};
+        const double tri_area = 0.5 * orient2d(tri[0], tri[1], tri[2]);
+        Coverage c;
+        measure_coverage(d, param, tri, all, c);
+        double area = 0;
+        for (int i = 0; i < param.num_faces(); ++i) {
+          Vec2 t[3];
+          param.triangle(i, t);
+          const double a = clipped_area(t, tri);
+          const auto it = std::find(c.faces.begin(), c.faces.end(), param.domain_face(i));
+          const double share = it == c.faces.end() ? 0.0 : c.shares[it - c.faces.begin()];
+          const double expected = a / (0.5 * orient2d(t[0], t[1], t[2]));
+          EXPECT_NEAR(share, expected, 1e-9) << "fan triangle " << k << ", local face " << i;
+          area += d.area(param.domain_face(i)) * expected;
+          if (a > 1e-12 * tri_area) {
+            EXPECT_NE(it, c.faces.end());
+            clipped_faces += a < 0.999 * tri_area && expected < 0.999;  // a partial overlap
+          }
+        }
+        EXPECT_NEAR(c.area, area, 1e-9 * area);
+      }
+    }
+  }
+  EXPECT_GT(clipped_faces, 100u);  // the clipping path was exercised, not only whole faces
+}
