@@ -120,11 +120,13 @@ void CoverageStore::ring_faces(VertexHandle v,
 }
 
 void CoverageStore::post_move(const OpData&) {
+  if (paused_) return;
   for (auto& [f, c] : pending_) set(f, std::move(c));
   pending_.clear();
 }
 
 bool CoverageStore::pre_split(const OpData& d) {
+  if (paused_) return true;
   const auto h = mesh_.halfedge_handle(d.edge, 0);
   const auto o = mesh_.opposite_halfedge_handle(h);
   saved_[0] = mesh_.is_boundary(h) ? Coverage{} : coverage(mesh_.face_handle(h));
@@ -133,6 +135,7 @@ bool CoverageStore::pre_split(const OpData& d) {
 }
 
 void CoverageStore::post_split(const OpData& d) {
+  if (paused_) return;
   // The new vertex sits on its parent, so the faces holding both are degenerate and cover
   // nothing; each other face is its pre-split face and keeps that face's set (thesis 3.2).
   const VertexHandle parent = d.vertex;
@@ -151,12 +154,14 @@ void CoverageStore::post_split(const OpData& d) {
 }
 
 bool CoverageStore::pre_collapse(const OpData& d) {
+  if (paused_) return true;
   for (int k = 0; k < 2; ++k)
     saved_[k] = d.removed_faces[k].is_valid() ? coverage(d.removed_faces[k]) : Coverage{};
   return true;
 }
 
 void CoverageStore::post_collapse(const OpData& d) {
+  if (paused_) return;
   // The removed triangles hand their domain triangles to their neighbours around the kept
   // vertex (thesis 3.2); the relaxation of the kept vertex right after refines them.
   const VertexHandle kept = d.quad[1];
@@ -176,6 +181,7 @@ void CoverageStore::post_collapse(const OpData& d) {
 }
 
 bool CoverageStore::pre_flip(const OpData& d) {
+  if (paused_) return true;
   const auto h = mesh_.halfedge_handle(d.edge, 0);
   saved_[0] = coverage(mesh_.face_handle(h));
   saved_[1] = coverage(mesh_.face_handle(mesh_.opposite_halfedge_handle(h)));
@@ -183,6 +189,7 @@ bool CoverageStore::pre_flip(const OpData& d) {
 }
 
 void CoverageStore::post_flip(const OpData& d) {
+  if (paused_) return;
   // Both new triangles lie in the union of the old pair: each gets the union with half the area.
   Coverage both = merged(saved_[0], saved_[1]);
   scale(both, 0.5);
@@ -196,6 +203,7 @@ void CoverageStore::post_flip(const OpData& d) {
 }
 
 void CoverageStore::post_face_split(const OpData& d) {
+  if (paused_) return;
   // Three children share the parent's set; the area is split by their 3D areas.
   std::vector<FaceHandle> children(mesh_.vf_range(d.new_vertex).begin(),
                                    mesh_.vf_range(d.new_vertex).end());
@@ -222,6 +230,7 @@ bool CoverageStore::rescale(FaceHandle f, const Domain& d) {
 }
 
 void CoverageStore::domain_moved(const DomainChange& change) {
+  if (paused_) return;
   for (auto f : mesh_.faces()) {
     const auto& faces = coverage(f).faces;
     if (std::any_of(faces.begin(), faces.end(), [&](int g) { return change.changed(g); }))

@@ -91,6 +91,12 @@ class CoverageStore : public InfoBase {
   // (RemeshParams::relax_after_collapse off) the unions compound over a pass and every local
   // map must hold them; with tracking on, such faces are listed for the owner to measure.
   void track_merged(bool on) { track_merged_ = on; }
+  // While paused, operations leave every face's set as it was (stale): for a run of operations
+  // that reads no C(Delta) and after which the owner measures every face again (quadric
+  // coarsening: bunny to 300 faces merged ever larger unions in ~35k collapses, a fifth of the
+  // coarsening's time, all thrown away by the measurement after it). Resume before measuring.
+  void pause() { paused_ = true; }
+  void resume() { paused_ = false; }
   std::vector<FaceHandle> take_merged() { return std::exchange(merged_, {}); }
 
  private:
@@ -101,6 +107,7 @@ class CoverageStore : public InfoBase {
   std::vector<FaceHandle> stale_;
   bool track_merged_ = false;
   std::vector<FaceHandle> merged_;
+  bool paused_ = false;
 };
 
 }  // namespace dynremesh

@@ -159,7 +159,10 @@ Coverage Remesher::face_coverage(FaceHandle f) const {
 
 void Remesher::measure_face_coverage(FaceHandle f) { coverage_->set(f, face_coverage(f)); }
 
+void Remesher::pause_coverage() { coverage_->pause(); }
+
 void Remesher::measure_all_coverage(int threads) {
+  coverage_->resume();
   // Each face is measured in a map of its own: concurrently, then stored in face order.
   const std::vector<FaceHandle> faces(mesh_.faces().begin(), mesh_.faces().end());
   std::vector<Coverage> measured(faces.size());

@@ -117,6 +117,11 @@ class Remesher {
   // collapses left the unions of the sets they replaced. The faces are measured on up to `threads`
   // threads (each in a map of its own); the result is the same for any count.
   void measure_all_coverage(int threads = 1);
+  // Stops keeping C(Delta) up to date (CoverageStore::pause) until the next
+  // measure_all_coverage, which measures every face and resumes: for strategies whose operators
+  // read no coverage and which measure every face after them anyway. No relaxation may run
+  // in between (its area weights would read the stale sets).
+  void pause_coverage();
 
   // --- Modeling with changing connectivity (thesis 4.4.5) ---
   struct DomainMoveReport {

@@ -86,6 +86,9 @@ SimplifyResult simplify_quadric(Remesher& r, const SimplifyOptions& o) {
                      : std::max<std::size_t>(
                            4, std::size_t(std::lround(
                                   area / (std::sqrt(3.0) / 4 * *o.target_edge * *o.target_edge))));
+  // The collapses and the polish's flips read no C(Delta), and the polish measures every face
+  // before its relaxation: the upkeep in between would be thrown away.
+  r.pause_coverage();
   const QuadricCoarsenReport report = quadric_coarsen(r, qo);
   polish_angles(r, o.polish);
   out.mesh = r.result();

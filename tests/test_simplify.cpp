@@ -5,6 +5,7 @@
 
 #include "core/feature_detection.h"
 #include "core/io.h"
+#include "core/quadric_coarsen.h"
 #include "core/quality.h"
 #include "core/remesher.h"
 #include "core/simplify.h"
@@ -198,4 +199,35 @@ TEST(SimplifyQuadric, TargetEdgeGivesTheEquilateralCount) {
   EXPECT_TRUE(res.reached);
   EXPECT_NEAR(double(res.faces), 400.0, 20.0);
   EXPECT_DOUBLE_EQ(res.target_edge, *o.target_edge);
+}
+
+// Coarsening with C(Delta) upkeep paused and measured once at the end leaves the same M and the
+// same C(Delta) of every face as coarsening with the upkeep (whose merged sets the measurement
+// replaces). Without the measurement the paused sets are stale: far fewer D faces than cover M.
+TEST(SimplifyQuadric, PausedCoverageUpkeepGivesTheSameMeshAndCoverage) {
+  const Mesh input = load_mesh(test::shared_mesh("kitten.off")).mesh;
+  RemeshParams params;
+  params.targets = EdgeTargets::from_length(edge_for_faces(surface_area(input), 300));
+  QuadricCoarsenOptions qo;
+  qo.faces = 300;
+  Remesher kept(input, params), paused(input, params);
+  quadric_coarsen(kept, qo);
+  paused.pause_coverage();
+  quadric_coarsen(paused, qo);
+  const Mesh& m = paused.mesh();
+  std::size_t stale = 0;
+  for (auto f : m.faces()) stale += paused.context().coverage.coverage(f).faces.size();
+  kept.measure_all_coverage(2);
+  paused.measure_all_coverage(2);
+  expect_identical(kept.result(), paused.result());
+  std::size_t measured = 0, differ = 0;
+  for (auto f : m.faces()) {
+    const Coverage& a = kept.context().coverage.coverage(f);
+    const Coverage& b = paused.context().coverage.coverage(f);
+    measured += b.faces.size();
+    differ += a.area != b.area ||
+              !std::equal(a.faces.begin(), a.faces.end(), b.faces.begin(), b.faces.end());
+  }
+  EXPECT_EQ(differ, 0u);
+  EXPECT_LT(2 * stale, measured);
 }
