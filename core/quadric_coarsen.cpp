@@ -83,7 +83,7 @@ struct Candidate {
   double cost;
   int halfedge;
   int from, to;    // its ends when pushed
-  unsigned stamp;  // of the from vertex when pushed
+  unsigned stamp;  // of the halfedge when pushed
   // Min-heap by cost, ties by halfedge index (deterministic).
   bool operator<(const Candidate& o) const {
     return cost != o.cost ? cost > o.cost : halfedge > o.halfedge;
@@ -97,12 +97,14 @@ class QuadricQueue {
         m_(r.mesh()),
         o_(o),
         q_(initial_quadrics(r, o.boundary_weight)),
-        stamp_(m_.n_vertices(), 0) {}
+        stamp_(m_.n_halfedges(), 0),
+        queued_(m_.n_halfedges(), 0) {}
 
   // Collapses until `faces` faces remain or no candidate passes; returns the face count.
   std::size_t run(std::size_t faces, double min_angle_deg, QuadricCoarsenReport& report) {
     min_angle_ = min_angle_deg * M_PI / 180.0;
     heap_.clear();
+    std::fill(queued_.begin(), queued_.end(), 0);
     for (auto v : m_.vertices()) push_outgoing(v);
     compact_at_ = 2 * heap_.size();
     RemeshContext ctx = r_.context();
@@ -111,6 +113,7 @@ class QuadricQueue {
       const Candidate c = heap_.back();
       heap_.pop_back();
       if (stale(c)) continue;
+      queued_[c.halfedge] = 0;
       const HalfedgeHandle h(c.halfedge);
       const VertexHandle from = m_.from_vertex_handle(h), to = m_.to_vertex_handle(h);
       if (!legal(ctx, h)) continue;
@@ -134,28 +137,31 @@ class QuadricQueue {
   const QuadricCoarsenReport::Refusals& refusals() const { return refused_; }
 
  private:
+  // Queues h's collapse at its current cost; any earlier candidate of h goes stale.
+  void push(HalfedgeHandle h) {
+    const VertexHandle from = m_.from_vertex_handle(h), to = m_.to_vertex_handle(h);
+    heap_.push_back({error_sum(q_[from.idx()], q_[to.idx()], m_.point(to)), h.idx(), from.idx(),
+                     to.idx(), ++stamp_[h.idx()]});
+    std::push_heap(heap_.begin(), heap_.end());
+    queued_[h.idx()] = 1;
+  }
   void push_outgoing(VertexHandle v) {
-    for (auto h : m_.voh_range(v)) {
-      const VertexHandle to = m_.to_vertex_handle(h);
-      heap_.push_back({error_sum(q_[v.idx()], q_[to.idx()], m_.point(to)), h.idx(), v.idx(),
-                       to.idx(), stamp_[v.idx()]});
-      std::push_heap(heap_.begin(), heap_.end());
-    }
+    for (auto h : m_.voh_range(v)) push(h);
   }
 
   // A candidate that can never be taken: its edge is gone, one of its ends was removed (a
   // collapse hands the removed vertex's halfedges to the kept one, so the same halfedge may now
-  // start elsewhere), or its start's ring changed since (a newer candidate was pushed). Edges,
-  // removed vertices and stamps never come back, so a stale candidate stays stale.
+  // start elsewhere), or a newer candidate of its halfedge was pushed. Edges, removed vertices
+  // and stamps never come back, so a stale candidate stays stale.
   bool stale(const Candidate& c) const {
     const HalfedgeHandle h(c.halfedge);
     if (m_.status(m_.edge_handle(h)).deleted()) return true;
     return m_.from_vertex_handle(h).idx() != c.from || m_.to_vertex_handle(h).idx() != c.to ||
-           stamp_[c.from] != c.stamp;
+           stamp_[c.halfedge] != c.stamp;
   }
 
-  // Every collapse pushes about forty candidates and takes one, so the heap fills with stale
-  // ones (bunny to 300 faces: 1.5 M pushes), and its pushes and pops miss the cache. Dropping the
+  // Every collapse pushes a dozen or more candidates and takes one, so the heap fills with stale
+  // ones (bunny to 300 faces: 0.71 M pushes), and its pushes and pops miss the cache. Dropping the
   // stale ones changes no pop: the order (cost, halfedge) is strict, and they would be skipped.
   void compact() {
     heap_.erase(
@@ -165,14 +171,21 @@ class QuadricQueue {
     compact_at_ = std::max<std::size_t>(2 * heap_.size(), 1024);
   }
 
-  // The kept vertex and its neighbours have new rings (and `to` a new quadric): their candidates
-  // are computed again and the old ones go stale.
+  // `to` has a new quadric, and it and its neighbours have new rings. A candidate's cost reads
+  // the quadrics of its two ends and the position of its target, so only the halfedges out of
+  // `to` and into it have new costs: they are queued again. The neighbours' other candidates
+  // still in the queue keep their keys bit for bit, so the queue pops exactly what re-queueing
+  // all of them would (that pushed ~40 candidates per collapse, 1.5 M for bunny to 300 faces,
+  // and the pushes were a third of the coarsening). Candidates popped and refused are queued
+  // again: their rings changed.
   void touch(VertexHandle to) {
-    ++stamp_[to.idx()];
     push_outgoing(to);
-    for (auto n : m_.vv_range(to)) {
-      ++stamp_[n.idx()];
-      push_outgoing(n);
+    for (auto h : m_.voh_range(to)) {
+      const HalfedgeHandle in = m_.opposite_halfedge_handle(h);
+      push(in);
+      const VertexHandle n = m_.to_vertex_handle(h);
+      for (auto g : m_.voh_range(n))
+        if (!queued_[g.idx()]) push(g);
     }
   }
 
@@ -213,7 +226,8 @@ class QuadricQueue {
   const Mesh& m_;
   const QuadricCoarsenOptions& o_;
   std::vector<Quadric> q_;
-  std::vector<unsigned> stamp_;
+  std::vector<unsigned> stamp_;  // per halfedge: its latest candidate's
+  std::vector<char> queued_;     // per halfedge: its latest candidate is in the queue
   std::vector<Candidate> heap_;
   std::size_t faces_ = 0;
   std::size_t compact_at_ = 0;
