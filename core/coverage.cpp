@@ -120,8 +120,8 @@ void CoverageStore::ring_faces(VertexHandle v,
 }
 
 void CoverageStore::post_move(const OpData&) {
-  if (paused_) return;
-  for (auto& [f, c] : pending_) set(f, std::move(c));
+  if (!paused_)
+    for (auto& [f, c] : pending_) set(f, std::move(c));
   pending_.clear();
 }
 
