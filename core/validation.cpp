@@ -390,7 +390,12 @@ Mesh build_openmesh(const std::vector<Triangle>& triangles, const std::vector<Ve
 std::string FaceDefects::describe_first() const {
   if (first.empty()) return "none";
   std::string out = "face " + std::to_string(first[0].face) + ", vertices";
-  for (std::int64_t v : first[0].vertices) out += " " + std::to_string(v);
+  for (std::int64_t v : first[0].vertices) {
+    // Appended piece by piece: GCC 12 warns (-Wrestrict, a false positive of its inlined
+    // std::string code) on `out += " " + std::to_string(v)`.
+    out += ' ';
+    out += std::to_string(v);
+  }
   return out;
 }
 
