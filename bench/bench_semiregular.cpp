@@ -19,7 +19,8 @@ int main(int argc, char** argv) {
   std::string mesh = std::string(DYNREMESH_BENCH_MESH_DIR) + "/bunny.off";
   std::string scheme = "midpoint", features = "auto", order = "quadric";
   std::size_t base_faces = 300;
-  int levels = 4, relax_sweeps = 3, threads = 0, map_reuse = 1;
+  int levels = 4, relax_sweeps = 3, threads = 0;
+  int map_reuse = SemiRegularOptions{}.map_reuse_levels;
   double target_seconds = 5.0;
   app.add_option("--mesh", mesh, "Input mesh")->capture_default_str();
   app.add_option("--base-faces", base_faces, "Faces of the base mesh")->capture_default_str();

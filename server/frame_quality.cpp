@@ -13,9 +13,7 @@ namespace {
 // The skip test of OpenMesh's skipping iterators (deleted or hidden), on an element's status.
 constexpr unsigned kSkip = OpenMesh::Attributes::DELETED | OpenMesh::Attributes::HIDDEN;
 bool live(const OpenMesh::Attributes::StatusInfo& status) { return !(status.bits() & kSkip); }
-}  // namespace
 
-namespace {
 // Above 1 / kTouchedShare of the vertices moved, everything is measured again.
 constexpr std::size_t kTouchedShare = 8;
 

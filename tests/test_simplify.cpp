@@ -215,15 +215,17 @@ TEST(SimplifyQuadric, PausedCoverageUpkeepGivesTheSameMeshAndCoverage) {
   paused.pause_coverage();
   quadric_coarsen(paused, qo);
   const Mesh& m = paused.mesh();
+  const CoverageStore& paused_sets = paused.context().coverage;
+  const CoverageStore& kept_sets = kept.context().coverage;
   std::size_t stale = 0;
-  for (auto f : m.faces()) stale += paused.context().coverage.coverage(f).faces.size();
+  for (auto f : m.faces()) stale += paused_sets.coverage(f).faces.size();
   kept.measure_all_coverage(2);
   paused.measure_all_coverage(2);
   expect_identical(kept.result(), paused.result());
   std::size_t measured = 0, differ = 0;
   for (auto f : m.faces()) {
-    const Coverage& a = kept.context().coverage.coverage(f);
-    const Coverage& b = paused.context().coverage.coverage(f);
+    const Coverage& a = kept_sets.coverage(f);
+    const Coverage& b = paused_sets.coverage(f);
     measured += b.faces.size();
     differ += a.area != b.area ||
               !std::equal(a.faces.begin(), a.faces.end(), b.faces.begin(), b.faces.end());
