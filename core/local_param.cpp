@@ -231,18 +231,19 @@ class LocalParamBuilder {
     for (int f : p->faces_) local_face.insert(f);
     std::vector<int> loop;
     if (!boundary_loop(*p, local_face, loop)) return {nullptr, LocalParamStatus::NotDisk};
+    bool circle_after_fold = false;
     p->uv_.assign(p->vertices_.size(), Vec2(0, 0));
     if (place) {
       p->kind_ = LocalParam::Kind::Region;
       if (!(*place)(p->vertices_, p->local_corners_, loop, p->uv_) || !is_valid(*p))
         return {nullptr, LocalParamStatus::Folded};
-    } else if (!parameterize(*p, loop)) {
-      return {nullptr, LocalParamStatus::Folded};
+    } else if (!parameterize(*p, loop, circle_after_fold)) {
+      return {nullptr, LocalParamStatus::Folded, circle_after_fold};
     }
     compute_boxes(*p);
     p->built_lengths_.reserve(p->faces_.size());
     for (int f : p->faces_) p->built_lengths_.push_back(d_.squared_edge_lengths(f));
-    return {std::move(p), LocalParamStatus::Ok};
+    return {std::move(p), LocalParamStatus::Ok, circle_after_fold};
   }
 
  private:
@@ -280,7 +281,8 @@ class LocalParamBuilder {
     return static_cast<int>(loop.size()) == boundary_edges;
   }
 
-  bool parameterize(LocalParam& p, const std::vector<int>& loop) const {
+  // Sets circle_after_fold when the projected boundary folded and the circle was tried.
+  bool parameterize(LocalParam& p, const std::vector<int>& loop, bool& circle_after_fold) const {
     // Fitting plane: area-weighted mean normal of the domain triangles.
     Vec3 n(0, 0, 0), center(0, 0, 0);
     double area = 0;
@@ -307,35 +309,41 @@ class LocalParamBuilder {
     if (narrow_cone && !opt_.circle_boundary) {
       p.kind_ = LocalParam::Kind::Projection;
       for (std::size_t i = 0; i < p.vertices_.size(); ++i) p.uv_[i] = project(static_cast<int>(i));
-      return is_valid(p);
+      if (is_valid(p)) return true;
+      if (!opt_.circle_on_first_fold) return false;
     }
     std::vector<char> boundary(p.vertices_.size(), 0);
     for (int v : loop) boundary[v] = 1;
-    if (opt_.circle_boundary) {
-      p.kind_ = LocalParam::Kind::Circle;
-      place_on_circle(p, loop);
-    } else {
-      p.kind_ = LocalParam::Kind::ShapePreserving;
-      for (int v : loop) p.uv_[v] = project(v);
-    }
     std::vector<Vec3> positions;
     positions.reserve(p.vertices_.size());
     for (int v : p.vertices_) positions.push_back(d_.point(v));
     thread_local FloaterWeightCache weights;
     weights.bind(d_.revision());
-    if (shape_preserving_parameterization(positions, p.local_corners_, boundary, p.uv_, p.vertices_,
-                                          weights) &&
-        is_valid(p))
-      return true;
-    if (opt_.circle_boundary) return false;
-    // Beyond the thesis: a projected boundary that is far from convex can make Floater's map
-    // fold, while the plain projection is still one-to-one whenever every domain normal is
-    // within 90 degrees of the fitting normal. Trying it costs little and saves the vertex an
-    // iteration of standing still (the thesis would skip it).
-    if (min_cos <= 0) return false;
-    p.kind_ = LocalParam::Kind::Projection;
-    for (std::size_t i = 0; i < p.vertices_.size(); ++i) p.uv_[i] = project(static_cast<int>(i));
-    return is_valid(p);
+    // One system per thread, reused (its arrays keep their capacity between maps).
+    thread_local FloaterSystem system;
+    const bool built = system.build(positions, p.local_corners_, boundary, &p.vertices_, &weights);
+    if (!narrow_cone && !opt_.circle_boundary) {
+      p.kind_ = LocalParam::Kind::ShapePreserving;
+      for (int v : loop) p.uv_[v] = project(v);
+      if (built && system.solve(p.uv_) && is_valid(p)) return true;
+      // Beyond the thesis: a projected boundary that is far from convex can make Floater's map
+      // fold, while the plain projection is still one-to-one whenever every domain normal is
+      // within 90 degrees of the fitting normal. Trying it costs little and saves the vertex an
+      // iteration of standing still (the thesis would skip it).
+      if (min_cos > 0) {
+        p.kind_ = LocalParam::Kind::Projection;
+        for (std::size_t i = 0; i < p.vertices_.size(); ++i)
+          p.uv_[i] = project(static_cast<int>(i));
+        if (is_valid(p)) return true;
+      }
+      if (!opt_.circle_on_first_fold) return false;
+    }
+    // The circle boundary (requested, or the retry after a fold): always one-to-one in exact
+    // arithmetic (Tutte). A retry reuses the factored system: only the boundary changed.
+    circle_after_fold = !opt_.circle_boundary;
+    p.kind_ = LocalParam::Kind::Circle;
+    place_on_circle(p, loop);
+    return built && system.solve(p.uv_) && is_valid(p);
   }
 
   // Boundary on a circle by chord length, counter-clockwise, with the loop's perimeter.

@@ -78,7 +78,8 @@ struct LocalParamOptions {
   // Map the boundary of D_L to a circle instead of projecting it to a plane: always valid (Tutte),
   // used after repeated failures (thesis 3.1).
   bool circle_boundary = false;
-  // When the map folds, retry with the circle at once instead of after repeated failures.
+  // When the map folds, retry with the circle at once instead of after repeated failures: on the
+  // same faces, in the same factored system (only the boundary changes, shape_preserving.h).
   bool circle_on_first_fold = true;
   // When D moves (an edit, thesis 4.4.5), a cached map is kept while every face of it has a
   // strain (LocalParam::strain) of at most this, and rebuilt beyond it; negative: every map
@@ -93,6 +94,9 @@ enum class LocalParamStatus { Ok, NotDisk, TooLarge, Folded };
 struct LocalParamResult {
   LocalParamPtr param;
   LocalParamStatus status = LocalParamStatus::Ok;
+  // The projected boundary folded and the circle was tried
+  // (LocalParamOptions::circle_on_first_fold).
+  bool circle_after_fold = false;
 };
 
 // Builds the minimal local domain around `center` (a point of D): grows a connected set of D faces

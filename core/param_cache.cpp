@@ -69,16 +69,11 @@ const LocalParam* LocalParamCache::get(VertexHandle v, const Vec3& center,
     return nullptr;
   }
   const bool circle_requested = opt.circle_boundary;
+  // Beyond the thesis, which waits for repeated failures, a map that folds is retried with the
+  // circle boundary at once (LocalParamOptions::circle_on_first_fold). It is always one-to-one,
+  // and a vertex left standing while its neighbours move is a sliver in the making.
   auto result = build_local_param(domain_, center, start, needed, points, opt);
-  if (!result.param && result.status == LocalParamStatus::Folded && !opt.circle_boundary &&
-      options_.circle_on_first_fold) {
-    // Beyond the thesis, which waits for repeated failures: map the boundary to a circle at
-    // once. It is always one-to-one, and a vertex left standing while its neighbours move is a
-    // sliver in the making.
-    opt.circle_boundary = true;
-    result = build_local_param(domain_, center, start, needed, points, opt);
-    ++stats.circle_fallbacks;
-  }
+  if (result.circle_after_fold) ++stats.circle_fallbacks;
   if (!result.param) {
     spdlog::trace("local parameterization of vertex {} failed: status {}, {} required faces",
                   v.idx(), static_cast<int>(result.status), needed.size());

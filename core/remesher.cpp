@@ -150,7 +150,10 @@ Coverage Remesher::face_coverage(FaceHandle f) const {
   bool measured = cache_->fixed() && measure_in(*cache_->fixed(), c);
   if (!measured) {
     const int start[1] = {points[0].face};
-    auto built = build_local_param(domain_, center, start, {}, points, params_.local_param);
+    // No circle after a fold here: a face whose map folds keeps the fallback below.
+    LocalParamOptions options = params_.local_param;
+    options.circle_on_first_fold = false;
+    auto built = build_local_param(domain_, center, start, {}, points, options);
     if (built.param) measured = measure_in(*built.param, c);
   }
   if (c.faces.empty()) c.area = mesh_.calc_face_area(f);  // fallback: M's own area

@@ -136,30 +136,29 @@ const double* FloaterWeightCache::weights(int id, const Vec3& p, const int* ring
   return e.weights.data();
 }
 
-namespace {
-
-bool parameterize(const std::vector<Vec3>& positions, const std::vector<std::array<int, 3>>& faces,
-                  const std::vector<char>& boundary, std::vector<Vec2>& uv,
-                  const std::vector<int>* ids, FloaterWeightCache* cache) {
+bool FloaterSystem::build(const std::vector<Vec3>& positions,
+                          const std::vector<std::array<int, 3>>& faces,
+                          const std::vector<char>& boundary, const std::vector<int>* ids,
+                          FloaterWeightCache* cache) {
   const int n = static_cast<int>(positions.size());
   const auto rings = ordered_rings(n, faces, boundary);
-  std::vector<int> unknown(n, -1);
-  int m = 0;
+  unknown_.assign(n, -1);
+  m_ = 0;
   for (int v = 0; v < n; ++v)
     if (!boundary[v]) {
       if (rings.size(v) == 0) return false;  // an interior vertex whose fan does not close
-      unknown[v] = m++;
+      unknown_[v] = m_++;
     }
-  if (m == 0) return true;
+  terms_.clear();
+  if (m_ == 0) return true;
 
   std::vector<Eigen::Triplet<double>> triplets;
-  triplets.reserve(rings.neighbors.size() + m);
-  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(m, 2);
+  triplets.reserve(rings.neighbors.size() + m_);
   std::vector<Vec3> ring;
   std::vector<int> ring_ids;
   std::vector<double> fresh;
   for (int v = 0; v < n; ++v) {
-    if (unknown[v] < 0) continue;
+    if (unknown_[v] < 0) continue;
     const int d = rings.size(v);
     ring.clear();
     for (int j = 0; j < d; ++j) ring.push_back(positions[rings.begin(v)[j]]);
@@ -173,39 +172,54 @@ bool parameterize(const std::vector<Vec3>& positions, const std::vector<std::arr
       weights_into(positions[v], ring.data(), d, fresh.data());
       w = fresh.data();
     }
-    triplets.emplace_back(unknown[v], unknown[v], 1.0);
+    triplets.emplace_back(unknown_[v], unknown_[v], 1.0);
     for (int j = 0; j < d; ++j) {
       const int u = rings.begin(v)[j];
-      if (unknown[u] >= 0) {
-        triplets.emplace_back(unknown[v], unknown[u], -w[j]);
-      } else {
-        rhs(unknown[v], 0) += w[j] * uv[u].x();
-        rhs(unknown[v], 1) += w[j] * uv[u].y();
-      }
+      if (unknown_[u] >= 0)
+        triplets.emplace_back(unknown_[v], unknown_[u], -w[j]);
+      else
+        terms_.push_back({unknown_[v], u, w[j]});
     }
   }
-  Eigen::SparseMatrix<double> a(m, m);
+  Eigen::SparseMatrix<double> a(m_, m_);
   a.setFromTriplets(triplets.begin(), triplets.end());
   // I - W of convex weights is an M-matrix: eliminated without pivoting in an RCM profile
   // (profile_lu.h), several times faster than a general sparse LU at local-map sizes and than
   // the dense LU below 200 unknowns. The pivoting LU stays as the fallback.
-  Eigen::MatrixXd x;
-  // One factorization per thread, reused: its profile arrays keep their capacity, so building a
-  // large map (a coarse semi-regular level: ~800 faces) no longer maps, zeroes and unmaps fresh
-  // pages for them every time. factor() overwrites all of its state.
-  thread_local ProfileLu profile;
-  if (profile.factor(a)) {
-    x = profile.solve(rhs);
-  } else {
-    Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
-    lu.compute(a);
-    if (lu.info() != Eigen::Success) return false;
-    x = lu.solve(rhs);
+  pivoting_ = !profile_.factor(a);
+  if (pivoting_) {
+    lu_.compute(a);
+    if (lu_.info() != Eigen::Success) return false;
   }
-  if (!x.allFinite()) return false;
-  for (int v = 0; v < n; ++v)
-    if (unknown[v] >= 0) uv[v] = Vec2(x(unknown[v], 0), x(unknown[v], 1));
   return true;
+}
+
+bool FloaterSystem::solve(std::vector<Vec2>& uv) const {
+  if (m_ == 0) return true;
+  // The boundary's terms in the order the rows were assembled: the same sums, bit for bit, as
+  // one pass that assembles and fills the right-hand side together.
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(m_, 2);
+  for (const Term& t : terms_) {
+    rhs(t.row, 0) += t.weight * uv[t.vertex].x();
+    rhs(t.row, 1) += t.weight * uv[t.vertex].y();
+  }
+  const Eigen::MatrixXd x = pivoting_ ? Eigen::MatrixXd(lu_.solve(rhs)) : profile_.solve(rhs);
+  if (!x.allFinite()) return false;
+  for (std::size_t v = 0; v < unknown_.size(); ++v)
+    if (unknown_[v] >= 0) uv[v] = Vec2(x(unknown_[v], 0), x(unknown_[v], 1));
+  return true;
+}
+
+namespace {
+
+bool parameterize(const std::vector<Vec3>& positions, const std::vector<std::array<int, 3>>& faces,
+                  const std::vector<char>& boundary, std::vector<Vec2>& uv,
+                  const std::vector<int>* ids, FloaterWeightCache* cache) {
+  // One system per thread, reused: its profile arrays keep their capacity, so building a large
+  // map (a coarse semi-regular level: ~800 faces) no longer maps, zeroes and unmaps fresh pages
+  // for them every time. build() overwrites all of its state.
+  thread_local FloaterSystem system;
+  return system.build(positions, faces, boundary, ids, cache) && system.solve(uv);
 }
 
 }  // namespace

@@ -402,15 +402,9 @@ LocalParamPtr ring_map(const Remesher& r, VertexHandle v) {
   center /= double(points.size());
   const FaceList start = faces_containing(r.domain(), r.link(v));
   LocalParamOptions options = r.params().local_param;
-  auto built =
-      build_local_param(r.domain(), center, {start.data(), start.size()}, {}, points, options);
-  if (built.status == LocalParamStatus::Folded) {
-    // As the cache does: a circle boundary is always one-to-one.
-    options.circle_boundary = true;
-    built =
-        build_local_param(r.domain(), center, {start.data(), start.size()}, {}, points, options);
-  }
-  return built.param;
+  options.circle_on_first_fold = true;  // a circle boundary is always one-to-one
+  return build_local_param(r.domain(), center, {start.data(), start.size()}, {}, points, options)
+      .param;
 }
 
 int face_factor(RefinementKind kind) {

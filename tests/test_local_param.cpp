@@ -7,6 +7,7 @@
 
 #include "core/coverage.h"
 #include "core/domain.h"
+#include "core/io.h"
 #include "core/local_param.h"
 #include "core/param_cache.h"
 #include "core/shape_preserving.h"
@@ -150,6 +151,57 @@ TEST(LocalParam, CurvedDomainUsesShapePreservingMapOrCircle) {
   auto circle = build_local_param(d, center, s, required, {}, opt);
   ASSERT_TRUE(circle.param);
   EXPECT_EQ(circle.param->kind(), LocalParam::Kind::Circle);
+}
+
+// A map whose projected boundary folds is retried with the circle boundary in the same call,
+// in the same factored system: it must be exactly the map a circle build of the same faces
+// gives, and without circle_on_first_fold the fold is reported instead.
+TEST(LocalParam, FoldedMapIsRetriedOnTheCircleInTheSameSystem) {
+  const Domain d(load_mesh(test::shared_mesh("kitten.off")).mesh);
+  const double radius = 12 * d.mean_edge_length();  // wide, curved disks: some fold
+  int retried = 0, plain = 0;
+  for (int start = 0; start < d.num_faces() && retried < 5; start += 97) {
+    const Vec3 center = d.centroid(start);
+    std::vector<int> required;
+    for (int f = 0; f < d.num_faces(); ++f)
+      if ((d.centroid(f) - center).norm() < radius) required.push_back(f);
+    const int s[1] = {start};
+    LocalParamOptions opt;
+    const auto built = build_local_param(d, center, s, required, {}, opt);
+    if (!built.circle_after_fold) {
+      ++plain;
+      if (built.param) {
+        EXPECT_NE(built.param->kind(), LocalParam::Kind::Circle);
+      }
+      continue;
+    }
+    ++retried;
+    ASSERT_TRUE(built.param) << start;
+    EXPECT_EQ(built.param->kind(), LocalParam::Kind::Circle);
+    opt.circle_boundary = true;
+    const auto circle = build_local_param(d, center, s, required, {}, opt);
+    ASSERT_TRUE(circle.param);
+    EXPECT_FALSE(circle.circle_after_fold);
+    ASSERT_EQ(circle.param->faces(), built.param->faces());
+    for (int i = 0; i < built.param->num_faces(); ++i) {
+      Vec2 a[3], b[3];
+      built.param->triangle(i, a);
+      circle.param->triangle(i, b);
+      for (int k = 0; k < 3; ++k) {
+        EXPECT_EQ(a[k].x(), b[k].x());
+        EXPECT_EQ(a[k].y(), b[k].y());
+      }
+    }
+    opt.circle_boundary = false;
+    opt.circle_on_first_fold = false;
+    const auto refused = build_local_param(d, center, s, required, {}, opt);
+    EXPECT_FALSE(refused.param);
+    EXPECT_EQ(refused.status, LocalParamStatus::Folded);
+    EXPECT_FALSE(refused.circle_after_fold);
+  }
+  std::printf("%d maps retried on the circle, %d not\n", retried, plain);
+  EXPECT_GT(retried, 0) << "no map folded: the test domain is too flat";
+  EXPECT_GT(plain, 0);
 }
 
 TEST(LocalParam, ClosedSurfaceIsNeverADisk) {
