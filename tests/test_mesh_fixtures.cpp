@@ -66,4 +66,37 @@ Mesh cube(int n, double size) {
   return m;
 }
 
+Mesh thin_disc(double radius, double thickness, int sectors, int rings, int rim) {
+  // The profile in the (r, z) half plane from the top pole to the bottom pole: the top face
+  // outward, the rim's half circle around (radius, 0), the bottom face inward.
+  const double h = 0.5 * thickness;
+  std::vector<std::pair<double, double>> profile;
+  for (int i = 1; i <= rings; ++i) profile.emplace_back(radius * i / rings, h);
+  for (int i = 1; i < rim; ++i) {
+    const double a = M_PI * (0.5 - static_cast<double>(i) / rim);
+    profile.emplace_back(radius + h * std::cos(a), h * std::sin(a));
+  }
+  for (int i = rings; i >= 1; --i) profile.emplace_back(radius * i / rings, -h);
+  Mesh m;
+  const VertexHandle top = m.add_vertex(Vec3(0, 0, h));
+  std::vector<std::vector<VertexHandle>> ring(profile.size());
+  for (std::size_t k = 0; k < profile.size(); ++k)
+    for (int s = 0; s < sectors; ++s) {
+      const double t = 2 * M_PI * s / sectors;
+      const auto [r, z] = profile[k];
+      ring[k].push_back(m.add_vertex(Vec3(r * std::cos(t), r * std::sin(t), z)));
+    }
+  const VertexHandle bottom = m.add_vertex(Vec3(0, 0, -h));
+  for (int s = 0; s < sectors; ++s) {
+    const int n = (s + 1) % sectors;
+    m.add_face(top, ring[0][s], ring[0][n]);
+    for (std::size_t k = 0; k + 1 < profile.size(); ++k) {
+      m.add_face(ring[k][s], ring[k + 1][s], ring[k + 1][n]);
+      m.add_face(ring[k][s], ring[k + 1][n], ring[k][n]);
+    }
+    m.add_face(bottom, ring.back()[n], ring.back()[s]);
+  }
+  return m;
+}
+
 }  // namespace dynremesh::test

@@ -43,6 +43,12 @@ Mesh sphere(int subdivisions);
 // The surface of the cube [0, size]^3, each side an n x n grid of split squares, facing out.
 Mesh cube(int n, double size = 1.0);
 
+// A closed thin disc ("pill") of radius `radius` and thickness `thickness`: two flat faces joined
+// by a half-round rim, a surface of revolution sampled by `sectors` around the axis, `rings` on
+// each flat face and `rim` segments across the rim. Facing out. A rim thinner than a target edge
+// length L is the case where one triangle of edge L bridges both faces (camelhead's lips).
+Mesh thin_disc(double radius, double thickness, int sectors, int rings, int rim);
+
 inline std::string shared_mesh(const std::string& name) {
   return std::string(DYNREMESH_MESH_DIR) + "/" + name;
 }

@@ -1,0 +1,64 @@
+// Triangles of M that cannot follow D (fold_split.h): a rim or sheet of D thinner than the target
+// edge L, bridged by one triangle of edge L with corners on both sides. Remeshed at L, such parts
+// must end with no fold-over in the quality report's sense (a result face opposing the original
+// face nearest its centroid), with the topology kept.
+#include <gtest/gtest.h>
+
+#include "core/domain.h"
+#include "core/io.h"
+#include "core/quality.h"
+#include "core/remesher.h"
+#include "tests/remesh_checks.h"
+#include "tests/test_mesh_fixtures.h"
+
+using namespace dynremesh;
+
+namespace {
+
+struct Remeshed {
+  Mesh result;
+  QualityReport report;
+};
+
+Remeshed remesh(const Mesh& d, double target, int iterations) {
+  RemeshParams p;
+  p.targets = EdgeTargets::from_length(target);
+  Remesher r(d, p);
+  Remesher::RunOptions run;
+  run.max_iterations = iterations;
+  r.run(run);
+  test::expect_link_valid(r, "after the run");
+  test::expect_manifold(r.mesh(), "after the run");
+  Mesh result = r.result();
+  QualityReport report = quality(d, result, target);
+  return {std::move(result), std::move(report)};
+}
+
+}  // namespace
+
+// A closed disc 0.03 thick remeshed at L = 0.08: every triangle across its rim has corners on
+// both faces, and the rim's D is finer than M (24 faces across the half-round rim's width per L).
+TEST(FoldSplit, ThinDiscRimGetsNoFoldOvers) {
+  const Mesh d = test::thin_disc(0.5, 0.03, 128, 20, 8);
+  const Remeshed r = remesh(d, 0.08, 5);
+  EXPECT_EQ(r.report.fold_overs, 0u);
+  EXPECT_TRUE(r.report.topology_matches);
+  EXPECT_EQ(r.report.result_topology.euler_characteristic, 2);
+}
+
+// The issue #3 benchmark setting on camelhead.off (lips about 0.004 thick where L is 0.012): 1.0 x
+// the mean input edge, 5 iterations, features off.
+TEST(FoldSplit, CamelheadLipsGetNoFoldOvers) {
+  const LoadedMesh in = load_mesh(test::shared_mesh("camelhead.off"));
+  const Remeshed r = remesh(in.mesh, Domain(in.mesh).mean_edge_length(), 5);
+  EXPECT_EQ(r.report.fold_overs, 0u);
+  EXPECT_TRUE(r.report.topology_matches);
+  EXPECT_EQ(r.report.result_topology.boundary_loops, r.report.original_topology.boundary_loops);
+}
+
+// The same input gives the same output, bit for bit, where the pass splits.
+TEST(FoldSplit, ThinDiscOutputIsDeterministic) {
+  const Mesh d = test::thin_disc(0.5, 0.03, 128, 20, 8);
+  EXPECT_EQ(write_mesh_to_memory(remesh(d, 0.08, 3).result, "off"),
+            write_mesh_to_memory(remesh(d, 0.08, 3).result, "off"));
+}
