@@ -9,6 +9,7 @@
 #include "core/active_elements.h"
 #include "core/angle_smoothing.h"
 #include "core/crease_chord.h"
+#include "core/fold_split.h"
 #include "core/relaxation.h"
 #include "core/sizing_field.h"
 #include "core/skeleton.h"
@@ -110,7 +111,9 @@ bool flip_keeps_geometry(const RemeshContext& ctx, EdgeHandle e) {
   if (!faces_like_domain(ctx, pc, pd, pb, q.c, q.d, q.b)) return false;
   const Vec3 n1 = triangle_normal_unnormalized(pc, pa, pd);
   const Vec3 n2 = triangle_normal_unnormalized(pc, pd, pb);
-  return OpenMesh::dot(n1, n2) > 0;
+  if (!(OpenMesh::dot(n1, n2) > 0)) return false;
+  // Nor may the pair become triangles that cannot follow D (fold_split.h).
+  return flip_keeps_following(ctx, e);
 }
 
 bool try_flip(RemeshContext& ctx, EdgeHandle e) {
@@ -129,24 +132,31 @@ bool try_flip(RemeshContext& ctx, EdgeHandle e) {
   return true;
 }
 
+double band_scale_of(const RemeshContext& ctx, EdgeHandle e) { return edge_scale(ctx, e); }
+
+bool split_at_parent(RemeshContext& ctx, EdgeHandle e) {
+  const auto h = ctx.mesh.halfedge_handle(e, 0);
+  const VertexHandle parent = ctx.mesh.from_vertex_handle(h);
+  if (!ctx.dynamic.split(e, parent)) return false;
+  const VertexHandle created = ctx.dynamic.data().new_vertex;
+  if (relax_vertex(ctx, created) != RelaxOutcome::Moved) {
+    // The new vertex could not leave its parent (no valid local map this time): undo the split
+    // rather than leave degenerate triangles for the next operations to trip over.
+    const auto back = ctx.mesh.find_halfedge(created, parent);
+    if (back.is_valid() && ctx.dynamic.collapse(back)) return false;
+  }
+  ++ctx.counts.splits;
+  settle(ctx, created, /*relax=*/false);
+  return true;
+}
+
 void split_long_edges(RemeshContext& ctx) {
   // Only the edges that exist now: a new half whose vertex could not be relaxed yet would
   // otherwise be split again and again within one pass. Long halves wait for the next iteration.
   for (int i : pass_edges(ctx, ctx.mesh.n_edges())) {
     const EdgeHandle e(i);
     if (ctx.mesh.status(e).deleted() || !ctx.is_active(e) || !wants_split(ctx, e)) continue;
-    const auto h = ctx.mesh.halfedge_handle(e, 0);
-    const VertexHandle parent = ctx.mesh.from_vertex_handle(h);
-    if (!ctx.dynamic.split(e, parent)) continue;
-    const VertexHandle created = ctx.dynamic.data().new_vertex;
-    if (relax_vertex(ctx, created) != RelaxOutcome::Moved) {
-      // The new vertex could not leave its parent (no valid local map this time): undo the split
-      // rather than leave degenerate triangles for the next operations to trip over.
-      const auto back = ctx.mesh.find_halfedge(created, parent);
-      if (back.is_valid() && ctx.dynamic.collapse(back)) continue;
-    }
-    ++ctx.counts.splits;
-    settle(ctx, created, /*relax=*/false);
+    split_at_parent(ctx, e);
   }
   ctx.dynamic.end(Op::Split);
 }
@@ -189,7 +199,9 @@ bool collapse_allowed(RemeshContext& ctx, HalfedgeHandle h, double max_edge_fact
     if (a == to || b == to) continue;
     if (!faces_like_domain(ctx, pt, m.point(a), m.point(b), to, a, b)) return false;
   }
-  return true;
+  // Nor may it bring back a triangle that cannot follow D (fold_split.h): the split pass refines
+  // thin rims below eps_min, and this pass would otherwise undo it in the next iteration.
+  return collapse_keeps_following(ctx, h);
 }
 
 void collapse_short_edges(RemeshContext& ctx) {

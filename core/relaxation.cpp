@@ -7,6 +7,7 @@
 
 #include "core/bone_slide.h"
 #include "core/crease_chord.h"
+#include "core/fold_split.h"
 #include "core/sizing_field.h"
 #include "core/skeleton.h"
 
@@ -316,6 +317,24 @@ bool measure_ring(const RemeshContext& ctx, const LocalParam& param, const RingI
 }  // namespace
 
 namespace {
+// Whether the move makes a triangle of the ring that cannot follow D (fold_split.h) out of one
+// that could: the per-corner fold test lets a vertex slide around a rim thinner than L until its
+// triangle bridges both sheets. A triangle that could not follow D before may stay so (its
+// vertices would freeze otherwise; the split pass refines it).
+bool makes_unfollowing_triangle(const RemeshContext& ctx, const Candidate& move,
+                                const RingInParam& ring, const PlannedMove::RingCoverage& after) {
+  if (!ctx.follows_thin_parts()) return false;
+  for (std::size_t i = 0; i < ring.faces.size() && i < after.size(); ++i) {
+    const auto& covered = after[i].second.faces;
+    const RingFace& f = ring.faces[i];
+    if (cannot_follow_domain(ctx, move.position, ctx.mesh.point(f.a), ctx.mesh.point(f.b),
+                             {covered.data(), covered.size()}) &&
+        !cannot_follow_domain(ctx, f.face))
+      return true;
+  }
+  return false;
+}
+
 using MoveFinder = std::function<std::optional<Candidate>(const LocalParam&, const RingInParam&)>;
 
 // One move of v in `param` worked out: the 1-ring in the plane, the move `find` proposes, C(Delta)
@@ -341,6 +360,10 @@ PlannedMove plan_in(const RemeshContext& ctx, VertexHandle v, const LocalParam& 
   }
   plan.distance = (move->position - ctx.mesh.point(v)).norm();
   if (plan.distance == 0) return plan;  // Unmoved
+  if (makes_unfollowing_triangle(ctx, *move, ring, plan.coverage)) {
+    plan.kind = PlannedMove::Kind::Vetoed;
+    return plan;
+  }
   plan.kind = PlannedMove::Kind::Move;
   plan.link = move->link;
   plan.position = move->position;

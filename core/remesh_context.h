@@ -14,6 +14,7 @@
 namespace dynremesh {
 
 class Skeleton;
+class DomainNearest;
 
 struct RemeshContext {
   const Domain& domain;
@@ -35,6 +36,13 @@ struct RemeshContext {
   // 1 where relaxation and DCM work; vertices created during the step (ids beyond the vector)
   // are active, they come from active edges. Null: every vertex.
   const std::vector<char>* active = nullptr;
+  // The nearest D face to a point (fold_split.h), for the test of triangles that cannot follow
+  // D; null: the nearest among the triangle's C(Delta).
+  DomainNearest* nearest = nullptr;
+  // Whether moves, flips and collapses are refused when they make a triangle that cannot follow
+  // D (fold_split.h, with RemeshParams::follow_thin_parts).
+  bool keep_following = true;
+  bool follows_thin_parts() const { return keep_following && params.follow_thin_parts; }
 
   bool is_active(VertexHandle v) const {
     return !active || static_cast<std::size_t>(v.idx()) >= active->size() || (*active)[v.idx()];

@@ -50,6 +50,11 @@ struct RemeshParams {
   // around it and the step's sweep relaxes it; when coarsening far from D's resolution each such
   // relaxation needs a local map of the ring's growing coverage, the main cost of simplification.
   bool relax_after_collapse = true;
+  // Split the triangles that cannot follow D (a rim or sheet thinner than L bridged by one
+  // triangle; fold_split.h) after the relaxation sweep, and refuse collapses that would bring
+  // them back. Simplification turns it off: a coarse mesh cannot follow parts thinner than its
+  // edge, and must reach its face count.
+  bool follow_thin_parts = true;
   // The chord tolerance on creases (crease_chord.h) as a fraction of L; <= 0 turns it off
   // (simplification does: a coarse mesh spends its faces on the surface, not on round creases).
   double crease_chord_tolerance = 0.03;

@@ -11,6 +11,7 @@
 #include "core/active_elements.h"
 #include "core/dcm.h"
 #include "core/errors.h"
+#include "core/fold_split.h"
 #include "core/region_param.h"
 #include "core/relaxation.h"
 #include "core/relaxation_classes.h"
@@ -97,6 +98,7 @@ void Remesher::register_clients() {
   valence_ = std::make_unique<ValenceStore>(mesh_);
   coverage_ = std::make_unique<CoverageStore>(mesh_);
   cache_ = std::make_unique<LocalParamCache>(mesh_, domain_, params_.local_param);
+  nearest_ = std::make_unique<DomainNearest>(domain_);
   // The link comes first (the skeleton reads a split vertex's link in post_split), then the
   // skeleton, whose vetoes stop an operation before any client that records state for it
   // (LinkUpkeep records nothing in pre). Otherwise order does not matter.
@@ -194,6 +196,7 @@ Remesher::DomainMoveReport Remesher::move_domain(std::span<const int> vertices,
   }
   DomainChange change;
   change.changed_faces = domain_.move_vertices(vertices, positions);  // validates first
+  if (!change.changed_faces.empty()) nearest_->reset();               // its tree holds D as it was
   focus_on({});  // an edit always puts the steps in focus mode, even an identity edit
   recorder_.begin();
   if (!change.changed_faces.empty()) {
@@ -370,6 +373,7 @@ RemeshContext Remesher::context() {
   RemeshContext ctx{domain_, mesh_,     link_,   dynamic_, *coverage_,
                     *cache_, *valence_, params_, {},       0.0};
   ctx.skeleton = skeleton_.get();
+  ctx.nearest = nearest_.get();
   return ctx;
 }
 
@@ -451,6 +455,9 @@ ChangeSet Remesher::step() {
   const auto t3 = Clock::now();
   relax_sweep(ctx);
   dynamic_.end(Op::Move);
+  // After the sweep, when C(Delta) of every relaxed ring is fresh; before the sliver mending,
+  // which cleans up the angles the splits leave.
+  split_unfollowing_triangles(ctx);
   if (params_.sliver_angle > 0) remove_slivers(ctx, params_.sliver_angle);
   if (!params_.relax_after_collapse) measure_merged_coverage();
   coverage_->track_merged(false);

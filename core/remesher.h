@@ -14,6 +14,7 @@
 #include "core/domain.h"
 #include "core/dynamic.h"
 #include "core/feature_snapping.h"
+#include "core/fold_split.h"
 #include "core/link_upkeep.h"
 #include "core/param_cache.h"
 #include "core/relaxation.h"
@@ -79,6 +80,7 @@ class Remesher {
   void set_relax_after_collapse(bool on) { params_.relax_after_collapse = on; }
   // RemeshParams::crease_chord_tolerance, between steps.
   void set_crease_chord_tolerance(double t) { params_.crease_chord_tolerance = t; }
+  void set_follow_thin_parts(bool on) { params_.follow_thin_parts = on; }
   // Replaces the region (thesis 4.1) between steps; empty: all of D. Throws InputError (from
   // RegionSpec::validate) and changes nothing for a bad region.
   void set_region(const RegionSpec& region);
@@ -217,6 +219,7 @@ class Remesher {
   std::unique_ptr<ValenceStore> valence_;
   std::unique_ptr<CoverageStore> coverage_;
   std::unique_ptr<LocalParamCache> cache_;
+  std::unique_ptr<DomainNearest> nearest_;  // D's AABB tree, built when first asked
   ChangeRecorder recorder_;
   std::unique_ptr<ActiveSet> active_set_;  // null unless params_.active_set.enabled
   int iteration_ = 0;

@@ -125,10 +125,15 @@ SimplifyResult simplify(Remesher& r, const SimplifyOptions& o) {
   // No chord tolerance on creases while coarsening (RemeshParams::crease_chord_tolerance): at a
   // few hundred faces it would spend them on splitting round creases (fandisk at 2 %: Hausdorff
   // 0.12x -> 0.41x the quadric decimater's, min angle 10.3 -> 5.5 degrees).
+  // Nor the refinement of parts thinner than L (RemeshParams::follow_thin_parts): a coarse mesh
+  // cannot follow them, and must reach its count.
   const double chord = r.params().crease_chord_tolerance;
+  const bool follow = r.params().follow_thin_parts;
   r.set_crease_chord_tolerance(0);
+  r.set_follow_thin_parts(false);
   SimplifyResult out = simplify_with(r, o);
   r.set_crease_chord_tolerance(chord);
+  r.set_follow_thin_parts(follow);
   return out;
 }
 
