@@ -108,6 +108,9 @@ class QuadricQueue {
     for (auto v : m_.vertices()) push_outgoing(v);
     compact_at_ = 2 * heap_.size();
     RemeshContext ctx = r_.context();
+    // The collapses read no C(Delta) (it may be paused): no refusal of triangles that cannot
+    // follow D (fold_split.h), which reads it. A coarse mesh cannot follow thin parts anyway.
+    ctx.keep_following = false;
     while (faces_ > faces && !heap_.empty()) {
       std::pop_heap(heap_.begin(), heap_.end());
       const Candidate c = heap_.back();
@@ -274,6 +277,7 @@ bool nearly_planar(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d, d
 std::size_t angle_flips(Remesher& r, double max_dihedral_deg) {
   const double cos_limit = std::cos(max_dihedral_deg * M_PI / 180.0);
   RemeshContext ctx = r.context();
+  ctx.keep_following = false;  // as in the collapses above: no C(Delta) is read
   Mesh& m = ctx.mesh;
   std::size_t total = 0;
   for (int pass = 0; pass < 8; ++pass) {
