@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "core/domain.h"
+#include "core/fold_split.h"
 #include "core/io.h"
 #include "core/quality.h"
 #include "core/remesher.h"
@@ -61,4 +62,32 @@ TEST(FoldSplit, ThinDiscOutputIsDeterministic) {
   const Mesh d = test::thin_disc(0.5, 0.03, 128, 20, 8);
   EXPECT_EQ(write_mesh_to_memory(remesh(d, 0.08, 3).result, "off"),
             write_mesh_to_memory(remesh(d, 0.08, 3).result, "off"));
+}
+
+// The pass itself: M remeshed without it (RemeshParams::follow_thin_parts off, main's engine)
+// keeps triangles across the disc's rim that cannot follow D; they are the report's fold-overs,
+// and the pass splits them.
+TEST(FoldSplit, PassSplitsTheTrianglesThatCannotFollowD) {
+  const Mesh d = test::thin_disc(0.5, 0.03, 128, 20, 8);
+  RemeshParams p;
+  p.targets = EdgeTargets::from_length(0.08);
+  p.follow_thin_parts = false;
+  Remesher r(d, p);
+  for (int i = 0; i < 3; ++i) r.step();
+  r.set_follow_thin_parts(true);
+  RemeshContext ctx = r.context();
+  auto unfollowing = [&] {
+    std::size_t n = 0;
+    for (auto f : r.mesh().faces())
+      if (!r.mesh().status(f).deleted() && cannot_follow_domain(ctx, f)) ++n;
+    return n;
+  };
+  const std::size_t before = unfollowing();
+  EXPECT_GT(before, 0u);
+  EXPECT_LE(before, quality(d, r.result(), 0.08).fold_overs);  // each one a report fold-over
+  split_unfollowing_triangles(ctx);
+  EXPECT_GT(ctx.counts.splits, 0u);
+  EXPECT_LT(unfollowing(), before);
+  test::expect_link_valid(r, "after the pass");
+  test::expect_manifold(r.mesh(), "after the pass");
 }
