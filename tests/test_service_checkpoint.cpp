@@ -264,7 +264,7 @@ TEST(CheckpointProcess, KillNineLosesAtMostTheIterationsSinceTheLastCheckpoint) 
   const std::string dir = fresh_dir("kill9");
   const std::string log = dir + "/server.out";
   std::string id, token;
-  std::uint32_t seen = 0;
+  std::uint32_t seen = 0, written = 0;
   {
     ServerProcess p(dir, log);
     ASSERT_FALSE(p.address.empty()) << read_all(log);
@@ -281,9 +281,21 @@ TEST(CheckpointProcess, KillNineLosesAtMostTheIterationsSinceTheLastCheckpoint) 
       if (f.iteration() >= 7) break;
     }
     seen = f.iteration();
+    // Checkpoints are written off the frame path (service.cpp), so one may still be in flight
+    // at the kill: the guarantee is the last one written before it. Wait (the session runs on)
+    // until one of iteration >= seen - 3 is on disk, so the bound below is not vacuous.
+    const std::string path = dir + "/" + id + ".ckpt";
+    for (int i = 0; i < 200; ++i) {
+      if (std::filesystem::exists(path) && service::read_checkpoint(path).iteration + 3 >= seen)
+        break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    ASSERT_TRUE(std::filesystem::exists(path));
+    written = service::read_checkpoint(path).iteration;
     p.kill9();
   }
   ASSERT_GE(seen, 7u);
+  EXPECT_GE(written + 3, seen);
   ServerProcess p(dir, log);
   ASSERT_FALSE(p.address.empty()) << read_all(log);
   RemeshClient c(RemeshClient::connect(p.address));
@@ -291,9 +303,9 @@ TEST(CheckpointProcess, KillNineLosesAtMostTheIterationsSinceTheLastCheckpoint) 
   auto stream = c.attach(kStreamDeadline);
   v1::Frame key;
   ASSERT_TRUE(stream->read(&key));
-  // The frame of iteration k is sent only after the checkpoint of iteration k-1 (if due) is
-  // written, so the restored iteration is at least the last multiple of 3 below `seen`.
-  EXPECT_GE(key.iteration() + 3, seen);
+  // Nothing written before the kill is lost: the restored iteration is at least the one on disk
+  // then (a write in flight may have landed too).
+  EXPECT_GE(key.iteration(), written);
   EXPECT_EQ(key.state(), v1::SESSION_STATE_RUNNING);  // and it carries on
   // A restored session measures its distance when it is restored (the viewer's plot goes on);
   // the session runs on, so the keyframe may show a later iteration than the measurement.
