@@ -30,11 +30,6 @@ double edge_scale(const RemeshContext& ctx, VertexHandle a, VertexHandle b) {
                 band_scale(ctx.params, ctx.domain, ctx.link_of(b)));
 }
 
-double edge_scale(const RemeshContext& ctx, EdgeHandle e) {
-  const auto h = ctx.mesh.halfedge_handle(e, 0);
-  return edge_scale(ctx, ctx.mesh.from_vertex_handle(h), ctx.mesh.to_vertex_handle(h));
-}
-
 // Relax the vertex an operation touched (unless done already) and flip-test the edges around
 // it (thesis 3.2).
 void settle(RemeshContext& ctx, VertexHandle v, bool relax = true) {
@@ -132,7 +127,10 @@ bool try_flip(RemeshContext& ctx, EdgeHandle e) {
   return true;
 }
 
-double band_scale_of(const RemeshContext& ctx, EdgeHandle e) { return edge_scale(ctx, e); }
+double edge_scale(const RemeshContext& ctx, EdgeHandle e) {
+  const auto h = ctx.mesh.halfedge_handle(e, 0);
+  return edge_scale(ctx, ctx.mesh.from_vertex_handle(h), ctx.mesh.to_vertex_handle(h));
+}
 
 bool split_at_parent(RemeshContext& ctx, EdgeHandle e) {
   const auto h = ctx.mesh.halfedge_handle(e, 0);

@@ -16,8 +16,9 @@ void split_long_edges(RemeshContext& ctx);
 // edges flip-tested; undone when the vertex cannot leave its parent. Returns whether it stayed.
 // Other strategies that refine (fold_split.h) split through it.
 bool split_at_parent(RemeshContext& ctx, EdgeHandle e);
-// DCM's band scale on e: the sizing field's L / T at its ends (exactly 1 without a field).
-double band_scale_of(const RemeshContext& ctx, EdgeHandle e);
+// DCM's band scale on e: the mean of the sizing field's L / T at its ends (exactly 1 without a
+// field).
+double edge_scale(const RemeshContext& ctx, EdgeHandle e);
 // Collapses every edge shorter than eps_min when the result stays 2-manifold, keeps D's boundary,
 // folds nothing over, and makes no edge longer than eps_max.
 void collapse_short_edges(RemeshContext& ctx);

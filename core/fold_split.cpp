@@ -21,7 +21,7 @@ constexpr double kFoldSplitFloor = 0.25;
 DomainNearest::DomainNearest(const Domain& d) : domain_(d) {}
 DomainNearest::~DomainNearest() = default;
 
-int DomainNearest::nearest_face(const Vec3& p) {
+AabbTree::Hit DomainNearest::closest_point(const Vec3& p) {
   const AabbTree* tree = nullptr;
   {
     // Moves are planned concurrently (relaxation_classes.h): the first question builds the tree.
@@ -29,7 +29,11 @@ int DomainNearest::nearest_face(const Vec3& p) {
     if (!tree_) tree_ = std::make_unique<AabbTree>(domain_.mesh());
     tree = tree_.get();
   }
-  const AabbTree::Hit hit = tree->closest_point(p);
+  return tree->closest_point(p);
+}
+
+int DomainNearest::nearest_face(const Vec3& p) {
+  const AabbTree::Hit hit = closest_point(p);
   return hit.face.is_valid() ? hit.face.idx() : -1;
 }
 
@@ -39,21 +43,6 @@ int DomainNearest::nearest_face(const Vec3& p) {
 // nearest face is a sheet's, at a dot product just below 0: a report fold-over that a selection
 // by opposing faces (below 0) misses.
 constexpr double kTurnsAway = 0.2588190451;  // cos 75 degrees
-
-namespace {
-// Among `covered`, the face nearest to p (ties: the first in C(Delta)'s sorted order).
-int nearest_covered(const Domain& d, const Vec3& p, std::span<const int> covered) {
-  double best = std::numeric_limits<double>::infinity();
-  int nearest = -1;
-  for (int g : covered) {
-    const auto& k = d.corners(g);
-    const Vec3 q = closest_point_on_triangle(p, d.point(k[0]), d.point(k[1]), d.point(k[2]));
-    const double dist = (q - p).sqrnorm();
-    if (dist < best) best = dist, nearest = g;
-  }
-  return nearest;
-}
-}  // namespace
 
 bool cannot_follow_domain(const RemeshContext& ctx, const Vec3& a, const Vec3& b, const Vec3& c,
                           std::span<const int> covered) {
@@ -66,9 +55,7 @@ bool cannot_follow_domain(const RemeshContext& ctx, const Vec3& a, const Vec3& b
     return OpenMesh::dot(n, ctx.domain.normal(g)) < kTurnsAway;
   };
   if (std::none_of(covered.begin(), covered.end(), turns_away)) return false;  // the common case
-  const Vec3 centroid = (a + b + c) / 3.0;
-  const int nearest = ctx.nearest ? ctx.nearest->nearest_face(centroid)
-                                  : nearest_covered(ctx.domain, centroid, covered);
+  const int nearest = ctx.nearest->nearest_face((a + b + c) / 3.0);
   return nearest >= 0 && opposes(nearest);
 }
 
@@ -139,7 +126,7 @@ EdgeHandle edge_across(const RemeshContext& ctx, FaceHandle f) {
 
 bool long_enough(const RemeshContext& ctx, EdgeHandle e) {
   return ctx.mesh.calc_edge_length(e) >
-         2 * kFoldSplitFloor * ctx.params.targets.eps_min * band_scale_of(ctx, e);
+         2 * kFoldSplitFloor * ctx.params.targets.eps_min * edge_scale(ctx, e);
 }
 
 bool face_active(const RemeshContext& ctx, FaceHandle f) {

@@ -32,13 +32,14 @@
 
 namespace dynremesh {
 
-// The nearest D face to a point, for the test below: an AABB tree over D, built at the first
-// question (asked only for triangles whose C(Delta) holds a face turned away from them) and
-// dropped when D moves.
+// The point of D nearest to a point: an AABB tree over D, built at the first question (asked only
+// for triangles whose C(Delta) holds a face turned away from them, and by the uniform
+// refinement's last-resort projection) and dropped when D moves. One per Remesher.
 class DomainNearest {
  public:
   explicit DomainNearest(const Domain& d);
   ~DomainNearest();
+  AabbTree::Hit closest_point(const Vec3& p);
   int nearest_face(const Vec3& p);
   void reset() { tree_.reset(); }  // not while moves are planned
 
@@ -49,10 +50,9 @@ class DomainNearest {
 };
 
 // True when triangle (a, b, c), covering the D faces `covered`, cannot follow D: the D face
-// nearest to its centroid faces against it (a negative dot of the normals; the quality report's
-// fold-over). Asked only when a covered face turns away from the triangle, which is cheap to see
-// and rare; the nearest face is then D's (ctx.nearest) or, without it, the nearest among
-// `covered`.
+// nearest to its centroid (ctx.nearest) faces against it (a negative dot of the normals; the
+// quality report's fold-over). Asked only when a covered face turns away from the triangle, which
+// is cheap to see and rare.
 bool cannot_follow_domain(const RemeshContext& ctx, const Vec3& a, const Vec3& b, const Vec3& c,
                           std::span<const int> covered);
 

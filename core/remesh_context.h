@@ -36,8 +36,8 @@ struct RemeshContext {
   // 1 where relaxation and DCM work; vertices created during the step (ids beyond the vector)
   // are active, they come from active edges. Null: every vertex.
   const std::vector<char>* active = nullptr;
-  // The nearest D face to a point (fold_split.h), for the test of triangles that cannot follow
-  // D; null: the nearest among the triangle's C(Delta).
+  // The nearest point of D (fold_split.h), for the test of triangles that cannot follow D; the
+  // Remesher's (Remesher::context always sets it).
   DomainNearest* nearest = nullptr;
   // Whether moves, flips and collapses are refused when they make a triangle that cannot follow
   // D (fold_split.h, with RemeshParams::follow_thin_parts).

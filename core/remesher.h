@@ -81,6 +81,8 @@ class Remesher {
   // RemeshParams::crease_chord_tolerance, between steps.
   void set_crease_chord_tolerance(double t) { params_.crease_chord_tolerance = t; }
   void set_follow_thin_parts(bool on) { params_.follow_thin_parts = on; }
+  // The point of D nearest to a point (AABB tree of D, built on first use, dropped when D moves).
+  AabbTree::Hit closest_on_domain(const Vec3& p) { return nearest_->closest_point(p); }
   // Replaces the region (thesis 4.1) between steps; empty: all of D. Throws InputError (from
   // RegionSpec::validate) and changes nothing for a bad region.
   void set_region(const RegionSpec& region);

@@ -219,14 +219,13 @@ SemiRegularResult semi_regular(const Mesh& d, const SemiRegularOptions& o,
   out.levels.push_back(snapshot(r, 0, nullptr));
   out.levels.back().seconds = seconds_since(t0);
   if (on_level) on_level(out.levels.back());
-  std::unique_ptr<AabbTree> domain_tree;  // D's, for the refinement's last resort
   RingMaps kept;
   kept.maps.resize(r.mesh().n_vertices());
   kept.level.assign(r.mesh().n_vertices(), 0);
   for (int step = per_level; step <= o.levels; step += per_level) {
     const auto t1 = Clock::now();
     kept.begin_level(step, o.map_reuse_levels);
-    const Refinement refinement = refine_uniformly(r, kind, threads, &domain_tree, kept.maps);
+    const Refinement refinement = refine_uniformly(r, kind, threads, kept.maps);
     const double refine_seconds = seconds_since(t1);
     kept.add(refinement, r.mesh().n_vertices());
     SemiRegularLevel pending;

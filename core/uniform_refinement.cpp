@@ -167,9 +167,8 @@ struct Pending {
 
 class Refiner {
  public:
-  Refiner(Remesher& r, int threads, std::unique_ptr<AabbTree>& tree,
-          std::span<const LocalParamPtr> kept)
-      : r_(r), m_(r.dynamic().mesh()), threads_(threads), tree_(tree), kept_(kept) {}
+  Refiner(Remesher& r, int threads, std::span<const LocalParamPtr> kept)
+      : r_(r), m_(r.dynamic().mesh()), threads_(threads), kept_(kept) {}
 
   // Splits the edge from a to b with the new vertex at a, to go at fraction t.
   Pending split_edge(VertexHandle a, VertexHandle b, double t) {
@@ -276,8 +275,7 @@ class Refiner {
   // but a vertex on its parent leaves zero-area triangles, which break every later level.
   void project(VertexHandle v, const Vec3& target) {
     if (r_.skeleton().role(v) != SkeletonRole::Free) return;  // bones must stay on D's bones
-    if (!tree_) tree_ = std::make_unique<AabbTree>(r_.domain().mesh());
-    const AabbTree::Hit hit = tree_->closest_point(target);
+    const AabbTree::Hit hit = r_.closest_on_domain(target);
     if (!hit.face.is_valid()) return;
     const LinkPoint lp = barycentric_link(r_.domain(), hit.face.idx(), hit.point);
     r_.dynamic().move(v, lp, lift(r_.domain(), lp), nullptr);
@@ -320,7 +318,6 @@ class Refiner {
   Mesh& m_;
   int threads_;
   Refinement out_;
-  std::unique_ptr<AabbTree>& tree_;  // of D, built on first need
   std::span<const LocalParamPtr> kept_;
 };
 
@@ -420,14 +417,12 @@ int face_factor(RefinementKind kind) {
 }
 
 Refinement refine_uniformly(Remesher& r, RefinementKind kind, int threads,
-                            std::unique_ptr<AabbTree>* domain_tree,
                             std::span<const LocalParamPtr> kept_maps) {
   if (kind == RefinementKind::Sqrt3 && r.skeleton().num_bone_edges() > 0)
     throw InputError(
         "a single sqrt3 step would flip bone edges (features or the boundary); apply two steps "
         "at once (the triadic split)");
-  std::unique_ptr<AabbTree> own_tree;
-  Refiner refiner(r, threads, domain_tree ? *domain_tree : own_tree, kept_maps);
+  Refiner refiner(r, threads, kept_maps);
   switch (kind) {
     case RefinementKind::Dyadic:
       refiner.dyadic();

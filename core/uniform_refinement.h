@@ -19,7 +19,6 @@
 #include <span>
 #include <vector>
 
-#include "core/aabb_tree.h"
 #include "core/remesher.h"
 
 namespace dynremesh {
@@ -51,13 +50,12 @@ struct Refinement {
 
 // One refinement step of every face of r's M. Throws InputError for Sqrt3 on an M with bone edges.
 // The placements of the new vertices are worked out on up to `threads` threads; the result is
-// the same for any count. `domain_tree` (optional) keeps the AABB tree of D that the last-resort
-// projection needs from one call to the next (D must not change in between). `kept_maps`
+// the same for any count. The last-resort projection asks r's own tree of D
+// (Remesher::closest_on_domain), kept from one call to the next. `kept_maps`
 // (optional, indexed by M vertex) are ring maps of the old vertices: a new vertex is placed in
 // the first of its split corners' maps that holds its ring (the thesis' cache: a split vertex
 // inherits its parent's map), and a ring map is built only when none does.
 Refinement refine_uniformly(Remesher& r, RefinementKind kind, int threads = 1,
-                            std::unique_ptr<AabbTree>* domain_tree = nullptr,
                             std::span<const LocalParamPtr> kept_maps = {});
 
 // True when v's and every neighbour's link point lie in `map`'s domain (it can relax v).

@@ -394,7 +394,7 @@ TEST(SemiRegular, PlacementsBorrowTheSplitCornersKeptMaps) {
   std::vector<LocalParamPtr> kept(r.mesh().n_vertices());  // by handle: M keeps deleted slots
   for (auto v : r.mesh().vertices()) kept[v.idx()] = ring_map(r, v);
   const std::size_t old_vertices = kept.size();
-  const Refinement ref = refine_uniformly(r, RefinementKind::Dyadic, 1, nullptr, kept);
+  const Refinement ref = refine_uniformly(r, RefinementKind::Dyadic, 1, kept);
   ASSERT_EQ(ref.maps.size(), ref.added.size());
   ASSERT_EQ(ref.borrowed.size(), ref.added.size());
   std::size_t borrowed = 0;
