@@ -2,9 +2,14 @@
 // hierarchy (base mesh by simplification, then each refinement level with its relaxation) and
 // each level's quality against the input. Target (issue 5): bunny.off to 4 levels in under 5 s
 // (the thesis: a 77k-triangle sqrt3 hierarchy with 4-5 s response times in 2004).
+// With --runs N the hierarchy is built N times (the same result each time: it is deterministic)
+// and the target is judged on the median total: this shared machine's speed drifts by up to
+// 30 % within minutes, so one run says little about whether the target is met reliably.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
+#include <vector>
 
 #include "core/errors.h"
 #include "core/feature_detection.h"
@@ -19,7 +24,7 @@ int main(int argc, char** argv) {
   std::string mesh = std::string(DYNREMESH_BENCH_MESH_DIR) + "/bunny.off";
   std::string scheme = "midpoint", features = "auto", order = "quadric";
   std::size_t base_faces = 300;
-  int levels = 4, relax_sweeps = 3, threads = 0;
+  int levels = 4, relax_sweeps = 3, threads = 0, runs = 1;
   int map_reuse = SemiRegularOptions{}.map_reuse_levels;
   double target_seconds = 5.0;
   app.add_option("--mesh", mesh, "Input mesh")->capture_default_str();
@@ -34,6 +39,10 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "Relaxation threads (0: the machine's)")
       ->capture_default_str();
   app.add_option("--target-seconds", target_seconds, "Target total time")->capture_default_str();
+  app.add_option("--runs", runs,
+                 "Build the hierarchy this many times; the target is judged on the median total")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
     const Mesh d = load_mesh(mesh).mesh;
@@ -48,6 +57,12 @@ int main(int argc, char** argv) {
     FeatureOptions fo = FeatureOptions::parse(features, kDefaultFeatureAngle);
     fo.min_length = semi_regular_base_edge(d, base_faces);  // as `dynremesh semiregular` does
     o.skeleton = select_features(d, fo);
+    std::vector<double> totals;
+    for (int run = 1; run < runs; ++run) {  // the last run is the one reported level by level
+      double total = 0;
+      for (const auto& l : semi_regular(d, o).levels) total += l.seconds;
+      totals.push_back(total);
+    }
     const SemiRegularResult r = semi_regular(d, o);
     std::printf("%s: %zu faces, scheme %s%s, base %zu faces requested (--order %s)\n", mesh.c_str(),
                 std::size_t(d.n_faces()), scheme.c_str(),
@@ -66,8 +81,25 @@ int main(int argc, char** argv) {
                   q.result.mean_triangle_quality, q.result.percent_interior_valence_6,
                   q.fold_overs);
     }
-    std::printf("total %.3f s (target < %.1f s: %s)\n", total, target_seconds,
-                total < target_seconds ? "met" : "NOT met");
+    totals.push_back(total);
+    if (runs == 1) {
+      std::printf("total %.3f s (target < %.1f s: %s)\n", total, target_seconds,
+                  total < target_seconds ? "met" : "NOT met");
+    } else {
+      std::printf("totals of %d runs (s):", runs);
+      for (double t : totals) std::printf(" %.3f", t);
+      std::vector<double> sorted = totals;
+      std::sort(sorted.begin(), sorted.end());
+      const std::size_t n = sorted.size();
+      const double median = n % 2 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
+      const auto under =
+          std::count_if(sorted.begin(), sorted.end(), [&](double t) { return t < target_seconds; });
+      std::printf(
+          "\nmedian %.3f s, min %.3f, max %.3f; %td of %d runs under %.1f s (target < %.1f s on "
+          "the median: %s)\n",
+          median, sorted.front(), sorted.back(), under, runs, target_seconds, target_seconds,
+          median < target_seconds ? "met" : "NOT met");
+    }
   } catch (const InputError& e) {
     std::cerr << e.what() << "\n";
     return 2;
