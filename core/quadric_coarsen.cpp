@@ -79,10 +79,11 @@ std::vector<Quadric> initial_quadrics(const Remesher& r, double boundary_weight)
   return q;
 }
 
+// 16 bytes: the heap's sift-downs are the coarsening's hottest loop and miss the cache (bunny:
+// 200k+ entries), so a candidate carries no more than the key and the staleness stamp.
 struct Candidate {
   double cost;
   int halfedge;
-  int from, to;    // its ends when pushed
   unsigned stamp;  // of the halfedge when pushed
   // Min-heap by cost, ties by halfedge index (deterministic).
   bool operator<(const Candidate& o) const {
@@ -143,8 +144,8 @@ class QuadricQueue {
   // Queues h's collapse at its current cost; any earlier candidate of h goes stale.
   void push(HalfedgeHandle h) {
     const VertexHandle from = m_.from_vertex_handle(h), to = m_.to_vertex_handle(h);
-    heap_.push_back({error_sum(q_[from.idx()], q_[to.idx()], m_.point(to)), h.idx(), from.idx(),
-                     to.idx(), ++stamp_[h.idx()]});
+    heap_.push_back(
+        {error_sum(q_[from.idx()], q_[to.idx()], m_.point(to)), h.idx(), ++stamp_[h.idx()]});
     std::push_heap(heap_.begin(), heap_.end());
     queued_[h.idx()] = 1;
   }
@@ -152,15 +153,14 @@ class QuadricQueue {
     for (auto h : m_.voh_range(v)) push(h);
   }
 
-  // A candidate that can never be taken: its edge is gone, one of its ends was removed (a
-  // collapse hands the removed vertex's halfedges to the kept one, so the same halfedge may now
-  // start elsewhere), or a newer candidate of its halfedge was pushed. Edges, removed vertices
-  // and stamps never come back, so a stale candidate stays stale.
+  // A candidate that can never be taken: its edge is gone, or a newer candidate of its halfedge
+  // was pushed. That covers a halfedge whose end was removed too: a collapse hands the removed
+  // vertex's halfedges to the kept one, and touch() pushes every halfedge at the kept vertex
+  // again, so their old candidates carry old stamps. Edges and stamps never come back, so a
+  // stale candidate stays stale.
   bool stale(const Candidate& c) const {
     const HalfedgeHandle h(c.halfedge);
-    if (m_.status(m_.edge_handle(h)).deleted()) return true;
-    return m_.from_vertex_handle(h).idx() != c.from || m_.to_vertex_handle(h).idx() != c.to ||
-           stamp_[c.halfedge] != c.stamp;
+    return m_.status(m_.edge_handle(h)).deleted() || stamp_[c.halfedge] != c.stamp;
   }
 
   // Every collapse pushes a dozen or more candidates and takes one, so the heap fills with stale
