@@ -40,6 +40,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/machine_load.h"
 #include "core/domain.h"
 #include "core/feature_detection.h"
 #include "core/io.h"
@@ -700,15 +701,8 @@ int bench_main(const std::string& mesh_dir, const std::vector<std::string>& only
       "process (includes loading the input)\n"
       "input rows: the original's element figures and L; ratio rows: faces ours/CGAL, time "
       "CGAL/ours (speed-up), peak ours/CGAL, Hausdorff ours/CGAL, RMS ours/CGAL\n\n");
-  {
-    std::ifstream la("/proc/loadavg");
-    std::string l1, l5, l15;
-    if (la >> l1 >> l5 >> l15)
-      std::printf(
-          "load average at start: %s %s %s (%ld CPUs online); the sides run one after "
-          "the other, single-threaded\n\n",
-          l1.c_str(), l5.c_str(), l15.c_str(), sysconf(_SC_NPROCESSORS_ONLN));
-  }
+  std::printf("load average at start: %s; the sides run one after the other, single-threaded\n\n",
+              bench::machine_load().c_str());
   std::printf("%s\n", kHeader);
   print_rule();
   std::fflush(stdout);

@@ -11,6 +11,7 @@
 #include <iostream>
 #include <vector>
 
+#include "bench/machine_load.h"
 #include "core/errors.h"
 #include "core/feature_detection.h"
 #include "core/io.h"
@@ -57,6 +58,7 @@ int main(int argc, char** argv) {
     FeatureOptions fo = FeatureOptions::parse(features, kDefaultFeatureAngle);
     fo.min_length = semi_regular_base_edge(d, base_faces);  // as `dynremesh semiregular` does
     o.skeleton = select_features(d, fo);
+    const std::string load_before = bench::machine_load();
     std::vector<double> totals;
     for (int run = 1; run < runs; ++run) {  // the last run is the one reported level by level
       double total = 0;
@@ -67,6 +69,8 @@ int main(int argc, char** argv) {
     std::printf("%s: %zu faces, scheme %s%s, base %zu faces requested (--order %s)\n", mesh.c_str(),
                 std::size_t(d.n_faces()), scheme.c_str(),
                 r.two_steps_at_once ? " (two steps at once)" : "", base_faces, order.c_str());
+    std::printf("load average before the runs: %s; after: %s\n", load_before.c_str(),
+                bench::machine_load().c_str());
     std::printf("%5s %8s %8s %8s %8s %6s %9s %9s %8s %7s %7s %6s %6s\n", "step", "faces", "time_s",
                 "refine_s", "relax_s", "sweeps", "unplaced", "hausd_rel", "rms_rel", "min_ang",
                 "mean_Q", "val6%", "folds");
