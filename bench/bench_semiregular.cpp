@@ -20,6 +20,15 @@
 
 using namespace dynremesh;
 
+namespace {
+// The hierarchy's time: simplification and every level's refinement and relaxation.
+double total_seconds(const SemiRegularResult& r) {
+  double total = 0;
+  for (const auto& l : r.levels) total += l.seconds;
+  return total;
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"dynremesh_bench_semiregular: time and quality of a semi-regular hierarchy"};
   std::string mesh = std::string(DYNREMESH_BENCH_MESH_DIR) + "/bunny.off";
@@ -60,11 +69,8 @@ int main(int argc, char** argv) {
     o.skeleton = select_features(d, fo);
     const std::string load_before = bench::machine_load();
     std::vector<double> totals;
-    for (int run = 1; run < runs; ++run) {  // the last run is the one reported level by level
-      double total = 0;
-      for (const auto& l : semi_regular(d, o).levels) total += l.seconds;
-      totals.push_back(total);
-    }
+    for (int run = 1; run < runs; ++run)  // the last run is the one reported level by level
+      totals.push_back(total_seconds(semi_regular(d, o)));
     const SemiRegularResult r = semi_regular(d, o);
     std::printf("%s: %zu faces, scheme %s%s, base %zu faces requested (--order %s)\n", mesh.c_str(),
                 std::size_t(d.n_faces()), scheme.c_str(),
@@ -74,9 +80,7 @@ int main(int argc, char** argv) {
     std::printf("%5s %8s %8s %8s %8s %6s %9s %9s %8s %7s %7s %6s %6s\n", "step", "faces", "time_s",
                 "refine_s", "relax_s", "sweeps", "unplaced", "hausd_rel", "rms_rel", "min_ang",
                 "mean_Q", "val6%", "folds");
-    double total = 0;
     for (const auto& l : r.levels) {
-      total += l.seconds;
       const QualityReport q = quality(d, l.mesh, std::nullopt);
       std::printf("%5d %8zu %8.3f %8.3f %8.3f %6d %9zu %9.2e %8.2e %7.2f %7.3f %6.1f %6zu\n",
                   l.step, std::size_t(l.mesh.n_faces()), l.seconds, l.refine_seconds,
@@ -85,6 +89,7 @@ int main(int argc, char** argv) {
                   q.result.mean_triangle_quality, q.result.percent_interior_valence_6,
                   q.fold_overs);
     }
+    const double total = total_seconds(r);
     totals.push_back(total);
     if (runs == 1) {
       std::printf("total %.3f s (target < %.1f s: %s)\n", total, target_seconds,

@@ -10,6 +10,7 @@
 #include "core/angle_smoothing.h"
 #include "core/crease_chord.h"
 #include "core/fold_split.h"
+#include "core/geometry.h"
 #include "core/relaxation.h"
 #include "core/sizing_field.h"
 #include "core/skeleton.h"
@@ -259,20 +260,12 @@ std::pair<HalfedgeHandle, HalfedgeHandle> longest_and_shortest(const Mesh& m, Fa
   return {longest, shortest};
 }
 
-bool face_active(const RemeshContext& ctx, FaceHandle f) {
-  for (auto v : ctx.mesh.fv_range(f))
-    if (!ctx.is_active(v)) return false;
-  return true;
-}
-
 // face_min_angle(m, f) >= threshold, with cos_threshold = cos(threshold), deciding from the
 // cosines where they are clear of the threshold by far more than acos' error: the sliver pass
 // tests every face, nearly all far from the threshold, and acos is the costly part of the test.
 // The same answer as the comparison of the angles, bit for bit.
 bool face_min_angle_at_least(const Mesh& m, FaceHandle f, double threshold, double cos_threshold) {
-  std::array<Vec3, 3> p;
-  int k = 0;
-  for (auto v : m.fv_range(f)) p[k++] = m.point(v);
+  const std::array<Vec3, 3> p = face_corners(m, f);
   constexpr double kClear = 1e-9;
   for (int i = 0; i < 3; ++i) {
     const Vec3 u = p[(i + 1) % 3] - p[i], w = p[(i + 2) % 3] - p[i];
@@ -312,7 +305,7 @@ std::size_t mend_slivers(RemeshContext& ctx, double threshold, std::size_t& stuc
   const double cos_threshold = std::cos(threshold);
   for (int i : pass_faces(ctx, ctx.mesh.n_faces())) {
     const FaceHandle f(i);
-    if (ctx.mesh.status(f).deleted() || !face_active(ctx, f) ||
+    if (ctx.mesh.status(f).deleted() || !ctx.is_active(f) ||
         face_min_angle_at_least(ctx.mesh, f, threshold, cos_threshold))
       continue;
     const auto [longest, shortest] = longest_and_shortest(ctx.mesh, f);

@@ -59,20 +59,10 @@ bool cannot_follow_domain(const RemeshContext& ctx, const Vec3& a, const Vec3& b
   return nearest >= 0 && opposes(nearest);
 }
 
-namespace {
-std::array<VertexHandle, 3> corners_of(const Mesh& m, FaceHandle f) {
-  std::array<VertexHandle, 3> v;
-  int k = 0;
-  for (auto x : m.fv_range(f)) v[k++] = x;
-  return v;
-}
-}  // namespace
-
 bool cannot_follow_domain(const RemeshContext& ctx, FaceHandle f) {
-  const auto v = corners_of(ctx.mesh, f);
+  const auto p = face_corners(ctx.mesh, f);
   const auto& covered = ctx.coverage.coverage(f).faces;
-  return cannot_follow_domain(ctx, ctx.mesh.point(v[0]), ctx.mesh.point(v[1]), ctx.mesh.point(v[2]),
-                              {covered.data(), covered.size()});
+  return cannot_follow_domain(ctx, p[0], p[1], p[2], {covered.data(), covered.size()});
 }
 
 bool collapse_keeps_following(const RemeshContext& ctx, HalfedgeHandle h) {
@@ -128,12 +118,6 @@ bool long_enough(const RemeshContext& ctx, EdgeHandle e) {
   return ctx.mesh.calc_edge_length(e) >
          2 * kFoldSplitFloor * ctx.params.targets.eps_min * edge_scale(ctx, e);
 }
-
-bool face_active(const RemeshContext& ctx, FaceHandle f) {
-  for (auto v : ctx.mesh.fv_range(f))
-    if (!ctx.is_active(v)) return false;
-  return true;
-}
 }  // namespace
 
 void split_unfollowing_triangles(RemeshContext& ctx) {
@@ -143,7 +127,7 @@ void split_unfollowing_triangles(RemeshContext& ctx) {
   std::vector<FaceHandle> found;
   for (int i : pass_faces(ctx, ctx.mesh.n_faces())) {
     const FaceHandle f(i);
-    if (!ctx.mesh.status(f).deleted() && face_active(ctx, f) && cannot_follow_domain(ctx, f))
+    if (!ctx.mesh.status(f).deleted() && ctx.is_active(f) && cannot_follow_domain(ctx, f))
       found.push_back(f);
   }
   std::size_t split = 0, short_edges = 0;

@@ -54,6 +54,13 @@ struct RemeshContext {
     const auto h = mesh.halfedge_handle(e, 0);
     return is_active(mesh.from_vertex_handle(h)) && is_active(mesh.to_vertex_handle(h));
   }
+  // A face likewise: all three corners active.
+  bool is_active(FaceHandle f) const {
+    if (!active) return true;
+    for (auto v : mesh.fv_range(f))
+      if (!is_active(v)) return false;
+    return true;
+  }
 
   const LinkPoint& link_of(VertexHandle v) const { return mesh.property(link, v); }
   // The unit normal of D under a link point (the face normal of its D triangle).

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/dcm.h"
+#include "core/geometry.h"
 #include "core/relaxation.h"
 #include "core/skeleton.h"
 
@@ -56,9 +57,7 @@ std::vector<std::vector<FaceHandle>> faces_over_domain(const RemeshContext& ctx)
 // The distance from p to the 3D triangle of M face f (to its plane when p projects inside it,
 // else to its nearest edge).
 double distance_to_face(const Mesh& m, FaceHandle f, const Vec3& p) {
-  std::array<Vec3, 3> t;
-  int k = 0;
-  for (auto v : m.fv_range(f)) t[k++] = m.point(v);
+  const std::array<Vec3, 3> t = face_corners(m, f);
   double best = std::numeric_limits<double>::max();
   for (int i = 0; i < 3; ++i)
     best = std::min(best, segment_distance(p, t[i], t[(i + 1) % 3]).first);
