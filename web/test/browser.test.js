@@ -537,9 +537,10 @@ async function main() {
     await page.waitForSelector("body[data-ready='1']", { timeout: 30000 });
     await startWith(join(meshDir, "kitten.off"), { rel: 1, cap: 400 });
     await waitFor("5 frames", async () => (await num("frames")) >= 5);
-    await page.click("#pause");
-    await waitFor("state paused", async () => (await text("state")) === "paused");
-    await waitQuiet();
+    // The same settling as over the binary transport: on a loaded machine the pause may land
+    // minutes later, or the session may reach its cap first (a clean-clone CI run waited 60 s
+    // here for "paused").
+    await pauseAndSettle();
     const snap = await snapshot(SnapshotFormat.OBJ);
     assert.equal(await num("faces"), snap.numFaces);
   });
