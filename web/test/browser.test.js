@@ -57,7 +57,9 @@ const shot = (name) => page.screenshot({ path: join(outDir, `${name}.png`) });
 const text = (id) => page.locator(`#${id}`).textContent();
 const num = async (id) => Number(await text(id));
 
-async function waitFor(what, predicate, timeoutMs = 60000) {
+// 120 s by default: a clean-clone CI run shares this 2-core machine with whatever else runs, and
+// a wait that only bounds a hang costs nothing when the page is on time.
+async function waitFor(what, predicate, timeoutMs = 120000) {
   const end = Date.now() + timeoutMs;
   for (;;) {
     const v = await predicate();
@@ -68,7 +70,7 @@ async function waitFor(what, predicate, timeoutMs = 60000) {
 }
 
 // Frames stop arriving: the counter has not moved for `quietMs`.
-async function waitQuiet(quietMs = 1500, timeoutMs = 60000) {
+async function waitQuiet(quietMs = 1500, timeoutMs = 120000) {
   let last = await num("frames");
   let since = Date.now();
   await waitFor("the frame counter to settle", async () => {
