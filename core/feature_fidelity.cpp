@@ -50,18 +50,16 @@ class SegmentGrid {
  public:
   SegmentGrid(const std::vector<FeatureSegment>& segments, double cell)
       : segs_(segments), cell_(cell) {
+    std::vector<std::size_t> keys;
     for (std::size_t i = 0; i < segs_.size(); ++i) {
-      Vec3 lo = segs_[i].a, hi = segs_[i].a;
-      lo.minimize(segs_[i].b);
-      hi.maximize(segs_[i].b);
-      const auto a = key_of(lo), b = key_of(hi);
-      for (long x = a[0]; x <= b[0]; ++x)
-        for (long y = a[1]; y <= b[1]; ++y)
-          for (long z = a[2]; z <= b[2]; ++z) cells_[hash({x, y, z})].push_back(i);
+      keys.clear();
+      tube_cells(segs_[i], keys);
+      for (std::size_t key : keys) cells_[key].push_back(i);
     }
   }
   // The distance from p to the nearest segment if one lies within the cell size of p (exact up to
-  // that radius: the 27 cells around p hold every segment that near), else infinity.
+  // that radius: a segment's point q that near lies in a cell next to p's, and every cell the
+  // segment passes through holds it), else infinity.
   double nearest_nearby(const Vec3& p) const {
     double best = std::numeric_limits<double>::infinity();
     const auto k = key_of(p);
@@ -79,6 +77,22 @@ class SegmentGrid {
   std::array<long, 3> key_of(const Vec3& p) const {
     return {long(std::floor(p[0] / cell_)), long(std::floor(p[1] / cell_)),
             long(std::floor(p[2] / cell_))};
+  }
+  // The cells within one cell of points of s at most half a cell apart (ends included), deduped
+  // into `out`: every point of s is within half a cell of such a point, so every cell s passes
+  // through is among them. A tube, not the segment's bounding box: a coarse result's creases
+  // span tens of cells per axis, and filling their boxes (tens of thousands of cells each) was
+  // most of `dynremesh simplify`'s run on bunny at 300 faces.
+  void tube_cells(const Segment& s, std::vector<std::size_t>& out) const {
+    const int n = std::max(1, int(std::ceil((s.b - s.a).norm() / (0.5 * cell_))));
+    for (int i = 0; i <= n; ++i) {
+      const auto k = key_of(s.a + (s.b - s.a) * (double(i) / n));
+      for (long dx = -1; dx <= 1; ++dx)
+        for (long dy = -1; dy <= 1; ++dy)
+          for (long dz = -1; dz <= 1; ++dz) out.push_back(hash({k[0] + dx, k[1] + dy, k[2] + dz}));
+    }
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
   }
   static std::size_t hash(const std::array<long, 3>& k) {
     return std::size_t(k[0]) * 73856093u ^ std::size_t(k[1]) * 19349663u ^

@@ -2,7 +2,9 @@
 // counted apart from those on its real creases.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
 #include <utility>
 #include <vector>
 
@@ -65,6 +67,37 @@ TEST(FeatureFidelity, SamplesOnFoldsAreCountedApartFromRealCreases) {
   const FeatureFidelity g = feature_fidelity(d, flat, 40.0, diagonal);
   EXPECT_EQ(g.missed, g.samples);
   EXPECT_EQ(g.percent_missed_off_folds, 100.0);
+}
+
+// Every point turned by the same rotation (a generic axis: the crease runs diagonally through
+// the grid of cells the fidelity search uses).
+Mesh rotated(Mesh m) {
+  const Eigen::Matrix3d r =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  for (auto v : m.vertices()) {
+    const Vec3 p = m.point(v);
+    const Eigen::Vector3d q = r * Eigen::Vector3d(p[0], p[1], p[2]);
+    m.set_point(v, Vec3(q[0], q[1], q[2]));
+  }
+  return m;
+}
+
+TEST(FeatureFidelity, ALongCreaseIsFoundExactlyUpToTheTolerance) {
+  // The result's crease is one edge ~200 search cells long, moved off the original's by just
+  // under, then just over, the tolerance (1/1000 of the diagonal): every sample is found, then
+  // every sample is missed, and the distance is the offset.
+  const Mesh d = rotated(strip({{0, 0}, {2, 0}, {2, 1}}));
+  const double diagonal = std::sqrt(6.0), tolerance = diagonal / 1000;
+  for (double factor : {0.95, 1.05}) {
+    const double dx = factor * tolerance;
+    const Mesh moved = rotated(strip({{dx, 0}, {2 + dx, 0}, {2 + dx, 1}}));
+    const FeatureFidelity f = feature_fidelity(d, moved, 40.0, diagonal);
+    ASSERT_EQ(f.original_feature_edges, 1u);
+    ASSERT_GT(f.samples, 400u);
+    EXPECT_EQ(f.missed, factor < 1 ? 0u : f.samples) << "offset " << factor << " x tolerance";
+    ASSERT_TRUE(f.max_distance.has_value());
+    EXPECT_NEAR(*f.max_distance, dx, 1e-9);
+  }
 }
 
 }  // namespace
