@@ -44,6 +44,10 @@ int main(int argc, char** argv) {
   app.add_option("--features", features, "auto, none or a skeleton file")->capture_default_str();
   app.add_option("--order", order, "Base mesh: quadric or coarse-eps")->capture_default_str();
   app.add_option("--relax-sweeps", relax_sweeps, "Sweeps per level")->capture_default_str();
+  double relax_tolerance = SemiRegularOptions{}.relax_tolerance;
+  app.add_option("--relax-tolerance", relax_tolerance,
+                 "A vertex rests once it and its neighbours moved at most this x the mean edge")
+      ->capture_default_str();
   app.add_option("--map-reuse-levels", map_reuse, "Levels a ring map is reused for")
       ->capture_default_str();
   app.add_option("--threads", threads, "Relaxation threads (0: the machine's)")
@@ -61,6 +65,7 @@ int main(int argc, char** argv) {
     o.levels = levels;
     o.scheme = parse_subdivision_scheme(scheme);
     o.relax_sweeps = relax_sweeps;
+    o.relax_tolerance = relax_tolerance;
     o.map_reuse_levels = map_reuse;
     o.threads = threads;
     o.base_order = parse_simplify_order(order);
