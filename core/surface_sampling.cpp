@@ -1,7 +1,10 @@
 #include "core/surface_sampling.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
+
+#include "core/relaxation_classes.h"
 
 namespace dynremesh {
 
@@ -67,14 +70,23 @@ std::vector<Vec3> sample_surface(const Mesh& mesh, std::size_t n_samples, std::u
 OneSidedDistance one_sided_distance(const std::vector<Vec3>& points, const AabbTree& target) {
   OneSidedDistance d;
   if (points.empty() || target.empty()) return d;
+  // The queries (2 x up to a million per quality report) in chunks on the machine's threads; the
+  // sums below in point order, so the figures are one thread's to the bit.
+  std::vector<double> d2(points.size());
+  constexpr std::size_t kChunk = 4096;
+  const std::size_t chunks = (points.size() + kChunk - 1) / kChunk;
+  for_each_concurrently(chunks, default_threads(0), [&](std::size_t c) {
+    const std::size_t end = std::min(points.size(), (c + 1) * kChunk);
+    for (std::size_t i = c * kChunk; i < end; ++i)
+      d2[i] = target.closest_point(points[i]).sqr_distance;
+  });
   double sum = 0.0;
   double sum2 = 0.0;
-  for (const Vec3& p : points) {
-    const double d2 = target.closest_point(p).sqr_distance;
-    const double dist = std::sqrt(d2);
+  for (const double x : d2) {
+    const double dist = std::sqrt(x);
     d.max = std::max(d.max, dist);
     sum += dist;
-    sum2 += d2;
+    sum2 += x;
   }
   d.samples = points.size();
   d.mean = sum / static_cast<double>(points.size());

@@ -24,8 +24,9 @@ struct OneSidedDistance {
   std::size_t samples = 0;
 };
 
-// Distances from `points` to the surface indexed by `target`. Sequential summation in a fixed
-// order, so the result is deterministic.
+// Distances from `points` to the surface indexed by `target`. The queries run on the machine's
+// threads, the summation in point order, so the result is deterministic and the same for any
+// thread count.
 OneSidedDistance one_sided_distance(const std::vector<Vec3>& points, const AabbTree& target);
 
 }  // namespace dynremesh

@@ -1,6 +1,7 @@
 // The quality report against hand-computed values and brute force, on meshes built in code.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -215,6 +216,32 @@ TEST(Distance, HausdorffMatchesBruteForce) {
   EXPECT_NEAR(r.original_to_result.max, backward, 1e-12);
   EXPECT_NEAR(r.hausdorff, std::max(forward, backward), 1e-12);
   EXPECT_GT(r.hausdorff, 0.1);
+}
+
+TEST(Distance, OneSidedDistanceOnThreadsEqualsOneLoopToTheBit) {
+  // Enough points for the queries to be handed to the machine's threads in chunks: the figures
+  // must still be those of one loop summing in point order.
+  Mesh bumpy = grid(20, 0.1);
+  for (const auto v : bumpy.vertices()) {
+    Vec3 p = bumpy.point(v);
+    p[2] = 0.05 * std::sin(7.0 * p[0]) * std::cos(5.0 * p[1]);
+    bumpy.set_point(v, p);
+  }
+  const AabbTree tree(bumpy);
+  const std::vector<Vec3> points = sample_surface(grid(7, 0.3, 0.02), 200'000, 3);
+  const OneSidedDistance d = one_sided_distance(points, tree);
+  double max = 0, sum = 0, sum2 = 0;
+  for (const Vec3& p : points) {
+    const double d2 = tree.closest_point(p).sqr_distance;
+    max = std::max(max, std::sqrt(d2));
+    sum += std::sqrt(d2);
+    sum2 += d2;
+  }
+  EXPECT_EQ(d.samples, points.size());
+  EXPECT_EQ(d.max, max);
+  EXPECT_EQ(d.mean, sum / static_cast<double>(points.size()));
+  EXPECT_EQ(d.rms, std::sqrt(sum2 / static_cast<double>(points.size())));
+  EXPECT_GT(d.max, 0.02);
 }
 
 TEST(Sampling, ExactCountProportionalToAreaAndDeterministic) {
