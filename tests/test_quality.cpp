@@ -10,6 +10,7 @@
 #include "core/quality.h"
 #include "core/self_intersections.h"
 #include "core/surface_sampling.h"
+#include "tests/test_mesh_fixtures.h"
 
 namespace dynremesh {
 namespace {
@@ -197,20 +198,10 @@ double brute_force_max_distance(const Mesh& from, const Mesh& to, std::size_t n_
   return worst;
 }
 
-// grid(n, spacing) with heights amplitude * sin(fx * x) * cos(fy * y).
-Mesh bumpy_grid(int n, double spacing, double amplitude, double fx, double fy) {
-  Mesh mesh = grid(n, spacing);
-  for (const auto v : mesh.vertices()) {
-    Vec3 p = mesh.point(v);
-    p[2] = amplitude * std::sin(fx * p[0]) * std::cos(fy * p[1]);
-    mesh.set_point(v, p);
-  }
-  return mesh;
-}
-
 TEST(Distance, HausdorffMatchesBruteForce) {
   // A bumpy grid against a flat one of a different resolution.
-  const Mesh bumpy = bumpy_grid(6, 0.5, 0.2, 2.0, 3.0);
+  const Mesh bumpy = test::grid(
+      6, 3.0, [](double x, double y) { return 0.2 * std::sin(2.0 * x) * std::cos(3.0 * y); });
   const Mesh flat = grid(4, 0.75);
   const QualityOptions options = fast_options();
   const QualityReport r = quality(flat, bumpy, std::nullopt, options);
@@ -227,7 +218,8 @@ TEST(Distance, HausdorffMatchesBruteForce) {
 TEST(Distance, OneSidedDistanceOnThreadsEqualsOneLoopToTheBit) {
   // Enough points for the queries to be handed to the machine's threads in chunks: the figures
   // must still be those of one loop summing in point order.
-  const Mesh bumpy = bumpy_grid(20, 0.1, 0.05, 7.0, 5.0);
+  const Mesh bumpy = test::grid(
+      20, 2.0, [](double x, double y) { return 0.05 * std::sin(7.0 * x) * std::cos(5.0 * y); });
   const AabbTree tree(bumpy);
   const std::vector<Vec3> points = sample_surface(grid(7, 0.3, 0.02), 200'000, 3);
   const OneSidedDistance d = one_sided_distance(points, tree);
