@@ -135,7 +135,7 @@ double edge_scale(const RemeshContext& ctx, EdgeHandle e) {
 
 bool split_at_parent(RemeshContext& ctx, EdgeHandle e) {
   const auto h = ctx.mesh.halfedge_handle(e, 0);
-  const VertexHandle parent = ctx.mesh.from_vertex_handle(h);
+  const VertexHandle parent = ctx.mesh.from_vertex_handle(h), other = ctx.mesh.to_vertex_handle(h);
   if (!ctx.dynamic.split(e, parent)) return false;
   const VertexHandle created = ctx.dynamic.data().new_vertex;
   if (relax_vertex(ctx, created) != RelaxOutcome::Moved) {
@@ -145,6 +145,7 @@ bool split_at_parent(RemeshContext& ctx, EdgeHandle e) {
     if (back.is_valid() && ctx.dynamic.collapse(back)) return false;
   }
   ++ctx.counts.splits;
+  ctx.mark_split(created, parent, other);
   settle(ctx, created, /*relax=*/false);
   return true;
 }
@@ -166,6 +167,14 @@ bool collapse_allowed(RemeshContext& ctx, HalfedgeHandle h, double max_edge_fact
   // D's boundary is kept: a boundary vertex may only slide into a boundary neighbour along the
   // boundary.
   if (m.is_boundary(from) && !m.is_boundary(m.edge_handle(h))) return false;
+  // In a restricted step, not a split of this step undone: its new vertex, relaxed into place,
+  // may have come closer than eps_min to an end (the halves of a split edge are only longer
+  // than eps_min at the midpoint). The undo seeds the same vertices again, so the next step
+  // meets the same ring: on an anisotropic ring of bunny in a session that made split, collapse,
+  // split, ... the same two edges in every step, for ever. Full steps keep the undo: in the
+  // benchmark's five full iterations refusing it cost folds, angles and Hausdorff distance
+  // (docs/engine.md).
+  if (ctx.active && ctx.undoes_split(from, to)) return false;
   // The skeleton's rules (its Hub veto enforces them; asking first lets the caller try the other
   // direction instead).
   if (ctx.skeleton && !ctx.skeleton->collapse_ok(h)) return false;

@@ -1,6 +1,7 @@
 #pragma once
 // The pieces of engine state the relaxation and DCM modules work on, by reference. The Remesher
 // owns them; the free functions in relaxation.h and dcm.h only borrow them.
+#include <array>
 #include <vector>
 
 #include "core/change_set.h"
@@ -43,6 +44,24 @@ struct RemeshContext {
   // D (fold_split.h, with RemeshParams::follow_thin_parts).
   bool keep_following = true;
   bool follows_thin_parts() const { return keep_following && params.follow_thin_parts; }
+  // Per M vertex id, this step: for a vertex a split made, the two ends of the edge it split
+  // ({-1, -1} for any other). A collapse must not merge the new vertex with an end (dcm.cpp: no
+  // split undone in its own step).
+  std::vector<std::array<int, 2>> split_ends{};
+  void mark_split(VertexHandle created, VertexHandle a, VertexHandle b) {
+    const auto i = static_cast<std::size_t>(created.idx());
+    if (i >= split_ends.size()) split_ends.resize(mesh.n_vertices(), {-1, -1});
+    split_ends[i] = {a.idx(), b.idx()};
+  }
+  // Whether merging u and v would undo a split of this step (either way round).
+  bool undoes_split(VertexHandle u, VertexHandle v) const {
+    auto made_on = [this](VertexHandle created, VertexHandle end) {
+      const auto i = static_cast<std::size_t>(created.idx());
+      return i < split_ends.size() &&
+             (split_ends[i][0] == end.idx() || split_ends[i][1] == end.idx());
+    };
+    return made_on(u, v) || made_on(v, u);
+  }
 
   bool is_active(VertexHandle v) const {
     return !active || static_cast<std::size_t>(v.idx()) >= active->size() || (*active)[v.idx()];

@@ -2,6 +2,8 @@
 // preservation, convergence, determinism, coarse-to-fine remeshing.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -270,4 +272,76 @@ TEST(RemeshCli, WritesResultAndStatsAndRefusesBadInput) {
   auto nan = test::run_cli("remesh " + bad + " " + out + " --target-edge 1");
   EXPECT_EQ(nan.first, 2);
   EXPECT_NE(nan.second.find("NaN"), std::string::npos);
+}
+
+namespace {
+// Records, within one step, every split (its new vertex and the ends of its edge) and every
+// collapse that merged a new vertex with an end of its edge.
+struct SplitUndoRecorder : InfoBase {
+  std::vector<std::array<VertexHandle, 3>> made;  // new vertex, ends
+  std::size_t splits = 0, collapses = 0, undone = 0;
+  void post_split(const OpData& d) override {
+    ++splits;
+    made.push_back({d.new_vertex, d.quad[0], d.quad[1]});
+    just_made_ = d.new_vertex;
+  }
+  bool pre_collapse(const OpData& d) override {
+    from_ = d.quad[0];
+    to_ = d.quad[1];
+    return true;
+  }
+  void post_collapse(const OpData&) override {
+    ++collapses;
+    // A split whose vertex could not leave its parent is undone at once (split_at_parent): that
+    // is the split taking itself back, not a collapse of the pass.
+    const bool own_undo = from_ == just_made_;
+    just_made_ = VertexHandle();
+    if (own_undo) return;
+    for (const auto& [c, a, b] : made)
+      if ((from_ == c && (to_ == a || to_ == b)) || (to_ == c && (from_ == a || from_ == b)))
+        ++undone;
+  }
+  void post_move(const OpData&) override { just_made_ = VertexHandle(); }
+  void post_flip(const OpData&) override { just_made_ = VertexHandle(); }
+
+ private:
+  VertexHandle from_, to_, just_made_;
+};
+}  // namespace
+
+// DCM (thesis 3.2) keeps eps_max > 2 eps_min so that the halves of a split edge are not
+// collapsed again, but the halves meet that only at the midpoint: the split vertex is relaxed
+// into place, and may come closer than eps_min to an end. Collapsing them undid the split; on
+// bunny in an active-set session the same two edges were split and collapsed back in every step,
+// for ever. So no collapse merges a vertex split off an edge with an end of that edge in the
+// same step.
+TEST(Remesher, NoCollapseUndoesASplitOfTheSameStep) {
+  const Mesh d = load_mesh(test::shared_mesh("kitten.off")).mesh;
+  const double mean = Domain(d).mean_edge_length();
+  Remesher r(d, params_for(d, 1.0));
+  for (int it = 0; it < 2; ++it) r.step();
+  // Restricted steps that split and collapse plenty side by side: a focus (a ball of D) remeshed
+  // at a finer target.
+  const Vec3 center = d.point(VertexHandle(0));
+  std::vector<int> ball;
+  for (auto f : d.faces())
+    if ((d.calc_face_centroid(f) - center).norm() < 12 * mean) ball.push_back(f.idx());
+  r.focus_on(ball);
+  r.set_targets(EdgeTargets::from_length(0.6 * mean));
+  SplitUndoRecorder rec;
+  r.hub().register_callee(&rec);
+  std::size_t splits = 0, collapses = 0;
+  for (int it = 1; it <= 4; ++it) {
+    rec.made.clear();
+    const ChangeSet cs = r.step();
+    EXPECT_LT(cs.counts.active_vertices, r.num_vertices()) << "iteration " << it;
+    EXPECT_EQ(rec.undone, 0u) << "iteration " << it;
+    splits += rec.splits;
+    collapses += rec.collapses;
+    rec.splits = rec.collapses = rec.undone = 0;
+  }
+  r.hub().unregister_callee(&rec);
+  EXPECT_GT(splits, 100u);  // the steps split and collapsed plenty next to each other
+  EXPECT_GT(collapses, 10u);
+  expect_manifold(r.mesh(), "kitten after the focused steps");
 }
