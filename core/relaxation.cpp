@@ -511,6 +511,22 @@ std::optional<Vec3> relaxation_target(const RemeshContext& ctx, VertexHandle v,
   return std::nullopt;
 }
 
+std::optional<Vec3> checked_relaxation_target(const RemeshContext& ctx, VertexHandle v,
+                                              ParamCacheStats& stats) {
+  const PlannedMove plan = plan_relax(ctx, v, stats);
+  switch (plan.kind) {
+    case PlannedMove::Kind::Move:
+      return plan.position;
+    case PlannedMove::Kind::Unmoved:
+    case PlannedMove::Kind::Vetoed:
+      return ctx.mesh.point(v);
+    case PlannedMove::Kind::Skipped:
+    case PlannedMove::Kind::Retry:
+      break;
+  }
+  return std::nullopt;
+}
+
 RelaxOutcome relax_vertex_in(RemeshContext& ctx, VertexHandle v, const LocalParam& param) {
   if (inert(ctx, v)) return RelaxOutcome::Unmoved;
   const SkeletonRole role = role_of(ctx, v);

@@ -32,6 +32,13 @@ std::optional<Vec3> relaxation_target(RemeshContext& ctx, VertexHandle v);
 // entry, so the probe may ask many vertices concurrently (each call with stats of its own).
 std::optional<Vec3> relaxation_target(const RemeshContext& ctx, VertexHandle v,
                                       ParamCacheStats& stats);
+// Where the relaxation would really take v: relaxation_target's move after the checks that
+// follow it (C(Delta) of the moved ring measured, a triangle that could follow D made into one
+// that cannot: vetoed). Its own place when the move would be vetoed; nullopt when v would be
+// skipped. Costs a ring measurement more, so the probe asks it only of would-be seeds. (When the
+// moved ring leaves even the map this grows, relaxing grows it once more and may go elsewhere.)
+std::optional<Vec3> checked_relaxation_target(const RemeshContext& ctx, VertexHandle v,
+                                              ParamCacheStats& stats);
 
 // v's 1-ring as a move chooser sees it: v's local map, v and its neighbours in the plane.
 struct RingView {

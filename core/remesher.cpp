@@ -544,6 +544,17 @@ void Remesher::relax_in_classes(RemeshContext& ctx, const std::vector<int>& vert
       iteration_ + 1, todo.size(), classes.size(), ms(t0, t1), plan_ms, make_ms);
 }
 
+std::optional<Vec3> Remesher::probe_answer(const RemeshContext& ctx, VertexHandle v,
+                                           ParamCacheStats& stats) const {
+  auto target = relaxation_target(ctx, v, stats);
+  // A would-be seed is asked again with the checks the relaxation makes after finding its move:
+  // seeding a vertex whose move is then vetoed makes a step that moves nothing, and the next
+  // probe, asking the same vertex the same question, seeds it again, step after step.
+  if (target && active_set_->would_seed(v, *target))
+    target = checked_relaxation_target(ctx, v, stats);
+  return target;
+}
+
 ActiveSet::Step Remesher::probe(RemeshContext& ctx, std::vector<char>& active) {
   // The probe moves nothing, so every answer is a function of M as the DCM passes left it (and
   // of the vertex's own map): the vertices that need asking now are asked concurrently first.
@@ -560,7 +571,7 @@ ActiveSet::Step Remesher::probe(RemeshContext& ctx, std::vector<char>& active) {
   const std::size_t chunks = (first.size() + kChunk - 1) / kChunk;
   for_each_concurrently(chunks, default_threads(params_.threads), [&](std::size_t c) {
     for (std::size_t k = c * kChunk; k < std::min(first.size(), (c + 1) * kChunk); ++k)
-      answers[k] = relaxation_target(std::as_const(ctx), first[k], stats[k]);
+      answers[k] = probe_answer(ctx, first[k], stats[k]);
   });
   for (const auto& s : stats) cache_->add_stats(s);
   std::size_t asked = 0, seeded = 0, next = 0, late = 0;
@@ -571,7 +582,9 @@ ActiveSet::Step Remesher::probe(RemeshContext& ctx, std::vector<char>& active) {
     if (next < first.size() && first[next] == v) {
       target = answers[next++];
     } else {
-      target = relaxation_target(ctx, v);
+      ParamCacheStats late_stats;
+      target = probe_answer(ctx, v, late_stats);
+      cache_->add_stats(late_stats);
       ++late;
     }
     if (!target) continue;  // asked again next time (a failed map build is not a pure answer)

@@ -200,6 +200,9 @@ class Remesher {
   // where relaxing would take them, seeds those it takes beyond tau L, and sets ctx.active to
   // the seeds' rings (Restricted) or to all of M when nothing was seeded (Full).
   ActiveSet::Step probe(RemeshContext& ctx, std::vector<char>& active);
+  // One vertex's answer to the probe: where relaxing would take it (nullopt: not asked after all).
+  std::optional<Vec3> probe_answer(const RemeshContext& ctx, VertexHandle v,
+                                   ParamCacheStats& stats) const;
   // The step's relaxation sweep over the pass's vertices: in vertex order, or with
   // RemeshParams::relax_in_classes in classes of vertices three edges apart, each class planned
   // on several threads and made in vertex order (relaxation_classes.h).

@@ -4,8 +4,13 @@
 // that relaxed all of M and was clean, as a full step's check demands.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <optional>
+#include <vector>
+
 #include "core/domain.h"
 #include "core/io.h"
+#include "core/relaxation.h"
 #include "core/remesher.h"
 #include "tests/remesh_checks.h"
 #include "tests/test_mesh_fixtures.h"
@@ -90,4 +95,60 @@ TEST(ActiveSetProbe, ConvergenceIsDeclaredOnlyByACleanFullStep) {
   EXPECT_TRUE(converged) << "not converged after " << steps << " steps";
   EXPECT_GT(probes, 0);
   test::expect_link_valid(r, "converged sphere");
+}
+
+// The probe's answer for a would-be seed is where relaxing really takes the vertex, after the
+// checks that follow finding the move (C(Delta) of the moved ring measured, triangles that could
+// follow D kept so): a vertex whose move those checks veto is not seeded, since the step would
+// then move nothing and the next probe ask the same question again (on bunny, relaxed in vertex
+// classes, one vertex was seeded and left in place in every step for hundreds of steps).
+// Vertices four rings apart are asked first and then relaxed one by one: each relaxation sees
+// what its answer saw. (Not compared: an answer whose moved ring left the map it grew, which the
+// relaxation grows once more; none on this mesh.)
+TEST(ActiveSetProbe, CheckedAnswerIsWhereRelaxingTakesTheVertex) {
+  const Mesh d = load_mesh(test::shared_mesh("fertility.off")).mesh;
+  RemeshParams p;
+  p.targets = EdgeTargets::from_length(Domain(d).mean_edge_length());
+  Remesher r(d, p);
+  for (int it = 0; it < 2; ++it) r.step();
+  // Vertices at least four edges apart (an answer reads at most two rings around its vertex).
+  std::vector<char> blocked(r.mesh().n_vertices(), 0);
+  std::vector<VertexHandle> apart;
+  for (auto v : r.mesh().vertices()) {
+    if (blocked[v.idx()]) continue;
+    apart.push_back(v);
+    std::vector<char> seen(r.mesh().n_vertices(), 0);
+    std::vector<VertexHandle> front{v};
+    seen[v.idx()] = blocked[v.idx()] = 1;
+    for (int ring = 0; ring < 3; ++ring) {
+      std::vector<VertexHandle> next;
+      for (auto u : front)
+        for (auto n : r.mesh().vv_range(u))
+          if (!seen[n.idx()]) {
+            seen[n.idx()] = blocked[n.idx()] = 1;
+            next.push_back(n);
+          }
+      front = std::move(next);
+    }
+  }
+  std::vector<std::optional<Vec3>> checked;
+  {
+    const RemeshContext ctx = r.context();
+    for (auto v : apart) {
+      ParamCacheStats stats;
+      (void)relaxation_target(ctx, v, stats);  // as the probe asks: the cheap answer first
+      checked.push_back(checked_relaxation_target(ctx, v, stats));
+    }
+  }
+  std::size_t compared = 0, moved = 0;
+  for (std::size_t k = 0; k < apart.size(); ++k) {
+    if (!checked[k]) continue;
+    ++compared;
+    const Vec3 before = r.mesh().point(apart[k]);
+    r.relax(apart[k]);
+    EXPECT_EQ(r.mesh().point(apart[k]), *checked[k]) << "vertex " << apart[k].idx();
+    moved += r.mesh().point(apart[k]) != before;
+  }
+  EXPECT_GT(compared, 100u);
+  EXPECT_GT(moved, compared / 2);
 }
