@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "core/mesh.h"
+#include "core/parallel_for.h"
 
 namespace dynremesh {
 
@@ -34,15 +35,5 @@ std::vector<std::vector<VertexHandle>> distance2_classes(const Mesh& m,
 std::vector<std::vector<std::size_t>> disjoint_classes(
     std::size_t n, std::size_t num_vertices,
     const std::function<void(std::size_t, std::vector<VertexHandle>&)>& core);
-
-// Calls work(i) for every i in [0, n), on up to `threads` threads (the caller's among them;
-// threads <= 1 or a small n: all on the caller's). Work items must be independent. An exception
-// thrown by a work item is rethrown here after every thread has finished.
-void for_each_concurrently(std::size_t n, int threads,
-                           const std::function<void(std::size_t)>& work);
-
-// The thread count a `threads` option of 0 stands for: the machine's hardware threads (at least
-// 1).
-int default_threads(int threads);
 
 }  // namespace dynremesh

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <random>
 
-#include "core/relaxation_classes.h"
+#include "core/parallel_for.h"
 
 namespace dynremesh {
 

@@ -4,8 +4,8 @@
 #include <functional>
 #include <limits>
 
+#include "core/parallel_for.h"
 #include "core/quality.h"
-#include "core/relaxation_classes.h"
 
 namespace dynremesh::service {
 

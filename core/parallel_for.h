@@ -1,0 +1,21 @@
+#pragma once
+// Independent work items on the machine's cores: a pool of threads kept for the life of the
+// process (relaxation classes, the active set's probe, C(Delta) measurement, the quality
+// report's distances, the service's frame figures). Results must not depend on the thread
+// count: callers give each item its own output and combine them in item order.
+#include <cstddef>
+#include <functional>
+
+namespace dynremesh {
+
+// Calls work(i) for every i in [0, n), on up to `threads` threads (the caller's among them;
+// threads <= 1 or a small n: all on the caller's). Work items must be independent. An exception
+// thrown by a work item is rethrown here after every thread has finished.
+void for_each_concurrently(std::size_t n, int threads,
+                           const std::function<void(std::size_t)>& work);
+
+// The thread count a `threads` option of 0 stands for: the machine's hardware threads (at least
+// 1).
+int default_threads(int threads);
+
+}  // namespace dynremesh
