@@ -167,14 +167,15 @@ bool collapse_allowed(RemeshContext& ctx, HalfedgeHandle h, double max_edge_fact
   // D's boundary is kept: a boundary vertex may only slide into a boundary neighbour along the
   // boundary.
   if (m.is_boundary(from) && !m.is_boundary(m.edge_handle(h))) return false;
-  // In a restricted step, not a split of this step undone: its new vertex, relaxed into place,
-  // may have come closer than eps_min to an end (the halves of a split edge are only longer
-  // than eps_min at the midpoint). The undo seeds the same vertices again, so the next step
-  // meets the same ring: on an anisotropic ring of bunny in a session that made split, collapse,
-  // split, ... the same two edges in every step, for ever. Full steps keep the undo: in the
-  // benchmark's five full iterations refusing it cost folds, angles and Hausdorff distance
-  // (docs/engine.md).
-  if (ctx.active && ctx.undoes_split(from, to)) return false;
+  // In a restricted step, no split of this step or the one before undone: its new vertex,
+  // relaxed into place, may have come closer than eps_min to an end (the halves of a split edge
+  // are only longer than eps_min at the midpoint), and the undo seeds the same vertices again, so
+  // the next step meets the same ring. In sessions on bunny that made split, collapse, split, ...
+  // on the same edges for ever: within one step, and, with the sweep in parts, over two (the
+  // new vertex merged with an end of its edge in the next step, the step after splitting again).
+  // Full steps keep the undo: in the benchmark's five full iterations refusing it cost folds,
+  // angles and Hausdorff distance (docs/engine.md).
+  if (ctx.active && ctx.undoes_recent_split(from, to)) return false;
   // The skeleton's rules (its Hub veto enforces them; asking first lets the caller try the other
   // direction instead).
   if (ctx.skeleton && !ctx.skeleton->collapse_ok(h)) return false;

@@ -116,6 +116,16 @@ void for_each_concurrently(std::size_t n, int threads,
   WorkerPool::instance().run(n, count - 1, work);
 }
 
+void run_tasks_concurrently(std::size_t n, int threads,
+                            const std::function<void(std::size_t)>& work) {
+  const int count = static_cast<int>(std::min<std::size_t>(std::max(threads, 1), n));
+  if (count <= 1) {
+    for (std::size_t i = 0; i < n; ++i) work(i);
+    return;
+  }
+  WorkerPool::instance().run(n, count - 1, work);
+}
+
 int default_threads(int threads) {
   if (threads > 0) return threads;
   return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));

@@ -14,6 +14,12 @@ namespace dynremesh {
 void for_each_concurrently(std::size_t n, int threads,
                            const std::function<void(std::size_t)>& work);
 
+// Calls work(i) for every i in [0, n) on up to `threads` threads, one item per thread at a time,
+// however few the items: for a handful of long, independent tasks (the parts of a relaxation
+// sweep), which for_each_concurrently would keep on the caller's thread.
+void run_tasks_concurrently(std::size_t n, int threads,
+                            const std::function<void(std::size_t)>& work);
+
 // The thread count a `threads` option of 0 stands for: the machine's hardware threads (at least
 // 1).
 int default_threads(int threads);

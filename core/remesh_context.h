@@ -44,21 +44,30 @@ struct RemeshContext {
   // D (fold_split.h, with RemeshParams::follow_thin_parts).
   bool keep_following = true;
   bool follows_thin_parts() const { return keep_following && params.follow_thin_parts; }
-  // Per M vertex id, this step: for a vertex a split made, the two ends of the edge it split
-  // ({-1, -1} for any other). A collapse must not merge the new vertex with an end (dcm.cpp: no
-  // split undone in its own step).
-  std::vector<std::array<int, 2>> split_ends{};
+  // Per M vertex id, for a vertex a split made: the step (RemeshContext::iteration) and the two
+  // ends of the edge it split; the Remesher's, kept across steps. In a restricted step no
+  // collapse merges a vertex split off in this step or the one before with an end of its edge
+  // (dcm.cpp).
+  struct SplitOrigin {
+    int step = -2;  // none
+    int a = -1, b = -1;
+  };
+  std::vector<SplitOrigin>* split_origins = nullptr;
+  int iteration = 0;  // the step under way (1 for the first)
   void mark_split(VertexHandle created, VertexHandle a, VertexHandle b) {
+    if (!split_origins) return;
     const auto i = static_cast<std::size_t>(created.idx());
-    if (i >= split_ends.size()) split_ends.resize(mesh.n_vertices(), {-1, -1});
-    split_ends[i] = {a.idx(), b.idx()};
+    if (i >= split_origins->size()) split_origins->resize(mesh.n_vertices());
+    (*split_origins)[i] = {iteration, a.idx(), b.idx()};
   }
-  // Whether merging u and v would undo a split of this step (either way round).
-  bool undoes_split(VertexHandle u, VertexHandle v) const {
+  // Whether merging u and v would undo a split of this step or the one before (either way
+  // round).
+  bool undoes_recent_split(VertexHandle u, VertexHandle v) const {
     auto made_on = [this](VertexHandle created, VertexHandle end) {
       const auto i = static_cast<std::size_t>(created.idx());
-      return i < split_ends.size() &&
-             (split_ends[i][0] == end.idx() || split_ends[i][1] == end.idx());
+      if (!split_origins || i >= split_origins->size()) return false;
+      const SplitOrigin& o = (*split_origins)[i];
+      return o.step >= iteration - 1 && (o.a == end.idx() || o.b == end.idx());
     };
     return made_on(u, v) || made_on(v, u);
   }

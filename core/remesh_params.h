@@ -86,8 +86,15 @@ struct RemeshParams {
   // thread count. Off by default and in the service's sessions: class order cost about a
   // quarter more on one thread, and a second core did not win it back (docs/engine.md).
   bool relax_in_classes = false;
-  // Threads for the class sweep and for the active set's probe (0: the machine's hardware
-  // threads). Leaves no trace in the result.
+  // The relaxation sweep of a step in this many parts of M (relaxation_parts.h: slabs whose
+  // insides are relaxed at the same time, each in vertex order, then the band between them);
+  // 0 or 1: one sweep in vertex order. Sweeps over fewer than kMinPartsSweep vertices stay in
+  // vertex order. The result depends on the part count, never on the thread count. Ignored with
+  // relax_in_classes.
+  int relax_parts = 0;
+  static constexpr std::size_t kMinPartsSweep = 2048;
+  // Threads for the class or part sweep and for the active set's probe (0: the machine's
+  // hardware threads). Leaves no trace in the result.
   int threads = 1;
   // Modeling (Remesher::move_domain, thesis 4.4.5): a moved D face joins the focus of the steps
   // only once its strain (Domain::strain) since it was last focused exceeds this; below it M

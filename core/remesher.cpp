@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <mutex>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -15,6 +16,7 @@
 #include "core/region_param.h"
 #include "core/relaxation.h"
 #include "core/relaxation_classes.h"
+#include "core/relaxation_parts.h"
 #include "core/sizing_field.h"
 #include "core/skeleton_recovery.h"
 
@@ -377,6 +379,8 @@ RemeshContext Remesher::context() {
                     *cache_, *valence_, params_, {},       0.0};
   ctx.skeleton = skeleton_.get();
   ctx.nearest = nearest_.get();
+  ctx.split_origins = &split_origins_;
+  ctx.iteration = iteration_ + 1;
   return ctx;
 }
 
@@ -499,7 +503,44 @@ ChangeSet Remesher::step() {
 void Remesher::relax_sweep(RemeshContext& ctx) {
   const std::vector<int> vertices = pass_vertices(ctx, mesh_.n_vertices());
   if (params_.relax_in_classes) return relax_in_classes(ctx, vertices);
+  if (params_.relax_parts >= 2) return relax_in_parts(ctx, vertices);
   for (int v : vertices) relax_vertex(ctx, VertexHandle(v));
+}
+
+void Remesher::relax_in_parts(RemeshContext& ctx, const std::vector<int>& vertices) {
+  std::vector<VertexHandle> todo;
+  todo.reserve(vertices.size());
+  for (int i : vertices) {
+    const VertexHandle v(i);
+    if (!mesh_.status(v).deleted() && !mesh_.is_isolated(v) && ctx.is_active(v)) todo.push_back(v);
+  }
+  if (todo.size() < RemeshParams::kMinPartsSweep) {
+    for (auto v : todo) relax_vertex(ctx, v);
+    return;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const RelaxationParts parts = split_into_parts(mesh_, todo, params_.relax_parts);
+  const auto t1 = std::chrono::steady_clock::now();
+  // Plans read only their own slab's inside and its band (relaxation_parts.h); the moves go
+  // through Dynamic, whose Hub clients (and the step's counts) are shared: one move at a time.
+  std::mutex making;
+  run_tasks_concurrently(parts.inside.size(), default_threads(params_.threads), [&](std::size_t k) {
+    for (auto v : parts.inside[k]) {
+      ParamCacheStats stats;
+      PlannedMove plan = dynremesh::plan_relax(ctx, v, stats);
+      std::lock_guard lock(making);
+      cache_->add_stats(stats);
+      make_planned_move(ctx, plan);
+    }
+  });
+  const auto t2 = std::chrono::steady_clock::now();
+  for (auto v : parts.band) relax_vertex(ctx, v);
+  auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+  spdlog::debug(
+      "iteration {}: {} vertices relaxed in {} parts ({} in the band): split {:.1f} ms, parts "
+      "{:.0f} ms, band {:.0f} ms",
+      iteration_ + 1, todo.size(), parts.inside.size(), parts.band.size(), ms(t0, t1), ms(t1, t2),
+      ms(t2, std::chrono::steady_clock::now()));
 }
 
 void Remesher::relax_in_classes(RemeshContext& ctx, const std::vector<int>& vertices) {

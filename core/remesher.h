@@ -208,6 +208,8 @@ class Remesher {
   // on several threads and made in vertex order (relaxation_classes.h).
   void relax_sweep(RemeshContext& ctx);
   void relax_in_classes(RemeshContext& ctx, const std::vector<int>& vertices);
+  // RemeshParams::relax_parts: the slabs' insides at the same time, then the band between them.
+  void relax_in_parts(RemeshContext& ctx, const std::vector<int>& vertices);
   // The relaxation weight of a D vertex as a neighbour while M = D (region_param.h).
   double weight_at_identity(int d_vertex) const;
 
@@ -228,6 +230,8 @@ class Remesher {
   ChangeRecorder recorder_;
   std::unique_ptr<ActiveSet> active_set_;  // null unless params_.active_set.enabled
   int iteration_ = 0;
+  // Per M vertex id, the split that made it (RemeshContext::split_origins).
+  std::vector<RemeshContext::SplitOrigin> split_origins_;
   bool converged_ = false;
   bool focused_ = false;
   int focus_rings_ = 2;

@@ -47,6 +47,9 @@ grpc::Status to_sizing(const v1::Sizing& in, const Mesh& d, const double* target
 grpc::Status to_active_set(v1::ActiveSetMode mode, bool batch, ActiveSetParams* out);
 // The service's active-set parameters, on or off (also for a restored checkpoint).
 ActiveSetParams session_active_set(bool enabled);
+// The parts a session's relaxation sweep runs in (RemeshParams::relax_parts; also for a restored
+// checkpoint; ServiceOptions::relax_parts for new sessions).
+inline constexpr int kSessionRelaxParts = 2;
 
 // A TransformHandle request: indices in range and unique, the handle inside the region, at
 // least one free vertex, every connected part of the free vertices next to a held one (else the

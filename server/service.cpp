@@ -1056,6 +1056,7 @@ Status RemeshService::create_session(const v1::SessionParams& params, std::strin
       return st;
     rp.active_set.probe = rp.active_set.probe && options_.active_set_probe;
     rp.relax_in_classes = options_.relax_in_classes;
+    rp.relax_parts = options_.relax_parts;
     rp.threads = 0;
     const auto& r = loaded.report;
     s->quant = wire::Quantization::for_box({r.bbox_min[0], r.bbox_min[1], r.bbox_min[2]},

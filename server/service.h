@@ -17,6 +17,7 @@
 
 #include "dynremesh/v1/remesh.grpc.pb.h"
 #include "server/checkpoint.h"
+#include "server/engine_params.h"
 #include "server/metrics.h"
 #include "server/session.h"
 
@@ -50,6 +51,9 @@ struct ServiceOptions {
   // core of this shared machine did not win it back. Restored sessions use the default. Either
   // way the probe's questions run on the machine's threads (RemeshParams::threads 0).
   bool relax_in_classes = false;
+  // Sessions created here relax each step's sweep in this many parts of M at once
+  // (RemeshParams::relax_parts, core/relaxation_parts.h); 0 or 1: in vertex order.
+  int relax_parts = kSessionRelaxParts;
   // Prometheus endpoint (server/metrics.h) "host:port"; empty: none (dynremesh-server's default
   // is 127.0.0.1:9464). Used by Server.
   std::string metrics_listen;

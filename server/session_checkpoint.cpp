@@ -126,6 +126,7 @@ std::shared_ptr<Session> session_from(const CheckpointData& c) {
   p.region = c.region;
   p.active_set = session_active_set(c.active_set);
   p.threads = 0;  // as new sessions (ServiceOptions::relax_in_classes is off by default)
+  p.relax_parts = kSessionRelaxParts;
   Mesh dm = domain_mesh(c);
   s->topology = std::make_shared<const Mesh>(dm);
   s->engine = std::make_unique<Remesher>(std::move(dm), remesh_mesh(c), c.link, p);

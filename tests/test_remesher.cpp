@@ -6,6 +6,7 @@
 #include <array>
 #include <atomic>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -275,14 +276,19 @@ TEST(RemeshCli, WritesResultAndStatsAndRefusesBadInput) {
 }
 
 namespace {
-// Records, within one step, every split (its new vertex and the ends of its edge) and every
-// collapse that merged a new vertex with an end of its edge.
-struct SplitUndoRecorder : InfoBase {
-  std::vector<std::array<VertexHandle, 3>> made;  // new vertex, ends
+// Records every split (its new vertex, the ends of its edge, the step) and counts the collapses
+// that merged a vertex split off in the same step or the one before with an end of its edge.
+struct RecentSplitRecorder : InfoBase {
+  struct Made {
+    int step;
+    VertexHandle a, b;
+  };
+  std::map<int, Made> made;  // by new vertex id
+  int step = 0;
   std::size_t splits = 0, collapses = 0, undone = 0;
   void post_split(const OpData& d) override {
     ++splits;
-    made.push_back({d.new_vertex, d.quad[0], d.quad[1]});
+    made[d.new_vertex.idx()] = {step, d.quad[0], d.quad[1]};
     just_made_ = d.new_vertex;
   }
   bool pre_collapse(const OpData& d) override {
@@ -297,9 +303,12 @@ struct SplitUndoRecorder : InfoBase {
     const bool own_undo = from_ == just_made_;
     just_made_ = VertexHandle();
     if (own_undo) return;
-    for (const auto& [c, a, b] : made)
-      if ((from_ == c && (to_ == a || to_ == b)) || (to_ == c && (from_ == a || from_ == b)))
-        ++undone;
+    auto undoes = [&](VertexHandle created, VertexHandle end) {
+      const auto it = made.find(created.idx());
+      return it != made.end() && it->second.step >= step - 1 &&
+             (it->second.a == end || it->second.b == end);
+    };
+    if (undoes(from_, to_) || undoes(to_, from_)) ++undone;
   }
   void post_move(const OpData&) override { just_made_ = VertexHandle(); }
   void post_flip(const OpData&) override { just_made_ = VertexHandle(); }
@@ -311,11 +320,13 @@ struct SplitUndoRecorder : InfoBase {
 
 // DCM (thesis 3.2) keeps eps_max > 2 eps_min so that the halves of a split edge are not
 // collapsed again, but the halves meet that only at the midpoint: the split vertex is relaxed
-// into place, and may come closer than eps_min to an end. Collapsing them undid the split; on
-// bunny in an active-set session the same two edges were split and collapsed back in every step,
-// for ever. So no collapse merges a vertex split off an edge with an end of that edge in the
-// same step.
-TEST(Remesher, NoCollapseUndoesASplitOfTheSameStep) {
+// into place, and may come closer than eps_min to an end. In active-set sessions on bunny
+// collapsing the two undid the split in the same step (the same two edges split and collapsed back
+// in every step, for ever), or, with the sweep in parts, over two steps (the new vertex merged
+// with an end of its edge in the next step, split again in the one after). So in a restricted
+// step no collapse merges a vertex split off in this step or the one before with an end of its
+// edge.
+TEST(Remesher, NoCollapseUndoesARecentSplit) {
   const Mesh d = load_mesh(test::shared_mesh("kitten.off")).mesh;
   const double mean = Domain(d).mean_edge_length();
   Remesher r(d, params_for(d, 1.0));
@@ -328,20 +339,17 @@ TEST(Remesher, NoCollapseUndoesASplitOfTheSameStep) {
     if ((d.calc_face_centroid(f) - center).norm() < 12 * mean) ball.push_back(f.idx());
   r.focus_on(ball);
   r.set_targets(EdgeTargets::from_length(0.6 * mean));
-  SplitUndoRecorder rec;
+  RecentSplitRecorder rec;
   r.hub().register_callee(&rec);
-  std::size_t splits = 0, collapses = 0;
-  for (int it = 1; it <= 4; ++it) {
-    rec.made.clear();
+  for (int it = 1; it <= 6; ++it) {
+    rec.step = it;
     const ChangeSet cs = r.step();
     EXPECT_LT(cs.counts.active_vertices, r.num_vertices()) << "iteration " << it;
     EXPECT_EQ(rec.undone, 0u) << "iteration " << it;
-    splits += rec.splits;
-    collapses += rec.collapses;
-    rec.splits = rec.collapses = rec.undone = 0;
+    rec.undone = 0;
   }
   r.hub().unregister_callee(&rec);
-  EXPECT_GT(splits, 100u);  // the steps split and collapsed plenty next to each other
-  EXPECT_GT(collapses, 10u);
+  EXPECT_GT(rec.splits, 100u);  // the steps split and collapsed plenty next to each other
+  EXPECT_GT(rec.collapses, 10u);
   expect_manifold(r.mesh(), "kitten after the focused steps");
 }

@@ -1,6 +1,7 @@
 // The Remesher on several threads (RemeshParams::threads): the relaxation sweep in vertex classes
 // (RemeshParams::relax_in_classes) plans each class's moves concurrently and makes them in vertex
-// order, and the active set's probe (in sessions) asks its vertices concurrently, so the thread
+// order, the sweep in parts (RemeshParams::relax_parts) relaxes the insides of slabs of M at the
+// same time, and the active set's probe (in sessions) asks its vertices concurrently, so the thread
 // count must leave no trace: the same mesh after every step on 1, 2 and 3 threads.
 #include <gtest/gtest.h>
 
@@ -8,6 +9,7 @@
 #include "core/feature_detection.h"
 #include "core/io.h"
 #include "core/quality.h"
+#include "core/relaxation_parts.h"
 #include "core/remesher.h"
 #include "tests/remesh_checks.h"
 #include "tests/test_mesh_fixtures.h"
@@ -104,6 +106,94 @@ TEST(RemesherClassOrder, QualityLikeVertexOrder) {
     test::expect_manifold(classes.mesh(), "classes, iteration " + std::to_string(it));
   }
   const QualityReport a = quality(d, classes.result(), p.targets.target());
+  const QualityReport b = quality(d, in_order.result(), p.targets.target());
+  EXPECT_NEAR(a.result.mean_triangle_quality, b.result.mean_triangle_quality, 0.01);
+  EXPECT_GE(a.result.min_angle, b.result.min_angle - 5.0);
+  EXPECT_EQ(a.fold_overs, b.fold_overs);
+}
+
+// The sweep in parts (RemeshParams::relax_parts, core/relaxation_parts.h): two vertices inside
+// different slabs are at least five edges apart, so a move of one writes nothing the other's
+// plan reads (its 1-ring and the faces around its neighbours, relaxation_classes.h); every
+// vertex is inside one slab or in the band, and the band is a thin layer.
+TEST(RelaxationParts, InsidesOfDifferentSlabsAreFiveEdgesApart) {
+  const Mesh d = load_mesh(test::shared_mesh("bunny.off")).mesh;
+  std::vector<VertexHandle> all(d.vertices().begin(), d.vertices().end());
+  for (int parts : {2, 3}) {
+    const RelaxationParts split = split_into_parts(d, all, parts);
+    ASSERT_EQ(split.inside.size(), static_cast<std::size_t>(parts));
+    std::vector<int> slab(d.n_vertices(), -1);  // -1: band
+    std::size_t counted = split.band.size();
+    for (int k = 0; k < parts; ++k) {
+      counted += split.inside[k].size();
+      EXPECT_GT(split.inside[k].size(), all.size() / (2 * parts)) << parts << " parts, slab " << k;
+      for (auto v : split.inside[k]) slab[v.idx()] = k;
+    }
+    EXPECT_EQ(counted, all.size());
+    EXPECT_LT(split.band.size(), all.size() / 10) << parts << " parts";
+    for (int k = 0; k < parts; ++k)
+      for (auto v : split.inside[k]) {
+        // Four rings around v: nothing inside another slab.
+        std::vector<VertexHandle> front{v};
+        std::vector<char> seen(d.n_vertices(), 0);
+        seen[v.idx()] = 1;
+        for (int ring = 0; ring < 4; ++ring) {
+          std::vector<VertexHandle> next;
+          for (auto u : front)
+            for (auto n : d.vv_range(u))
+              if (!seen[n.idx()]) {
+                seen[n.idx()] = 1;
+                next.push_back(n);
+                ASSERT_TRUE(slab[n.idx()] < 0 || slab[n.idx()] == k)
+                    << "vertex " << v.idx() << " (slab " << k << ") and " << n.idx() << " (slab "
+                    << slab[n.idx()] << ") are " << ring + 1 << " edges apart";
+              }
+          front = std::move(next);
+        }
+      }
+  }
+}
+
+// The sessions' default: the sweep in two parts, the probe on several threads. The result
+// depends on the parts, never on the threads that run them.
+TEST(RelaxationParts, SameMeshOnAnyThreadCount) {
+  const Mesh d = load_mesh(test::shared_mesh("kitten.off")).mesh;
+  RemeshParams p = session_like(d, 1.0, 1);
+  p.relax_in_classes = false;
+  p.relax_parts = 2;
+  int probes = 0;
+  expect_same_on_any_thread_count(d, p, 40, probes);
+  EXPECT_GE(probes, 2);
+}
+
+TEST(RelaxationParts, SameMeshOnAnyThreadCountWithSkeleton) {
+  const Mesh d = load_mesh(test::shared_mesh("fandisk.obj")).mesh;
+  RemeshParams p = session_like(d, 0.6, 1);  // enough vertices for the parts (kMinPartsSweep)
+  p.relax_in_classes = false;
+  p.relax_parts = 3;
+  p.skeleton = select_features(d, FeatureOptions{});
+  int probes = 0;
+  expect_same_on_any_thread_count(d, p, 8, probes);
+}
+
+// Parts change the sweep's order only in the band: the mesh stays valid and its quality is that
+// of the vertex-order sweep within a small margin.
+TEST(RelaxationParts, QualityLikeVertexOrder) {
+  const Mesh d = load_mesh(test::shared_mesh("kitten.off")).mesh;
+  RemeshParams p = session_like(d, 1.0, 2);
+  p.relax_in_classes = false;
+  p.relax_parts = 2;
+  Remesher parts(d, p);
+  p.relax_parts = 0;
+  p.threads = 1;
+  Remesher in_order(d, p);
+  for (int it = 1; it <= 20; ++it) {
+    parts.step();
+    in_order.step();
+    test::expect_link_valid(parts, "parts, iteration " + std::to_string(it));
+    test::expect_manifold(parts.mesh(), "parts, iteration " + std::to_string(it));
+  }
+  const QualityReport a = quality(d, parts.result(), p.targets.target());
   const QualityReport b = quality(d, in_order.result(), p.targets.target());
   EXPECT_NEAR(a.result.mean_triangle_quality, b.result.mean_triangle_quality, 0.01);
   EXPECT_GE(a.result.min_angle, b.result.min_angle - 5.0);

@@ -108,11 +108,12 @@ std::pair<double, double> local_change(Remesher& engine, service::SubscriberView
 }
 
 CodecFigures bench_codec(const Mesh& input, double rel, int iterations,
-                         const ActiveSetParams& active_set, bool classes, int threads) {
+                         const ActiveSetParams& active_set, bool classes, int parts, int threads) {
   RemeshParams p;
   p.targets = EdgeTargets::from_length(rel * mean_edge_length(input));
   p.active_set = active_set;
   p.relax_in_classes = classes;  // as sessions relax (ServiceOptions::relax_in_classes)
+  p.relax_parts = parts;         // (ServiceOptions::relax_parts)
   p.threads = threads;
   const wire::Quantization q = service::quantization_for(input);
   Remesher engine(input, p);
@@ -126,9 +127,10 @@ CodecFigures bench_codec(const Mesh& input, double rel, int iterations,
   (void)frame_quality.figures(engine.mesh(), nullptr);
   if (active_set.enabled)
     std::printf(
-        "\n1b. codec, active-set iterations (tau %.3g, %d full iterations, full every %d%s)\n",
+        "\n1b. codec, active-set iterations (tau %.3g, %d full iterations, full every %d%s, %d "
+        "parts)\n",
         active_set.tau, active_set.full_iterations, active_set.full_sweep_every,
-        classes ? ", relaxation in classes" : "");
+        classes ? ", relaxation in classes" : "", parts);
   else
     std::printf("\n1. codec (one subscriber following every iteration), full iterations\n");
   std::printf("%4s %8s %8s %8s %8s %10s %10s %8s %8s %9s\n", "it", "faces", "active%", "step ms",
@@ -228,12 +230,13 @@ struct StreamFigures {
 
 StreamFigures bench_stream(const std::string& mesh_path, double rel, double seconds,
                            const std::string& checkpoint_dir, v1::ActiveSetMode active_set,
-                           std::uint32_t steady_from, bool probe, bool classes) {
+                           std::uint32_t steady_from, bool probe, bool classes, int parts) {
   service::ServiceOptions o;
   o.workers = 2;
   o.checkpoint_dir = checkpoint_dir;
   o.active_set_probe = probe;
   o.relax_in_classes = classes;
+  o.relax_parts = parts;
   service::Server server("127.0.0.1:0", o);
   client::RemeshClient c(client::RemeshClient::connect(server.address()));
   std::ifstream in(mesh_path, std::ios::binary);
@@ -393,6 +396,7 @@ int main(int argc, char** argv) {
   app.add_option("--load-seconds", load_seconds, "Latency run per mesh")->capture_default_str();
   ActiveSetParams active = service::session_active_set(true);  // what sessions run
   bool classes = false;
+  int parts = service::kSessionRelaxParts;
   int threads = 0;
   bool codec_only = false, skip_full = false, latency_only = false, skip_latency = false;
   std::string log_level = "warn";
@@ -418,6 +422,10 @@ int main(int argc, char** argv) {
          "Active-set runs (1b and the streamed session): relaxation in vertex classes, each "
          "class planned on the machine's threads (0: in vertex order, the sessions' "
          "default)")
+      ->capture_default_str();
+  app.add_option("--parts", parts,
+                 "Active-set runs and the streamed sessions: the relaxation sweep in this many "
+                 "parts at once (RemeshParams::relax_parts; 0: vertex order)")
       ->capture_default_str();
   app.add_option(
          "--threads", threads,
@@ -445,9 +453,9 @@ int main(int argc, char** argv) {
                 big_path.c_str(), input.mesh.n_faces(), rel, std::thread::hardware_concurrency());
     const CodecFigures codec =
         skip_full ? CodecFigures{}
-                  : bench_codec(input.mesh, rel, iterations, ActiveSetParams{}, false, 1);
+                  : bench_codec(input.mesh, rel, iterations, ActiveSetParams{}, false, 0, 1);
     const CodecFigures codec_active =
-        bench_codec(input.mesh, rel, iterations, active, classes, threads);
+        bench_codec(input.mesh, rel, iterations, active, classes, parts, threads);
     std::printf("\nfull vs active-set iterations after %d iterations\n", iterations);
     std::printf("%-28s %12s %12s\n", "", "full", "active-set");
     std::printf("%-28s %12zu %12zu\n", "faces", codec.faces, codec_active.faces);
@@ -491,16 +499,16 @@ int main(int argc, char** argv) {
     StreamFigures stream_full;
     if (!skip_full) {
       stream_full = bench_stream(big_path, rel, stream_seconds, ckpt, v1::ACTIVE_SET_MODE_OFF, 0,
-                                 false, false);
+                                 false, false, parts);
       std::filesystem::remove_all(ckpt);
       std::printf(
           "full iterations: frames/s %.2f, second half %.2f (iterations %u..%u, %zu deltas)\n",
           stream_full.frames_per_second, stream_full.late_frames_per_second,
           stream_full.first_iteration, stream_full.last_iteration, stream_full.frames);
     }
-    const StreamFigures stream =
-        bench_stream(big_path, rel, stream_seconds, ckpt, v1::ACTIVE_SET_MODE_UNSPECIFIED,
-                     static_cast<std::uint32_t>(codec_active.steady_from), active.probe, classes);
+    const StreamFigures stream = bench_stream(
+        big_path, rel, stream_seconds, ckpt, v1::ACTIVE_SET_MODE_UNSPECIFIED,
+        static_cast<std::uint32_t>(codec_active.steady_from), active.probe, classes, parts);
     std::filesystem::remove_all(ckpt);
     std::printf(
         "active-set (session default%s): frames/s %.2f, second half %.2f (iterations %u..%u, %zu "
