@@ -159,6 +159,9 @@ void region_quality(const EditRemesher& er, DragFigures& d) {
   }
 }
 
+// The steps' relaxation sweep in parts (EditRemeshOptions::relax_parts; --parts).
+int relax_parts = EditRemeshOptions{}.relax_parts;
+
 DragFigures drag(const Mesh& igea, const EditRegion& region, MultiresEdit& edit, int n,
                  const std::function<Eigen::Matrix4d(int)>& blend, double mean_edge,
                  double keep_strain, double focus_strain, int pre_steps) {
@@ -166,6 +169,7 @@ DragFigures drag(const Mesh& igea, const EditRegion& region, MultiresEdit& edit,
   o.target_edge = mean_edge;
   o.keep_strain = keep_strain;
   o.focus_strain = focus_strain;
+  o.relax_parts = relax_parts;
   o.prepare_maps = keep_strain >= 0;  // with every map dropped by the first move, no use
   DragFigures d;
   const Timer setup;
@@ -295,6 +299,10 @@ int main(int argc, char** argv) {
   app.add_option("--keep-strain", keep_strain, "Section 3's map tolerance when on (default 0.05)");
   app.add_option("--focus-strain", focus_strain,
                  "Section 3's focus tolerance when on (default 0.02)");
+  app.add_option("--parts", dynremesh::relax_parts,
+                 "Section 3: the steps' relaxation sweep in this many parts at once (0: vertex "
+                 "order)")
+      ->capture_default_str();
   app.add_option("--updates", updates, "Handle updates for the igea figures")
       ->check(CLI::PositiveNumber);
   bool debug = false;

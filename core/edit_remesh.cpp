@@ -58,6 +58,8 @@ EditRemesher::EditRemesher(const Mesh& original, const EditRegion& region,
   params.targets = EdgeTargets::from_length(options.target_edge);
   params.local_param.keep_strain = options.keep_strain;
   params.focus_strain = options.focus_strain;
+  params.relax_parts = options.relax_parts;
+  params.threads = options.threads;
   if (options.approach == EditRemeshApproach::Approach1 && options.focus_strain >= 0) {
     // Within the focus, steps after the first work only where something happens: vertices over
     // faces strained beyond focus_strain, vertices that moved more than tau L, and the quads of

@@ -37,6 +37,11 @@ struct EditRemeshOptions {
   // Approach 1: build the local maps of the region's M vertices at set-up (Remesher::
   // prepare_maps), so the first update finds them cached like the later ones do.
   bool prepare_maps = true;
+  // The steps' relaxation sweep in this many parts at once (RemeshParams::relax_parts; 0: in
+  // vertex order) on `threads` threads (0: the machine's). The result depends on the parts, not
+  // on the threads.
+  int relax_parts = 2;
+  int threads = 0;
 };
 
 // "none", "approach1", "approach2" (none: no remesher; returns false and leaves `out` alone);
