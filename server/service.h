@@ -52,7 +52,9 @@ struct ServiceOptions {
   // way the probe's questions run on the machine's threads (RemeshParams::threads 0).
   bool relax_in_classes = false;
   // Sessions created here relax each step's sweep in this many parts of M at once
-  // (RemeshParams::relax_parts, core/relaxation_parts.h); 0 or 1: in vertex order.
+  // (RemeshParams::relax_parts, core/relaxation_parts.h), on the machine's threads; 0 or 1: in
+  // vertex order. Measured on the 100k-face session (server/README.md): two parts relax 1.6-1.8x
+  // as fast as vertex order on this 2-core machine. Restored sessions use kSessionRelaxParts.
   int relax_parts = kSessionRelaxParts;
   // Prometheus endpoint (server/metrics.h) "host:port"; empty: none (dynremesh-server's default
   // is 127.0.0.1:9464). Used by Server.
