@@ -5,6 +5,9 @@
 // count must leave no trace: the same mesh after every step on 1, 2 and 3 threads.
 #include <gtest/gtest.h>
 
+#include <string>
+
+#include "core/active_set.h"
 #include "core/domain.h"
 #include "core/feature_detection.h"
 #include "core/io.h"
@@ -59,6 +62,30 @@ void expect_same_on_any_thread_count(const Mesh& d, const RemeshParams& base, in
   }
 }
 
+// A sweep in another order (`variant`: classes or parts) changes the order of the Gauss-Seidel
+// sweep, not what a step does with a vertex: the mesh stays valid and its quality is that of the
+// vertex-order sweep within a small margin.
+void expect_quality_like_vertex_order(const Mesh& d, const RemeshParams& variant,
+                                      const std::string& name) {
+  Remesher other(d, variant);
+  RemeshParams p = variant;
+  p.relax_in_classes = false;
+  p.relax_parts = 0;
+  p.threads = 1;
+  Remesher in_order(d, p);
+  for (int it = 1; it <= 20; ++it) {
+    other.step();
+    in_order.step();
+    test::expect_link_valid(other, name + ", iteration " + std::to_string(it));
+    test::expect_manifold(other.mesh(), name + ", iteration " + std::to_string(it));
+  }
+  const QualityReport a = quality(d, other.result(), p.targets.target());
+  const QualityReport b = quality(d, in_order.result(), p.targets.target());
+  EXPECT_NEAR(a.result.mean_triangle_quality, b.result.mean_triangle_quality, 0.01);
+  EXPECT_GE(a.result.min_angle, b.result.min_angle - 5.0);
+  EXPECT_EQ(a.fold_overs, b.fold_overs);
+}
+
 }  // namespace
 
 // kitten at its mean edge: full steps, restricted steps and several probes (the set runs empty
@@ -90,26 +117,10 @@ TEST(RemesherClassOrder, SameMeshOnAnyThreadCountWithSkeleton) {
   expect_same_on_any_thread_count(d, p, 12, probes);
 }
 
-// Classes change the order of the Gauss-Seidel sweep, not what a step does with a vertex: the
-// mesh stays valid and its quality is that of the vertex-order sweep within a small margin.
+// Classes change the order of the Gauss-Seidel sweep, not what a step does with a vertex.
 TEST(RemesherClassOrder, QualityLikeVertexOrder) {
   const Mesh d = load_mesh(test::shared_mesh("kitten.off")).mesh;
-  RemeshParams p = session_like(d, 1.0, 2);
-  Remesher classes(d, p);
-  p.relax_in_classes = false;
-  p.threads = 1;
-  Remesher in_order(d, p);
-  for (int it = 1; it <= 20; ++it) {
-    classes.step();
-    in_order.step();
-    test::expect_link_valid(classes, "classes, iteration " + std::to_string(it));
-    test::expect_manifold(classes.mesh(), "classes, iteration " + std::to_string(it));
-  }
-  const QualityReport a = quality(d, classes.result(), p.targets.target());
-  const QualityReport b = quality(d, in_order.result(), p.targets.target());
-  EXPECT_NEAR(a.result.mean_triangle_quality, b.result.mean_triangle_quality, 0.01);
-  EXPECT_GE(a.result.min_angle, b.result.min_angle - 5.0);
-  EXPECT_EQ(a.fold_overs, b.fold_overs);
+  expect_quality_like_vertex_order(d, session_like(d, 1.0, 2), "classes");
 }
 
 // The sweep in parts (RemeshParams::relax_parts, core/relaxation_parts.h): two vertices inside
@@ -131,26 +142,21 @@ TEST(RelaxationParts, InsidesOfDifferentSlabsAreFiveEdgesApart) {
     }
     EXPECT_EQ(counted, all.size());
     EXPECT_LT(split.band.size(), all.size() / 10) << parts << " parts";
-    for (int k = 0; k < parts; ++k)
-      for (auto v : split.inside[k]) {
-        // Four rings around v: nothing inside another slab.
-        std::vector<VertexHandle> front{v};
-        std::vector<char> seen(d.n_vertices(), 0);
-        seen[v.idx()] = 1;
-        for (int ring = 0; ring < 4; ++ring) {
-          std::vector<VertexHandle> next;
-          for (auto u : front)
-            for (auto n : d.vv_range(u))
-              if (!seen[n.idx()]) {
-                seen[n.idx()] = 1;
-                next.push_back(n);
-                ASSERT_TRUE(slab[n.idx()] < 0 || slab[n.idx()] == k)
-                    << "vertex " << v.idx() << " (slab " << k << ") and " << n.idx() << " (slab "
-                    << slab[n.idx()] << ") are " << ring + 1 << " edges apart";
-              }
-          front = std::move(next);
-        }
-      }
+    for (int k = 0; k < parts; ++k) {
+      // Four rings around the other slabs' insides reach nothing inside slab k.
+      std::vector<VertexHandle> others;
+      std::vector<char> near(d.n_vertices(), 0);
+      for (int j = 0; j < parts; ++j)
+        if (j != k)
+          for (auto v : split.inside[j]) {
+            others.push_back(v);
+            near[v.idx()] = 1;
+          }
+      mark_rings(d, others, 4, near);
+      for (auto v : split.inside[k])
+        ASSERT_FALSE(near[v.idx()]) << "vertex " << v.idx() << " inside slab " << k << " of "
+                                    << parts << " is at most four edges from another slab's inside";
+    }
   }
 }
 
@@ -176,26 +182,11 @@ TEST(RelaxationParts, SameMeshOnAnyThreadCountWithSkeleton) {
   expect_same_on_any_thread_count(d, p, 8, probes);
 }
 
-// Parts change the sweep's order only in the band: the mesh stays valid and its quality is that
-// of the vertex-order sweep within a small margin.
+// Parts change the sweep's order only in the band.
 TEST(RelaxationParts, QualityLikeVertexOrder) {
   const Mesh d = load_mesh(test::shared_mesh("kitten.off")).mesh;
   RemeshParams p = session_like(d, 1.0, 2);
   p.relax_in_classes = false;
   p.relax_parts = 2;
-  Remesher parts(d, p);
-  p.relax_parts = 0;
-  p.threads = 1;
-  Remesher in_order(d, p);
-  for (int it = 1; it <= 20; ++it) {
-    parts.step();
-    in_order.step();
-    test::expect_link_valid(parts, "parts, iteration " + std::to_string(it));
-    test::expect_manifold(parts.mesh(), "parts, iteration " + std::to_string(it));
-  }
-  const QualityReport a = quality(d, parts.result(), p.targets.target());
-  const QualityReport b = quality(d, in_order.result(), p.targets.target());
-  EXPECT_NEAR(a.result.mean_triangle_quality, b.result.mean_triangle_quality, 0.01);
-  EXPECT_GE(a.result.min_angle, b.result.min_angle - 5.0);
-  EXPECT_EQ(a.fold_overs, b.fold_overs);
+  expect_quality_like_vertex_order(d, p, "parts");
 }
