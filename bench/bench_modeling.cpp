@@ -159,12 +159,9 @@ void region_quality(const EditRemesher& er, DragFigures& d) {
   }
 }
 
-// The steps' relaxation sweep in parts (EditRemeshOptions::relax_parts; --parts).
-int relax_parts = EditRemeshOptions{}.relax_parts;
-
 DragFigures drag(const Mesh& igea, const EditRegion& region, MultiresEdit& edit, int n,
                  const std::function<Eigen::Matrix4d(int)>& blend, double mean_edge,
-                 double keep_strain, double focus_strain, int pre_steps) {
+                 double keep_strain, double focus_strain, int relax_parts, int pre_steps) {
   EditRemeshOptions o;
   o.target_edge = mean_edge;
   o.keep_strain = keep_strain;
@@ -225,8 +222,9 @@ void print_drag(const char* label, int n, const DragFigures& d) {
       d.region_d_min_angle * 180 / M_PI, d.region_folds);
 }
 
+// relax_parts: the steps' relaxation sweep in parts (EditRemeshOptions::relax_parts; --parts).
 void igea_updates(const std::string& dir, int n, bool run_off, bool run_on, double keep_strain,
-                  double focus_strain) {
+                  double focus_strain, int relax_parts) {
   const Mesh igea = load(dir + "/igea.obj");
   const EditRegion region = region_around(igea, 1000, 20000, 300);
   const double mean_edge = Domain(igea).mean_edge_length();
@@ -257,7 +255,7 @@ void igea_updates(const std::string& dir, int n, bool run_off, bool run_on, doub
           "first, as in a session that converged before the user drags):\n",
           pre);
     if (run_off) {
-      off = drag(igea, region, edit, n, blend, mean_edge, -1, -1, pre);
+      off = drag(igea, region, edit, n, blend, mean_edge, -1, -1, relax_parts, pre);
       print_drag(
           "strain tolerances off (every map over a moved face rebuilt, every moved face in "
           "focus; covered areas rescaled all the same)",
@@ -265,7 +263,8 @@ void igea_updates(const std::string& dir, int n, bool run_off, bool run_on, doub
       std::fflush(stdout);
     }
     if (run_on) {
-      on = drag(igea, region, edit, n, blend, mean_edge, keep_strain, focus_strain, pre);
+      on = drag(igea, region, edit, n, blend, mean_edge, keep_strain, focus_strain, relax_parts,
+                pre);
       char label[160];
       std::snprintf(label, sizeof label,
                     "strain tolerances on (maps kept up to %.1f %% strain, focus beyond %.1f %%)",
@@ -289,6 +288,7 @@ int main(int argc, char** argv) {
   double keep_strain = dynremesh::LocalParamOptions{}.keep_strain;
   double focus_strain = dynremesh::RemeshParams{}.focus_strain;
   int updates = 20;
+  int relax_parts = dynremesh::EditRemeshOptions{}.relax_parts;
   app.add_option("--mesh-dir", dir, "Folder of the shared meshes");
   app.add_flag("--skip-igea", skip_igea, "Skip the igea figures (the slowest part)");
   app.add_flag("--only-igea", only_igea, "Only the igea figures (section 3)");
@@ -299,7 +299,7 @@ int main(int argc, char** argv) {
   app.add_option("--keep-strain", keep_strain, "Section 3's map tolerance when on (default 0.05)");
   app.add_option("--focus-strain", focus_strain,
                  "Section 3's focus tolerance when on (default 0.02)");
-  app.add_option("--parts", dynremesh::relax_parts,
+  app.add_option("--parts", relax_parts,
                  "Section 3: the steps' relaxation sweep in this many parts at once (0: vertex "
                  "order)")
       ->capture_default_str();
@@ -316,7 +316,7 @@ int main(int argc, char** argv) {
     }
     if (!skip_igea)
       dynremesh::igea_updates(dir, updates, tolerances != "on", tolerances != "off", keep_strain,
-                              focus_strain);
+                              focus_strain, relax_parts);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "dynremesh_bench_modeling: %s\n", e.what());
     return 1;

@@ -38,31 +38,41 @@ RelaxationParts split_into_parts(const Mesh& m, std::span<const VertexHandle> ve
   if (vertices.empty()) return out;
   const int axis = longest_axis(m, vertices);
   const std::vector<double> cuts = cuts_along(m, vertices, axis, parts);
-  // The slab of every vertex of M (read-only neighbours too: a move reads them).
-  std::vector<int> slab(m.n_vertices(), 0);
-  for (auto v : m.vertices())
-    slab[v.idx()] = static_cast<int>(std::upper_bound(cuts.begin(), cuts.end(), m.point(v)[axis]) -
-                                     cuts.begin());
-  // A vertex has a vertex of another slab within two edges exactly when an edge between slabs
-  // has an end within one edge of it.
-  std::vector<char> cut_end(m.n_vertices(), 0);
-  for (auto e : m.edges()) {
-    if (m.status(e).deleted()) continue;
-    const auto h = m.halfedge_handle(e, 0);
-    const auto a = m.from_vertex_handle(h), b = m.to_vertex_handle(h);
-    if (slab[a.idx()] != slab[b.idx()]) cut_end[a.idx()] = cut_end[b.idx()] = 1;
-  }
+  // The slab of a vertex (a neighbour that is not relaxed too: a move reads it), worked out when
+  // first asked.
+  std::vector<int> slab_memo(m.n_vertices(), -1);
+  auto slab_of = [&](VertexHandle v) {
+    int& slab = slab_memo[static_cast<std::size_t>(v.idx())];
+    if (slab < 0)
+      slab = static_cast<int>(std::upper_bound(cuts.begin(), cuts.end(), m.point(v)[axis]) -
+                              cuts.begin());
+    return slab;
+  };
+  // Whether an edge between slabs ends at u, worked out when first asked. A vertex has a vertex
+  // of another slab within two edges exactly when such an edge ends within one edge of it; only
+  // the rings of the given vertices are looked at, so a restricted step's few vertices cost
+  // nothing elsewhere.
+  std::vector<signed char> cut_memo(m.n_vertices(), -1);
+  auto cut_end = [&](VertexHandle u) {
+    signed char& cut = cut_memo[static_cast<std::size_t>(u.idx())];
+    if (cut < 0) {
+      cut = 0;
+      for (auto w : m.vv_range(u))
+        if (slab_of(w) != slab_of(u)) cut = 1;
+    }
+    return cut == 1;
+  };
   auto near_cut = [&](VertexHandle v) {
-    if (cut_end[v.idx()]) return true;
-    for (auto n : m.vv_range(v))
-      if (cut_end[n.idx()]) return true;
+    if (cut_end(v)) return true;
+    for (auto u : m.vv_range(v))
+      if (cut_end(u)) return true;
     return false;
   };
   for (auto v : vertices) {
     if (near_cut(v))
       out.band.push_back(v);
     else
-      out.inside[static_cast<std::size_t>(slab[v.idx()])].push_back(v);
+      out.inside[static_cast<std::size_t>(slab_of(v))].push_back(v);
   }
   return out;
 }

@@ -1,7 +1,6 @@
 #pragma once
 // The pieces of engine state the relaxation and DCM modules work on, by reference. The Remesher
 // owns them; the free functions in relaxation.h and dcm.h only borrow them.
-#include <array>
 #include <vector>
 
 #include "core/change_set.h"

@@ -502,18 +502,22 @@ ChangeSet Remesher::step() {
 
 void Remesher::relax_sweep(RemeshContext& ctx) {
   const std::vector<int> vertices = pass_vertices(ctx, mesh_.n_vertices());
-  if (params_.relax_in_classes) return relax_in_classes(ctx, vertices);
-  if (params_.relax_parts >= 2) return relax_in_parts(ctx, vertices);
-  for (int v : vertices) relax_vertex(ctx, VertexHandle(v));
-}
-
-void Remesher::relax_in_parts(RemeshContext& ctx, const std::vector<int>& vertices) {
+  if (!params_.relax_in_classes && params_.relax_parts < 2) {
+    for (int v : vertices) relax_vertex(ctx, VertexHandle(v));
+    return;
+  }
+  // The vertices the sweep relaxes (live, in a face, active), in the pass's order.
   std::vector<VertexHandle> todo;
   todo.reserve(vertices.size());
   for (int i : vertices) {
     const VertexHandle v(i);
     if (!mesh_.status(v).deleted() && !mesh_.is_isolated(v) && ctx.is_active(v)) todo.push_back(v);
   }
+  if (params_.relax_in_classes) return relax_in_classes(ctx, todo);
+  relax_in_parts(ctx, todo);
+}
+
+void Remesher::relax_in_parts(RemeshContext& ctx, const std::vector<VertexHandle>& todo) {
   if (todo.size() < RemeshParams::kMinPartsSweep) {
     for (auto v : todo) relax_vertex(ctx, v);
     return;
@@ -543,16 +547,10 @@ void Remesher::relax_in_parts(RemeshContext& ctx, const std::vector<int>& vertic
       ms(t2, std::chrono::steady_clock::now()));
 }
 
-void Remesher::relax_in_classes(RemeshContext& ctx, const std::vector<int>& vertices) {
+void Remesher::relax_in_classes(RemeshContext& ctx, const std::vector<VertexHandle>& todo) {
   // A class smaller than this is planned on the caller's thread: its work would not pay for
   // handing it out (and the many small sessions of a server keep both cores busy anyway).
   constexpr std::size_t kMinClassForThreads = 64;
-  std::vector<VertexHandle> todo;
-  todo.reserve(vertices.size());
-  for (int i : vertices) {
-    const VertexHandle v(i);
-    if (!mesh_.status(v).deleted() && !mesh_.is_isolated(v) && ctx.is_active(v)) todo.push_back(v);
-  }
   const auto t0 = std::chrono::steady_clock::now();
   const auto classes = distance2_classes(mesh_, todo);
   const auto t1 = std::chrono::steady_clock::now();

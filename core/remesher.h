@@ -203,13 +203,14 @@ class Remesher {
   // One vertex's answer to the probe: where relaxing would take it (nullopt: not asked after all).
   std::optional<Vec3> probe_answer(const RemeshContext& ctx, VertexHandle v,
                                    ParamCacheStats& stats) const;
-  // The step's relaxation sweep over the pass's vertices: in vertex order, or with
+  // The step's relaxation sweep over the pass's vertices: in vertex order; with
   // RemeshParams::relax_in_classes in classes of vertices three edges apart, each class planned
-  // on several threads and made in vertex order (relaxation_classes.h).
+  // on several threads and made in vertex order (relaxation_classes.h); with relax_parts the
+  // slabs' insides at the same time, then the band between them (relaxation_parts.h). Both get
+  // the sweep's live, active vertices in order.
   void relax_sweep(RemeshContext& ctx);
-  void relax_in_classes(RemeshContext& ctx, const std::vector<int>& vertices);
-  // RemeshParams::relax_parts: the slabs' insides at the same time, then the band between them.
-  void relax_in_parts(RemeshContext& ctx, const std::vector<int>& vertices);
+  void relax_in_classes(RemeshContext& ctx, const std::vector<VertexHandle>& todo);
+  void relax_in_parts(RemeshContext& ctx, const std::vector<VertexHandle>& todo);
   // The relaxation weight of a D vertex as a neighbour while M = D (region_param.h).
   double weight_at_identity(int d_vertex) const;
 
