@@ -36,6 +36,18 @@
 // umbrella's weights), its map (kept while the ring is unchanged), its anchor and D, and every
 // change to one of those clears the vertex's answer (post_move of it or a vertex within two
 // edges, an operation within two edges, activate, activate_all, D moving).
+//
+// The probe's DCM passes visit only where something changed since DCM last passed over all of
+// M (take_dcm_changes): a DCM test of edge a-b (split, collapse, flip: thesis 3.2) reads only a,
+// b and their 1-rings, so it gives the answer of the last whole pass until a vertex there moves,
+// is in an operation's quad or is activated. The changed vertices and two rings around them hold
+// both ends of every such edge; a third ring keeps the vertices an operation there relaxes and
+// flip-tests at once active, as in a whole pass. Not bit for bit a whole pass: an operation can
+// enable another farther out within the same pass (a cascade), which a whole pass might take
+// later in its id order and these passes leave to the next probe (the operation's quad is a
+// change). So when a probe seeds nothing and its step is to be a full step, the passes run again
+// over all of M first: convergence is still declared only by a full step whose passes saw all
+// of M (Remesher::step).
 #include <functional>
 #include <vector>
 
@@ -60,6 +72,9 @@ struct ActiveSetParams {
   // reference).
   bool probe = false;
   bool probe_reuse = true;
+  // The probe's DCM passes visit only where M changed since DCM last passed over all of it
+  // (take_dcm_changes; false: over all of M at every probe, the tests' reference).
+  bool probe_passes_where_changed = true;
   // Modeling drags (Remesher::move_domain): focused steps, too, work only on the active
   // vertices of the focus, and D moving seeds only the vertices re-lifted over a face strained
   // beyond RemeshParams::focus_strain (DomainChange::strained_relifted), so a region whose shape
@@ -112,11 +127,20 @@ class ActiveSet : public InfoBase {
   void activate(VertexHandle v) {
     seed(v);
     forget_ring(v);
+    note_dcm_change(v);
   }
   void activate_all() {
     all_ = true;
     probed_.assign(probed_.size(), 0);
+    dcm_all_ = true;
   }
+  // The probe's DCM passes (above): fills `visit` (per vertex id) with the vertices changed since
+  // DCM last passed over all of M and `rings` rings around them, and forgets the changes; false
+  // (visit untouched, nothing forgotten) when all of M may have changed (at the start, after
+  // activate_all or D moving): then the passes must cover all of M.
+  bool take_dcm_changes(int rings, std::vector<char>& visit);
+  // DCM passes over all of M start: they see every change made so far.
+  void forget_dcm_changes();
   const ActiveSetParams& params() const { return params_; }
   // Whether v is a seed of the next step (for tests and tools; the step adds the rings).
   bool is_seed(VertexHandle v) const {
@@ -143,6 +167,12 @@ class ActiveSet : public InfoBase {
   void clear_seeds();
   void mark_active(std::vector<VertexHandle> front, std::vector<char>& active) const;
   std::vector<char> probed_;  // per vertex id: answered by the probe since its ring changed
+  // The changes since DCM last passed over all of M: per vertex id, and listed; dcm_all_: all of
+  // M may have changed.
+  void note_dcm_change(VertexHandle v);
+  std::vector<char> dcm_changed_;
+  std::vector<VertexHandle> dcm_changes_;
+  bool dcm_all_ = true;
   bool probe_quiet_ = false;  // a probe seeded nothing: full checks until a seed
   const Mesh& mesh_;
   ActiveSetParams params_;

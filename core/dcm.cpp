@@ -80,12 +80,14 @@ bool cuts_crease(const RemeshContext& ctx, VertexHandle a, VertexHandle b) {
 // (see kBoneChordTolerance) whose halves stay above the floor.
 bool wants_split(const RemeshContext& ctx, EdgeHandle e) {
   const double length = edge_length(ctx.mesh, e), scale = edge_scale(ctx, e);
-  if (length > ctx.params.targets.eps_max * scale) return true;
+  const auto h0 = ctx.mesh.halfedge_handle(e, 0);
+  if (length > ctx.params.targets.eps_max * scale)
+    return !ctx.repeats_undone_split(ctx.mesh.from_vertex_handle(h0), ctx.mesh.to_vertex_handle(h0));
   if (!ctx.skeleton || !ctx.skeleton->is_bone(e) || ctx.mesh.is_boundary(e) ||
       !(length > 2 * kBoneSplitFloor * ctx.params.targets.eps_min * scale))
     return false;
-  const auto h = ctx.mesh.halfedge_handle(e, 0);
-  return cuts_crease(ctx, ctx.mesh.from_vertex_handle(h), ctx.mesh.to_vertex_handle(h));
+  const VertexHandle a = ctx.mesh.from_vertex_handle(h0), b = ctx.mesh.to_vertex_handle(h0);
+  return cuts_crease(ctx, a, b) && !ctx.repeats_undone_split(a, b);
 }
 }  // namespace
 
@@ -167,15 +169,17 @@ bool collapse_allowed(RemeshContext& ctx, HalfedgeHandle h, double max_edge_fact
   // D's boundary is kept: a boundary vertex may only slide into a boundary neighbour along the
   // boundary.
   if (m.is_boundary(from) && !m.is_boundary(m.edge_handle(h))) return false;
-  // In a restricted step, no split of this step or the one before undone: its new vertex,
+  // In an incremental step (restricted, probing or focused), no split of this step or the one
+  // before undone: its new vertex,
   // relaxed into place, may have come closer than eps_min to an end (the halves of a split edge
   // are only longer than eps_min at the midpoint), and the undo seeds the same vertices again, so
   // the next step meets the same ring. In sessions on bunny that made split, collapse, split, ...
   // on the same edges for ever: within one step, and, with the sweep in parts, over two (the
-  // new vertex merged with an end of its edge in the next step, the step after splitting again).
-  // Full steps keep the undo: in the benchmark's five full iterations refusing it cost folds,
+  // new vertex merged with an end of its edge in the next step, the step after splitting again),
+  // and in the probes' passes (a split at an edge 2 % over eps_max whose new vertex relaxed
+  // sideways, the old end merged into it, every probe). Full steps keep the undo: in the benchmark's five full iterations refusing it cost folds,
   // angles and Hausdorff distance (docs/engine.md).
-  if (ctx.active && ctx.undoes_recent_split(from, to)) return false;
+  if (ctx.incremental && ctx.undoes_recent_split(from, to)) return false;
   // The skeleton's rules (its Hub veto enforces them; asking first lets the caller try the other
   // direction instead).
   if (ctx.skeleton && !ctx.skeleton->collapse_ok(h)) return false;
@@ -235,7 +239,9 @@ void collapse_short_edges(RemeshContext& ctx) {
       continue;
     }
     const VertexHandle kept = ctx.mesh.to_vertex_handle(chosen);
+    const VertexHandle removed = ctx.mesh.from_vertex_handle(chosen);
     if (!ctx.dynamic.collapse(chosen)) continue;
+    ctx.note_collapse(removed, kept);
     ++ctx.counts.collapses;
     settle(ctx, kept, ctx.params.relax_after_collapse);
   }
@@ -336,7 +342,9 @@ std::size_t mend_slivers(RemeshContext& ctx, double threshold, std::size_t& stuc
     for (auto h : {shortest, ctx.mesh.opposite_halfedge_handle(shortest)}) {
       if (!collapse_allowed(ctx, h, kSliverEdgeFactor)) continue;
       const VertexHandle kept = ctx.mesh.to_vertex_handle(h);
+      const VertexHandle removed = ctx.mesh.from_vertex_handle(h);
       if (!ctx.dynamic.collapse(h)) continue;
+      ctx.note_collapse(removed, kept);
       ++ctx.counts.collapses;
       settle(ctx, kept);
       mended = true;

@@ -1,6 +1,7 @@
 #pragma once
 // The pieces of engine state the relaxation and DCM modules work on, by reference. The Remesher
 // owns them; the free functions in relaxation.h and dcm.h only borrow them.
+#include <array>
 #include <vector>
 
 #include "core/change_set.h"
@@ -36,6 +37,9 @@ struct RemeshContext {
   // 1 where relaxation and DCM work; vertices created during the step (ids beyond the vector)
   // are active, they come from active edges. Null: every vertex.
   const std::vector<char>* active = nullptr;
+  // An incremental step: one the active set restricted or probes, or a focused one (modeling).
+  // Not a full step of the thesis' iteration (dcm.cpp: no collapse then undoes a recent split).
+  bool incremental = false;
   // The nearest point of D (fold_split.h), for the test of triangles that cannot follow D; the
   // Remesher's (Remesher::context always sets it).
   DomainNearest* nearest = nullptr;
@@ -44,12 +48,13 @@ struct RemeshContext {
   bool keep_following = true;
   bool follows_thin_parts() const { return keep_following && params.follow_thin_parts; }
   // Per M vertex id, for a vertex a split made: the step (RemeshContext::iteration) and the two
-  // ends of the edge it split; the Remesher's, kept across steps. In a restricted step no
+  // ends of the edge it split; the Remesher's, kept across steps. In an incremental step no
   // collapse merges a vertex split off in this step or the one before with an end of its edge
   // (dcm.cpp).
   struct SplitOrigin {
     int step = -2;  // none
     int a = -1, b = -1;
+    Vec3 pa, pb;  // where a and b were then
   };
   std::vector<SplitOrigin>* split_origins = nullptr;
   int iteration = 0;  // the step under way (1 for the first)
@@ -57,18 +62,53 @@ struct RemeshContext {
     if (!split_origins) return;
     const auto i = static_cast<std::size_t>(created.idx());
     if (i >= split_origins->size()) split_origins->resize(mesh.n_vertices());
-    (*split_origins)[i] = {iteration, a.idx(), b.idx()};
+    (*split_origins)[i] = {iteration, a.idx(), b.idx(), mesh.point(a), mesh.point(b)};
   }
   // Whether merging u and v would undo a split of this step or the one before (either way
   // round).
   bool undoes_recent_split(VertexHandle u, VertexHandle v) const {
-    auto made_on = [this](VertexHandle created, VertexHandle end) {
+    const SplitOrigin* o = undone_split(u, v);
+    return o && o->step >= iteration - 1;
+  }
+  // The splits collapses undid in incremental steps, by where the split edge's ends were: a split
+  // from exactly there again is refused (wants_split in dcm.cpp). A session on bunny otherwise
+  // went split, flips, collapse, ... on one edge every three steps for ever (the edge rests 2 %
+  // over eps_max; its split's new vertex relaxes to within eps_min of an end): the same places
+  // each time, as the steps are deterministic. The Remesher's, the latest kUndoneSplits kept.
+  std::vector<std::array<Vec3, 2>>* undone_splits = nullptr;
+  static constexpr std::size_t kUndoneSplits = 1024;
+  // After a collapse of `from` into `to`: remembers the split it undid, if any.
+  void note_collapse(VertexHandle from, VertexHandle to) {
+    if (!incremental || !undone_splits) return;
+    const SplitOrigin* o = undone_split(from, to);
+    if (!o) return;
+    if (undone_splits->size() >= kUndoneSplits) undone_splits->erase(undone_splits->begin());
+    undone_splits->push_back({o->pa, o->pb});
+  }
+  // Whether splitting edge a-b, where a and b are now, repeats an undone split: both ends within
+  // kUndoneSplitTolerance x the target edge of where that split's were (the cycle's steps relax
+  // its vertices in another order, vertex ids being new, so the places agree to rounding only).
+  static constexpr double kUndoneSplitTolerance = 0.01;
+  bool repeats_undone_split(VertexHandle a, VertexHandle b) const {
+    if (!incremental || !undone_splits) return false;
+    const Vec3 &pa = mesh.point(a), &pb = mesh.point(b);
+    const double tol = kUndoneSplitTolerance * params.targets.target(), tol2 = tol * tol;
+    auto near = [tol2](const Vec3& p, const Vec3& q) { return (p - q).sqrnorm() <= tol2; };
+    for (const auto& u : *undone_splits)
+      if ((near(u[0], pa) && near(u[1], pb)) || (near(u[0], pb) && near(u[1], pa))) return true;
+    return false;
+  }
+
+  // The split whose new vertex is u and one of whose edge's ends is v, or the other way round.
+  const SplitOrigin* undone_split(VertexHandle u, VertexHandle v) const {
+    auto made_on = [this](VertexHandle created, VertexHandle end) -> const SplitOrigin* {
       const auto i = static_cast<std::size_t>(created.idx());
-      if (!split_origins || i >= split_origins->size()) return false;
+      if (!split_origins || i >= split_origins->size()) return nullptr;
       const SplitOrigin& o = (*split_origins)[i];
-      return o.step >= iteration - 1 && (o.a == end.idx() || o.b == end.idx());
+      return o.step > -2 && (o.a == end.idx() || o.b == end.idx()) ? &o : nullptr;
     };
-    return made_on(u, v) || made_on(v, u);
+    const SplitOrigin* o = made_on(u, v);
+    return o ? o : made_on(v, u);
   }
 
   bool is_active(VertexHandle v) const {

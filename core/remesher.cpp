@@ -380,6 +380,7 @@ RemeshContext Remesher::context() {
   ctx.skeleton = skeleton_.get();
   ctx.nearest = nearest_.get();
   ctx.split_origins = &split_origins_;
+  ctx.undone_splits = &undone_splits_;
   ctx.iteration = iteration_ + 1;
   return ctx;
 }
@@ -448,17 +449,34 @@ ChangeSet Remesher::step() {
     kind = active_set_->next_step(iteration_, active);
     if (kind == ActiveSet::Step::Restricted || kind == ActiveSet::Step::Slice) ctx.active = &active;
   }
+  // A probe's passes stand for passes over all of M but visit only where something changed
+  // since the last whole pass (ActiveSet::take_dcm_changes).
+  std::vector<char> changed;
+  const bool whole_passes = kind == ActiveSet::Step::Full && !focused_;
+  if (whole_passes && active_set_) active_set_->forget_dcm_changes();
+  ctx.incremental = focused_ || kind != ActiveSet::Step::Full;
+  if (kind == ActiveSet::Step::Probe && active_set_->take_dcm_changes(kDcmChangeRings, changed)) {
+    ctx.active = &changed;
+  } else if (kind == ActiveSet::Step::Probe) {
+    active_set_->forget_dcm_changes();
+  }
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
-  split_long_edges(ctx);
+  dcm_passes(ctx);
   const auto t1 = Clock::now();
-  collapse_short_edges(ctx);
-  const auto t2 = Clock::now();
-  flip_edges(ctx);
-  if (!params_.relax_after_collapse) measure_merged_coverage();
-  // The probe (active_set.h): the passes above worked on all of M; what relaxing would do
-  // decides whether this step relaxes all of M (then it is a full step) or only the seeds.
-  if (kind == ActiveSet::Step::Probe) kind = probe(ctx, active);
+  // The probe (active_set.h): what relaxing would do decides whether this step relaxes all of M
+  // (then it is a full step) or only the seeds.
+  if (kind == ActiveSet::Step::Probe) {
+    const bool passes_saw_all = ctx.active == nullptr;
+    ctx.active = nullptr;
+    kind = probe(ctx, active);
+    // A full step's passes see all of M (its test declares convergence): where the probe's
+    // passes did not, they run again over all of M.
+    if (kind == ActiveSet::Step::Full && !passes_saw_all) {
+      active_set_->forget_dcm_changes();
+      dcm_passes(ctx);
+    }
+  }
   const auto t3 = Clock::now();
   relax_sweep(ctx);
   dynamic_.end(Op::Move);
@@ -470,9 +488,9 @@ ChangeSet Remesher::step() {
   coverage_->track_merged(false);
   const auto t4 = Clock::now();
   auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
-  spdlog::debug(
-      "iteration {} timing: split {:.0f} ms, collapse {:.0f} ms, flip {:.0f} ms, relax {:.0f} ms",
-      iteration_ + 1, ms(t0, t1), ms(t1, t2), ms(t2, t3), ms(t3, t4));
+  spdlog::debug("iteration {} timing: DCM {:.0f} ms{}, probe {:.0f} ms, relax {:.0f} ms",
+                iteration_ + 1, ms(t0, t1), changed.empty() ? "" : " (where M changed)",
+                ms(t1, t3), ms(t3, t4));
 
   ChangeSet cs = recorder_.finish();
   cs.iteration = ++iteration_;
@@ -498,6 +516,13 @@ ChangeSet Remesher::step() {
       cs.counts.moves, cs.counts.vetoed_moves, cs.counts.skipped_vertices, cs.counts.cache_hits,
       cs.counts.cache_misses, cs.counts.param_failures, cs.max_relaxation);
   return cs;
+}
+
+void Remesher::dcm_passes(RemeshContext& ctx) {
+  split_long_edges(ctx);
+  collapse_short_edges(ctx);
+  flip_edges(ctx);
+  if (!params_.relax_after_collapse) measure_merged_coverage();
 }
 
 void Remesher::relax_sweep(RemeshContext& ctx) {

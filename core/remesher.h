@@ -3,6 +3,7 @@
 // relaxed in local parameterizations and adapted by DCM, one iteration per step(). Everything a
 // session needs between iterations is held here, so targets may change between steps, and so may
 // D's vertex positions (modeling with changing connectivity, thesis 4.4.5: move_domain).
+#include <array>
 #include <atomic>
 #include <functional>
 #include <memory>
@@ -208,6 +209,12 @@ class Remesher {
   // on several threads and made in vertex order (relaxation_classes.h); with relax_parts the
   // slabs' insides at the same time, then the band between them (relaxation_parts.h). Both get
   // the sweep's live, active vertices in order.
+  // DCM's split, collapse and flip passes (thesis 3.2) over ctx's vertices.
+  void dcm_passes(RemeshContext& ctx);
+  // The rings around the vertices changed since the last whole DCM pass that a probe's passes
+  // visit (active_set.h: two hold both ends of every edge whose tests read a change, the third
+  // keeps active what an operation there relaxes and flip-tests).
+  static constexpr int kDcmChangeRings = 3;
   void relax_sweep(RemeshContext& ctx);
   void relax_in_classes(RemeshContext& ctx, const std::vector<VertexHandle>& todo);
   void relax_in_parts(RemeshContext& ctx, const std::vector<VertexHandle>& todo);
@@ -233,6 +240,8 @@ class Remesher {
   int iteration_ = 0;
   // Per M vertex id, the split that made it (RemeshContext::split_origins).
   std::vector<RemeshContext::SplitOrigin> split_origins_;
+  // The splits collapses undid in incremental steps (RemeshContext::undone_splits).
+  std::vector<std::array<Vec3, 2>> undone_splits_;
   bool converged_ = false;
   bool focused_ = false;
   int focus_rings_ = 2;

@@ -4,6 +4,8 @@
 // that relaxed all of M and was clean, as a full step's check demands.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cstdio>
 #include <optional>
 #include <vector>
@@ -71,6 +73,92 @@ TEST(ActiveSetProbe, ReusedAnswersEqualAskingEveryVertex) {
   EXPECT_GE(probes, 3u);                // several probes were compared
   EXPECT_LT(asked_reusing, asked_all);  // and the reuse saved asking
   EXPECT_GT(asked_reusing, 0u);
+}
+
+// The probe's DCM passes visit only where M changed since DCM last passed over all of it
+// (active_set.h). On kitten, with a region edit halfway, that does what passes over all of M do,
+// step for step (a cascade of operations past the visited rings could differ; none here), while
+// the steps stay incremental.
+TEST(ActiveSetProbe, PassesWhereMChangedDoWhatWholePassesDo) {
+  const Mesh d = load_mesh(test::shared_mesh("kitten.off")).mesh;
+  RemeshParams p = probe_params(d, 1.0);
+  Remesher where_changed(d, p);
+  p.active_set.probe_passes_where_changed = false;
+  Remesher whole(d, p);
+  std::size_t probes = 0, operations = 0;
+  for (int it = 1; it <= 60; ++it) {
+    if (it == 25) {
+      RegionSpec ball;
+      ball.center = whole.mesh().point(VertexHandle(0));
+      ball.radius = 4 * p.targets.target();
+      where_changed.set_region(ball);
+      whole.set_region(ball);
+    }
+    if (it == 28) {
+      where_changed.set_region({});
+      whole.set_region({});
+    }
+    const ChangeSet a = where_changed.step(), b = whole.step();
+    EXPECT_EQ(a.counts.splits, b.counts.splits) << "iteration " << it;
+    EXPECT_EQ(a.counts.collapses, b.counts.collapses) << "iteration " << it;
+    EXPECT_EQ(a.counts.flips, b.counts.flips) << "iteration " << it;
+    EXPECT_EQ(where_changed.converged(), whole.converged()) << "iteration " << it;
+    test::expect_same_mesh(where_changed.mesh(), whole.mesh(), it);
+    if (::testing::Test::HasFatalFailure()) return;
+    if (b.counts.probed_vertices > 0) {
+      ++probes;
+      operations += b.counts.splits + b.counts.collapses + b.counts.flips;
+    }
+  }
+  EXPECT_GE(probes, 3u);       // several probes were compared
+  EXPECT_GT(operations, 0u);   // and their passes found work
+}
+
+// Sessions on bunny went split, flips, collapse, ... on one edge every three steps for ever: the
+// edge rests 2 % over eps_max and its split's new vertex relaxes to within eps_min of an end
+// (RemeshContext::undone_splits). A split undone once is not made again from the same place, so
+// no edge is split over and over where it was before (splits counted at one place: both ends
+// within 5 % of the target edge of where they were).
+struct SplitPlaces : InfoBase {
+  const Mesh* mesh = nullptr;
+  double tolerance = 0;
+  std::vector<std::array<Vec3, 2>> places;
+  std::vector<int> count;
+  bool pre_split(const OpData& d) override {
+    const Vec3 &a = mesh->point(d.quad[0]), &b = mesh->point(d.quad[1]);
+    auto near = [this](const Vec3& p, const Vec3& q) { return (p - q).norm() <= tolerance; };
+    for (std::size_t i = 0; i < places.size(); ++i)
+      if ((near(places[i][0], a) && near(places[i][1], b)) ||
+          (near(places[i][0], b) && near(places[i][1], a))) {
+        ++count[i];
+        return true;
+      }
+    places.push_back({a, b});
+    count.push_back(1);
+    return true;
+  }
+};
+
+TEST(ActiveSetProbe, NoEdgeIsSplitOverAndOverAtOnePlace) {
+  const Mesh d = load_mesh(test::shared_mesh("bunny.off")).mesh;
+  RemeshParams p = probe_params(d, 0.835);  // the service benchmark's session
+  p.active_set.full_iterations = 3;
+  p.relax_parts = 2;
+  Remesher r(d, p);
+  SplitPlaces splits;
+  splits.mesh = &r.mesh();
+  splits.tolerance = 0.05 * p.targets.target();
+  for (int it = 1; it <= 300; ++it) {
+    if (it == 4) r.hub().register_callee(&splits);  // after the full steps
+    r.step();
+  }
+  r.hub().unregister_callee(&splits);
+  const auto most = std::max_element(splits.count.begin(), splits.count.end());
+  ASSERT_NE(most, splits.count.end());
+  // A place sees a few splits while M around it settles (at most 4 here); the cycle split its
+  // edge 19 times in the 40 steps after it formed.
+  EXPECT_LE(*most, 5) << "an edge split " << *most << " times at one place";
+  test::expect_manifold(r.mesh(), "bunny after 300 session steps");
 }
 
 // Convergence: on the shared meshes neither a probing nor a full-step check converges within
