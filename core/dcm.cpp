@@ -82,7 +82,8 @@ bool wants_split(const RemeshContext& ctx, EdgeHandle e) {
   const double length = edge_length(ctx.mesh, e), scale = edge_scale(ctx, e);
   const auto h0 = ctx.mesh.halfedge_handle(e, 0);
   if (length > ctx.params.targets.eps_max * scale)
-    return !ctx.repeats_undone_split(ctx.mesh.from_vertex_handle(h0), ctx.mesh.to_vertex_handle(h0));
+    return !ctx.repeats_undone_split(ctx.mesh.from_vertex_handle(h0),
+                                     ctx.mesh.to_vertex_handle(h0));
   if (!ctx.skeleton || !ctx.skeleton->is_bone(e) || ctx.mesh.is_boundary(e) ||
       !(length > 2 * kBoneSplitFloor * ctx.params.targets.eps_min * scale))
     return false;
@@ -177,8 +178,9 @@ bool collapse_allowed(RemeshContext& ctx, HalfedgeHandle h, double max_edge_fact
   // on the same edges for ever: within one step, and, with the sweep in parts, over two (the
   // new vertex merged with an end of its edge in the next step, the step after splitting again),
   // and in the probes' passes (a split at an edge 2 % over eps_max whose new vertex relaxed
-  // sideways, the old end merged into it, every probe). Full steps keep the undo: in the benchmark's five full iterations refusing it cost folds,
-  // angles and Hausdorff distance (docs/engine.md).
+  // sideways, the old end merged into it, every probe). Full steps keep the undo: in the
+  // benchmark's five full iterations refusing it cost folds, angles and Hausdorff distance
+  // (docs/engine.md).
   if (ctx.incremental && ctx.undoes_recent_split(from, to)) return false;
   // The skeleton's rules (its Hub veto enforces them; asking first lets the caller try the other
   // direction instead).

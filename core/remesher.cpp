@@ -489,8 +489,8 @@ ChangeSet Remesher::step() {
   const auto t4 = Clock::now();
   auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
   spdlog::debug("iteration {} timing: DCM {:.0f} ms{}, probe {:.0f} ms, relax {:.0f} ms",
-                iteration_ + 1, ms(t0, t1), changed.empty() ? "" : " (where M changed)",
-                ms(t1, t3), ms(t3, t4));
+                iteration_ + 1, ms(t0, t1), changed.empty() ? "" : " (where M changed)", ms(t1, t3),
+                ms(t3, t4));
 
   ChangeSet cs = recorder_.finish();
   cs.iteration = ++iteration_;

@@ -67,4 +67,30 @@ inline void expect_same_mesh(const Mesh& a, const Mesh& b, int iteration) {
   }
 }
 
+// Two remeshers of the same input stepped side by side for `steps` steps, both given the same
+// edit: a ball region (4 L around vertex 0) from step `edit_at` on, cleared three steps later.
+// After each step: `compare(iteration, a's change set, b's)`, then the two meshes and their
+// convergence must be the same. Stops at a fatal failure.
+template <class Compare>
+void step_side_by_side(Remesher& a, Remesher& b, int steps, int edit_at, Compare compare) {
+  for (int it = 1; it <= steps; ++it) {
+    if (it == edit_at) {
+      RegionSpec ball;
+      ball.center = a.mesh().point(VertexHandle(0));
+      ball.radius = 4 * a.params().targets.target();
+      a.set_region(ball);
+      b.set_region(ball);
+    }
+    if (it == edit_at + 3) {
+      a.set_region({});
+      b.set_region({});
+    }
+    const ChangeSet ca = a.step(), cb = b.step();
+    compare(it, ca, cb);
+    EXPECT_EQ(a.converged(), b.converged()) << "iteration " << it;
+    expect_same_mesh(a.mesh(), b.mesh(), it);
+    if (::testing::Test::HasFatalFailure()) return;
+  }
+}
+
 }  // namespace dynremesh::test

@@ -45,31 +45,17 @@ TEST(ActiveSetProbe, ReusedAnswersEqualAskingEveryVertex) {
   p.active_set.probe_reuse = false;
   Remesher asking_all(d, p);
   std::size_t asked_reusing = 0, asked_all = 0, probes = 0;
-  for (int it = 1; it <= 60; ++it) {
-    if (it == 25) {
-      RegionSpec ball;
-      ball.center = reusing.mesh().point(VertexHandle(0));
-      ball.radius = 4 * p.targets.target();
-      reusing.set_region(ball);
-      asking_all.set_region(ball);
-    }
-    if (it == 28) {
-      reusing.set_region({});
-      asking_all.set_region({});
-    }
-    const ChangeSet a = reusing.step(), b = asking_all.step();
-    EXPECT_EQ(a.counts.active_vertices, b.counts.active_vertices) << "iteration " << it;
-    EXPECT_EQ(a.counts.flips + a.counts.splits + a.counts.collapses,
-              b.counts.flips + b.counts.splits + b.counts.collapses)
-        << "iteration " << it;
-    EXPECT_EQ(a.vertices_moved, b.vertices_moved) << "iteration " << it;
-    EXPECT_EQ(reusing.converged(), asking_all.converged()) << "iteration " << it;
-    test::expect_same_mesh(reusing.mesh(), asking_all.mesh(), it);
-    if (::testing::Test::HasFatalFailure()) return;
-    asked_reusing += a.counts.probed_vertices;
-    asked_all += b.counts.probed_vertices;
-    probes += b.counts.probed_vertices > 0;
-  }
+  test::step_side_by_side(
+      reusing, asking_all, 60, 25, [&](int it, const ChangeSet& a, const ChangeSet& b) {
+        EXPECT_EQ(a.counts.active_vertices, b.counts.active_vertices) << "iteration " << it;
+        EXPECT_EQ(a.counts.flips + a.counts.splits + a.counts.collapses,
+                  b.counts.flips + b.counts.splits + b.counts.collapses)
+            << "iteration " << it;
+        EXPECT_EQ(a.vertices_moved, b.vertices_moved) << "iteration " << it;
+        asked_reusing += a.counts.probed_vertices;
+        asked_all += b.counts.probed_vertices;
+        probes += b.counts.probed_vertices > 0;
+      });
   EXPECT_GE(probes, 3u);                // several probes were compared
   EXPECT_LT(asked_reusing, asked_all);  // and the reuse saved asking
   EXPECT_GT(asked_reusing, 0u);
@@ -86,32 +72,17 @@ TEST(ActiveSetProbe, PassesWhereMChangedDoWhatWholePassesDo) {
   p.active_set.probe_passes_where_changed = false;
   Remesher whole(d, p);
   std::size_t probes = 0, operations = 0;
-  for (int it = 1; it <= 60; ++it) {
-    if (it == 25) {
-      RegionSpec ball;
-      ball.center = whole.mesh().point(VertexHandle(0));
-      ball.radius = 4 * p.targets.target();
-      where_changed.set_region(ball);
-      whole.set_region(ball);
-    }
-    if (it == 28) {
-      where_changed.set_region({});
-      whole.set_region({});
-    }
-    const ChangeSet a = where_changed.step(), b = whole.step();
-    EXPECT_EQ(a.counts.splits, b.counts.splits) << "iteration " << it;
-    EXPECT_EQ(a.counts.collapses, b.counts.collapses) << "iteration " << it;
-    EXPECT_EQ(a.counts.flips, b.counts.flips) << "iteration " << it;
-    EXPECT_EQ(where_changed.converged(), whole.converged()) << "iteration " << it;
-    test::expect_same_mesh(where_changed.mesh(), whole.mesh(), it);
-    if (::testing::Test::HasFatalFailure()) return;
-    if (b.counts.probed_vertices > 0) {
-      ++probes;
-      operations += b.counts.splits + b.counts.collapses + b.counts.flips;
-    }
-  }
-  EXPECT_GE(probes, 3u);       // several probes were compared
-  EXPECT_GT(operations, 0u);   // and their passes found work
+  test::step_side_by_side(where_changed, whole, 60, 25,
+                          [&](int it, const ChangeSet& a, const ChangeSet& b) {
+                            EXPECT_EQ(a.counts.splits, b.counts.splits) << "iteration " << it;
+                            EXPECT_EQ(a.counts.collapses, b.counts.collapses) << "iteration " << it;
+                            EXPECT_EQ(a.counts.flips, b.counts.flips) << "iteration " << it;
+                            if (b.counts.probed_vertices == 0) return;
+                            ++probes;
+                            operations += b.counts.splits + b.counts.collapses + b.counts.flips;
+                          });
+  EXPECT_GE(probes, 3u);      // several probes were compared
+  EXPECT_GT(operations, 0u);  // and their passes found work
 }
 
 // Sessions on bunny went split, flips, collapse, ... on one edge every three steps for ever: the

@@ -30,30 +30,16 @@ int compare_walks(int check_slices) {
   p.walk_all_elements = true;
   Remesher reference(d, p);
   int restricted = 0;
-  for (int it = 1; it <= 30; ++it) {
-    if (it == 15) {
-      RegionSpec ball;
-      ball.center = walked.mesh().point(VertexHandle(0));
-      ball.radius = 4 * p.targets.target();
-      walked.set_region(ball);
-      reference.set_region(ball);
-    }
-    if (it == 18) {
-      walked.set_region({});
-      reference.set_region({});
-    }
-    const ChangeSet a = walked.step(), b = reference.step();
-    EXPECT_EQ(a.counts.active_vertices, b.counts.active_vertices) << "iteration " << it;
-    EXPECT_EQ(a.counts.splits, b.counts.splits) << "iteration " << it;
-    EXPECT_EQ(a.counts.collapses, b.counts.collapses) << "iteration " << it;
-    EXPECT_EQ(a.counts.flips, b.counts.flips) << "iteration " << it;
-    EXPECT_EQ(a.vertices_moved, b.vertices_moved) << "iteration " << it;
-    EXPECT_EQ(a.faces_added, b.faces_added) << "iteration " << it;
-    EXPECT_EQ(walked.converged(), reference.converged()) << "iteration " << it;
-    test::expect_same_mesh(walked.mesh(), reference.mesh(), it);
-    if (::testing::Test::HasFatalFailure()) return restricted;
-    restricted += a.counts.active_vertices < a.num_vertices;
-  }
+  test::step_side_by_side(
+      walked, reference, 30, 15, [&](int it, const ChangeSet& a, const ChangeSet& b) {
+        EXPECT_EQ(a.counts.active_vertices, b.counts.active_vertices) << "iteration " << it;
+        EXPECT_EQ(a.counts.splits, b.counts.splits) << "iteration " << it;
+        EXPECT_EQ(a.counts.collapses, b.counts.collapses) << "iteration " << it;
+        EXPECT_EQ(a.counts.flips, b.counts.flips) << "iteration " << it;
+        EXPECT_EQ(a.vertices_moved, b.vertices_moved) << "iteration " << it;
+        EXPECT_EQ(a.faces_added, b.faces_added) << "iteration " << it;
+        restricted += a.counts.active_vertices < a.num_vertices;
+      });
   return restricted;
 }
 
