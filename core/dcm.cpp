@@ -171,16 +171,15 @@ bool collapse_allowed(RemeshContext& ctx, HalfedgeHandle h, double max_edge_fact
   // boundary.
   if (m.is_boundary(from) && !m.is_boundary(m.edge_handle(h))) return false;
   // In an incremental step (restricted, probing or focused), no split of this step or the one
-  // before undone: its new vertex,
-  // relaxed into place, may have come closer than eps_min to an end (the halves of a split edge
-  // are only longer than eps_min at the midpoint), and the undo seeds the same vertices again, so
-  // the next step meets the same ring. In sessions on bunny that made split, collapse, split, ...
-  // on the same edges for ever: within one step, and, with the sweep in parts, over two (the
-  // new vertex merged with an end of its edge in the next step, the step after splitting again),
-  // and in the probes' passes (a split at an edge 2 % over eps_max whose new vertex relaxed
-  // sideways, the old end merged into it, every probe). Full steps keep the undo: in the
-  // benchmark's five full iterations refusing it cost folds, angles and Hausdorff distance
-  // (docs/engine.md).
+  // before undone: its new vertex, relaxed into place, may have come closer than eps_min to an
+  // end (the halves of a split edge are only longer than eps_min at the midpoint), and the undo
+  // seeds the same vertices again, so the next step meets the same ring. In sessions on bunny that
+  // made split, collapse, split, ... on the same edges for ever: within one step, and, with the
+  // sweep in parts, over two (the new vertex merged with an end of its edge in the next step, the
+  // step after splitting again), and in the probes' passes (a split at an edge 2 % over eps_max
+  // whose new vertex relaxed sideways, the old end merged into it, every probe). Full steps keep
+  // the undo: in the benchmark's five full iterations refusing it cost folds, angles and Hausdorff
+  // distance (docs/engine.md).
   if (ctx.incremental && ctx.undoes_recent_split(from, to)) return false;
   // The skeleton's rules (its Hub veto enforces them; asking first lets the caller try the other
   // direction instead).

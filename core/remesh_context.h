@@ -67,11 +67,11 @@ struct RemeshContext {
   // Whether merging u and v would undo a split of this step or the one before (either way
   // round).
   bool undoes_recent_split(VertexHandle u, VertexHandle v) const {
-    const SplitOrigin* o = undone_split(u, v);
+    const SplitOrigin* o = split_between(u, v);
     return o && o->step >= iteration - 1;
   }
   // The splits collapses undid in incremental steps, by where the split edge's ends were: a split
-  // from exactly there again is refused (wants_split in dcm.cpp). A session on bunny otherwise
+  // from (nearly) there again is refused (wants_split in dcm.cpp). A session on bunny otherwise
   // went split, flips, collapse, ... on one edge every three steps for ever (the edge rests 2 %
   // over eps_max; its split's new vertex relaxes to within eps_min of an end): the same places
   // each time, as the steps are deterministic. The Remesher's, the latest kUndoneSplits kept.
@@ -80,7 +80,7 @@ struct RemeshContext {
   // After a collapse of `from` into `to`: remembers the split it undid, if any.
   void note_collapse(VertexHandle from, VertexHandle to) {
     if (!incremental || !undone_splits) return;
-    const SplitOrigin* o = undone_split(from, to);
+    const SplitOrigin* o = split_between(from, to);
     if (!o) return;
     if (undone_splits->size() >= kUndoneSplits) undone_splits->erase(undone_splits->begin());
     undone_splits->push_back({o->pa, o->pb});
@@ -99,8 +99,8 @@ struct RemeshContext {
     return false;
   }
 
-  // The split whose new vertex is u and one of whose edge's ends is v, or the other way round.
-  const SplitOrigin* undone_split(VertexHandle u, VertexHandle v) const {
+  // The split that made u from an edge with end v, or v from one with end u; null: none.
+  const SplitOrigin* split_between(VertexHandle u, VertexHandle v) const {
     auto made_on = [this](VertexHandle created, VertexHandle end) -> const SplitOrigin* {
       const auto i = static_cast<std::size_t>(created.idx());
       if (!split_origins || i >= split_origins->size()) return nullptr;

@@ -452,8 +452,7 @@ ChangeSet Remesher::step() {
   // A probe's passes stand for passes over all of M but visit only where something changed
   // since the last whole pass (ActiveSet::take_dcm_changes).
   std::vector<char> changed;
-  const bool whole_passes = kind == ActiveSet::Step::Full && !focused_;
-  if (whole_passes && active_set_) active_set_->forget_dcm_changes();
+  if (kind == ActiveSet::Step::Full && !focused_ && active_set_) active_set_->forget_dcm_changes();
   ctx.incremental = focused_ || kind != ActiveSet::Step::Full;
   if (kind == ActiveSet::Step::Probe && active_set_->take_dcm_changes(kDcmChangeRings, changed)) {
     ctx.active = &changed;
