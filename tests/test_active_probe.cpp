@@ -63,8 +63,7 @@ TEST(ActiveSetProbe, ReusedAnswersEqualAskingEveryVertex) {
 
 // The probe's DCM passes visit only where M changed since DCM last passed over all of it
 // (active_set.h). On kitten, with a region edit halfway, that does what passes over all of M do,
-// step for step (a cascade of operations past the visited rings could differ; none here), while
-// the steps stay incremental.
+// step for step (a cascade of operations past the visited rings could differ; none here).
 TEST(ActiveSetProbe, PassesWhereMChangedDoWhatWholePassesDo) {
   const Mesh d = load_mesh(test::shared_mesh("kitten.off")).mesh;
   RemeshParams p = probe_params(d, 1.0);
