@@ -64,7 +64,7 @@ void ActiveSet::forget_ring(VertexHandle v) {
 }
 
 void ActiveSet::note_dcm_change(VertexHandle v) {
-  if (dcm_all_ || !v.is_valid() || mesh_.status(v).deleted()) return;
+  if (!params_.probe || dcm_all_ || !v.is_valid() || mesh_.status(v).deleted()) return;
   const auto i = static_cast<std::size_t>(v.idx());
   if (i >= dcm_changed_.size()) dcm_changed_.resize(mesh_.n_vertices(), 0);
   if (dcm_changed_[i]) return;
@@ -78,12 +78,11 @@ bool ActiveSet::take_dcm_changes(int rings, std::vector<char>& visit) {
   front.reserve(dcm_changes_.size());
   visit.assign(mesh_.n_vertices(), 0);
   for (auto v : dcm_changes_) {
-    dcm_changed_[v.idx()] = 0;
     if (mesh_.status(v).deleted()) continue;
     visit[v.idx()] = 1;
     front.push_back(v);
   }
-  dcm_changes_.clear();
+  forget_dcm_changes();
   mark_rings(mesh_, std::move(front), rings, visit);
   return true;
 }
@@ -95,19 +94,13 @@ void ActiveSet::forget_dcm_changes() {
 }
 
 void ActiveSet::seed_quad(const OpData& d) {
-  for (auto v : d.quad) {
-    seed(v);
-    forget_ring(v);
-    note_dcm_change(v);
-  }
+  for (auto v : d.quad) activate(v);
 }
 
 void ActiveSet::post_flip(const OpData& d) { seed_quad(d); }
 
 void ActiveSet::post_split(const OpData& d) {
-  seed(d.new_vertex);
-  forget_ring(d.new_vertex);
-  note_dcm_change(d.new_vertex);
+  activate(d.new_vertex);
   seed_quad(d);
 }
 
@@ -118,19 +111,12 @@ void ActiveSet::post_collapse(const OpData& d) {
 }
 
 void ActiveSet::post_face_split(const OpData& d) {
-  seed(d.new_vertex);
-  forget_ring(d.new_vertex);
-  note_dcm_change(d.new_vertex);
-  for (auto n : mesh_.vv_range(d.new_vertex)) {
-    seed(n);
-    forget_ring(n);
-    note_dcm_change(n);
-  }
+  activate(d.new_vertex);
+  for (auto n : mesh_.vv_range(d.new_vertex)) activate(n);
 }
 
 void ActiveSet::post_move(const OpData& d) {
-  forget_ring(d.vertex);  // its position and link are in its own ring and its neighbours'
-  note_dcm_change(d.vertex);
+  changed(d.vertex);  // its position and link are in its own ring and its neighbours'
   const auto i = static_cast<std::size_t>(d.vertex.idx());
   if (i >= anchor_.size()) return seed(d.vertex);
   // Against the anchor, not the last position: many small moves add up to a seed.

@@ -126,8 +126,7 @@ class ActiveSet : public InfoBase {
   // Edits: v (and its rings) is active in the next step; activate_all: the next step is full.
   void activate(VertexHandle v) {
     seed(v);
-    forget_ring(v);
-    note_dcm_change(v);
+    changed(v);
   }
   void activate_all() {
     all_ = true;
@@ -167,8 +166,14 @@ class ActiveSet : public InfoBase {
   void clear_seeds();
   void mark_active(std::vector<VertexHandle> front, std::vector<char>& active) const;
   std::vector<char> probed_;  // per vertex id: answered by the probe since its ring changed
+  // Something at v changed (it moved, took part in an operation, was activated): the probe's
+  // answers around it are forgotten and DCM's next probe passes visit it.
+  void changed(VertexHandle v) {
+    forget_ring(v);
+    note_dcm_change(v);
+  }
   // The changes since DCM last passed over all of M: per vertex id, and listed; dcm_all_: all of
-  // M may have changed.
+  // M may have changed. Kept only with the probe (its passes are the only reader).
   void note_dcm_change(VertexHandle v);
   std::vector<char> dcm_changed_;
   std::vector<VertexHandle> dcm_changes_;

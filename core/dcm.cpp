@@ -218,6 +218,18 @@ bool collapse_allowed(RemeshContext& ctx, HalfedgeHandle h, double max_edge_fact
   return collapse_keeps_following(ctx, h);
 }
 
+namespace {
+// A collapse of the passes (collapse_allowed said yes), counted; the split it undid, if any, is
+// remembered (RemeshContext::note_collapse).
+bool collapse_counted(RemeshContext& ctx, HalfedgeHandle h) {
+  const VertexHandle removed = ctx.mesh.from_vertex_handle(h), kept = ctx.mesh.to_vertex_handle(h);
+  if (!ctx.dynamic.collapse(h)) return false;
+  ctx.note_collapse(removed, kept);
+  ++ctx.counts.collapses;
+  return true;
+}
+}  // namespace
+
 void collapse_short_edges(RemeshContext& ctx) {
   const double eps_min = ctx.params.targets.eps_min;
   for (int i : pass_edges(ctx, ctx.mesh.n_edges())) {
@@ -240,10 +252,7 @@ void collapse_short_edges(RemeshContext& ctx) {
       continue;
     }
     const VertexHandle kept = ctx.mesh.to_vertex_handle(chosen);
-    const VertexHandle removed = ctx.mesh.from_vertex_handle(chosen);
-    if (!ctx.dynamic.collapse(chosen)) continue;
-    ctx.note_collapse(removed, kept);
-    ++ctx.counts.collapses;
+    if (!collapse_counted(ctx, chosen)) continue;
     settle(ctx, kept, ctx.params.relax_after_collapse);
   }
   ctx.dynamic.end(Op::Collapse);
@@ -343,10 +352,7 @@ std::size_t mend_slivers(RemeshContext& ctx, double threshold, std::size_t& stuc
     for (auto h : {shortest, ctx.mesh.opposite_halfedge_handle(shortest)}) {
       if (!collapse_allowed(ctx, h, kSliverEdgeFactor)) continue;
       const VertexHandle kept = ctx.mesh.to_vertex_handle(h);
-      const VertexHandle removed = ctx.mesh.from_vertex_handle(h);
-      if (!ctx.dynamic.collapse(h)) continue;
-      ctx.note_collapse(removed, kept);
-      ++ctx.counts.collapses;
+      if (!collapse_counted(ctx, h)) continue;
       settle(ctx, kept);
       mended = true;
       break;

@@ -449,16 +449,15 @@ ChangeSet Remesher::step() {
     kind = active_set_->next_step(iteration_, active);
     if (kind == ActiveSet::Step::Restricted || kind == ActiveSet::Step::Slice) ctx.active = &active;
   }
-  // A probe's passes stand for passes over all of M but visit only where something changed
-  // since the last whole pass (ActiveSet::take_dcm_changes).
-  std::vector<char> changed;
-  if (kind == ActiveSet::Step::Full && !focused_ && active_set_) active_set_->forget_dcm_changes();
   ctx.incremental = focused_ || kind != ActiveSet::Step::Full;
-  if (kind == ActiveSet::Step::Probe && active_set_->take_dcm_changes(kDcmChangeRings, changed)) {
+  // A probe's passes stand for passes over all of M but visit only where something changed
+  // since the last whole pass (ActiveSet::take_dcm_changes); passes over all of M (no active
+  // set to restrict them) see every change made so far.
+  std::vector<char> changed;
+  if (kind == ActiveSet::Step::Probe && active_set_->take_dcm_changes(kDcmChangeRings, changed))
     ctx.active = &changed;
-  } else if (kind == ActiveSet::Step::Probe) {
+  else if (active_set_ && !ctx.active)
     active_set_->forget_dcm_changes();
-  }
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   dcm_passes(ctx);

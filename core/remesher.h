@@ -204,17 +204,17 @@ class Remesher {
   // One vertex's answer to the probe: where relaxing would take it (nullopt: not asked after all).
   std::optional<Vec3> probe_answer(const RemeshContext& ctx, VertexHandle v,
                                    ParamCacheStats& stats) const;
-  // The step's relaxation sweep over the pass's vertices: in vertex order; with
-  // RemeshParams::relax_in_classes in classes of vertices three edges apart, each class planned
-  // on several threads and made in vertex order (relaxation_classes.h); with relax_parts the
-  // slabs' insides at the same time, then the band between them (relaxation_parts.h). Both get
-  // the sweep's live, active vertices in order.
   // DCM's split, collapse and flip passes (thesis 3.2) over ctx's vertices.
   void dcm_passes(RemeshContext& ctx);
   // The rings around the vertices changed since the last whole DCM pass that a probe's passes
   // visit (active_set.h: two hold both ends of every edge whose tests read a change, the third
   // keeps active what an operation there relaxes and flip-tests).
   static constexpr int kDcmChangeRings = 3;
+  // The step's relaxation sweep over the pass's vertices: in vertex order; with
+  // RemeshParams::relax_in_classes in classes of vertices three edges apart, each class planned
+  // on several threads and made in vertex order (relaxation_classes.h); with relax_parts the
+  // slabs' insides at the same time, then the band between them (relaxation_parts.h). Both get
+  // the sweep's live, active vertices in order.
   void relax_sweep(RemeshContext& ctx);
   void relax_in_classes(RemeshContext& ctx, const std::vector<VertexHandle>& todo);
   void relax_in_parts(RemeshContext& ctx, const std::vector<VertexHandle>& todo);
