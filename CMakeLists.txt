@@ -29,6 +29,7 @@ find_package(nlohmann_json 3 REQUIRED)
 # CHOLMOD (optional): the supernodal Cholesky of the fairing and multi-band level systems.
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 find_package(CHOLMOD)
+include(Allocator)
 
 add_subdirectory(core)
 add_subdirectory(cli)

@@ -6,4 +6,5 @@ target_link_libraries(dynremesh_client PUBLIC dynremesh_core dynremesh_proto dyn
                       gRPC::grpc++ CLI11::CLI11)
 
 add_executable(dynremesh-client main.cpp)
+dynremesh_link_allocator(dynremesh-client)
 target_link_libraries(dynremesh-client PRIVATE dynremesh_client CLI11::CLI11)

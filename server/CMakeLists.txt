@@ -7,4 +7,5 @@ target_link_libraries(dynremesh_service PUBLIC dynremesh_core dynremesh_proto dy
                       gRPC::grpc++ gRPC::grpc++_reflection prometheus-cpp::pull Threads::Threads)
 
 add_executable(dynremesh-server main.cpp)
+dynremesh_link_allocator(dynremesh-server)
 target_link_libraries(dynremesh-server PRIVATE dynremesh_service CLI11::CLI11)

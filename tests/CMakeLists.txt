@@ -2,6 +2,7 @@
 # through DYNREMESH_MESH_DIR (default: ../shared/meshes next to the repository).
 file(GLOB DYNREMESH_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(dynremesh_tests ${DYNREMESH_TEST_SOURCES})
+dynremesh_link_allocator(dynremesh_tests)
 target_link_libraries(dynremesh_tests PRIVATE dynremesh_core GTest::gtest GTest::gtest_main)
 get_filename_component(DYNREMESH_DEFAULT_MESH_DIR "${PROJECT_SOURCE_DIR}/../shared/meshes" ABSOLUTE)
 set(DYNREMESH_MESH_DIR "${DYNREMESH_DEFAULT_MESH_DIR}" CACHE PATH "Folder of the shared test meshes")
