@@ -1,7 +1,7 @@
 # The executables' allocator: jemalloc with transparent huge pages (cmake/jemalloc_config.cpp).
 # The geometry allocates millions of small blocks (local maps, C(Delta) sets, planned moves)
 # spread over a few hundred MB, and on this project's machines (virtual, 4 KB pages) glibc's
-# malloc pays for it in page faults and TLB misses: with huge pages the same runs fault ~30x
+# malloc pays for it in page faults and TLB misses: with huge pages the same runs fault ~25x
 # less and take 8-10 % less time (docs/engine.md). core/ stays allocator-neutral: the choice is
 # the executables'. Off under the sanitizers, which bring their own allocator.
 option(DYNREMESH_JEMALLOC "Link the executables with jemalloc, huge pages on" ON)
