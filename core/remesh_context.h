@@ -2,6 +2,7 @@
 // The pieces of engine state the relaxation and DCM modules work on, by reference. The Remesher
 // owns them; the free functions in relaxation.h and dcm.h only borrow them.
 #include <array>
+#include <deque>
 #include <vector>
 
 #include "core/change_set.h"
@@ -75,14 +76,14 @@ struct RemeshContext {
   // went split, flips, collapse, ... on one edge every three steps for ever (the edge rests 2 %
   // over eps_max; its split's new vertex relaxes to within eps_min of an end): the same places
   // each time, as the steps are deterministic. The Remesher's, the latest kUndoneSplits kept.
-  std::vector<std::array<Vec3, 2>>* undone_splits = nullptr;
+  std::deque<std::array<Vec3, 2>>* undone_splits = nullptr;
   static constexpr std::size_t kUndoneSplits = 1024;
   // After a collapse of `from` into `to`: remembers the split it undid, if any.
   void note_collapse(VertexHandle from, VertexHandle to) {
     if (!incremental || !undone_splits) return;
     const SplitOrigin* o = split_between(from, to);
     if (!o) return;
-    if (undone_splits->size() >= kUndoneSplits) undone_splits->erase(undone_splits->begin());
+    if (undone_splits->size() >= kUndoneSplits) undone_splits->pop_front();
     undone_splits->push_back({o->pa, o->pb});
   }
   // Whether splitting edge a-b, where a and b are now, repeats an undone split: both ends within

@@ -454,7 +454,9 @@ ChangeSet Remesher::step() {
   // since the last whole pass (ActiveSet::take_dcm_changes); passes over all of M (no active
   // set to restrict them) see every change made so far.
   std::vector<char> changed;
-  if (kind == ActiveSet::Step::Probe && active_set_->take_dcm_changes(kDcmChangeRings, changed))
+  const bool passes_where_changed =
+      kind == ActiveSet::Step::Probe && active_set_->take_dcm_changes(kDcmChangeRings, changed);
+  if (passes_where_changed)
     ctx.active = &changed;
   else if (active_set_ && !ctx.active)
     active_set_->forget_dcm_changes();
@@ -465,12 +467,11 @@ ChangeSet Remesher::step() {
   // The probe (active_set.h): what relaxing would do decides whether this step relaxes all of M
   // (then it is a full step) or only the seeds.
   if (kind == ActiveSet::Step::Probe) {
-    const bool passes_saw_all = ctx.active == nullptr;
     ctx.active = nullptr;
     kind = probe(ctx, active);
     // A full step's passes see all of M (its test declares convergence): where the probe's
     // passes did not, they run again over all of M.
-    if (kind == ActiveSet::Step::Full && !passes_saw_all) {
+    if (kind == ActiveSet::Step::Full && passes_where_changed) {
       active_set_->forget_dcm_changes();
       dcm_passes(ctx);
     }
@@ -487,8 +488,8 @@ ChangeSet Remesher::step() {
   const auto t4 = Clock::now();
   auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
   spdlog::debug("iteration {} timing: DCM {:.0f} ms{}, probe {:.0f} ms, relax {:.0f} ms",
-                iteration_ + 1, ms(t0, t1), changed.empty() ? "" : " (where M changed)", ms(t1, t3),
-                ms(t3, t4));
+                iteration_ + 1, ms(t0, t1), passes_where_changed ? " (where M changed)" : "",
+                ms(t1, t3), ms(t3, t4));
 
   ChangeSet cs = recorder_.finish();
   cs.iteration = ++iteration_;

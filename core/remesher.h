@@ -5,6 +5,7 @@
 // D's vertex positions (modeling with changing connectivity, thesis 4.4.5: move_domain).
 #include <array>
 #include <atomic>
+#include <deque>
 #include <functional>
 #include <memory>
 #include <span>
@@ -241,7 +242,7 @@ class Remesher {
   // Per M vertex id, the split that made it (RemeshContext::split_origins).
   std::vector<RemeshContext::SplitOrigin> split_origins_;
   // The splits collapses undid in incremental steps (RemeshContext::undone_splits).
-  std::vector<std::array<Vec3, 2>> undone_splits_;
+  std::deque<std::array<Vec3, 2>> undone_splits_;
   bool converged_ = false;
   bool focused_ = false;
   int focus_rings_ = 2;

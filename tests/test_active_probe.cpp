@@ -33,29 +33,38 @@ bool clean_full_step(const Remesher& r, const ChangeSet& cs) {
          cs.max_relaxation <= r.params().convergence_tolerance * r.params().targets.target();
 }
 
+// Kitten at its mean edge, two sessions stepped side by side (60 steps, a region edit at step
+// 25; test::step_side_by_side): one with the probe's defaults, one with `reference` changing the
+// one setting a test compares. `compare` sees every step of both.
+template <typename Reference, typename Compare>
+void kitten_probe_side_by_side(Reference reference, Compare compare) {
+  const Mesh d = load_mesh(test::shared_mesh("kitten.off")).mesh;
+  RemeshParams p = probe_params(d, 1.0);
+  Remesher probing(d, p);
+  reference(p.active_set);
+  Remesher other(d, p);
+  test::step_side_by_side(probing, other, 60, 25, compare);
+}
+
 }  // namespace
 
 // kitten at its mean edge: the checks find work again and again (the set grows back after each),
 // with an edit (a region) halfway. Reusing the answers of unchanged rings asks far fewer
 // vertices and changes nothing.
 TEST(ActiveSetProbe, ReusedAnswersEqualAskingEveryVertex) {
-  const Mesh d = load_mesh(test::shared_mesh("kitten.off")).mesh;
-  RemeshParams p = probe_params(d, 1.0);
-  Remesher reusing(d, p);
-  p.active_set.probe_reuse = false;
-  Remesher asking_all(d, p);
   std::size_t asked_reusing = 0, asked_all = 0, probes = 0;
-  test::step_side_by_side(
-      reusing, asking_all, 60, 25, [&](int it, const ChangeSet& a, const ChangeSet& b) {
-        EXPECT_EQ(a.counts.active_vertices, b.counts.active_vertices) << "iteration " << it;
-        EXPECT_EQ(a.counts.flips + a.counts.splits + a.counts.collapses,
-                  b.counts.flips + b.counts.splits + b.counts.collapses)
-            << "iteration " << it;
-        EXPECT_EQ(a.vertices_moved, b.vertices_moved) << "iteration " << it;
-        asked_reusing += a.counts.probed_vertices;
-        asked_all += b.counts.probed_vertices;
-        probes += b.counts.probed_vertices > 0;
-      });
+  kitten_probe_side_by_side([](ActiveSetParams& asking_all) { asking_all.probe_reuse = false; },
+                            [&](int it, const ChangeSet& a, const ChangeSet& b) {
+                              EXPECT_EQ(a.counts.active_vertices, b.counts.active_vertices)
+                                  << "iteration " << it;
+                              EXPECT_EQ(a.counts.flips + a.counts.splits + a.counts.collapses,
+                                        b.counts.flips + b.counts.splits + b.counts.collapses)
+                                  << "iteration " << it;
+                              EXPECT_EQ(a.vertices_moved, b.vertices_moved) << "iteration " << it;
+                              asked_reusing += a.counts.probed_vertices;
+                              asked_all += b.counts.probed_vertices;
+                              probes += b.counts.probed_vertices > 0;
+                            });
   EXPECT_GE(probes, 3u);                // several probes were compared
   EXPECT_LT(asked_reusing, asked_all);  // and the reuse saved asking
   EXPECT_GT(asked_reusing, 0u);
@@ -65,21 +74,17 @@ TEST(ActiveSetProbe, ReusedAnswersEqualAskingEveryVertex) {
 // (active_set.h). On kitten, with a region edit halfway, that does what passes over all of M do,
 // step for step (a cascade of operations past the visited rings could differ; none here).
 TEST(ActiveSetProbe, PassesWhereMChangedDoWhatWholePassesDo) {
-  const Mesh d = load_mesh(test::shared_mesh("kitten.off")).mesh;
-  RemeshParams p = probe_params(d, 1.0);
-  Remesher where_changed(d, p);
-  p.active_set.probe_passes_where_changed = false;
-  Remesher whole(d, p);
   std::size_t probes = 0, operations = 0;
-  test::step_side_by_side(where_changed, whole, 60, 25,
-                          [&](int it, const ChangeSet& a, const ChangeSet& b) {
-                            EXPECT_EQ(a.counts.splits, b.counts.splits) << "iteration " << it;
-                            EXPECT_EQ(a.counts.collapses, b.counts.collapses) << "iteration " << it;
-                            EXPECT_EQ(a.counts.flips, b.counts.flips) << "iteration " << it;
-                            if (b.counts.probed_vertices == 0) return;
-                            ++probes;
-                            operations += b.counts.splits + b.counts.collapses + b.counts.flips;
-                          });
+  kitten_probe_side_by_side(
+      [](ActiveSetParams& whole) { whole.probe_passes_where_changed = false; },
+      [&](int it, const ChangeSet& a, const ChangeSet& b) {
+        EXPECT_EQ(a.counts.splits, b.counts.splits) << "iteration " << it;
+        EXPECT_EQ(a.counts.collapses, b.counts.collapses) << "iteration " << it;
+        EXPECT_EQ(a.counts.flips, b.counts.flips) << "iteration " << it;
+        if (b.counts.probed_vertices == 0) return;
+        ++probes;
+        operations += b.counts.splits + b.counts.collapses + b.counts.flips;
+      });
   EXPECT_GE(probes, 3u);      // several probes were compared
   EXPECT_GT(operations, 0u);  // and their passes found work
 }
