@@ -125,6 +125,13 @@ void ActiveSet::post_move(const OpData& d) {
 }
 
 void ActiveSet::domain_moved(const DomainChange& change) {
+  // D carried them: not a move of the relaxation's. The anchors move along, so that only what
+  // the relaxation does after this counts towards tau L (a vertex over a face that kept its
+  // shape would otherwise seed at its next small move, and its ring with it).
+  for (std::size_t k = 0; k < change.relifted.size(); ++k) {
+    const auto i = static_cast<std::size_t>(change.relifted[k].idx());
+    if (i < anchor_.size()) anchor_[i] += change.shifts[k];
+  }
   for (auto v : params_.in_focus ? change.strained_relifted : change.relifted) seed(v);
   probed_.assign(probed_.size(), 0);  // D under the rings, and their maps, may have changed
   dcm_all_ = true;

@@ -59,8 +59,8 @@ std::array<double, 3> Domain::squared_edge_lengths(int f) const {
   return out;
 }
 
-double Domain::strain(int f, const std::array<double, 3>& reference) const {
-  const std::array<double, 3> now = squared_edge_lengths(f);
+namespace {
+double strain_of(const std::array<double, 3>& now, const std::array<double, 3>& reference) {
   double worst = 0;
   for (int k = 0; k < 3; ++k) {
     if (!(reference[k] > 0)) {
@@ -71,6 +71,33 @@ double Domain::strain(int f, const std::array<double, 3>& reference) const {
   }
   return worst;
 }
+}  // namespace
+
+double Domain::strain(int f, const std::array<double, 3>& reference) const {
+  return strain_of(squared_edge_lengths(f), reference);
+}
+
+bool strain_within(const std::array<double, 3>& now, const std::array<double, 3>& reference,
+                   double tolerance) {
+  // |sqrt(q) - 1| <= t  <=>  (1 - t)^2 <= q <= (1 + t)^2 for the ratio q of squared lengths. The
+  // rounding of sqrt and of the bounds is some 1e-16 relative; ratios farther than 1e-12 from a
+  // bound are decided by the bounds alone, the rest by strain_of itself.
+  if (!(tolerance >= 0)) return false;
+  constexpr double kHair = 1e-12;
+  const double lo = tolerance >= 1 ? -1.0 : (1 - tolerance) * (1 - tolerance);
+  const double hi = (1 + tolerance) * (1 + tolerance);
+  for (int k = 0; k < 3; ++k) {
+    if (!(reference[k] > 0)) {
+      if (now[k] != reference[k]) return false;
+      continue;
+    }
+    const double q = now[k] / reference[k];
+    if (q > lo * (1 + kHair) && q < hi * (1 - kHair)) continue;
+    if (q < lo * (1 - kHair) || q > hi * (1 + kHair)) return false;
+    return strain_of(now, reference) <= tolerance;
+  }
+  return true;
+}
 
 void Domain::update_extent() {
   Vec3 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
@@ -79,8 +106,9 @@ void Domain::update_extent() {
     hi.maximize(mesh_.point(v));
   }
   diagonal_ = mesh_.n_vertices() ? (hi - lo).norm() : 0.0;
-  mean_edge_ = dynremesh::mean_edge_length(mesh_);
 }
+
+double Domain::mean_edge_length() const { return dynremesh::mean_edge_length(mesh_); }
 
 std::vector<int> Domain::move_vertices(std::span<const int> vertices,
                                        std::span<const Vec3> positions) {
@@ -101,17 +129,20 @@ std::vector<int> Domain::move_vertices(std::span<const int> vertices,
       throw InputError("moving D: the new position of vertex " + std::to_string(v) +
                        " is not finite");
   }
-  std::vector<int> changed;
+  // Marks, not a sort of every moved vertex's faces: a drag moves thousands of vertices.
+  std::vector<char> marked(corners_.size(), 0);
+  bool any = false;
   for (std::size_t i = 0; i < vertices.size(); ++i) {
     const VertexHandle v(vertices[i]);
     if (mesh_.point(v) == positions[i]) continue;
     mesh_.set_point(v, positions[i]);
-    const auto& faces = vertex_faces_[v.idx()];
-    changed.insert(changed.end(), faces.begin(), faces.end());
+    for (int f : vertex_faces_[v.idx()]) marked[f] = 1;
+    any = true;
   }
-  if (changed.empty()) return changed;
-  std::sort(changed.begin(), changed.end());
-  changed.erase(std::unique(changed.begin(), changed.end()), changed.end());
+  std::vector<int> changed;
+  if (!any) return changed;
+  for (int f = 0; f < num_faces(); ++f)
+    if (marked[f]) changed.push_back(f);
   for (int f : changed) update_face(f);
   update_extent();
   revision_ = new_revision();

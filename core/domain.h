@@ -13,6 +13,12 @@
 
 namespace dynremesh {
 
+// strain(f, reference) <= tolerance, given face f's squared edge lengths `now`, decided without
+// a square root for all but the lengths within a hair of the tolerance (and then exactly as
+// strain() computes it): a drag of D tests every moved face of every cached map over it.
+bool strain_within(const std::array<double, 3>& now, const std::array<double, 3>& reference,
+                   double tolerance);
+
 class Domain {
  public:
   explicit Domain(Mesh mesh);
@@ -35,7 +41,9 @@ class Domain {
   // An id of D's geometry, unique across all domains of the process and renewed by every
   // move_vertices that moves something: what caches of derived data key on.
   std::uint64_t revision() const { return revision_; }
-  double mean_edge_length() const { return mean_edge_; }
+  // Computed when asked (the setting-up of a target length asks, once): keeping it up to date
+  // cost every move of D a pass over all of D's edges.
+  double mean_edge_length() const;
   // Squared lengths of face f's edges (corner k to corner k+1), the reference for strain().
   std::array<double, 3> squared_edge_lengths(int f) const;
   // How much face f changed shape since its edges had the `reference` squared lengths: the
@@ -44,7 +52,7 @@ class Domain {
   double strain(int f, const std::array<double, 3>& reference) const;
 
   // Moves D vertices to new positions (parallel spans) and refreshes what derives from them:
-  // the normals and areas of their faces, the bounding box diagonal and the mean edge length.
+  // the normals and areas of their faces and the bounding box diagonal.
   // A position equal to the current one is no move. Returns the faces with a moved corner,
   // sorted. Throws InputError (nothing changed) for an index out of range, a repeated index, a
   // non-finite position or spans of different sizes.
@@ -63,7 +71,6 @@ class Domain {
   std::vector<std::vector<int>> vertex_faces_;
   std::uint64_t revision_ = 0;
   double diagonal_ = 0;
-  double mean_edge_ = 0;
 };
 
 }  // namespace dynremesh

@@ -48,9 +48,11 @@ struct DomainChange {
   std::vector<int> changed_faces;      // D faces with a moved corner, sorted
   std::vector<char> face_changed;      // by D face: 1 when in changed_faces
   std::vector<VertexHandle> relifted;  // M vertices whose position was re-lifted
+  std::vector<Vec3> shifts;            // parallel to relifted: new position minus old
   // The re-lifted vertices whose link face strained beyond RemeshParams::focus_strain since it
   // was last focused (Remesher::move_domain); the rest moved with a D that kept its shape.
   std::vector<VertexHandle> strained_relifted;
+  int threads = 1;  // the clients' upkeep may use this many threads (parallel_for.h)
   bool changed(int d_face) const { return face_changed[d_face] != 0; }
 };
 

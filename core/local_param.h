@@ -43,6 +43,8 @@ class LocalParam {
   // lengths then). The 2D positions stay a fold-free, one-to-one map of a moved face whatever its
   // shape; the strain says how far the map has drifted from the flattening it was built as.
   double strain(const Domain& d, int i) const { return d.strain(faces_[i], built_lengths_[i]); }
+  // The squared 3D edge lengths of local face i when the map was built (strain's reference).
+  const std::array<double, 3>& built_lengths(int i) const { return built_lengths_[i]; }
 
   // Phi of a link point; nullopt when the point is outside the local domain. A point on an edge
   // or vertex of D maps through any local triangle that shares that edge or vertex.

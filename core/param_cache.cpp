@@ -4,6 +4,8 @@
 
 #include <algorithm>
 
+#include "core/parallel_for.h"
+
 namespace dynremesh {
 
 LocalParamCache::LocalParamCache(Mesh& mesh, const Domain& domain, LocalParamOptions options)
@@ -109,23 +111,38 @@ void LocalParamCache::domain_moved(const DomainChange& change) {
   // keep_strain (a rigid motion: always) and rebuilt beyond it. Shared maps are tested once per
   // holder (cheap: a map holds a few dozen faces, and only its moved faces are measured).
   const double tolerance = options_.keep_strain;
+  // A moved face lies in the maps of a dozen vertices or more: its edge lengths once.
+  moved_lengths_.resize(domain_.num_faces());
+  for (int f : change.changed_faces) moved_lengths_[f] = domain_.squared_edge_lengths(f);
   auto fits = [&](const LocalParam& param) {
-    for (int i = 0; i < param.num_faces(); ++i)
-      if (change.changed(param.domain_face(i)) && !(param.strain(domain_, i) <= tolerance))
+    for (int i = 0; i < param.num_faces(); ++i) {
+      const int f = param.domain_face(i);
+      if (change.changed(f) && !strain_within(moved_lengths_[f], param.built_lengths(i), tolerance))
         return false;
+    }
     return true;
   };
+  // The verdicts read only (each its own vertex's entry), so they are worked out in chunks on
+  // the change's threads; the entries change afterwards, in vertex order.
+  enum Verdict : char { Untouched, Kept, Dropped };
+  const std::size_t n = mesh_.n_vertices();
+  std::vector<char> verdict(n, Untouched);
+  constexpr std::size_t kChunk = 4096;
+  for_each_concurrently((n + kChunk - 1) / kChunk, change.threads, [&](std::size_t c) {
+    for (std::size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
+      const Entry& entry = mesh_.property(prop_, VertexHandle(int(i)));
+      if (!entry.param) continue;
+      const auto& faces = entry.param->faces();
+      if (std::none_of(faces.begin(), faces.end(), [&](int f) { return change.changed(f); }))
+        continue;
+      verdict[i] = tolerance >= 0 && fits(*entry.param) ? Kept : Dropped;
+    }
+  });
   for (auto v : mesh_.vertices()) {
     Entry& entry = mesh_.property(prop_, v);
     entry.failed.reset();  // built on D's old geometry
-    if (!entry.param) continue;
-    const auto& faces = entry.param->faces();
-    if (std::none_of(faces.begin(), faces.end(), [&](int f) { return change.changed(f); }))
-      continue;
-    if (tolerance >= 0 && fits(*entry.param)) {
-      ++stats_.kept_maps;
-      continue;
-    }
+    if (verdict[v.idx()] == Kept) ++stats_.kept_maps;
+    if (verdict[v.idx()] != Dropped) continue;
     entry = Entry{};  // also forgets a failed request: D moved
     ++stats_.dropped_maps;
   }

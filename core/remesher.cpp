@@ -200,6 +200,7 @@ Remesher::DomainMoveReport Remesher::move_domain(std::span<const int> vertices,
       focus_reference_[f] = domain_.squared_edge_lengths(f);
   }
   DomainChange change;
+  change.threads = default_threads(params_.threads);
   change.changed_faces = domain_.move_vertices(vertices, positions);  // validates first
   if (!change.changed_faces.empty()) nearest_->reset();               // its tree holds D as it was
   focus_on({});  // an edit always puts the steps in focus mode, even an identity edit
@@ -211,7 +212,9 @@ Remesher::DomainMoveReport Remesher::move_domain(std::span<const int> vertices,
     for (auto v : mesh_.vertices()) {
       const LinkPoint& lp = mesh_.property(link_, v);
       if (!change.changed(lp.face)) continue;
-      mesh_.set_point(v, lift(domain_, lp));
+      const Vec3 p = lift(domain_, lp);
+      change.shifts.push_back(p - mesh_.point(v));
+      mesh_.set_point(v, p);
       change.relifted.push_back(v);
     }
     std::vector<int> strained = strained_faces(change.changed_faces);
@@ -274,17 +277,29 @@ void Remesher::add_folded_faces(const std::vector<VertexHandle>& relifted,
   // faces against D under a corner (the fold test of every move) brings its corners' link faces
   // into focus whatever their strain, so the steps mend it.
   std::vector<char> seen(mesh_.n_faces(), 0);
+  std::vector<FaceHandle> faces;
   for (auto v : relifted)
-    for (auto f : mesh_.vf_range(v)) {
-      if (seen[f.idx()]) continue;
-      seen[f.idx()] = 1;
-      auto c = mesh_.cfv_iter(f);
-      const VertexHandle a = *c, b = *++c, d = *++c;
-      if (faces_like_domain(domain_, mesh_.point(a), mesh_.point(b), mesh_.point(d), link(a),
-                            link(b), link(d)))
-        continue;
-      for (auto u : {a, b, d}) focus.push_back(link(u).face);
-    }
+    for (auto f : mesh_.vf_range(v))
+      if (!seen[f.idx()]) {
+        seen[f.idx()] = 1;
+        faces.push_back(f);
+      }
+  // The tests read only: concurrently, into one slot per face; the focus grows in face order.
+  std::vector<char> folded(faces.size(), 0);
+  constexpr std::size_t kChunk = 1024;
+  for_each_concurrently(
+      (faces.size() + kChunk - 1) / kChunk, default_threads(params_.threads), [&](std::size_t c) {
+        for (std::size_t i = c * kChunk; i < std::min(faces.size(), (c + 1) * kChunk); ++i) {
+          auto it = mesh_.cfv_iter(faces[i]);
+          const VertexHandle a = *it, b = *++it, d = *++it;
+          folded[i] = !faces_like_domain(domain_, mesh_.point(a), mesh_.point(b), mesh_.point(d),
+                                         link(a), link(b), link(d));
+        }
+      });
+  for (std::size_t i = 0; i < faces.size(); ++i) {
+    if (!folded[i]) continue;
+    for (auto u : mesh_.fv_range(faces[i])) focus.push_back(link(u).face);
+  }
 }
 
 void Remesher::focus_on(std::span<const int> d_faces) {

@@ -141,3 +141,25 @@ TEST(ActiveSet, BadParametersAreRefused) {
   p.active_set.rings = -1;
   EXPECT_NE(test::error_of([&] { Remesher r(d, p); }).find("rings"), std::string::npos);
 }
+
+TEST(ActiveSet, DMovingAVertexIsNoMoveOfTheRelaxations) {
+  // A vertex D carried (Remesher::move_domain re-lifts it) moved with its surface; only what the
+  // relaxation does after that counts towards tau L. Otherwise a drag whose faces keep their
+  // shape would seed every carried vertex at its next small move, and its ring with it.
+  const Mesh m = test::flat_grid(4);
+  ActiveSetParams params;
+  params.enabled = true;
+  params.in_focus = true;
+  const double length = 0.25;
+  ActiveSet set(m, params, [&](VertexHandle) { return length; });
+  const VertexHandle v(6);
+  const Vec3 carried = m.point(v) + Vec3(0, 0, 2 * length);  // far beyond tau L
+  DomainChange change;
+  change.relifted = {v};
+  change.shifts = {carried - m.point(v)};
+  set.domain_moved(change);
+  const Vec3 small(0.5 * params.tau * length, 0, 0);
+  EXPECT_FALSE(set.would_seed(v, carried + small));
+  EXPECT_TRUE(set.would_seed(v, carried + 3.0 * small));  // beyond tau L of the carried anchor
+  EXPECT_TRUE(set.would_seed(VertexHandle(5), m.point(VertexHandle(5)) + Vec3(0, 0, 2 * length)));
+}
