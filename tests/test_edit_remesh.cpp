@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cstdio>
 
+#include "core/edit_pipeline.h"
 #include "core/edit_remesh.h"
 #include "core/errors.h"
 #include "core/multires.h"
@@ -229,6 +230,51 @@ TEST(EditRemesh, Approach1FollowsADragOfManySmallEdits) {
               q.result.min_angle, q.fold_overs);
   EXPECT_EQ(q.fold_overs, 0u);
   EXPECT_GE(q.result.min_angle, 20.0);
+}
+
+TEST(EditRemesh, ThePipelineRemeshesAsTheTwoPartsOneAfterTheOther) {
+  // The edit of the next transform side by side with the remesh of this one (edit_pipeline.h):
+  // every update's changes and the final M the same, bit for bit, as one part after the other.
+  const Mesh m = bumpy_grid();
+  const EditRegion region = central_region(m);
+  std::vector<Eigen::Matrix4d> transforms;
+  for (int k = 1; k <= 6; ++k) transforms.push_back(lift(0.1 * k));
+  MultiresEdit serial_edit(m, region);
+  EditRemesher serial(m, region, options_for(EditRemeshApproach::Approach1));
+  std::vector<std::vector<int>> serial_moved;
+  for (const auto& t : transforms) {
+    const EditRemesher::Update u = serial.update(serial_edit.edit(t), 1);
+    serial_moved.push_back(u.steps.front().vertices_moved);
+  }
+  MultiresEdit side_edit(m, region);
+  EditRemesher side(m, region, options_for(EditRemeshApproach::Approach1));
+  std::vector<std::vector<int>> side_moved;
+  std::vector<std::size_t> order;
+  run_edit_pipeline(
+      transforms, [&](const Eigen::Matrix4d& t) { return side_edit.edit(t); }, side, 1,
+      [&](std::size_t k, const EditRemesher::Update& u) {
+        order.push_back(k);
+        side_moved.push_back(u.steps.front().vertices_moved);
+      });
+  EXPECT_EQ(order, (std::vector<std::size_t>{0, 1, 2, 3, 4, 5}));
+  EXPECT_EQ(side_moved, serial_moved);
+  const Mesh a = serial.remesher().result(), b = side.remesher().result();
+  ASSERT_EQ(a.n_vertices(), b.n_vertices());
+  ASSERT_EQ(a.n_faces(), b.n_faces());
+  EXPECT_EQ(positions_of(a), positions_of(b));
+  EXPECT_GT(a.n_faces(), m.n_faces());  // the lifts did stretch the flank: real remeshing
+
+  // An edit that fails reaches the caller, after the updates before it.
+  std::size_t done = 0;
+  EXPECT_THROW(run_edit_pipeline(
+                   transforms,
+                   [&](const Eigen::Matrix4d& t) {
+                     if (t(2, 3) > 0.25) throw InputError("edit refused");
+                     return side_edit.edit(t);
+                   },
+                   side, 1, [&](std::size_t, const EditRemesher::Update&) { ++done; }),
+               InputError);
+  EXPECT_EQ(done, 2u);
 }
 
 TEST(EditRemesh, Approach2KeepsMStillUntilTheEditWhileApproach1Reshapes) {
