@@ -4,18 +4,21 @@
 //      step in the focus) against rebuilding the remesher on the edited mesh and running one
 //      step over all of it (the path edit_remesh had before);
 //   3. a 20k-vertex region of igea.obj: handle updates per second, the multi-band edit alone and
-//      with approach 1's incremental update after each.
+//      with approach 1's incremental update after each, the two parts one after the other and
+//      side by side (edit_pipeline.h).
 // Usage: dynremesh_bench_modeling [--mesh-dir DIR] [--skip-igea] [--updates N]
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <ctime>
 #include <deque>
 #include <functional>
 #include <string>
 
+#include "core/edit_pipeline.h"
 #include "core/edit_remesh.h"
 #include "core/io.h"
 #include "core/multires.h"
@@ -134,6 +137,13 @@ struct DragFigures {
   // M and of the edited D there, and M's faces facing against D under a corner.
   double region_min_angle = M_PI, region_d_min_angle = M_PI;  // radians
   std::size_t region_faces = 0, region_folds = 0;
+  // During the drag (after every update; serial runs only, outside the timings): the region's
+  // smallest angle over all updates and the most faces against D after one.
+  double during_min_angle = M_PI;
+  std::size_t during_folds = 0;
+  int pre_steps = 0;         // steps before the drag (until converged, at most the bound given)
+  std::uint64_t m_hash = 0;  // of M's positions and faces after the drag (FNV-1a)
+  bool pipelined = false;
 };
 
 void region_quality(const EditRemesher& er, DragFigures& d) {
@@ -159,9 +169,88 @@ void region_quality(const EditRemesher& er, DragFigures& d) {
   }
 }
 
+std::uint64_t mesh_hash(const Mesh& m) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto add = [&h](const void* p, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i)
+      h = (h ^ static_cast<const unsigned char*>(p)[i]) * 1099511628211ull;
+  };
+  for (auto v : m.vertices()) add(m.point(v).data(), 3 * sizeof(double));
+  for (auto f : m.faces())
+    for (auto v : m.fv_range(f)) {
+      const int i = v.idx();
+      add(&i, sizeof i);
+    }
+  return h;
+}
+
+// The steps before the drag: until the remesh of the region converged, at most `bound`.
+int converge(EditRemesher& er, int bound) {
+  int k = 0;
+  while (k < bound && !er.remesher().converged()) {
+    er.remesher().step();
+    ++k;
+  }
+  return k;
+}
+
+void count_update(const EditRemesher::Update& u, const ChangeSet& cs, DragFigures& d) {
+  d.kept += u.move.kept_maps;
+  d.dropped += u.move.dropped_maps;
+  d.rescaled += u.move.rescaled_faces;
+  d.remeasured += u.move.remeasured_faces;
+  d.strained += u.move.strained_faces;
+  d.focus += cs.counts.active_vertices;
+  d.cache_hits += cs.counts.cache_hits;
+  d.cache_misses += cs.counts.cache_misses;
+}
+
+// The updates one after the other: the edit, then move D, then one step, each timed; the
+// region's quality after every update (not timed).
+void drag_serially(EditRemesher& er, MultiresEdit& edit, int n,
+                   const std::function<Eigen::Matrix4d(int)>& blend, DragFigures& d) {
+  double untimed_wall = 0, untimed_cpu = 0;
+  const Timer with;
+  for (int k = 1; k <= n; ++k) {
+    const std::vector<Vec3>& p = edit.edit(blend(k));
+    const Timer t;
+    const EditRemesher::Update u = er.update(p, 0);
+    d.move_s += t.wall_s();
+    const Timer s;
+    const ChangeSet cs = er.remesher().step();
+    d.step_s += s.wall_s();
+    count_update(u, cs, d);
+    const Timer q;
+    DragFigures now;
+    region_quality(er, now);
+    d.during_min_angle = std::min(d.during_min_angle, now.region_min_angle);
+    d.during_folds = std::max(d.during_folds, now.region_folds);
+    untimed_wall += q.wall_s();
+    untimed_cpu += q.cpu_s();
+  }
+  d.wall = with.wall_s() - untimed_wall;
+  d.cpu = with.cpu_s() - untimed_cpu;
+}
+
+// The same updates with the modeling part on a thread of its own (edit_pipeline.h): the edit of
+// update k + 1 runs during the move of D and the step of update k.
+void drag_pipelined(EditRemesher& er, MultiresEdit& edit, int n,
+                    const std::function<Eigen::Matrix4d(int)>& blend, DragFigures& d) {
+  std::vector<Eigen::Matrix4d> transforms;
+  for (int k = 1; k <= n; ++k) transforms.push_back(blend(k));
+  const Timer with;
+  run_edit_pipeline(
+      transforms, [&](const Eigen::Matrix4d& t) { return edit.edit(t); }, er, 1,
+      [&](std::size_t, const EditRemesher::Update& u) { count_update(u, u.steps.front(), d); });
+  d.wall = with.wall_s();
+  d.cpu = with.cpu_s();
+  d.pipelined = true;
+}
+
 DragFigures drag(const Mesh& igea, const EditRegion& region, MultiresEdit& edit, int n,
                  const std::function<Eigen::Matrix4d(int)>& blend, double mean_edge,
-                 double keep_strain, double focus_strain, int relax_parts, int pre_steps) {
+                 double keep_strain, double focus_strain, int relax_parts, int pre_steps,
+                 bool pipelined) {
   EditRemeshOptions o;
   o.target_edge = mean_edge;
   o.keep_strain = keep_strain;
@@ -174,53 +263,54 @@ DragFigures drag(const Mesh& igea, const EditRegion& region, MultiresEdit& edit,
   // A session that remeshed the region before the drag (as the service's sessions converge
   // before the user picks a handle): the drag then measures only what the edits cost.
   er.remesher().focus_on(er.region_faces());
-  for (int k = 0; k < pre_steps; ++k) er.remesher().step();
+  d.pre_steps = converge(er, pre_steps);
   d.setup_s = setup.wall_s();
   d.prepared = er.prepared_maps();
-  const Timer with;
-  for (int k = 1; k <= n; ++k) {
-    const std::vector<Vec3>& p = edit.edit(blend(k));
-    const Timer t;
-    const EditRemesher::Update u = er.update(p, 0);
-    d.move_s += t.wall_s();
-    const Timer s;
-    const ChangeSet cs = er.remesher().step();
-    d.step_s += s.wall_s();
-    d.kept += u.move.kept_maps;
-    d.dropped += u.move.dropped_maps;
-    d.rescaled += u.move.rescaled_faces;
-    d.remeasured += u.move.remeasured_faces;
-    d.strained += u.move.strained_faces;
-    d.focus += cs.counts.active_vertices;
-    d.cache_hits += cs.counts.cache_hits;
-    d.cache_misses += cs.counts.cache_misses;
-  }
-  d.wall = with.wall_s();
-  d.cpu = with.cpu_s();
+  if (pipelined)
+    drag_pipelined(er, edit, n, blend, d);
+  else
+    drag_serially(er, edit, n, blend, d);
   Mesh edited = igea;
   const auto& p = edit.edit(blend(n));
   for (auto v : edited.vertices()) edited.set_point(v, p[v.idx()]);
-  d.q = quality(edited, er.remesher().result(), mean_edge);
+  const Mesh m = er.remesher().result();
+  d.q = quality(edited, m, mean_edge);
   region_quality(er, d);
+  d.m_hash = mesh_hash(m);
   return d;
 }
 
 void print_drag(const char* label, int n, const DragFigures& d) {
+  if (d.pipelined)
+    std::printf(
+        "   %s: %.1f updates/s wall, %.1f per CPU s; per update %.3f s wall (set-up %.2f s)\n",
+        label, n / d.wall, n / d.cpu, d.wall / n, d.setup_s);
+  else
+    std::printf(
+        "   %s: %.1f updates/s wall, %.1f per CPU s; per update %.3f s move D, %.3f s step "
+        "(set-up before the drag %.2f s wall, %zu maps built)\n",
+        label, n / d.wall, n / d.cpu, d.move_s / n, d.step_s / n, d.setup_s, d.prepared);
   std::printf(
-      "   %s: %.1f updates/s wall, %.1f per CPU s; per update %.3f s move D, %.3f s step "
-      "(set-up before the drag %.2f s wall, %zu maps built)\n"
       "      maps over moved faces kept %zu, rebuilt (dropped) %zu; cache hits %zu, misses %zu in "
       "the steps; covered areas rescaled %zu, measured again %zu; D faces strained into focus "
-      "%zu; focus vertices per step %zu\n"
+      "%zu; focus vertices per step %zu\n",
+      d.kept, d.dropped, d.cache_hits, d.cache_misses, d.rescaled, d.remeasured, d.strained,
+      d.focus / n);
+  if (!d.pipelined)
+    std::printf(
+        "      during the drag (after each update): region min angle %.1f deg at worst, at most "
+        "%zu faces against D\n",
+        d.during_min_angle * 180 / M_PI, d.during_folds);
+  std::printf(
       "      after the drag: min angle %.1f deg (the edited mesh itself: %.1f deg), %zu "
       "fold-overs, Hausdorff %.2e of the diagonal; in the region (%zu M faces): min angle %.1f "
       "deg (edited D there: %.1f deg), %zu faces against D\n",
-      label, n / d.wall, n / d.cpu, d.move_s / n, d.step_s / n, d.setup_s, d.prepared, d.kept,
-      d.dropped, d.cache_hits, d.cache_misses, d.rescaled, d.remeasured, d.strained, d.focus / n,
       d.q.result.min_angle, d.q.original.min_angle, d.q.fold_overs,
       d.q.hausdorff / d.q.bbox_diagonal, d.region_faces, d.region_min_angle * 180 / M_PI,
       d.region_d_min_angle * 180 / M_PI, d.region_folds);
 }
+
+constexpr int kConvergeBound = 60;
 
 // relax_parts: the steps' relaxation sweep in parts (EditRemeshOptions::relax_parts; --parts).
 void igea_updates(const std::string& dir, int n, bool run_off, bool run_on, double keep_strain,
@@ -248,14 +338,17 @@ void igea_updates(const std::string& dir, int n, bool run_off, bool run_on, doub
       n / alone_cpu >= 20 ? "met" : "NOT met");
   std::fflush(stdout);
   DragFigures off, on;
-  for (int pre : {0, 10}) {
+  // 0 steps: the first update remeshes D's own triangulation over the region. Then a session
+  // that converged before the user drags (the service's sessions do): the drag costs only what
+  // the edits do.
+  for (int pre : {0, kConvergeBound}) {
     if (pre > 0)
       std::printf(
-          "   the same after %d steps over the region before the drag (M remeshed there "
-          "first, as in a session that converged before the user drags):\n",
+          "   the same after the remesh of the region converged (at most %d steps) before the "
+          "drag, as in a session that converged before the user drags:\n",
           pre);
     if (run_off) {
-      off = drag(igea, region, edit, n, blend, mean_edge, -1, -1, relax_parts, pre);
+      off = drag(igea, region, edit, n, blend, mean_edge, -1, -1, relax_parts, pre, false);
       print_drag(
           "strain tolerances off (every map over a moved face rebuilt, every moved face in "
           "focus; covered areas rescaled all the same)",
@@ -264,12 +357,23 @@ void igea_updates(const std::string& dir, int n, bool run_off, bool run_on, doub
     }
     if (run_on) {
       on = drag(igea, region, edit, n, blend, mean_edge, keep_strain, focus_strain, relax_parts,
-                pre);
-      char label[160];
+                pre, false);
+      char label[200];
       std::snprintf(label, sizeof label,
-                    "strain tolerances on (maps kept up to %.1f %% strain, focus beyond %.1f %%)",
-                    100 * keep_strain, 100 * focus_strain);
+                    "strain tolerances on (maps kept up to %.1f %% strain, focus beyond %.1f %%), "
+                    "%d steps before",
+                    100 * keep_strain, 100 * focus_strain, on.pre_steps);
       print_drag(label, n, on);
+      std::fflush(stdout);
+      const DragFigures side = drag(igea, region, edit, n, blend, mean_edge, keep_strain,
+                                    focus_strain, relax_parts, pre, true);
+      print_drag(
+          "the same, the edit of the next update side by side with the remesh of this one "
+          "(edit_pipeline.h)",
+          n, side);
+      const bool same = side.m_hash == on.m_hash;
+      std::printf("      the same M as one after the other: %s; target >= 20 updates/s: %s\n",
+                  same ? "yes" : "NO", n / side.wall >= 20 ? "met" : "NOT met");
     }
     if (run_off && run_on)
       std::printf("   speed-up %.1fx wall, %.1fx CPU\n", off.wall / on.wall, off.cpu / on.cpu);
