@@ -14,8 +14,8 @@ void run_edit_pipeline(std::span<const Eigen::Matrix4d> transforms, const EditPo
   for (std::size_t k = 0; k < transforms.size(); ++k) {
     const std::vector<Vec3> positions = next.get();
     if (k + 1 < transforms.size()) next = modeling(k + 1);
-    // A failing update must not leave the modeling thread running on a dead frame: the future's
-    // destructor waits for it.
+    // If the update throws, `next`'s destructor waits for the edit under way (std::async), so
+    // no modeling thread outlives the call.
     const EditRemesher::Update u = remesher.update(positions, steps);
     if (on_update) on_update(k, u);
   }

@@ -284,7 +284,8 @@ void Remesher::add_folded_faces(const std::vector<VertexHandle>& relifted,
         seen[f.idx()] = 1;
         faces.push_back(f);
       }
-  // The tests read only: concurrently, into one slot per face; the focus grows in face order.
+  // The tests read only: concurrently, one slot per face; the focus grows in the order the faces
+  // were met, as before.
   std::vector<char> folded(faces.size(), 0);
   constexpr std::size_t kChunk = 1024;
   for_each_concurrently(
