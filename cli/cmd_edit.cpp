@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "cli/command.h"
+#include "core/edit_pipeline.h"
 #include "core/edit_remesh.h"
 #include "core/errors.h"
 #include "core/fairing.h"
@@ -57,16 +58,23 @@ void check_handle_in_roi(const VertexSet& roi, const VertexSet& handle, std::siz
 // --repeat N: N further edits on the same factorization, the transform blended from the
 // identity to `t` as an interactive drag would send it. Returns updates per wall and per CPU
 // second (the CPU figure is the fairer one on a shared machine).
-// With a remesher, an update is the edit, D moved under M and one incremental step.
+// With a remesher, an update is the edit, D moved under M and one incremental step, the edit of
+// the next update side by side with the remesh of this one (edit_pipeline.h: the same M as one
+// after the other).
 nlohmann::json time_updates(MultiresEdit& edit, const Eigen::Matrix4d& t, int n,
                             EditRemesher* remesher) {
-  const auto start = std::chrono::steady_clock::now();
-  const std::clock_t cpu = std::clock();
+  std::vector<Eigen::Matrix4d> transforms;
   for (int k = 1; k <= n; ++k) {
     const double s = double(k) / n;
-    const std::vector<Vec3>& p = edit.edit((1 - s) * Eigen::Matrix4d::Identity() + s * t);
-    if (remesher) remesher->update(p, 1);
+    transforms.push_back((1 - s) * Eigen::Matrix4d::Identity() + s * t);
   }
+  const auto start = std::chrono::steady_clock::now();
+  const std::clock_t cpu = std::clock();
+  if (remesher)
+    run_edit_pipeline(
+        transforms, [&](const Eigen::Matrix4d& m) { return edit.edit(m); }, *remesher, 1);
+  else
+    for (const auto& m : transforms) edit.edit(m);
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double cpu_seconds = double(std::clock() - cpu) / CLOCKS_PER_SEC;

@@ -80,6 +80,17 @@ TEST_F(EditCli, RemeshApproachesAndNone) {
   EXPECT_EQ(code, 2) << out;
 }
 
+TEST_F(EditCli, RepeatedEditsTimeTheDragWithTheRemesh) {
+  // --repeat with a remesher: each update is the edit, D moved and one step, the edit of the next
+  // side by side with the remesh of this one (edit_pipeline.h).
+  const auto [code, out] =
+      test::run_cli(args("roi.txt", "handle.json", kLift) + " --repeat 5 --remesh approach1");
+  ASSERT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("\"updates_per_second\""), std::string::npos) << out;
+  EXPECT_NE(out.find("\"fold_overs\": 0"), std::string::npos) << out;
+  EXPECT_GT(load_mesh(path("out.off")).mesh.n_faces(), 0u);
+}
+
 TEST_F(EditCli, BadInputNamesTheFileAndLine) {
   std::ofstream(path("bad.txt")) << "60\n61\nsixty-two\n";
   auto [code, out] = test::run_cli(args("bad.txt", "handle.json", kLift));
