@@ -5,7 +5,9 @@
 // the remesher moves D and steps for handle transform k, the modeling part already works out D's
 // positions for transform k + 1 on a thread of its own. Nothing the remesher reads is written by
 // the modeling part and vice versa, so the remeshes are those of running the two parts one after
-// the other, bit for bit; a drag then costs per update the slower of the two parts, not their sum.
+// the other, bit for bit. With a core for each part a drag costs per update the slower of the two,
+// not their sum; where the remesher's sweep already keeps every core busy (relax_parts on two
+// cores) the gain is small (0.9-1.15x measured on the igea drag).
 #include <Eigen/Core>
 #include <functional>
 #include <span>
