@@ -51,12 +51,18 @@ TEST_F(EditCli, LiftsTheHandle) {
 }
 
 TEST_F(EditCli, RemeshesAfterTheEdit) {
-  const auto [code, out] =
-      test::run_cli(args("roi.txt", "handle.json", kLift) + " --remesh-target-edge-rel 1");
-  ASSERT_EQ(code, 0) << out;
-  EXPECT_NE(out.find("\"remesh\""), std::string::npos) << out;
-  EXPECT_NE(out.find("\"fold_overs\": 0"), std::string::npos) << out;
-  EXPECT_GT(load_mesh(path("out.off")).mesh.n_faces(), 0u);
+  // Once, and with --repeat: each update the edit, D moved and one step, the edit of the next
+  // side by side with the remesh of this one (edit_pipeline.h), timed.
+  for (const char* extra : {" --remesh-target-edge-rel 1", " --repeat 5 --remesh approach1"}) {
+    const auto [code, out] = test::run_cli(args("roi.txt", "handle.json", kLift) + extra);
+    ASSERT_EQ(code, 0) << out;
+    EXPECT_NE(out.find("\"remesh\""), std::string::npos) << out;
+    EXPECT_NE(out.find("\"fold_overs\": 0"), std::string::npos) << out;
+    EXPECT_GT(load_mesh(path("out.off")).mesh.n_faces(), 0u);
+    if (std::string(extra).find("--repeat") != std::string::npos) {
+      EXPECT_NE(out.find("\"updates_per_second\": {"), std::string::npos) << out;
+    }
+  }
 }
 
 TEST_F(EditCli, RemeshApproachesAndNone) {
@@ -78,17 +84,6 @@ TEST_F(EditCli, RemeshApproachesAndNone) {
   EXPECT_NE(out.find("--remesh-target-edge-rel"), std::string::npos) << out;
   std::tie(code, out) = test::run_cli(args("roi.txt", "handle.json", kLift) + " --remesh both");
   EXPECT_EQ(code, 2) << out;
-}
-
-TEST_F(EditCli, RepeatedEditsTimeTheDragWithTheRemesh) {
-  // --repeat with a remesher: each update is the edit, D moved and one step, the edit of the next
-  // side by side with the remesh of this one (edit_pipeline.h).
-  const auto [code, out] =
-      test::run_cli(args("roi.txt", "handle.json", kLift) + " --repeat 5 --remesh approach1");
-  ASSERT_EQ(code, 0) << out;
-  EXPECT_NE(out.find("\"updates_per_second\""), std::string::npos) << out;
-  EXPECT_NE(out.find("\"fold_overs\": 0"), std::string::npos) << out;
-  EXPECT_GT(load_mesh(path("out.off")).mesh.n_faces(), 0u);
 }
 
 TEST_F(EditCli, BadInputNamesTheFileAndLine) {
