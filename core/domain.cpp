@@ -27,6 +27,7 @@ Domain::Domain(Mesh mesh) : mesh_(std::move(mesh)), revision_(new_revision()) {
   normals_.resize(nf);
   areas_.resize(nf);
   centroids_.resize(nf);
+  lengths_.resize(nf);
   for (auto f : mesh_.faces()) {
     int k = 0;
     for (auto h : f.halfedges()) {
@@ -50,13 +51,7 @@ void Domain::update_face(int f) {
   areas_[f] = 0.5 * len;
   normals_[f] = len > 0 ? Vec3(n / len) : Vec3(0, 0, 0);
   centroids_[f] = (point(c[0]) + point(c[1]) + point(c[2])) / 3.0;
-}
-
-std::array<double, 3> Domain::squared_edge_lengths(int f) const {
-  const auto& c = corners_[f];
-  std::array<double, 3> out;
-  for (int k = 0; k < 3; ++k) out[k] = (point(c[(k + 1) % 3]) - point(c[k])).sqrnorm();
-  return out;
+  for (int k = 0; k < 3; ++k) lengths_[f][k] = (point(c[(k + 1) % 3]) - point(c[k])).sqrnorm();
 }
 
 namespace {

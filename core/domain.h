@@ -44,8 +44,9 @@ class Domain {
   // Computed when asked (the setting-up of a target length asks, once): keeping it up to date
   // cost every move of D a pass over all of D's edges.
   double mean_edge_length() const;
-  // Squared lengths of face f's edges (corner k to corner k+1), the reference for strain().
-  std::array<double, 3> squared_edge_lengths(int f) const;
+  // Squared lengths of face f's edges (corner k to corner k+1), the reference for strain(); kept
+  // with the normals and areas, since a drag reads each moved face's from many local maps.
+  const std::array<double, 3>& squared_edge_lengths(int f) const { return lengths_[f]; }
   // How much face f changed shape since its edges had the `reference` squared lengths: the
   // largest relative change of an edge length, |l / l_ref - 1| (0 for a rigid motion; a triangle
   // is fixed up to a rigid motion by its edge lengths). Infinite for a reference edge of length 0.
@@ -68,6 +69,7 @@ class Domain {
   std::vector<Vec3> normals_;
   std::vector<double> areas_;
   std::vector<Vec3> centroids_;
+  std::vector<std::array<double, 3>> lengths_;  // squared edge lengths
   std::vector<std::vector<int>> vertex_faces_;
   std::uint64_t revision_ = 0;
   double diagonal_ = 0;

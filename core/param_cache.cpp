@@ -111,13 +111,11 @@ void LocalParamCache::domain_moved(const DomainChange& change) {
   // keep_strain (a rigid motion: always) and rebuilt beyond it. Shared maps are tested once per
   // holder (cheap: a map holds a few dozen faces, and only its moved faces are measured).
   const double tolerance = options_.keep_strain;
-  // A moved face lies in the maps of a dozen vertices or more: its edge lengths once.
-  moved_lengths_.resize(domain_.num_faces());
-  for (int f : change.changed_faces) moved_lengths_[f] = domain_.squared_edge_lengths(f);
   auto fits = [&](const LocalParam& param) {
     for (int i = 0; i < param.num_faces(); ++i) {
       const int f = param.domain_face(i);
-      if (change.changed(f) && !strain_within(moved_lengths_[f], param.built_lengths(i), tolerance))
+      if (change.changed(f) &&
+          !strain_within(domain_.squared_edge_lengths(f), param.built_lengths(i), tolerance))
         return false;
     }
     return true;

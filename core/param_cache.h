@@ -101,7 +101,6 @@ class LocalParamCache : public InfoBase {
   OpenMesh::VPropHandleT<Entry> prop_;
   LocalParamPtr fixed_;
   ParamCacheStats stats_;
-  std::vector<std::array<double, 3>> moved_lengths_;  // by D face; filled for the moved ones
 };
 
 }  // namespace dynremesh

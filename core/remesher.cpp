@@ -263,7 +263,8 @@ std::vector<int> Remesher::strained_faces(const std::vector<int>& moved) {
   // strains of a slow drag add up until the face is relaxed again.
   std::vector<int> out;
   for (int f : moved) {
-    if (params_.focus_strain >= 0 && domain_.strain(f, focus_reference_[f]) <= params_.focus_strain)
+    if (params_.focus_strain >= 0 &&
+        strain_within(domain_.squared_edge_lengths(f), focus_reference_[f], params_.focus_strain))
       continue;
     out.push_back(f);
     focus_reference_[f] = domain_.squared_edge_lengths(f);
