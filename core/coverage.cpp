@@ -102,12 +102,18 @@ double measure_coverage(const Domain& d, const LocalParam& param, const Vec2 (&t
   return covered / tri_area;  // faces() of a LocalParam are sorted, so out.faces is too
 }
 
-CoverageStore::CoverageStore(Mesh& mesh) : mesh_(mesh) { mesh_.add_property(prop_, "coverage"); }
-CoverageStore::~CoverageStore() { mesh_.remove_property(prop_); }
+CoverageStore::CoverageStore(Mesh& mesh) : mesh_(mesh) {
+  mesh_.add_property(prop_, "coverage");
+  mesh_.add_property(area_, "coverage_area");
+}
+CoverageStore::~CoverageStore() {
+  mesh_.remove_property(area_);
+  mesh_.remove_property(prop_);
+}
 
 double CoverageStore::ring_area(VertexHandle v) const {
   double sum = 0;
-  for (auto f : mesh_.vf_range(v)) sum += coverage(f).area;
+  for (auto f : mesh_.vf_range(v)) sum += mesh_.property(area_, f);
   return sum;
 }
 
@@ -226,6 +232,7 @@ bool CoverageStore::rescale(FaceHandle f, const Domain& d) {
   // The sum in measure_coverage's order and form, so it is bit for bit a new measurement.
   c.area = 0;
   for (std::size_t k = 0; k < c.faces.size(); ++k) c.area += d.area(c.faces[k]) * c.shares[k];
+  mesh_.property(area_, f) = c.area;
   return true;
 }
 

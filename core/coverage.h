@@ -56,7 +56,10 @@ class CoverageStore : public InfoBase {
   ~CoverageStore() override;
 
   const Coverage& coverage(FaceHandle f) const { return mesh_.property(prop_, f); }
-  void set(FaceHandle f, Coverage c) { mesh_.property(prop_, f) = std::move(c); }
+  void set(FaceHandle f, Coverage c) {
+    mesh_.property(area_, f) = c.area;
+    mesh_.property(prop_, f) = std::move(c);
+  }
   // Sum of A over the faces around v: the relaxation weight of neighbour v.
   double ring_area(VertexHandle v) const;
   // C(Delta) of all faces around v, merged (seeds of v's minimal local domain).
@@ -102,6 +105,9 @@ class CoverageStore : public InfoBase {
  private:
   Mesh& mesh_;
   OpenMesh::FPropHandleT<Coverage> prop_;
+  // Each face's A again, densely: ring_area (every relaxation weight) reads 36 of them per move,
+  // and in the sets' own array (~150 bytes a face) nearly every one missed the cache.
+  OpenMesh::FPropHandleT<double> area_;
   std::vector<std::pair<FaceHandle, Coverage>> pending_;
   std::array<Coverage, 2> saved_;  // coverage of the faces an operation replaces
   std::vector<FaceHandle> stale_;

@@ -136,15 +136,19 @@ void LocalParam::faces_near(const std::array<double, 4>& box, std::vector<int>& 
   };
   const int i0 = cell(box[0], grid_x0_, grid_nx_), i1 = cell(box[2], grid_x0_, grid_nx_);
   const int j0 = cell(box[1], grid_y0_, grid_ny_), j1 = cell(box[3], grid_y0_, grid_ny_);
+  // A face listed in several cells of the query is reported in one of them only: the first
+  // (lowest i and j) of the cells that both its range and the query's cover. Sorting the list
+  // with its duplicates and dropping them was a tenth of a semi-regular hierarchy's time.
   for (int j = j0; j <= j1; ++j)
     for (int i = i0; i <= i1; ++i)
       for (int k = cell_start_[j * grid_nx_ + i]; k < cell_start_[j * grid_nx_ + i + 1]; ++k) {
         const int f = cell_faces_[k];
+        const int first = first_cell_[f];
+        if (std::max(first % grid_nx_, i0) != i || std::max(first / grid_nx_, j0) != j) continue;
         const auto& b = boxes_[f];
         if (!(b[2] < box[0] || box[2] < b[0] || b[3] < box[1] || box[3] < b[1])) out.push_back(f);
       }
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
+  sort_ids(out);
 }
 
 std::optional<LinkPoint> LocalParam::locate(const Domain& d, const Vec2& p) const {
@@ -403,6 +407,14 @@ class LocalParamBuilder {
              i <= cell(b[2] + e, p.grid_x0_, p.grid_nx_); ++i)
           visit(j * p.grid_nx_ + i);
     };
+    p.first_cell_.resize(p.num_faces());
+    for (int f = 0; f < p.num_faces(); ++f) {
+      bool first = true;
+      for_cells(f, [&](int c) {
+        if (first) p.first_cell_[f] = c;
+        first = false;
+      });
+    }
     p.cell_start_.assign(cells + 1, 0);
     for (int f = 0; f < p.num_faces(); ++f) for_cells(f, [&](int c) { ++p.cell_start_[c + 1]; });
     for (int c = 0; c < cells; ++c) p.cell_start_[c + 1] += p.cell_start_[c];

@@ -160,12 +160,21 @@ void relax(Remesher& r, const SemiRegularOptions& o, int threads, RingMaps& kept
         // on a coarse M so much of D that it is often no disk, and failing to build it (growing
         // it face by face) is what a coarse level's relaxation would spend its time on.
         LocalParamPtr& map = kept.maps[v.idx()];
-        if (!map || !holds_ring(r, *map, v)) {
+        plans[k].vertex = v;
+        // A kept map that does not hold v's ring gives a Skipped plan (its ring does not map,
+        // the test holds_ring makes), and v gets a map of its own: one mapping of the ring
+        // instead of a test and then the plan's. A corner's plan maps nothing (it stays), but
+        // its map is a donor at the next level (refine_uniformly): it is tested as before.
+        const bool corner = r.skeleton().role(v) == SkeletonRole::Corner;
+        if (map) plans[k] = r.plan_relax(v, *map);
+        if (!map ||
+            (corner ? !holds_ring(r, *map, v) : plans[k].kind == PlannedMove::Kind::Skipped)) {
           map = ring_map(r, v);
           kept.level[v.idx()] = kept.current;
+          plans[k] = PlannedMove{};
+          plans[k].vertex = v;
+          if (map) plans[k] = r.plan_relax(v, *map);
         }
-        plans[k].vertex = v;
-        if (map) plans[k] = r.plan_relax(v, *map);
       });
       for (auto& plan : plans) {
         const VertexHandle v = plan.vertex;

@@ -416,12 +416,35 @@ int face_factor(RefinementKind kind) {
   return 1;
 }
 
+namespace {
+// Room for the refined mesh in every property at once (C(Delta) sets, links, the Hub clients'
+// per-element data): growing them by doubling while the splits add elements copied each array
+// about twice and touched fresh pages for every copy, a fifth of the finest level's refinement.
+// Counts of the refinement of a triangle mesh with V, E, F elements (deleted ones included,
+// an upper bound).
+void reserve_refined(Mesh& m, RefinementKind kind) {
+  const std::size_t v = m.n_vertices(), e = m.n_edges(), f = m.n_faces();
+  switch (kind) {
+    case RefinementKind::Dyadic:  // a vertex per edge; edges halved and three inside each face
+      m.reserve(v + e, 2 * e + 3 * f, 4 * f);
+      break;
+    case RefinementKind::Sqrt3:  // a vertex per face and three edges to it
+      m.reserve(v + f, e + 3 * f, 3 * f);
+      break;
+    case RefinementKind::Triadic:  // two vertices per edge, one per face; nine faces per face
+      m.reserve(v + 2 * e + f, 3 * e + 9 * f, 9 * f);
+      break;
+  }
+}
+}  // namespace
+
 Refinement refine_uniformly(Remesher& r, RefinementKind kind, int threads,
                             std::span<const LocalParamPtr> kept_maps) {
   if (kind == RefinementKind::Sqrt3 && r.skeleton().num_bone_edges() > 0)
     throw InputError(
         "a single sqrt3 step would flip bone edges (features or the boundary); apply two steps "
         "at once (the triadic split)");
+  reserve_refined(r.dynamic().mesh(), kind);
   Refiner refiner(r, threads, kept_maps);
   switch (kind) {
     case RefinementKind::Dyadic:
