@@ -143,8 +143,8 @@ void LocalParam::faces_near(const std::array<double, 4>& box, std::vector<int>& 
     for (int i = i0; i <= i1; ++i)
       for (int k = cell_start_[j * grid_nx_ + i]; k < cell_start_[j * grid_nx_ + i + 1]; ++k) {
         const int f = cell_faces_[k];
-        const int first = first_cell_[f];
-        if (std::max(first % grid_nx_, i0) != i || std::max(first / grid_nx_, j0) != j) continue;
+        const auto [fi, fj] = first_cell_[f];
+        if (std::max(fi, i0) != i || std::max(fj, j0) != j) continue;
         const auto& b = boxes_[f];
         if (!(b[2] < box[0] || box[2] < b[0] || b[3] < box[1] || box[3] < b[1])) out.push_back(f);
       }
@@ -411,7 +411,7 @@ class LocalParamBuilder {
     for (int f = 0; f < p.num_faces(); ++f) {
       bool first = true;
       for_cells(f, [&](int c) {
-        if (first) p.first_cell_[f] = c;
+        if (first) p.first_cell_[f] = {c % p.grid_nx_, c / p.grid_nx_};
         first = false;
       });
     }

@@ -67,7 +67,8 @@ class LocalParam {
   double grid_x0_ = 0, grid_y0_ = 0, grid_cell_ = 0;
   int grid_nx_ = 0, grid_ny_ = 0;
   std::vector<int> cell_start_, cell_faces_;
-  std::vector<int> first_cell_;  // per face: the first cell it is listed in (lowest j, then i)
+  // Per face: the first cell it is listed in (its lowest i and j).
+  std::vector<std::array<int, 2>> first_cell_;
 };
 
 using LocalParamPtr = std::shared_ptr<const LocalParam>;

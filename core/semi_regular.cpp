@@ -171,7 +171,7 @@ void relax(Remesher& r, const SemiRegularOptions& o, int threads, RingMaps& kept
             (corner ? !holds_ring(r, *map, v) : plans[k].kind == PlannedMove::Kind::Skipped)) {
           map = ring_map(r, v);
           kept.level[v.idx()] = kept.current;
-          plans[k] = PlannedMove{};
+          plans[k] = PlannedMove();
           plans[k].vertex = v;
           if (map) plans[k] = r.plan_relax(v, *map);
         }

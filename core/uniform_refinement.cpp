@@ -55,14 +55,18 @@ struct PlacementStart {
 PlacementStart start_placement(Remesher& r, VertexHandle v, const Target& target,
                                std::span<const LocalParamPtr> donors) {
   PlacementStart start;
+  // A donor that does not hold v's ring gives a Skipped plan (the ring does not map: the test
+  // holds_ring makes), so the plan itself is the test, and a held ring is mapped once.
   for (const LocalParamPtr& map : donors) {
-    if (map && holds_ring(r, *map, v)) {
-      start.map = map;
-      start.borrowed = true;
-      break;
-    }
+    if (!map) continue;
+    PlannedMove plan = r.plan_move(v, towards(r, target, 1.0), *map);
+    if (plan.kind == PlannedMove::Kind::Skipped) continue;
+    start.map = map;
+    start.borrowed = true;
+    start.full = std::move(plan);
+    return start;
   }
-  if (!start.map) start.map = ring_map(r, v);
+  start.map = ring_map(r, v);
   if (start.map) start.full = r.plan_move(v, towards(r, target, 1.0), *start.map);
   return start;
 }
