@@ -270,6 +270,43 @@ TEST(Coverage, RingSearchGivesTheSameCoverageAsOneSearchPerTriangle) {
   }
 }
 
+TEST(LocalParam, FacesNearAreEveryOverlappingBoxOnceAscending) {
+  // A map of a few hundred faces answers box queries from a uniform grid, where a face spans
+  // several cells: each face whose box overlaps the query must come back once, in ascending
+  // order (C(Delta) sets are built in that order), as a scan of every face gives them.
+  Domain d(test::grid(30, 1.0, [](double x, double y) { return 0.05 * std::sin(2 * x + y); }));
+  const int start = 900;
+  const int s[1] = {start};
+  std::vector<int> required;
+  for (int f = 500; f < 1300; f += 5) required.push_back(f);
+  auto built = build_local_param(d, d.centroid(start), s, required, {}, LocalParamOptions{});
+  ASSERT_TRUE(built.param);
+  const LocalParam& param = *built.param;
+  ASSERT_GE(param.num_faces(), 256);  // the grid's size (local_param.cpp, kGridFaces)
+  std::array<double, 4> all = param.box(0);
+  for (int i = 0; i < param.num_faces(); ++i) {
+    const auto& b = param.box(i);
+    all = {std::min(all[0], b[0]), std::min(all[1], b[1]), std::max(all[2], b[2]),
+           std::max(all[3], b[3])};
+  }
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> x(all[0] - 0.1, all[2] + 0.1), y(all[1] - 0.1, all[3]);
+  std::uniform_real_distribution<double> size(0.0, 0.3 * (all[2] - all[0]));
+  std::vector<int> near;
+  for (int trial = 0; trial < 300; ++trial) {
+    const double x0 = x(rng), y0 = y(rng);
+    const std::array<double, 4> box = {x0, y0, x0 + size(rng), y0 + size(rng)};
+    param.faces_near(box, near);
+    std::vector<int> expected;
+    for (int i = 0; i < param.num_faces(); ++i) {
+      const auto& b = param.box(i);
+      if (!(b[2] < box[0] || box[2] < b[0] || b[3] < box[1] || box[3] < b[1]))
+        expected.push_back(i);
+    }
+    EXPECT_EQ(near, expected) << "query " << trial;
+  }
+}
+
 namespace {
 using Triangle2 = std::array<Vec2, 3>;
 
@@ -336,4 +373,29 @@ TEST(Coverage, MeasurementAgreesWithClippingEveryFace) {
     }
   }
   EXPECT_GT(clipped_faces, 100u);  // the clipping path was exercised, not only whole faces
+}
+
+TEST(Coverage, RingAreaIsTheSumOfTheRingsSetsAfterSetsAndRescales) {
+  // The store keeps each face's A twice, in its set and densely for ring_area (the relaxation's
+  // weights): both must agree after a set is replaced and after D moves (rescale).
+  Mesh grid = test::grid(6, 1.0, [](double x, double y) { return 0.1 * x * y; });
+  Mesh m = grid;
+  Domain d(grid);
+  CoverageStore store(m);
+  for (auto f : m.faces())
+    store.set(f, Coverage{{f.idx(), (f.idx() + 1) % int(m.n_faces())}, 0.0, {0.25, 0.5}});
+  auto sum_of_sets = [&](VertexHandle v) {
+    double sum = 0;
+    for (auto f : m.vf_range(v)) sum += store.coverage(f).area;
+    return sum;
+  };
+  for (auto v : m.vertices()) EXPECT_EQ(store.ring_area(v), 0.0);
+  for (auto f : m.faces()) ASSERT_TRUE(store.rescale(f, d));
+  for (auto v : m.vertices()) {
+    EXPECT_GT(store.ring_area(v), 0.0);
+    EXPECT_EQ(store.ring_area(v), sum_of_sets(v)) << "vertex " << v.idx();
+  }
+  const FaceHandle f0(0);
+  store.set(f0, Coverage{{0}, 7.5, {1.0}});
+  for (auto v : m.fv_range(f0)) EXPECT_EQ(store.ring_area(v), sum_of_sets(v));
 }
