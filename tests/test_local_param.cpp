@@ -234,18 +234,29 @@ TEST(LocalParamCache, RepeatedFailingRequestIsAnsweredFromTheRecord) {
   EXPECT_EQ(cache.stats().repeated_failures, 1u);
 }
 
+namespace {
+// The coverage tests' domain: an n x n grid with a gentle wave, so that the maps are curved.
+Domain wavy_grid(int n) {
+  return Domain(test::grid(n, 1.0, [](double x, double y) { return 0.05 * std::sin(2 * x + y); }));
+}
+
+// A map of d grown from face `start` until it holds every stride-th face of [from, to).
+LocalParamPtr map_holding(const Domain& d, int start, int from, int to, int stride) {
+  const int s[1] = {start};
+  std::vector<int> required;
+  for (int f = from; f < to; f += stride) required.push_back(f);
+  return build_local_param(d, d.centroid(start), s, required, {}, LocalParamOptions{}).param;
+}
+}  // namespace
+
 TEST(Coverage, RingSearchGivesTheSameCoverageAsOneSearchPerTriangle) {
   // The relaxation searches a map once for a whole 1-ring and measures each triangle against
   // that list (any superset of the faces near the triangle); the result must equal a search per
   // triangle, bit for bit.
-  Domain d(test::grid(12, 1.0, [](double x, double y) { return 0.05 * std::sin(2 * x + y); }));
-  const int start = 140;
-  const int s[1] = {start};
-  std::vector<int> required;
-  for (int f = 100; f < 180; f += 7) required.push_back(f);
-  auto built = build_local_param(d, d.centroid(start), s, required, {}, LocalParamOptions{});
-  ASSERT_TRUE(built.param);
-  const LocalParam& param = *built.param;
+  const Domain d = wavy_grid(12);
+  const LocalParamPtr built = map_holding(d, 140, 100, 180, 7);
+  ASSERT_TRUE(built);
+  const LocalParam& param = *built;
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> bary(0.05, 1.0);
   std::vector<int> all(param.num_faces());
@@ -274,14 +285,10 @@ TEST(LocalParam, FacesNearAreEveryOverlappingBoxOnceAscending) {
   // A map of a few hundred faces answers box queries from a uniform grid, where a face spans
   // several cells: each face whose box overlaps the query must come back once, in ascending
   // order (C(Delta) sets are built in that order), as a scan of every face gives them.
-  Domain d(test::grid(30, 1.0, [](double x, double y) { return 0.05 * std::sin(2 * x + y); }));
-  const int start = 900;
-  const int s[1] = {start};
-  std::vector<int> required;
-  for (int f = 500; f < 1300; f += 5) required.push_back(f);
-  auto built = build_local_param(d, d.centroid(start), s, required, {}, LocalParamOptions{});
-  ASSERT_TRUE(built.param);
-  const LocalParam& param = *built.param;
+  const Domain d = wavy_grid(30);
+  const LocalParamPtr built = map_holding(d, 900, 500, 1300, 5);
+  ASSERT_TRUE(built);
+  const LocalParam& param = *built;
   ASSERT_GE(param.num_faces(), 256);  // the grid's size (local_param.cpp, kGridFaces)
   std::array<double, 4> all = param.box(0);
   for (int i = 0; i < param.num_faces(); ++i) {
@@ -329,13 +336,10 @@ TEST(Coverage, MeasurementAgreesWithClippingEveryFace) {
   // result must be what clipping every face of the map against the triangle gives: the same
   // faces (but for slivers of rounding size) and the same shares. Triangles as the relaxation
   // measures them: the fans of moved 1-rings.
-  Domain d(test::grid(12, 1.0, [](double x, double y) { return 0.05 * std::sin(2 * x + y); }));
-  const int s[1] = {140};
-  std::vector<int> required;
-  for (int f = 60; f < 230; f += 3) required.push_back(f);
-  auto built = build_local_param(d, d.centroid(140), s, required, {}, LocalParamOptions{});
-  ASSERT_TRUE(built.param);
-  const LocalParam& param = *built.param;
+  const Domain d = wavy_grid(12);
+  const LocalParamPtr built = map_holding(d, 140, 60, 230, 3);
+  ASSERT_TRUE(built);
+  const LocalParam& param = *built;
   std::vector<int> all(param.num_faces());
   for (int i = 0; i < param.num_faces(); ++i) all[i] = i;
   std::mt19937 rng(11);
