@@ -78,9 +78,15 @@ void sort_ids(std::vector<int>& ids) {
   }
 }
 
+// The index of `key` in ascending distinct `sorted`, or -1. Branch-free halving (the step is a
+// conditional move): every relaxation move maps its ring's link points through local_face, and
+// a comparison branch on a random key mispredicts every other step.
 int sorted_index(const std::vector<int>& sorted, int key) {
-  auto it = std::lower_bound(sorted.begin(), sorted.end(), key);
-  return (it != sorted.end() && *it == key) ? static_cast<int>(it - sorted.begin()) : -1;
+  if (sorted.empty()) return -1;
+  const int* base = sorted.data();
+  for (std::size_t n = sorted.size(); n > 1; n -= n / 2)
+    base = base[n / 2] <= key ? base + n / 2 : base;  // the last element <= key stays in range
+  return *base == key ? static_cast<int>(base - sorted.data()) : -1;
 }
 }  // namespace
 

@@ -281,6 +281,30 @@ TEST(Coverage, RingSearchGivesTheSameCoverageAsOneSearchPerTriangle) {
   }
 }
 
+TEST(LocalParam, LocalNumbersFindEveryFaceAndVertexOfTheMapAndNoOther) {
+  const Domain d = wavy_grid(30);
+  const LocalParamPtr built = map_holding(d, 900, 500, 1300, 5);
+  ASSERT_TRUE(built);
+  const LocalParam& param = *built;
+  std::vector<char> in_map(d.num_faces(), 0);
+  for (int i = 0; i < param.num_faces(); ++i) {
+    EXPECT_EQ(param.local_face(param.domain_face(i)), i);
+    in_map[param.domain_face(i)] = 1;
+  }
+  for (int f = 0; f < d.num_faces(); ++f) {
+    if (!in_map[f]) {
+      EXPECT_EQ(param.local_face(f), -1) << "face " << f;
+    }
+  }
+  // Local vertex numbers: 0, 1, ... in ascending D order over the map's corners, -1 elsewhere.
+  std::vector<char> corner(d.mesh().n_vertices(), 0);
+  for (int i = 0; i < param.num_faces(); ++i)
+    for (int v : d.corners(param.domain_face(i))) corner[v] = 1;
+  int next = 0;
+  for (int v = 0; v < static_cast<int>(corner.size()); ++v)
+    EXPECT_EQ(param.local_vertex(v), corner[v] ? next++ : -1) << "vertex " << v;
+}
+
 TEST(LocalParam, FacesNearAreEveryOverlappingBoxOnceAscending) {
   // A map of a few hundred faces answers box queries from a uniform grid, where a face spans
   // several cells: each face whose box overlaps the query must come back once, in ascending
