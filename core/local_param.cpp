@@ -144,7 +144,7 @@ void LocalParam::faces_near(const std::array<double, 4>& box, std::vector<int>& 
   const int j0 = cell(box[1], grid_y0_, grid_ny_), j1 = cell(box[3], grid_y0_, grid_ny_);
   // A face listed in several cells of the query is reported in one of them only: the first
   // (lowest i and j) of the cells that both its range and the query's cover. Sorting the list
-  // with its duplicates and dropping them was a tenth of a semi-regular hierarchy's time.
+  // with its duplicates and dropping them was 4.5 % of a semi-regular hierarchy's instructions.
   for (int j = j0; j <= j1; ++j)
     for (int i = i0; i <= i1; ++i)
       for (int k = cell_start_[j * grid_nx_ + i]; k < cell_start_[j * grid_nx_ + i + 1]; ++k) {

@@ -422,10 +422,10 @@ int face_factor(RefinementKind kind) {
 
 namespace {
 // Room for the refined mesh in every property at once (C(Delta) sets, links, the Hub clients'
-// per-element data): growing them by doubling while the splits add elements copied each array
-// about twice and touched fresh pages for every copy, a fifth of the finest level's refinement.
-// Counts of the refinement of a triangle mesh with V, E, F elements (deleted ones included,
-// an upper bound).
+// per-element data): grown by doubling while the splits add elements, each array was copied
+// about twice, and the copies and their first page touches were about a fifth of the samples of
+// bunny's level-4 refinement (the one reservation's page touches remain). Counts of the
+// refinement of a triangle mesh with V, E, F elements (deleted ones included: an upper bound).
 void reserve_refined(Mesh& m, RefinementKind kind) {
   const std::size_t v = m.n_vertices(), e = m.n_edges(), f = m.n_faces();
   switch (kind) {
