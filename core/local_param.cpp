@@ -404,23 +404,19 @@ class LocalParamBuilder {
     auto cell = [&](double x, double x0, int n) {
       return std::clamp(static_cast<int>(std::floor((x - x0) / p.grid_cell_)), 0, n - 1);
     };
+    // Each face's first cell (lowest i and j), which faces_near reports it in.
+    p.first_cell_.resize(p.num_faces());
+    for (int f = 0; f < p.num_faces(); ++f)
+      p.first_cell_[f] = {cell(p.boxes_[f][0] - e, p.grid_x0_, p.grid_nx_),
+                          cell(p.boxes_[f][1] - e, p.grid_y0_, p.grid_ny_)};
     // Two passes over the faces' cell ranges: count per cell, then fill in face order.
     auto for_cells = [&](int f, auto&& visit) {
       const auto& b = p.boxes_[f];
-      for (int j = cell(b[1] - e, p.grid_y0_, p.grid_ny_);
-           j <= cell(b[3] + e, p.grid_y0_, p.grid_ny_); ++j)
-        for (int i = cell(b[0] - e, p.grid_x0_, p.grid_nx_);
-             i <= cell(b[2] + e, p.grid_x0_, p.grid_nx_); ++i)
+      const auto [i0, j0] = p.first_cell_[f];
+      for (int j = j0; j <= cell(b[3] + e, p.grid_y0_, p.grid_ny_); ++j)
+        for (int i = i0; i <= cell(b[2] + e, p.grid_x0_, p.grid_nx_); ++i)
           visit(j * p.grid_nx_ + i);
     };
-    p.first_cell_.resize(p.num_faces());
-    for (int f = 0; f < p.num_faces(); ++f) {
-      bool first = true;
-      for_cells(f, [&](int c) {
-        if (first) p.first_cell_[f] = {c % p.grid_nx_, c / p.grid_nx_};
-        first = false;
-      });
-    }
     p.cell_start_.assign(cells + 1, 0);
     for (int f = 0; f < p.num_faces(); ++f) for_cells(f, [&](int c) { ++p.cell_start_[c + 1]; });
     for (int c = 0; c < cells; ++c) p.cell_start_[c + 1] += p.cell_start_[c];

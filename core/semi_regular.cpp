@@ -160,26 +160,30 @@ void relax(Remesher& r, const SemiRegularOptions& o, int threads, RingMaps& kept
         // on a coarse M so much of D that it is often no disk, and failing to build it (growing
         // it face by face) is what a coarse level's relaxation would spend its time on.
         LocalParamPtr& map = kept.maps[v.idx()];
-        plans[k].vertex = v;
+        auto plan_with_map = [&](const LocalParamPtr& m) {
+          PlannedMove plan;  // a vertex without a map has an Unmoved plan
+          plan.vertex = v;
+          return m ? r.plan_relax(v, *m) : plan;
+        };
         // A kept map that does not hold v's ring gives a Skipped plan (its ring does not map,
         // the test holds_ring makes), and v gets a map of its own: one mapping of the ring
         // instead of a test and then the plan's. A corner's plan maps nothing (it stays), but
         // its map is a donor at the next level (refine_uniformly): it is tested as before.
+        PlannedMove plan = plan_with_map(map);
         const bool corner = r.skeleton().role(v) == SkeletonRole::Corner;
-        if (map) plans[k] = r.plan_relax(v, *map);
-        if (!map ||
-            (corner ? !holds_ring(r, *map, v) : plans[k].kind == PlannedMove::Kind::Skipped)) {
+        const bool held =
+            map && (corner ? holds_ring(r, *map, v) : plan.kind != PlannedMove::Kind::Skipped);
+        if (!held) {
           map = ring_map(r, v);
           kept.level[v.idx()] = kept.current;
-          plans[k] = PlannedMove();
-          plans[k].vertex = v;
-          if (map) plans[k] = r.plan_relax(v, *map);
+          plan = plan_with_map(map);
         }
+        plans[k] = std::move(plan);
       });
       for (auto& plan : plans) {
         const VertexHandle v = plan.vertex;
         const Vec3 before = r.mesh().point(v);
-        r.make_move(plan);  // a vertex without a map has an Unmoved plan
+        r.make_move(plan);
         last_move[v.idx()] = (r.mesh().point(v) - before).norm();
         longest = std::max(longest, last_move[v.idx()]);
       }
