@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <OpenMesh/Tools/Utils/HeapT.hh>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -79,16 +80,25 @@ std::vector<Quadric> initial_quadrics(const Remesher& r, double boundary_weight)
   return q;
 }
 
-// 16 bytes: the heap's sift-downs are the coarsening's hottest loop and miss the cache (bunny:
-// 200k+ entries), so a candidate carries no more than the key and the staleness stamp.
-struct Candidate {
-  double cost;
-  int halfedge;
-  unsigned stamp;  // of the halfedge when pushed
-  // Min-heap by cost, ties by halfedge index (deterministic).
-  bool operator<(const Candidate& o) const {
-    return cost != o.cost ? cost > o.cost : halfedge > o.halfedge;
+// The queue's order: by cost, ties by halfedge index (deterministic, and strict: no two
+// candidates tie).
+struct Key {
+  double cost = 0;
+  int halfedge = -1;  // -1: the vertex has no queued halfedge (it is not in the heap)
+  bool operator<(const Key& o) const {
+    return cost != o.cost ? cost < o.cost : halfedge < o.halfedge;
   }
+};
+
+// OpenMesh's indexed heap (Tools/Utils/HeapT.hh, as its Decimater uses it) holds vertices keyed
+// by their best queued outgoing halfedge, the interface below giving it the keys and positions.
+struct VertexHeapInterface {
+  std::vector<Key>* key;
+  std::vector<int>* position;
+  bool less(VertexHandle a, VertexHandle b) { return (*key)[a.idx()] < (*key)[b.idx()]; }
+  bool greater(VertexHandle a, VertexHandle b) { return (*key)[b.idx()] < (*key)[a.idx()]; }
+  int get_heap_position(VertexHandle v) { return (*position)[v.idx()]; }
+  void set_heap_position(VertexHandle v, int i) { (*position)[v.idx()] = i; }
 };
 
 class QuadricQueue {
@@ -98,28 +108,29 @@ class QuadricQueue {
         m_(r.mesh()),
         o_(o),
         q_(initial_quadrics(r, o.boundary_weight)),
-        stamp_(m_.n_halfedges(), 0),
-        queued_(m_.n_halfedges(), 0) {}
+        cost_(m_.n_halfedges(), 0.0),
+        queued_(m_.n_halfedges(), 0),
+        key_(m_.n_vertices()),
+        position_(m_.n_vertices(), -1),
+        heap_(VertexHeapInterface{&key_, &position_}) {}
 
   // Collapses until `faces` faces remain or no candidate passes; returns the face count.
   std::size_t run(std::size_t faces, double min_angle_deg, QuadricCoarsenReport& report) {
     min_angle_ = min_angle_deg * M_PI / 180.0;
     heap_.clear();
-    std::fill(queued_.begin(), queued_.end(), 0);
-    for (auto v : m_.vertices()) push_outgoing(v);
-    compact_at_ = 2 * heap_.size();
+    std::fill(position_.begin(), position_.end(), -1);
+    for (auto h : m_.halfedges()) queue(h);
+    for (auto v : m_.vertices()) refresh(v);
     RemeshContext ctx = r_.context();
     // The collapses read no C(Delta) (it may be paused): no refusal of triangles that cannot
     // follow D (fold_split.h), which reads it. A coarse mesh cannot follow thin parts anyway.
     ctx.keep_following = false;
     while (faces_ > faces && !heap_.empty()) {
-      std::pop_heap(heap_.begin(), heap_.end());
-      const Candidate c = heap_.back();
-      heap_.pop_back();
-      if (stale(c)) continue;
-      queued_[c.halfedge] = 0;
-      const HalfedgeHandle h(c.halfedge);
-      const VertexHandle from = m_.from_vertex_handle(h), to = m_.to_vertex_handle(h);
+      const VertexHandle from = heap_.front();
+      const HalfedgeHandle h(key_[from.idx()].halfedge);
+      queued_[h.idx()] = 0;
+      refresh(from);
+      const VertexHandle to = m_.to_vertex_handle(h);
       if (!legal(ctx, h)) continue;
       const std::size_t removed =
           (m_.is_boundary(h) ? 0 : 1) + (m_.is_boundary(m_.opposite_halfedge_handle(h)) ? 0 : 1);
@@ -130,8 +141,8 @@ class QuadricQueue {
       ++report.collapses;
       faces_ -= removed;
       q_[to.idx()] += q_[from.idx()];
+      if (heap_.is_stored(from)) heap_.remove(from);
       touch(to);
-      if (heap_.size() > compact_at_) compact();
     }
     r_.dynamic().end(Op::Collapse);
     return faces_;
@@ -141,55 +152,48 @@ class QuadricQueue {
   const QuadricCoarsenReport::Refusals& refusals() const { return refused_; }
 
  private:
-  // Queues h's collapse at its current cost; any earlier candidate of h goes stale.
-  void push(HalfedgeHandle h) {
+  // Queues h's collapse at its current cost.
+  void queue(HalfedgeHandle h) {
     const VertexHandle from = m_.from_vertex_handle(h), to = m_.to_vertex_handle(h);
-    heap_.push_back(
-        {error_sum(q_[from.idx()], q_[to.idx()], m_.point(to)), h.idx(), ++stamp_[h.idx()]});
-    std::push_heap(heap_.begin(), heap_.end());
+    cost_[h.idx()] = error_sum(q_[from.idx()], q_[to.idx()], m_.point(to));
     queued_[h.idx()] = 1;
   }
-  void push_outgoing(VertexHandle v) {
-    for (auto h : m_.voh_range(v)) push(h);
-  }
 
-  // A candidate that can never be taken: its edge is gone, or a newer candidate of its halfedge
-  // was pushed. That covers a halfedge whose end was removed too: a collapse hands the removed
-  // vertex's halfedges to the kept one, and touch() pushes every halfedge at the kept vertex
-  // again, so their old candidates carry old stamps. Edges and stamps never come back, so a
-  // stale candidate stays stale.
-  bool stale(const Candidate& c) const {
-    const HalfedgeHandle h(c.halfedge);
-    return m_.status(m_.edge_handle(h)).deleted() || stamp_[c.halfedge] != c.stamp;
-  }
-
-  // Every collapse pushes a dozen or more candidates and takes one, so the heap fills with stale
-  // ones (bunny to 300 faces: 0.71 M pushes), and its pushes and pops miss the cache. Dropping the
-  // stale ones changes no pop: the order (cost, halfedge) is strict, and they would be skipped.
-  void compact() {
-    heap_.erase(
-        std::remove_if(heap_.begin(), heap_.end(), [&](const Candidate& c) { return stale(c); }),
-        heap_.end());
-    std::make_heap(heap_.begin(), heap_.end());
-    compact_at_ = std::max<std::size_t>(2 * heap_.size(), 1024);
-  }
-
-  // `to` has a new quadric, and it and its neighbours have new rings. A candidate's cost reads
-  // the quadrics of its two ends and the position of its target, so only the halfedges out of
-  // `to` and into it have new costs: they are queued again. The neighbours' other candidates
-  // still in the queue keep their keys bit for bit, so the queue pops exactly what re-queueing
-  // all of them would (that pushed ~40 candidates per collapse, 1.5 M for bunny to 300 faces,
-  // and the pushes were a third of the coarsening). Candidates popped and refused are queued
-  // again: their rings changed.
-  void touch(VertexHandle to) {
-    push_outgoing(to);
-    for (auto h : m_.voh_range(to)) {
-      const HalfedgeHandle in = m_.opposite_halfedge_handle(h);
-      push(in);
-      const VertexHandle n = m_.to_vertex_handle(h);
-      for (auto g : m_.voh_range(n))
-        if (!queued_[g.idx()]) push(g);
+  // v's key from its queued halfedges, and its place in the heap. Only halfedges of live edges
+  // circulate, so the edges a collapse removed drop out here: the queue pops exactly the least
+  // (cost, halfedge) of all queued halfedges of live edges, one heap entry per vertex (bunny:
+  // 35k entries instead of 200k+ candidates, stale ones among them, whose sift-downs missed the
+  // cache and were most of the coarsening's own time).
+  void refresh(VertexHandle v) {
+    Key best{std::numeric_limits<double>::infinity(), -1};
+    for (auto h : m_.voh_range(v)) {
+      const Key k{cost_[h.idx()], h.idx()};
+      if (queued_[h.idx()] && (best.halfedge < 0 || k < best)) best = k;
     }
+    key_[v.idx()] = best;
+    if (best.halfedge < 0) {
+      if (heap_.is_stored(v)) heap_.remove(v);
+    } else if (heap_.is_stored(v)) {
+      heap_.update(v);
+    } else {
+      heap_.insert(v);
+    }
+  }
+
+  // `to` has a new quadric, and it and its neighbours have new rings. A halfedge's cost reads
+  // the quadrics of its two ends and the position of its target, so only the halfedges out of
+  // `to` and into it have new costs: they are queued again. The neighbours' other queued
+  // halfedges keep their costs bit for bit. Halfedges popped and refused are queued again:
+  // their rings changed.
+  void touch(VertexHandle to) {
+    for (auto h : m_.voh_range(to)) {
+      queue(h);
+      queue(m_.opposite_halfedge_handle(h));
+      for (auto g : m_.voh_range(m_.to_vertex_handle(h)))
+        if (!queued_[g.idx()]) queue(g);
+    }
+    refresh(to);
+    for (auto n : m_.vv_range(to)) refresh(n);
   }
 
   // DCM's collapse test without its length limit, then the normal turn and angle tests on the
@@ -229,11 +233,12 @@ class QuadricQueue {
   const Mesh& m_;
   const QuadricCoarsenOptions& o_;
   std::vector<Quadric> q_;
-  std::vector<unsigned> stamp_;  // per halfedge: its latest candidate's
-  std::vector<char> queued_;     // per halfedge: its latest candidate is in the queue
-  std::vector<Candidate> heap_;
+  std::vector<double> cost_;   // per halfedge: its collapse's cost when last queued
+  std::vector<char> queued_;   // per halfedge: a candidate (not popped since it was queued)
+  std::vector<Key> key_;       // per vertex: its least queued outgoing halfedge
+  std::vector<int> position_;  // per vertex: in heap_, -1 when not there
+  OpenMesh::Utils::HeapT<VertexHandle, VertexHeapInterface> heap_;
   std::size_t faces_ = 0;
-  std::size_t compact_at_ = 0;
   double min_angle_ = 0;
   QuadricCoarsenReport::Refusals refused_;
 };
