@@ -32,6 +32,7 @@ class Domain {
   int neighbor(int f, int k) const { return neighbors_[f][k]; }
   const Vec3& normal(int f) const { return normals_[f]; }  // unit length (zero if degenerate)
   double area(int f) const { return areas_[f]; }
+  const std::vector<double>& areas() const { return areas_; }  // per face, as area(f)
   const Vec3& centroid(int f) const { return centroids_[f]; }  // kept: local domains grow by it
   const Vec3& point(int v) const { return mesh_.point(VertexHandle(v)); }
   bool is_boundary_vertex(int v) const { return mesh_.is_boundary(VertexHandle(v)); }
