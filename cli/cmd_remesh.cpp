@@ -17,8 +17,10 @@
 #include "core/io.h"
 #include "core/number_list.h"
 #include "core/quality.h"
+#include "core/region.h"
 #include "core/remesher.h"
 #include "core/sizing_field.h"
+#include "core/vertex_set_file.h"
 
 namespace dynremesh::cli {
 namespace {
@@ -39,14 +41,17 @@ struct RemeshOptions {
   double feature_angle = kDefaultFeatureAngle;
   std::string sizing, sizing_file;
   std::optional<double> tolerance, min_edge, max_edge;
-  std::string region_ball;
+  std::string region_ball, region_faces;
 };
 
-// --region-ball X,Y,Z,R: a ball region (thesis 4.1).
-RegionSpec region_from(const std::string& ball) {
+// --region-ball X,Y,Z,R or --region-faces FILE: a ball or a set of D faces (thesis 4.1).
+RegionSpec region_from(const RemeshOptions& o, std::size_t num_faces) {
   RegionSpec r;
-  if (ball.empty()) return r;
-  const std::vector<double> v = parse_numbers(ball, "--region-ball", 4);
+  if (!o.region_ball.empty() && !o.region_faces.empty())
+    throw InputError("give either --region-ball or --region-faces, not both");
+  if (!o.region_faces.empty()) r.faces = read_face_set(o.region_faces, num_faces).indices;
+  if (o.region_ball.empty()) return r;
+  const std::vector<double> v = parse_numbers(o.region_ball, "--region-ball", 4);
   r.center = Vec3(v[0], v[1], v[2]);
   r.radius = v[3];
   return r;
@@ -115,7 +120,7 @@ void run_remesh(const RemeshOptions& o) {
   params.sizing = sizing_from(o, probe, has_targets(o) ? &params.targets : nullptr);
   if (!has_targets(o)) params.targets = EdgeTargets::from_length(params.sizing->median());
   params.lambda = o.lambda;
-  params.region = region_from(o.region_ball);
+  params.region = region_from(o, loaded.mesh.n_faces());
   params.weights = o.weights == "uniform"        ? RelaxationWeights::Uniform
                    : o.weights == "covered-area" ? RelaxationWeights::CoveredArea
                                                  : RelaxationWeights::AreaRatio;
@@ -127,6 +132,8 @@ void run_remesh(const RemeshOptions& o) {
 
   const auto t0 = std::chrono::steady_clock::now();
   Remesher remesher(std::move(loaded.mesh), params);
+  // The steps work on the region and the rings around it, not on all of M (core/region.h).
+  if (!params.region.empty()) remesher.focus_on(region_faces(remesher.domain(), params.region));
   Remesher::RunOptions run;
   run.max_iterations = o.iterations;
   run.until_converged = o.until_converged;
@@ -249,6 +256,9 @@ void setup_remesh(CLI::App& app) {
   sub->add_option("--region-ball", o->region_ball,
                   "Remesh only inside the ball X,Y,Z,R; the rest stays unchanged, the region's "
                   "border vertices fixed");
+  sub->add_option("--region-faces", o->region_faces,
+                  "Remesh only over these faces of IN: a file of 0-based face indices, one per "
+                  "line or a JSON array; the rest stays unchanged");
   sub->callback([o] { run_remesh(*o); });
 }
 

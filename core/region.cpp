@@ -1,5 +1,6 @@
 #include "core/region.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -18,6 +19,24 @@ void RegionSpec::validate(const Domain& d) const {
       break;
     }
   if (!msg.str().empty()) throw InputError(msg.str());
+}
+
+std::vector<int> region_faces(const Domain& d, const RegionSpec& spec) {
+  if (!spec.center) return spec.faces;
+  double longest = 0;
+  for (int f = 0; f < d.num_faces(); ++f) {
+    const auto& c = d.corners(f);
+    for (int k = 0; k < 3; ++k)
+      longest = std::max(longest, (d.point(c[k]) - d.point(c[(k + 1) % 3])).norm());
+  }
+  std::vector<int> out;
+  for (int f = 0; f < d.num_faces(); ++f)
+    for (int v : d.corners(f))
+      if ((d.point(v) - *spec.center).norm() <= spec.radius + longest) {
+        out.push_back(f);
+        break;
+      }
+  return out;
 }
 
 RegionGuard::RegionGuard(const Mesh& m, const Domain& d, LinkProperty link, const RegionSpec& spec)

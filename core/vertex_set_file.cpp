@@ -12,15 +12,24 @@ namespace dynremesh {
 
 namespace {
 
-void add_index(VertexSet& set, long long v, const std::string& where, std::size_t n) {
+// The element the indices number: "vertex" or "face".
+struct Element {
+  const char* one;
+  const char* many;
+};
+constexpr Element kVertex{"vertex", "vertices"}, kFace{"face", "faces"};
+
+void add_index(VertexSet& set, long long v, const std::string& where, std::size_t n,
+               const Element& e) {
   if (v < 0 || static_cast<std::size_t>(v) >= n)
-    throw InputError(where + ": vertex " + std::to_string(v) + " is out of range (the mesh has " +
-                     std::to_string(n) + " vertices)");
+    throw InputError(where + ": " + e.one + " " + std::to_string(v) +
+                     " is out of range (the mesh has " + std::to_string(n) + " " + e.many + ")");
   set.indices.push_back(static_cast<int>(v));
   set.where.push_back(where);
 }
 
-VertexSet parse_json(const std::string& text, const std::string& name, std::size_t n) {
+VertexSet parse_json(const std::string& text, const std::string& name, std::size_t n,
+                     const Element& e) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
@@ -31,17 +40,19 @@ VertexSet parse_json(const std::string& text, const std::string& name, std::size
     if (!j.contains("indices")) throw InputError(name + ": the JSON object has no \"indices\"");
     j = j["indices"];
   }
-  if (!j.is_array()) throw InputError(name + ": expected an array of vertex indices");
+  if (!j.is_array()) throw InputError(name + ": expected an array of " + e.one + " indices");
   VertexSet set;
   for (std::size_t k = 0; k < j.size(); ++k) {
     const std::string where = name + ": indices[" + std::to_string(k) + "]";
-    if (!j[k].is_number_integer()) throw InputError(where + " is not an integer vertex index");
-    add_index(set, j[k].get<long long>(), where, n);
+    if (!j[k].is_number_integer())
+      throw InputError(where + " is not an integer " + e.one + " index");
+    add_index(set, j[k].get<long long>(), where, n, e);
   }
   return set;
 }
 
-VertexSet parse_text(const std::string& text, const std::string& name, std::size_t n) {
+VertexSet parse_text(const std::string& text, const std::string& name, std::size_t n,
+                     const Element& element) {
   VertexSet set;
   std::istringstream in(text);
   std::string line;
@@ -56,31 +67,48 @@ VertexSet parse_text(const std::string& text, const std::string& name, std::size
     long long v = 0;
     const auto [end, ec] = std::from_chars(line.data() + b, line.data() + e, v);
     if (ec != std::errc() || end != line.data() + e)
-      throw InputError(where + ": '" + line.substr(b, e - b) + "' is not a vertex index");
-    add_index(set, v, where, n);
+      throw InputError(where + ": '" + line.substr(b, e - b) + "' is not a " + element.one +
+                       " index");
+    add_index(set, v, where, n, element);
   }
   return set;
+}
+
+VertexSet parse_index_set(const std::string& text, const std::string& name, std::size_t n,
+                          const Element& e) {
+  std::size_t first = 0;
+  while (first < text.size() && std::isspace(static_cast<unsigned char>(text[first]))) ++first;
+  const bool json = first < text.size() && (text[first] == '[' || text[first] == '{');
+  VertexSet set = json ? parse_json(text, name, n, e) : parse_text(text, name, n, e);
+  if (set.indices.empty()) throw InputError(name + ": no " + e.one + " indices");
+  return set;
+}
+
+VertexSet read_index_set(const std::string& path, std::size_t n, const Element& e) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open the " + e.one + " set file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_index_set(text.str(), path, n, e);
 }
 
 }  // namespace
 
 VertexSet parse_vertex_set(const std::string& text, const std::string& name,
                            std::size_t num_vertices) {
-  std::size_t first = 0;
-  while (first < text.size() && std::isspace(static_cast<unsigned char>(text[first]))) ++first;
-  const bool json = first < text.size() && (text[first] == '[' || text[first] == '{');
-  VertexSet set =
-      json ? parse_json(text, name, num_vertices) : parse_text(text, name, num_vertices);
-  if (set.indices.empty()) throw InputError(name + ": no vertex indices");
-  return set;
+  return parse_index_set(text, name, num_vertices, kVertex);
 }
 
 VertexSet read_vertex_set(const std::string& path, std::size_t num_vertices) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open the vertex set file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_vertex_set(text.str(), path, num_vertices);
+  return read_index_set(path, num_vertices, kVertex);
+}
+
+VertexSet parse_face_set(const std::string& text, const std::string& name, std::size_t num_faces) {
+  return parse_index_set(text, name, num_faces, kFace);
+}
+
+VertexSet read_face_set(const std::string& path, std::size_t num_faces) {
+  return read_index_set(path, num_faces, kFace);
 }
 
 }  // namespace dynremesh

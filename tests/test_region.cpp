@@ -3,11 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <fstream>
+#include <set>
 
 #include "core/domain.h"
 #include "core/io.h"
 #include "core/quality.h"
 #include "core/remesher.h"
+#include "core/vertex_set_file.h"
 #include "tests/remesh_checks.h"
 #include "tests/test_mesh_fixtures.h"
 
@@ -110,4 +113,95 @@ TEST(Region, BadRegionsAreRefused) {
       test::run_cli("remesh " + in + " /tmp/region_bad.off --target-edge 1 --region-ball 1,2,3")
           .first,
       2);
+}
+
+// `remesh --region-faces FILE`: the region as a file of D faces. Every input vertex none of whose
+// faces is in the region comes out at its position to the bit; inside, the remesh refines.
+TEST(Region, CommandRemeshesOnlyTheFacesOfItsFile) {
+  const std::string in = test::shared_mesh("kitten.off");
+  const Mesh kitten = load_mesh(in).mesh;
+  const Domain d(kitten);
+  std::vector<char> in_region(d.num_faces(), 0);
+  const std::string faces = "/tmp/region_faces_test.txt";
+  {
+    std::ofstream out(faces);
+    out << "# faces left of x = " << d.centroid(0)[0] << "\n";
+    for (int f = 0; f < d.num_faces(); ++f)
+      if (d.centroid(f)[0] < d.centroid(0)[0]) {
+        in_region[f] = 1;
+        out << f << "\n";
+      }
+  }
+  const std::string result = "/tmp/region_faces_test.off";
+  const double l = 0.5 * d.mean_edge_length();
+  const auto [code, output] =
+      test::run_cli("remesh " + in + " " + result + " --target-edge " + std::to_string(l) +
+                    " --iterations 3 --region-faces " + faces + " --features none");
+  ASSERT_EQ(code, 0) << output;
+  const Mesh m = load_mesh(result).mesh;
+  std::set<std::array<double, 3>> points;
+  for (auto v : m.vertices()) points.insert({m.point(v)[0], m.point(v)[1], m.point(v)[2]});
+  std::size_t outside = 0, moved = 0;
+  for (auto v : kitten.vertices()) {
+    bool touches = false;
+    for (auto f : kitten.vf_range(v)) touches = touches || in_region[f.idx()];
+    if (touches) continue;
+    ++outside;
+    const Vec3& p = kitten.point(v);
+    if (!points.count({p[0], p[1], p[2]})) ++moved;
+  }
+  EXPECT_GT(outside, 500u);
+  EXPECT_EQ(moved, 0u) << "of " << outside << " vertices outside the region";
+  EXPECT_GT(m.n_faces(), kitten.n_faces() + 500);  // the region was refined
+  test::expect_manifold(m, "--region-faces");
+}
+
+TEST(Region, CommandRefusesBadFaceFiles) {
+  const std::string in = test::shared_mesh("kitten.off");
+  const std::string cmd = "remesh " + in + " /tmp/region_bad.off --target-edge 1 ";
+  const std::string file = "/tmp/region_bad_faces.txt";
+  std::ofstream(file) << "0\n1\n999999\n";
+  auto [code, output] = test::run_cli(cmd + "--region-faces " + file);
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(output.find(file + ":3: face 999999 is out of range"), std::string::npos) << output;
+  std::ofstream(file) << "[0, 1.5]";
+  std::tie(code, output) = test::run_cli(cmd + "--region-faces " + file);
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(output.find("indices[1] is not an integer face index"), std::string::npos) << output;
+  std::tie(code, output) = test::run_cli(cmd + "--region-faces /tmp/no_such_faces.txt");
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(output.find("cannot open the face set file"), std::string::npos) << output;
+  std::ofstream(file) << "0\n";
+  std::tie(code, output) = test::run_cli(cmd + "--region-faces " + file + " --region-ball 0,0,0,1");
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(output.find("not both"), std::string::npos) << output;
+  EXPECT_EQ(parse_face_set("2\n 0 # zero\n", "f.txt", 3).indices, (std::vector<int>{2, 0}));
+}
+
+// The faces a focused step works on (region_faces) hold the link face of every vertex inside the
+// region, after remeshing too: for a ball, every M vertex within the radius.
+TEST(Region, RegionFacesHoldEveryInsideVertexsLinkFace) {
+  Mesh kitten = load_mesh(test::shared_mesh("kitten.off")).mesh;
+  const Domain d(kitten);
+  RemeshParams p;
+  p.targets = EdgeTargets::from_length(0.5 * d.mean_edge_length());
+  p.region.center = kitten.point(VertexHandle(0));
+  p.region.radius = 0.15 * d.bbox_diagonal();
+  const std::vector<int> faces = region_faces(d, p.region);
+  std::vector<char> listed(d.num_faces(), 0);
+  for (int f : faces) listed[f] = 1;
+  EXPECT_LT(faces.size(), std::size_t(d.num_faces()));
+  Remesher r(kitten, p);
+  Remesher::RunOptions run;
+  run.max_iterations = 3;
+  r.run(run);
+  std::size_t inside = 0;
+  for (auto v : r.mesh().vertices()) {
+    if ((r.mesh().point(v) - *p.region.center).norm() > p.region.radius) continue;
+    ++inside;
+    EXPECT_TRUE(listed[r.link(v).face]) << "vertex " << v.idx() << " on D face " << r.link(v).face;
+  }
+  EXPECT_GT(inside, 100u);
+  const RegionSpec set{{3, 1, 2}, std::nullopt, 0};
+  EXPECT_EQ(region_faces(d, set), (std::vector<int>{3, 1, 2}));
 }
