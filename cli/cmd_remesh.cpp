@@ -17,7 +17,6 @@
 #include "core/io.h"
 #include "core/number_list.h"
 #include "core/quality.h"
-#include "core/region.h"
 #include "core/remesher.h"
 #include "core/sizing_field.h"
 #include "core/vertex_set_file.h"
@@ -133,7 +132,7 @@ void run_remesh(const RemeshOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   Remesher remesher(std::move(loaded.mesh), params);
   // The steps work on the region and the rings around it, not on all of M (core/region.h).
-  if (!params.region.empty()) remesher.focus_on(region_faces(remesher.domain(), params.region));
+  remesher.focus_on_region();
   Remesher::RunOptions run;
   run.max_iterations = o.iterations;
   run.until_converged = o.until_converged;

@@ -322,6 +322,11 @@ void Remesher::clear_focus() {
   converged_ = false;
 }
 
+void Remesher::focus_on_region() {
+  clear_focus();
+  if (!params_.region.empty()) focus_on(region_faces(domain_, params_.region));
+}
+
 void Remesher::set_focus_rings(int rings) {
   if (rings < 0) throw InputError("focus rings must not be negative");
   focus_rings_ = rings;

@@ -159,6 +159,10 @@ class Remesher {
   // means steps do nothing); clear_focus turns it off: steps work on all of M again.
   void focus_on(std::span<const int> d_faces);
   void clear_focus();
+  // The focus of a region-restricted remesh (region.h): clears the focus, then focuses on the
+  // region's D faces (region_faces), so the steps work on the region and two rings around it
+  // instead of planning all of M for the guard to refuse. Without a region: only clears it.
+  void focus_on_region();
   bool focused() const { return focused_; }
   int focus_rings() const { return focus_rings_; }
   void set_focus_rings(int rings);  // >= 0; default 2 (the moved faces' M vertices change shape

@@ -1063,6 +1063,7 @@ Status RemeshService::create_session(const v1::SessionParams& params, std::strin
                                            {r.bbox_max[0], r.bbox_max[1], r.bbox_max[2]});
     s->topology = std::make_shared<const Mesh>(loaded.mesh);
     s->engine = std::make_unique<Remesher>(std::move(loaded.mesh), rp);
+    s->engine->focus_on_region();  // with a region, the steps work on it alone
   } catch (const LimitError& e) {
     return Status(StatusCode::RESOURCE_EXHAUSTED, std::string("max-faces: ") + e.what());
   } catch (const InputError& e) {

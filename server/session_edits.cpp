@@ -20,7 +20,7 @@ std::string apply_skeleton(Session& s, const std::string& bytes) {
   if (auto st = to_skeleton_spec(r.remove(), d, "remove", &remove); !st.ok())
     return st.error_message();
   s.engine->edit_skeleton(add, remove);
-  s.engine->clear_focus();  // a skeleton edit concerns all of M, not only an edited spot
+  s.engine->focus_on_region();  // a skeleton edit concerns all of M (or of its region)
   return {};
 }
 
@@ -31,7 +31,7 @@ std::string apply_region(Session& s, const std::string& bytes) {
   if (auto st = to_region(r.region(), *s.topology, "region", &spec); !st.ok())
     return st.error_message();
   s.engine->set_region(spec);
-  s.engine->clear_focus();
+  s.engine->focus_on_region();  // the steps follow the region (core/region.h)
   return {};
 }
 

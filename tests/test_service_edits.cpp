@@ -276,12 +276,19 @@ TEST_F(EditServer, EditsAreReflectedWithTheirSeqAndTheReplicaFollows) {
   ball.mutable_ball()->set_radius(8 * mean_edge_length(d));
   EXPECT_EQ(c.set_region(ball).seq(), 13u);
   wait_seq(*stream, r, 13);
+  // The steps follow the region: only its vertices and two rings around them are worked on.
+  server->service().inspect(id, [&](const Remesher& rm) {
+    EXPECT_TRUE(rm.focused());
+    EXPECT_GT(rm.focus_vertices().size(), 0u);
+    EXPECT_LT(rm.focus_vertices().size(), rm.num_vertices() / 2);
+  });
   const auto st = c.step(3);
   const v1::Frame f14 = wait_seq(*stream, r, st.seq());
   EXPECT_EQ(f14.iteration(), 3u);
   expect_matches_server(r, id);
   c.set_region(v1::Region());  // lifted
   const auto st2 = c.step(2);
+  server->service().inspect(id, [&](const Remesher& rm) { EXPECT_FALSE(rm.focused()); });
   EXPECT_EQ(wait_seq(*stream, r, st2.seq()).iteration(), 5u);
   expect_matches_server(r, id);
   c.close();
