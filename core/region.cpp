@@ -23,12 +23,10 @@ void RegionSpec::validate(const Domain& d) const {
 
 std::vector<int> region_faces(const Domain& d, const RegionSpec& spec) {
   if (!spec.center) return spec.faces;
-  double longest = 0;
-  for (int f = 0; f < d.num_faces(); ++f) {
-    const auto& c = d.corners(f);
-    for (int k = 0; k < 3; ++k)
-      longest = std::max(longest, (d.point(c[k]) - d.point(c[(k + 1) % 3])).norm());
-  }
+  double longest2 = 0;  // D's longest edge, squared (the Domain keeps each face's lengths)
+  for (int f = 0; f < d.num_faces(); ++f)
+    for (double l2 : d.squared_edge_lengths(f)) longest2 = std::max(longest2, l2);
+  const double longest = std::sqrt(longest2);
   std::vector<int> out;
   for (int f = 0; f < d.num_faces(); ++f)
     for (int v : d.corners(f))

@@ -19,7 +19,7 @@ struct Element {
 };
 constexpr Element kVertex{"vertex", "vertices"}, kFace{"face", "faces"};
 
-void add_index(VertexSet& set, long long v, const std::string& where, std::size_t n,
+void add_index(IndexSet& set, long long v, const std::string& where, std::size_t n,
                const Element& e) {
   if (v < 0 || static_cast<std::size_t>(v) >= n)
     throw InputError(where + ": " + e.one + " " + std::to_string(v) +
@@ -28,8 +28,8 @@ void add_index(VertexSet& set, long long v, const std::string& where, std::size_
   set.where.push_back(where);
 }
 
-VertexSet parse_json(const std::string& text, const std::string& name, std::size_t n,
-                     const Element& e) {
+IndexSet parse_json(const std::string& text, const std::string& name, std::size_t n,
+                    const Element& e) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
@@ -41,7 +41,7 @@ VertexSet parse_json(const std::string& text, const std::string& name, std::size
     j = j["indices"];
   }
   if (!j.is_array()) throw InputError(name + ": expected an array of " + e.one + " indices");
-  VertexSet set;
+  IndexSet set;
   for (std::size_t k = 0; k < j.size(); ++k) {
     const std::string where = name + ": indices[" + std::to_string(k) + "]";
     if (!j[k].is_number_integer())
@@ -51,9 +51,9 @@ VertexSet parse_json(const std::string& text, const std::string& name, std::size
   return set;
 }
 
-VertexSet parse_text(const std::string& text, const std::string& name, std::size_t n,
-                     const Element& element) {
-  VertexSet set;
+IndexSet parse_text(const std::string& text, const std::string& name, std::size_t n,
+                    const Element& element) {
+  IndexSet set;
   std::istringstream in(text);
   std::string line;
   for (int number = 1; std::getline(in, line); ++number) {
@@ -74,17 +74,17 @@ VertexSet parse_text(const std::string& text, const std::string& name, std::size
   return set;
 }
 
-VertexSet parse_index_set(const std::string& text, const std::string& name, std::size_t n,
-                          const Element& e) {
+IndexSet parse_index_set(const std::string& text, const std::string& name, std::size_t n,
+                         const Element& e) {
   std::size_t first = 0;
   while (first < text.size() && std::isspace(static_cast<unsigned char>(text[first]))) ++first;
   const bool json = first < text.size() && (text[first] == '[' || text[first] == '{');
-  VertexSet set = json ? parse_json(text, name, n, e) : parse_text(text, name, n, e);
+  IndexSet set = json ? parse_json(text, name, n, e) : parse_text(text, name, n, e);
   if (set.indices.empty()) throw InputError(name + ": no " + e.one + " indices");
   return set;
 }
 
-VertexSet read_index_set(const std::string& path, std::size_t n, const Element& e) {
+IndexSet read_index_set(const std::string& path, std::size_t n, const Element& e) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open the " + e.one + " set file");
   std::ostringstream text;
@@ -103,11 +103,11 @@ VertexSet read_vertex_set(const std::string& path, std::size_t num_vertices) {
   return read_index_set(path, num_vertices, kVertex);
 }
 
-VertexSet parse_face_set(const std::string& text, const std::string& name, std::size_t num_faces) {
+IndexSet parse_face_set(const std::string& text, const std::string& name, std::size_t num_faces) {
   return parse_index_set(text, name, num_faces, kFace);
 }
 
-VertexSet read_face_set(const std::string& path, std::size_t num_faces) {
+IndexSet read_face_set(const std::string& path, std::size_t num_faces) {
   return read_index_set(path, num_faces, kFace);
 }
 

@@ -11,17 +11,18 @@
 
 namespace dynremesh {
 
-struct VertexSet {
+struct IndexSet {
   std::vector<int> indices;
   std::vector<std::string> where;  // per index: "file:line" or "file: indices[k]"
 };
+using VertexSet = IndexSet;
 
 VertexSet parse_vertex_set(const std::string& text, const std::string& name,
                            std::size_t num_vertices);
 VertexSet read_vertex_set(const std::string& path, std::size_t num_vertices);
 
 // The same for face indices (`indices` are face indices; errors say "face").
-VertexSet parse_face_set(const std::string& text, const std::string& name, std::size_t num_faces);
-VertexSet read_face_set(const std::string& path, std::size_t num_faces);
+IndexSet parse_face_set(const std::string& text, const std::string& name, std::size_t num_faces);
+IndexSet read_face_set(const std::string& path, std::size_t num_faces);
 
 }  // namespace dynremesh
