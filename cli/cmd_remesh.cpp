@@ -41,6 +41,7 @@ struct RemeshOptions {
   std::string sizing, sizing_file;
   std::optional<double> tolerance, min_edge, max_edge;
   std::string region_ball, region_faces;
+  std::string region_map = "local";
 };
 
 // --region-ball X,Y,Z,R or --region-faces FILE: a ball or a set of D faces (thesis 4.1).
@@ -133,6 +134,11 @@ void run_remesh(const RemeshOptions& o) {
   Remesher remesher(std::move(loaded.mesh), params);
   // The steps work on the region and the rings around it, not on all of M (core/region.h).
   remesher.focus_on_region();
+  if (o.region_map == "whole") {
+    if (params.region.empty()) throw InputError("--region-map whole needs a region");
+    if (!remesher.use_region_map())
+      std::cerr << "warning: the region has no map of its own; it relaxes in local maps\n";
+  }
   Remesher::RunOptions run;
   run.max_iterations = o.iterations;
   run.until_converged = o.until_converged;
@@ -178,6 +184,9 @@ void run_remesh(const RemeshOptions& o) {
       {"eps_max", params.targets.eps_max},
       {"target_edge", params.targets.target()},
       {"features", o.features},
+      {"region_map", params.region.empty()        ? nlohmann::json()
+                     : remesher.uses_region_map() ? nlohmann::json("whole")
+                                                  : nlohmann::json("local")},
       {"sizing",
        params.sizing ? nlohmann::json{{"kind", o.sizing_file.empty() ? o.sizing : "file"},
                                       {"min", *std::min_element(params.sizing->values().begin(),
@@ -258,6 +267,10 @@ void setup_remesh(CLI::App& app) {
   sub->add_option("--region-faces", o->region_faces,
                   "Remesh only over these faces of IN: a file of 0-based face indices, one per "
                   "line or a JSON array; the rest stays unchanged");
+  sub->add_option("--region-map", o->region_map,
+                  "Relax the region in the vertices' cached local maps (default) or in one map "
+                  "of the whole region (thesis 4.1; local maps where it has none)")
+      ->check(CLI::IsMember({"local", "whole"}));
   sub->callback([o] { run_remesh(*o); });
 }
 

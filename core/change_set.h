@@ -13,6 +13,8 @@ struct StepCounts {
   std::size_t splits = 0, collapses = 0, flips = 0, face_splits = 0;
   std::size_t moves = 0, vetoed_moves = 0, skipped_vertices = 0;
   std::size_t cache_hits = 0, cache_misses = 0, param_failures = 0;
+  // Of the hits, those the fixed map served (a whole region's or a modeling region's map).
+  std::size_t fixed_map_hits = 0;
   // Vertices the step worked on: all live ones, unless the focus or the active set restricted it.
   std::size_t active_vertices = 0;
   // Vertices the active set's probe asked where relaxing would take them (active_set.h).

@@ -148,4 +148,36 @@ LocalParamPtr build_region_param(const Domain& d, std::span<const int> faces,
   return result.param;
 }
 
+LocalParamResult build_region_map(const Domain& d, std::span<const int> faces) {
+  if (faces.empty()) return {nullptr, LocalParamStatus::NotDisk};
+  if (static_cast<int>(faces.size()) > kMaxRegionMapFaces)
+    return {nullptr, LocalParamStatus::TooLarge};
+  Vec3 center(0, 0, 0);
+  double area = 0;
+  for (int f : faces) {
+    center += d.centroid(f) * d.area(f);
+    area += d.area(f);
+  }
+  center = area > 0 ? center / area : d.centroid(faces.front());
+  LocalParamOptions opt;
+  opt.max_faces = kMaxRegionMapFaces;
+  // Every face of the region is both a start (taken first) and required (no disk is accepted
+  // before all are in); the growth after them only closes holes and pinches.
+  return build_local_param(d, center, faces, faces, {}, opt);
+}
+
+const char* status_name(LocalParamStatus status) {
+  switch (status) {
+    case LocalParamStatus::Ok:
+      return "ok";
+    case LocalParamStatus::NotDisk:
+      return "the faces are no disk, even grown to close holes";
+    case LocalParamStatus::TooLarge:
+      return "too many faces";
+    case LocalParamStatus::Folded:
+      return "the map folds";
+  }
+  return "unknown";
+}
+
 }  // namespace dynremesh

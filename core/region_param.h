@@ -27,4 +27,20 @@ using VertexWeight = std::function<double(int d_vertex)>;
 LocalParamPtr build_region_param(const Domain& d, std::span<const int> faces,
                                  const VertexWeight& weight);
 
+// The map of a region for region-restricted remeshing (thesis 4.1: "the user-defined regions are
+// often small enough to allow the parameterization of a whole region over the plane"). Unlike
+// build_region_param's map it need not hold M = D still, so it is made like a vertex's local
+// map, only larger: grown from the region's faces (nearest centroids first, around the region's
+// area-weighted centre) until the faces form a disk, which closes the holes and pinches a ball's
+// face set may have (a ball's faces are those with a corner inside, so its rim is ragged), and
+// parameterized the same way (a projection when the normal cone is narrow, otherwise Floater's
+// shape-preserving map, the circle boundary when that folds). Where the thesis is silent: the
+// umbrella-equilibrium placement of approach 2 distorts a curved region as a whole (bunny, a
+// 4053-face ball, 10 steps: min angle 14.6 degrees inside against 31.0 with local maps); the
+// shape-preserving one gives the local maps' quality (30.8 degrees, Q 0.869 against 0.868).
+// Status TooLarge beyond kMaxRegionMapFaces faces, NotDisk when growing does not make a disk.
+inline constexpr int kMaxRegionMapFaces = 20000;
+LocalParamResult build_region_map(const Domain& d, std::span<const int> faces);
+const char* status_name(LocalParamStatus status);
+
 }  // namespace dynremesh

@@ -396,6 +396,22 @@ void Remesher::use_region_parameterization(std::span<const int> d_faces) {
   if (active_set_) active_set_->activate_all();  // vertices in the region relax in a new map
 }
 
+bool Remesher::use_region_map() {
+  cache_->set_fixed(nullptr);
+  region_map_ = false;
+  if (params_.region.empty()) return false;
+  LocalParamResult map = build_region_map(domain_, region_faces(domain_, params_.region));
+  if (!map.param) {
+    spdlog::info("region map: none ({}); the region relaxes in local maps",
+                 status_name(map.status));
+    return false;
+  }
+  cache_->set_fixed(std::move(map.param));
+  region_map_ = true;
+  if (active_set_) active_set_->activate_all();  // vertices in the region relax in a new map
+  return true;
+}
+
 RemeshContext Remesher::context() {
   RemeshContext ctx{domain_, mesh_,     link_,   dynamic_, *coverage_,
                     *cache_, *valence_, params_, {},       0.0};
@@ -437,6 +453,7 @@ void Remesher::set_region(const RegionSpec& region) {
   region_->set_spec(domain_, region);
   params_.region = region;
   converged_ = false;
+  if (region_map_) use_region_map();  // the old region's map does not fit the new region
   if (active_set_)  // the vertices the new region lets move (all of M when it is empty)
     for (auto v : mesh_.vertices())
       if (region_->inside(v)) active_set_->activate(v);
@@ -519,6 +536,7 @@ ChangeSet Remesher::step() {
   cs.counts.cache_hits = cache_->stats().hits;
   cs.counts.cache_misses = cache_->stats().misses;
   cs.counts.param_failures = cache_->stats().failures;
+  cs.counts.fixed_map_hits = cache_->stats().fixed_hits;
   cs.max_relaxation = ctx.max_relaxation;
   cs.num_vertices = num_vertices();
   cs.num_faces = num_faces();

@@ -205,3 +205,88 @@ TEST(Region, RegionFacesHoldEveryInsideVertexsLinkFace) {
   const RegionSpec set{{3, 1, 2}, std::nullopt, 0};
   EXPECT_EQ(region_faces(d, set), (std::vector<int>{3, 1, 2}));
 }
+
+// The faster path of thesis 4.1: one map for the whole region. The region still changes alone,
+// every relaxation inside it is served by that map, and the remesh is as good as with local maps.
+TEST(Region, WholeRegionMapServesTheRegionAndKeepsTheRestBitForBit) {
+  Mesh fertility = load_mesh(test::shared_mesh("fertility.off")).mesh;
+  const Domain d(fertility);
+  RemeshParams p;
+  p.targets = EdgeTargets::from_length(0.5 * d.mean_edge_length());
+  p.region.center = fertility.point(VertexHandle(500));
+  p.region.radius = 0.08 * d.bbox_diagonal();
+  auto whole = std::make_unique<Remesher>(fertility, p);
+  whole->focus_on_region();
+  ASSERT_TRUE(whole->use_region_map());
+  EXPECT_TRUE(whole->uses_region_map());
+  Remesher local(fertility, p);
+  local.focus_on_region();
+  const Snapshot before = outside_ball(*whole, *p.region.center, p.region.radius);
+  ASSERT_GT(before.vertices.size(), 1000u);
+  std::size_t fixed_hits = 0, hits = 0;
+  for (int i = 0; i < 4; ++i) {
+    const ChangeSet cs = whole->step();
+    fixed_hits += cs.counts.fixed_map_hits;
+    hits += cs.counts.cache_hits;
+    EXPECT_EQ(local.step().counts.fixed_map_hits, 0u);
+    test::expect_link_valid(*whole, "whole-region map, step " + std::to_string(i + 1));
+  }
+  EXPECT_GT(fixed_hits, hits / 2) << "the region's map serves most relaxations";
+  expect_unchanged(*whole, before);
+  EXPECT_GT(whole->num_faces(), fertility.n_faces() + 300);  // the region was refined
+  test::expect_manifold(whole->result(), "whole-region map");
+  // As good as the local maps inside the ball (measured: Q 0.850 against 0.840).
+  auto mean_q_inside = [&](const Remesher& r) {
+    const Mesh m = r.result();
+    double sum = 0;
+    int n = 0;
+    for (auto f : m.faces()) {
+      bool in = true;
+      for (auto v : m.fv_range(f))
+        in = in && (m.point(v) - *p.region.center).norm() < p.region.radius;
+      if (in) sum += face_figures(m, f).quality, ++n;
+    }
+    return sum / std::max(n, 1);
+  };
+  EXPECT_GT(mean_q_inside(*whole), mean_q_inside(local) - 0.02);
+  EXPECT_EQ(quality(fertility, whole->result(), std::nullopt).fold_overs, 0u);
+}
+
+// A region whose faces are no disk (a ball around kitten's tail cuts a tube out of it) has no map
+// of its own: the steps relax in local maps. A new region gets a map built for it.
+TEST(Region, WholeRegionMapFallsBackAndFollowsTheRegion) {
+  Mesh kitten = load_mesh(test::shared_mesh("kitten.off")).mesh;
+  const Domain d(kitten);
+  RemeshParams p;
+  p.targets = EdgeTargets::from_length(0.5 * d.mean_edge_length());
+  p.region.center = kitten.point(VertexHandle(0));
+  p.region.radius = 0.15 * d.bbox_diagonal();
+  Remesher r(kitten, p);
+  r.focus_on_region();
+  EXPECT_FALSE(r.use_region_map());
+  EXPECT_FALSE(r.uses_region_map());
+  EXPECT_EQ(r.step().counts.fixed_map_hits, 0u);
+  RegionSpec none;
+  r.set_region(none);
+  EXPECT_FALSE(r.use_region_map()) << "no region, no map";
+
+  Mesh fertility = load_mesh(test::shared_mesh("fertility.off")).mesh;
+  const Domain fd(fertility);
+  p.targets = EdgeTargets::from_length(0.5 * fd.mean_edge_length());
+  p.region.center = fertility.point(VertexHandle(500));
+  p.region.radius = 0.08 * fd.bbox_diagonal();
+  Remesher f(fertility, p);
+  ASSERT_TRUE(f.use_region_map());
+  RegionSpec elsewhere{{}, fertility.point(VertexHandle(2000)), 0.05 * fd.bbox_diagonal()};
+  f.set_region(elsewhere);
+  f.focus_on_region();
+  EXPECT_TRUE(f.uses_region_map());
+  const Snapshot before = outside_ball(f, *elsewhere.center, elsewhere.radius);
+  EXPECT_GT(f.step().counts.fixed_map_hits, 100u) << "the new region's map serves it";
+  expect_unchanged(f, before);
+  const auto [code, output] =
+      test::run_cli("remesh " + test::shared_mesh("fertility.off") +
+                    " /tmp/region_map_test.off --target-edge-rel 1 --region-map whole");
+  EXPECT_EQ(code, 2) << output;
+  EXPECT_NE(output.find("--region-map whole needs a region"), std::string::npos) << output;
+}
