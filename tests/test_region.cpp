@@ -44,6 +44,16 @@ void expect_unchanged(const Remesher& r, const Snapshot& s) {
   EXPECT_EQ(changed, 0u) << "of " << s.vertices.size() << " vertices outside the region";
 }
 
+// Refinement (half the mean edge) inside a ball around vertex `center` of m.
+RemeshParams refine_in_ball(const Mesh& m, int center, double radius_of_diagonal) {
+  const Domain d(m);
+  RemeshParams p;
+  p.targets = EdgeTargets::from_length(0.5 * d.mean_edge_length());
+  p.region.center = m.point(VertexHandle(center));
+  p.region.radius = radius_of_diagonal * d.bbox_diagonal();
+  return p;
+}
+
 }  // namespace
 
 TEST(Region, BallRefinesInsideAndLeavesTheRestBitForBit) {
@@ -183,10 +193,7 @@ TEST(Region, CommandRefusesBadFaceFiles) {
 TEST(Region, RegionFacesHoldEveryInsideVertexsLinkFace) {
   Mesh kitten = load_mesh(test::shared_mesh("kitten.off")).mesh;
   const Domain d(kitten);
-  RemeshParams p;
-  p.targets = EdgeTargets::from_length(0.5 * d.mean_edge_length());
-  p.region.center = kitten.point(VertexHandle(0));
-  p.region.radius = 0.15 * d.bbox_diagonal();
+  const RemeshParams p = refine_in_ball(kitten, 0, 0.15);
   const std::vector<int> faces = region_faces(d, p.region);
   std::vector<char> listed(d.num_faces(), 0);
   for (int f : faces) listed[f] = 1;
@@ -206,35 +213,32 @@ TEST(Region, RegionFacesHoldEveryInsideVertexsLinkFace) {
   EXPECT_EQ(region_faces(d, set), (std::vector<int>{3, 1, 2}));
 }
 
-// The faster path of thesis 4.1: one map for the whole region. The region still changes alone,
-// every relaxation inside it is served by that map, and the remesh is as good as with local maps.
+// The faster path of thesis 4.1 (not faster here, README): one map for the whole region. The
+// region still changes alone, the map serves most relaxations inside it, and the remesh is as
+// good as with local maps.
 TEST(Region, WholeRegionMapServesTheRegionAndKeepsTheRestBitForBit) {
   Mesh fertility = load_mesh(test::shared_mesh("fertility.off")).mesh;
-  const Domain d(fertility);
-  RemeshParams p;
-  p.targets = EdgeTargets::from_length(0.5 * d.mean_edge_length());
-  p.region.center = fertility.point(VertexHandle(500));
-  p.region.radius = 0.08 * d.bbox_diagonal();
-  auto whole = std::make_unique<Remesher>(fertility, p);
-  whole->focus_on_region();
-  ASSERT_TRUE(whole->use_region_map());
-  EXPECT_TRUE(whole->uses_region_map());
+  const RemeshParams p = refine_in_ball(fertility, 500, 0.08);
+  Remesher whole(fertility, p);
+  whole.focus_on_region();
+  ASSERT_TRUE(whole.use_region_map());
+  EXPECT_TRUE(whole.uses_region_map());
   Remesher local(fertility, p);
   local.focus_on_region();
-  const Snapshot before = outside_ball(*whole, *p.region.center, p.region.radius);
+  const Snapshot before = outside_ball(whole, *p.region.center, p.region.radius);
   ASSERT_GT(before.vertices.size(), 1000u);
   std::size_t fixed_hits = 0, hits = 0;
   for (int i = 0; i < 4; ++i) {
-    const ChangeSet cs = whole->step();
+    const ChangeSet cs = whole.step();
     fixed_hits += cs.counts.fixed_map_hits;
     hits += cs.counts.cache_hits;
     EXPECT_EQ(local.step().counts.fixed_map_hits, 0u);
-    test::expect_link_valid(*whole, "whole-region map, step " + std::to_string(i + 1));
+    test::expect_link_valid(whole, "whole-region map, step " + std::to_string(i + 1));
   }
   EXPECT_GT(fixed_hits, hits / 2) << "the region's map serves most relaxations";
-  expect_unchanged(*whole, before);
-  EXPECT_GT(whole->num_faces(), fertility.n_faces() + 300);  // the region was refined
-  test::expect_manifold(whole->result(), "whole-region map");
+  expect_unchanged(whole, before);
+  EXPECT_GT(whole.num_faces(), fertility.n_faces() + 300);  // the region was refined
+  test::expect_manifold(whole.result(), "whole-region map");
   // As good as the local maps inside the ball (measured: Q 0.850 against 0.840).
   auto mean_q_inside = [&](const Remesher& r) {
     const Mesh m = r.result();
@@ -248,20 +252,15 @@ TEST(Region, WholeRegionMapServesTheRegionAndKeepsTheRestBitForBit) {
     }
     return sum / std::max(n, 1);
   };
-  EXPECT_GT(mean_q_inside(*whole), mean_q_inside(local) - 0.02);
-  EXPECT_EQ(quality(fertility, whole->result(), std::nullopt).fold_overs, 0u);
+  EXPECT_GT(mean_q_inside(whole), mean_q_inside(local) - 0.02);
+  EXPECT_EQ(quality(fertility, whole.result(), std::nullopt).fold_overs, 0u);
 }
 
 // A region whose faces are no disk (a ball around kitten's tail cuts a tube out of it) has no map
 // of its own: the steps relax in local maps. A new region gets a map built for it.
 TEST(Region, WholeRegionMapFallsBackAndFollowsTheRegion) {
   Mesh kitten = load_mesh(test::shared_mesh("kitten.off")).mesh;
-  const Domain d(kitten);
-  RemeshParams p;
-  p.targets = EdgeTargets::from_length(0.5 * d.mean_edge_length());
-  p.region.center = kitten.point(VertexHandle(0));
-  p.region.radius = 0.15 * d.bbox_diagonal();
-  Remesher r(kitten, p);
+  Remesher r(kitten, refine_in_ball(kitten, 0, 0.15));
   r.focus_on_region();
   EXPECT_FALSE(r.use_region_map());
   EXPECT_FALSE(r.uses_region_map());
@@ -272,10 +271,7 @@ TEST(Region, WholeRegionMapFallsBackAndFollowsTheRegion) {
 
   Mesh fertility = load_mesh(test::shared_mesh("fertility.off")).mesh;
   const Domain fd(fertility);
-  p.targets = EdgeTargets::from_length(0.5 * fd.mean_edge_length());
-  p.region.center = fertility.point(VertexHandle(500));
-  p.region.radius = 0.08 * fd.bbox_diagonal();
-  Remesher f(fertility, p);
+  Remesher f(fertility, refine_in_ball(fertility, 500, 0.08));
   ASSERT_TRUE(f.use_region_map());
   RegionSpec elsewhere{{}, fertility.point(VertexHandle(2000)), 0.05 * fd.bbox_diagonal()};
   f.set_region(elsewhere);
