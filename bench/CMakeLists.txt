@@ -51,3 +51,10 @@ dynremesh_link_allocator(dynremesh_bench_distance)
 target_link_libraries(dynremesh_bench_distance PRIVATE dynremesh_core CLI11::CLI11)
 target_compile_definitions(dynremesh_bench_distance PRIVATE
   DYNREMESH_BENCH_MESH_DIR="${DYNREMESH_BENCH_MESH_DIR}")
+
+# Region-restricted remeshing (thesis 4.1): local maps against one map of the whole region.
+add_executable(dynremesh_bench_region bench_region.cpp)
+dynremesh_link_allocator(dynremesh_bench_region)
+target_link_libraries(dynremesh_bench_region PRIVATE dynremesh_core CLI11::CLI11)
+target_compile_definitions(dynremesh_bench_region PRIVATE
+  DYNREMESH_BENCH_MESH_DIR="${DYNREMESH_BENCH_MESH_DIR}")
