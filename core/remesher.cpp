@@ -398,6 +398,7 @@ void Remesher::use_region_parameterization(std::span<const int> d_faces) {
 
 bool Remesher::use_region_map() {
   cache_->set_fixed(nullptr);
+  region_map_wanted_ = true;
   region_map_ = false;
   if (params_.region.empty()) return false;
   LocalParamResult map = build_region_map(domain_, region_faces(domain_, params_.region));
@@ -453,7 +454,7 @@ void Remesher::set_region(const RegionSpec& region) {
   region_->set_spec(domain_, region);
   params_.region = region;
   converged_ = false;
-  if (region_map_) use_region_map();  // the old region's map does not fit the new region
+  if (region_map_wanted_) use_region_map();  // the old region's map does not fit the new one
   if (active_set_)  // the vertices the new region lets move (all of M when it is empty)
     for (auto v : mesh_.vertices())
       if (region_->inside(v)) active_set_->activate(v);

@@ -183,11 +183,12 @@ class Remesher {
   // Region-restricted remeshing in one map of the whole region (thesis 4.1: small regions can be
   // parameterized over the plane as a whole, so no local maps need updating; region_param.h,
   // build_region_map) instead of the vertices' cached local maps. Built on region_faces() of
-  // the current region, installed as the cache's fixed map, and built again by set_region.
-  // Returns whether a map was installed; false without a region or when its faces have no disk
-  // map (not a disk even after closing holes, larger than kMaxRegionMapFaces): the steps then
-  // relax in local maps, as without it. Measured (docs/engine.md): no faster than the cached
-  // local maps here, since those already miss the cache for ~1 % of the relaxations.
+  // the current region, installed as the cache's fixed map, and built again by every later
+  // set_region. Returns whether a map was installed; false without a region or when its faces
+  // have no disk map (not a disk even after closing holes, larger than kMaxRegionMapFaces): the
+  // steps then relax in local maps, as without it. Measured (README, dynremesh_bench_region): no
+  // faster than the cached local maps, which miss the cache for only 2-16 % of a region's
+  // relaxations.
   bool use_region_map();
   bool uses_region_map() const { return region_map_; }
 
@@ -246,6 +247,7 @@ class Remesher {
   std::unique_ptr<DomainSkeleton> domain_skeleton_;
   std::unique_ptr<Skeleton> skeleton_;
   std::unique_ptr<RegionGuard> region_;  // always there; vetoes nothing when empty
+  bool region_map_wanted_ = false;       // use_region_map was called: set_region builds again
   bool region_map_ = false;              // the fixed map is the region's (use_region_map)
   std::unique_ptr<ValenceStore> valence_;
   std::unique_ptr<CoverageStore> coverage_;

@@ -273,7 +273,10 @@ TEST(Region, WholeRegionMapFallsBackAndFollowsTheRegion) {
   const Domain fd(fertility);
   Remesher f(fertility, refine_in_ball(fertility, 500, 0.08));
   ASSERT_TRUE(f.use_region_map());
-  RegionSpec elsewhere{{}, fertility.point(VertexHandle(2000)), 0.05 * fd.bbox_diagonal()};
+  const RegionSpec tube{{}, fertility.point(VertexHandle(3000)), 0.05 * fd.bbox_diagonal()};
+  f.set_region(tube);  // no disk there: local maps, but the next region gets a map again
+  EXPECT_FALSE(f.uses_region_map());
+  const RegionSpec elsewhere{{}, fertility.point(VertexHandle(2000)), 0.05 * fd.bbox_diagonal()};
   f.set_region(elsewhere);
   f.focus_on_region();
   EXPECT_TRUE(f.uses_region_map());
