@@ -64,7 +64,7 @@ void quality_inside(const Mesh& m, const RegionSpec& ball, Run& run) {
 Run remesh_ball(const Mesh& d, const RemeshParams& p, bool whole_map, int iterations) {
   Run run;
   Remesher r(d, p);
-  r.focus_on_region();
+  r.reset_focus();
   run.whole = whole_map && r.use_region_map();
   for (int i = 0; i < iterations; ++i) {
     const auto t0 = std::chrono::steady_clock::now();

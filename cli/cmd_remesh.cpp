@@ -130,15 +130,14 @@ void run_remesh(const RemeshOptions& o) {
     params.skeleton =
         select_features(loaded.mesh, FeatureOptions::parse(o.features, o.feature_angle));
 
+  if (o.region_map == "whole" && params.region.empty())
+    throw InputError("--region-map whole needs a region");
   const auto t0 = std::chrono::steady_clock::now();
   Remesher remesher(std::move(loaded.mesh), params);
   // The steps work on the region and the rings around it, not on all of M (core/region.h).
-  remesher.focus_on_region();
-  if (o.region_map == "whole") {
-    if (params.region.empty()) throw InputError("--region-map whole needs a region");
-    if (!remesher.use_region_map())
-      std::cerr << "warning: the region has no map of its own; it relaxes in local maps\n";
-  }
+  remesher.reset_focus();
+  if (o.region_map == "whole" && !remesher.use_region_map())
+    std::cerr << "warning: the region has no map of its own; it relaxes in local maps\n";
   Remesher::RunOptions run;
   run.max_iterations = o.iterations;
   run.until_converged = o.until_converged;

@@ -100,7 +100,7 @@ EditRemesher::Update EditRemesher::update(const std::vector<Vec3>& positions, in
   if (!remeshed_ && u.move.changed_faces > 0) {
     // M over the region is still D's own triangulation, never remeshed: the first edit puts all
     // of it in focus whatever it strained (the strain tolerance says when a remesh is still good
-    // for the moved D, and there is none yet). The focus then stays until clear_focus.
+    // for the moved D, and there is none yet). The focus then stays until reset_focus.
     remesher_->focus_on(region_faces_);
     remeshed_ = true;
   }

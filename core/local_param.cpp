@@ -441,6 +441,20 @@ class LocalParamBuilder {
   const LocalParamOptions& opt_;
 };
 
+const char* status_name(LocalParamStatus status) {
+  switch (status) {
+    case LocalParamStatus::Ok:
+      return "ok";
+    case LocalParamStatus::NotDisk:
+      return "the faces are no disk, even grown to close holes";
+    case LocalParamStatus::TooLarge:
+      return "too many faces";
+    case LocalParamStatus::Folded:
+      return "the map folds";
+  }
+  return "unknown";
+}
+
 LocalParamResult build_param_with(const Domain& d, std::vector<int> faces, const UvPlacer& place) {
   const LocalParamOptions opt;
   return LocalParamBuilder(d, opt).build(std::move(faces), &place);

@@ -94,6 +94,8 @@ struct LocalParamOptions {
 };
 
 enum class LocalParamStatus { Ok, NotDisk, TooLarge, Folded };
+// A status in words, for messages.
+const char* status_name(LocalParamStatus status);
 
 struct LocalParamResult {
   LocalParamPtr param;

@@ -11,7 +11,7 @@
 //     of the edge's two triangles inside (so a new vertex is free); collapses: `from` free and
 //     `to` inside; face splits: the three corners inside.
 // The work of a step follows the region (the thesis' point of remeshing only a region): with
-// Remesher::focus_on_region (focus_on(region_faces(d, spec))) the steps visit only the M vertices
+// Remesher::reset_focus (focus_on(region_faces(d, spec))) the steps visit only the M vertices
 // over those faces and two rings around them, which hold every vertex the guard lets change;
 // unfocused, every step plans and tests all of M and the guard refuses most of it (kitten, a
 // 295-face ball region, 5 iterations: 0.77 s unfocused, 0.10 s focused). The faster path of one

@@ -166,18 +166,4 @@ LocalParamResult build_region_map(const Domain& d, std::span<const int> faces) {
   return build_local_param(d, center, faces, faces, {}, opt);
 }
 
-const char* status_name(LocalParamStatus status) {
-  switch (status) {
-    case LocalParamStatus::Ok:
-      return "ok";
-    case LocalParamStatus::NotDisk:
-      return "the faces are no disk, even grown to close holes";
-    case LocalParamStatus::TooLarge:
-      return "too many faces";
-    case LocalParamStatus::Folded:
-      return "the map folds";
-  }
-  return "unknown";
-}
-
 }  // namespace dynremesh

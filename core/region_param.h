@@ -41,6 +41,5 @@ LocalParamPtr build_region_param(const Domain& d, std::span<const int> faces,
 // Status TooLarge beyond kMaxRegionMapFaces faces, NotDisk when growing does not make a disk.
 inline constexpr int kMaxRegionMapFaces = 20000;
 LocalParamResult build_region_map(const Domain& d, std::span<const int> faces);
-const char* status_name(LocalParamStatus status);
 
 }  // namespace dynremesh

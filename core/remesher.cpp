@@ -316,14 +316,10 @@ void Remesher::focus_on(std::span<const int> d_faces) {
   focused_ = true;
 }
 
-void Remesher::clear_focus() {
+void Remesher::reset_focus() {
   focused_ = false;
   focus_faces_.clear();
   converged_ = false;
-}
-
-void Remesher::focus_on_region() {
-  clear_focus();
   if (!params_.region.empty()) focus_on(region_faces(domain_, params_.region));
 }
 
@@ -393,13 +389,13 @@ double Remesher::weight_at_identity(int d_vertex) const {
 void Remesher::use_region_parameterization(std::span<const int> d_faces) {
   cache_->set_fixed(
       build_region_param(domain_, d_faces, [this](int v) { return weight_at_identity(v); }));
+  region_map_wanted_ = false;                    // the fixed map is modeling's now
   if (active_set_) active_set_->activate_all();  // vertices in the region relax in a new map
 }
 
 bool Remesher::use_region_map() {
   cache_->set_fixed(nullptr);
   region_map_wanted_ = true;
-  region_map_ = false;
   if (params_.region.empty()) return false;
   LocalParamResult map = build_region_map(domain_, region_faces(domain_, params_.region));
   if (!map.param) {
@@ -408,10 +404,11 @@ bool Remesher::use_region_map() {
     return false;
   }
   cache_->set_fixed(std::move(map.param));
-  region_map_ = true;
   if (active_set_) active_set_->activate_all();  // vertices in the region relax in a new map
   return true;
 }
+
+bool Remesher::uses_region_map() const { return region_map_wanted_ && cache_->fixed(); }
 
 RemeshContext Remesher::context() {
   RemeshContext ctx{domain_, mesh_,     link_,   dynamic_, *coverage_,

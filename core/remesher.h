@@ -156,13 +156,13 @@ class Remesher {
 
   // The focus of the steps: M vertices whose link face is a focus face of D, and focus_rings()
   // rings of neighbours around them. focus_on adds D faces and turns focusing on (an empty focus
-  // means steps do nothing); clear_focus turns it off: steps work on all of M again.
+  // means steps do nothing). reset_focus drops what edits added and returns the steps to their
+  // whole scope: the region's D faces (region_faces, region.h) when there is a region, so the
+  // steps work on the region and two rings around it instead of planning all of M for the guard
+  // to refuse; all of M (unfocused) without one. A new Remesher, and one after set_region, keeps
+  // its focus until reset_focus (modeling's EditRemesher focuses it on edits alone).
   void focus_on(std::span<const int> d_faces);
-  void clear_focus();
-  // The focus of a region-restricted remesh (region.h): clears the focus, then focuses on the
-  // region's D faces (region_faces), so the steps work on the region and two rings around it
-  // instead of planning all of M for the guard to refuse. Without a region: only clears it.
-  void focus_on_region();
+  void reset_focus();
   bool focused() const { return focused_; }
   int focus_rings() const { return focus_rings_; }
   void set_focus_rings(int rings);  // >= 0; default 2 (the moved faces' M vertices change shape
@@ -190,7 +190,7 @@ class Remesher {
   // faster than the cached local maps, which miss the cache for only 2-16 % of a region's
   // relaxations.
   bool use_region_map();
-  bool uses_region_map() const { return region_map_; }
+  bool uses_region_map() const;  // a map of the region is installed
 
  private:
   struct Private {};
@@ -248,7 +248,6 @@ class Remesher {
   std::unique_ptr<Skeleton> skeleton_;
   std::unique_ptr<RegionGuard> region_;  // always there; vetoes nothing when empty
   bool region_map_wanted_ = false;       // use_region_map was called: set_region builds again
-  bool region_map_ = false;              // the fixed map is the region's (use_region_map)
   std::unique_ptr<ValenceStore> valence_;
   std::unique_ptr<CoverageStore> coverage_;
   std::unique_ptr<LocalParamCache> cache_;

@@ -443,7 +443,7 @@ Applied apply_edits(Session& s, std::string* failure) {
     a.targets_changed = a.changed = true;
     try {
       s.engine->set_targets(*targets);
-      s.engine->clear_focus();  // new targets concern all of M, not only an edited spot
+      s.engine->reset_focus();  // new targets concern all of M (or its region), not an edit
     } catch (const std::exception& e) {
       *failure = e.what();
     }
@@ -1063,7 +1063,7 @@ Status RemeshService::create_session(const v1::SessionParams& params, std::strin
                                            {r.bbox_max[0], r.bbox_max[1], r.bbox_max[2]});
     s->topology = std::make_shared<const Mesh>(loaded.mesh);
     s->engine = std::make_unique<Remesher>(std::move(loaded.mesh), rp);
-    s->engine->focus_on_region();  // with a region, the steps work on it alone
+    s->engine->reset_focus();  // with a region, the steps work on it alone
   } catch (const LimitError& e) {
     return Status(StatusCode::RESOURCE_EXHAUSTED, std::string("max-faces: ") + e.what());
   } catch (const InputError& e) {

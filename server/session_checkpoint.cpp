@@ -130,7 +130,7 @@ std::shared_ptr<Session> session_from(const CheckpointData& c) {
   Mesh dm = domain_mesh(c);
   s->topology = std::make_shared<const Mesh>(dm);
   s->engine = std::make_unique<Remesher>(std::move(dm), remesh_mesh(c), c.link, p);
-  s->engine->focus_on_region();  // as a new session with this region
+  s->engine->reset_focus();  // as a new session with this region
   const Domain& d = s->engine->domain();
   for (int f = 0; f < d.num_faces(); ++f) {
     const auto& k = d.corners(f);

@@ -20,7 +20,7 @@ std::string apply_skeleton(Session& s, const std::string& bytes) {
   if (auto st = to_skeleton_spec(r.remove(), d, "remove", &remove); !st.ok())
     return st.error_message();
   s.engine->edit_skeleton(add, remove);
-  s.engine->focus_on_region();  // a skeleton edit concerns all of M (or of its region)
+  s.engine->reset_focus();  // a skeleton edit concerns all of M (or of its region)
   return {};
 }
 
@@ -31,7 +31,7 @@ std::string apply_region(Session& s, const std::string& bytes) {
   if (auto st = to_region(r.region(), *s.topology, "region", &spec); !st.ok())
     return st.error_message();
   s.engine->set_region(spec);
-  s.engine->focus_on_region();  // the steps follow the region (core/region.h)
+  s.engine->reset_focus();  // the steps follow the region (all of M without one)
   return {};
 }
 
@@ -114,7 +114,7 @@ void move_domain(Session& s, const std::vector<int>& vertices, const std::vector
   const bool was_converged = s.engine->converged();
   const auto report = s.engine->move_domain(vertices, points);
   s.distance.invalidate();  // D's tree for the distance figure is stale
-  if (!was_converged) s.engine->clear_focus();
+  if (!was_converged) s.engine->reset_focus();
   spdlog::debug("session {}: D moved: {} vertices, {} faces; {} M vertices re-lifted", s.id,
                 report.moved_vertices, report.changed_faces, report.changes.vertices_moved.size());
 }

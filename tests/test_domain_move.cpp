@@ -95,8 +95,8 @@ TEST(DomainMove, RigidMotionKeepsEveryMapAndMFollowsWithNothingToRemesh) {
 
   // A full step in the kept maps and one in maps rebuilt on the moved D give M of the same
   // quality (the maps differ by a rotation of the plane and by the faces a rebuild chooses).
-  r.clear_focus();
-  legacy.clear_focus();
+  r.reset_focus();
+  legacy.reset_focus();
   r.step();
   legacy.step();
   Mesh moved = bumpy();

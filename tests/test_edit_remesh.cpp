@@ -211,7 +211,7 @@ TEST(EditRemesh, MoveDomainRelinksDerivedDataAndRefusesBadInput) {
   EXPECT_LT(focus.size(), 100u);
   r.step();
   test::expect_link_valid(r, "after a focused step");
-  r.clear_focus();
+  r.reset_focus();
   EXPECT_EQ(r.focus_vertices().size(), r.num_vertices());
 }
 

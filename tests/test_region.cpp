@@ -220,11 +220,11 @@ TEST(Region, WholeRegionMapServesTheRegionAndKeepsTheRestBitForBit) {
   Mesh fertility = load_mesh(test::shared_mesh("fertility.off")).mesh;
   const RemeshParams p = refine_in_ball(fertility, 500, 0.08);
   Remesher whole(fertility, p);
-  whole.focus_on_region();
+  whole.reset_focus();
   ASSERT_TRUE(whole.use_region_map());
   EXPECT_TRUE(whole.uses_region_map());
   Remesher local(fertility, p);
-  local.focus_on_region();
+  local.reset_focus();
   const Snapshot before = outside_ball(whole, *p.region.center, p.region.radius);
   ASSERT_GT(before.vertices.size(), 1000u);
   std::size_t fixed_hits = 0, hits = 0;
@@ -261,7 +261,7 @@ TEST(Region, WholeRegionMapServesTheRegionAndKeepsTheRestBitForBit) {
 TEST(Region, WholeRegionMapFallsBackAndFollowsTheRegion) {
   Mesh kitten = load_mesh(test::shared_mesh("kitten.off")).mesh;
   Remesher r(kitten, refine_in_ball(kitten, 0, 0.15));
-  r.focus_on_region();
+  r.reset_focus();
   EXPECT_FALSE(r.use_region_map());
   EXPECT_FALSE(r.uses_region_map());
   EXPECT_EQ(r.step().counts.fixed_map_hits, 0u);
@@ -278,7 +278,7 @@ TEST(Region, WholeRegionMapFallsBackAndFollowsTheRegion) {
   EXPECT_FALSE(f.uses_region_map());
   const RegionSpec elsewhere{{}, fertility.point(VertexHandle(2000)), 0.05 * fd.bbox_diagonal()};
   f.set_region(elsewhere);
-  f.focus_on_region();
+  f.reset_focus();
   EXPECT_TRUE(f.uses_region_map());
   const Snapshot before = outside_ball(f, *elsewhere.center, elsewhere.radius);
   EXPECT_GT(f.step().counts.fixed_map_hits, 100u) << "the new region's map serves it";
@@ -288,4 +288,27 @@ TEST(Region, WholeRegionMapFallsBackAndFollowsTheRegion) {
                     " /tmp/region_map_test.off --target-edge-rel 1 --region-map whole");
   EXPECT_EQ(code, 2) << output;
   EXPECT_NE(output.find("--region-map whole needs a region"), std::string::npos) << output;
+}
+
+// The steps' scope is the region: resetting the focus (after new targets, a handle edit or a
+// skeleton edit in the service) returns to it instead of to all of M, and follows set_region.
+TEST(Region, ResetFocusReturnsToTheRegion) {
+  Mesh kitten = load_mesh(test::shared_mesh("kitten.off")).mesh;
+  const RemeshParams p = refine_in_ball(kitten, 0, 0.05);
+  Remesher r(kitten, p);
+  EXPECT_FALSE(r.focused()) << "a new remesher is unfocused";
+  r.reset_focus();
+  ASSERT_TRUE(r.focused());
+  const std::size_t in_region = r.focus_vertices().size();
+  EXPECT_GT(in_region, 0u);
+  EXPECT_LT(in_region, r.num_vertices() / 2);
+  r.focus_on(std::vector<int>{0, 1, 2});  // an edit elsewhere adds to the focus
+  r.reset_focus();
+  EXPECT_EQ(r.focus_vertices().size(), in_region);
+  r.set_region(RegionSpec{});
+  r.reset_focus();
+  EXPECT_FALSE(r.focused()) << "no region: all of M";
+  r.set_region(p.region);
+  r.reset_focus();
+  EXPECT_EQ(r.focus_vertices().size(), in_region);
 }
