@@ -12,9 +12,10 @@
 //     `to` inside; face splits: the three corners inside.
 // The work of a step follows the region (the thesis' point of remeshing only a region): with
 // Remesher::reset_focus (focus_on(region_faces(d, spec))) the steps visit only the M vertices
-// over those faces and two rings around them, which hold every vertex the guard lets change;
-// unfocused, every step plans and tests all of M and the guard refuses most of it (kitten, a
-// 295-face ball region, 5 iterations: 0.77 s unfocused, 0.10 s focused). The faster path of one
+// inside the region, which hold every vertex the guard lets change; unfocused, every step plans
+// and tests all of M and the guard refuses most of it (kitten, a 295-face ball region, 5
+// iterations: 0.77 s unfocused, 0.10 s focused on the region's faces and two rings around them,
+// which the inside-only focus cuts further: README). The faster path of one
 // parameterization for a whole small region (4.1, last part) is Remesher::use_region_map; with
 // the local maps cached it is not faster here (README, region-restricted remeshing).
 #include <optional>

@@ -312,3 +312,31 @@ TEST(Region, ResetFocusReturnsToTheRegion) {
   r.reset_focus();
   EXPECT_EQ(r.focus_vertices().size(), in_region);
 }
+
+// With a region, the steps work on the vertices inside it only: nothing outside may change
+// (RegionGuard), so planning moves, flips and mendings there is waste. Before, the focus' two
+// rings around the region's faces reached the input's own slivers outside, retried every step
+// and pass (bunny, this ball: 10 steps 0.35 s, now 0.08 s, M the same to the byte).
+TEST(Region, FocusedStepsWorkOnTheInsideOnly) {
+  Mesh bunny = load_mesh(test::shared_mesh("bunny.off")).mesh;
+  const RemeshParams p = refine_in_ball(bunny, 1000, 0.05);
+  Remesher r(bunny, p);
+  r.reset_focus();
+  const Vec3 c = *p.region.center;
+  auto inside = [&](VertexHandle v) { return (r.mesh().point(v) - c).norm() <= p.region.radius; };
+  std::size_t in_ball = 0;
+  for (auto v : r.mesh().vertices()) in_ball += inside(v);
+  const auto focus = r.focus_vertices();
+  EXPECT_EQ(focus.size(), in_ball) << "every vertex inside, and only those";
+  for (auto v : focus) EXPECT_TRUE(inside(v)) << "vertex " << v.idx();
+  const Snapshot before = outside_ball(r, c, p.region.radius);
+  const ChangeSet first = r.step();
+  // The step counts the vertices it made as active too.
+  EXPECT_EQ(first.counts.active_vertices,
+            in_ball + first.vertices_added.size() - first.vertices_removed.size());
+  EXPECT_GT(first.counts.moves + first.counts.splits, 0u) << "the inside is remeshed";
+  for (int i = 0; i < 3; ++i) r.step();
+  expect_unchanged(r, before);
+  test::expect_link_valid(r, "after 4 steps");
+  test::expect_manifold(r.mesh(), "after 4 steps");
+}
