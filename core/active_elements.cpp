@@ -1,5 +1,8 @@
 #include "core/active_elements.h"
 
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
 #include <numeric>
 
 namespace dynremesh {
@@ -11,12 +14,28 @@ std::vector<int> all_ids(std::size_t end) {
   return ids;
 }
 
+// Appends the ids i below n with marked[i] set, ascending. A focused step's marks are sparse (a
+// region's few hundred vertices of M's tens of thousands) and every pass scans them: eight bytes
+// are tested at once and a zero word is skipped (byte by byte, the scans were a fifth of the
+// instructions of a region's steps on bunny).
+void append_marked(const char* marked, std::size_t n, std::vector<int>& ids) {
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    std::uint64_t word;
+    std::memcpy(&word, marked + i, sizeof word);
+    if (word == 0) continue;
+    for (std::size_t k = i; k < i + 8; ++k)
+      if (marked[k]) ids.push_back(static_cast<int>(k));
+  }
+  for (; i < n; ++i)
+    if (marked[i]) ids.push_back(static_cast<int>(i));
+}
+
 // The marked ids below marked.size(), ascending (a byte scan: far cheaper than sorting the
 // incident ids, and cheaper than the per-element tests of a full walk).
 std::vector<int> marked_ids(const std::vector<char>& marked) {
   std::vector<int> ids;
-  for (std::size_t i = 0; i < marked.size(); ++i)
-    if (marked[i]) ids.push_back(static_cast<int>(i));
+  append_marked(marked.data(), marked.size(), ids);
   return ids;
 }
 
@@ -37,8 +56,8 @@ std::vector<int> pass_vertices(const RemeshContext& ctx, std::size_t end) {
   if (!ctx.active || ctx.params.walk_all_elements) return all_ids(end);
   const std::vector<char>& active = *ctx.active;
   std::vector<int> ids;
-  for (std::size_t i = 0; i < end; ++i)
-    if (i >= active.size() || active[i]) ids.push_back(static_cast<int>(i));
+  append_marked(active.data(), std::min(end, active.size()), ids);
+  for (std::size_t i = active.size(); i < end; ++i) ids.push_back(static_cast<int>(i));
   return ids;
 }
 
