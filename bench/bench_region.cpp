@@ -86,8 +86,7 @@ void print_run(const char* label, const Run& r) {
       "cache misses %zu; inside %zu faces, Q %.4f, min angle %.2f; folds %zu\n",
       label, r.whole ? "(its own map)" : "(local maps)", r.first_s, r.rest_s, r.hits + r.misses,
       100.0 * r.fixed_hits / std::max<std::size_t>(r.hits + r.misses, 1), r.misses, r.faces_inside,
-      r.q_inside,
-      r.min_angle_inside, r.folds);
+      r.q_inside, r.min_angle_inside, r.folds);
 }
 
 }  // namespace
