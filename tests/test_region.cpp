@@ -316,7 +316,8 @@ TEST(Region, ResetFocusReturnsToTheRegion) {
 // With a region, the steps work on the vertices inside it only: nothing outside may change
 // (RegionGuard), so planning moves, flips and mendings there is waste. Before, the focus' two
 // rings around the region's faces reached the input's own slivers outside, retried every step
-// and pass (bunny, this ball: 10 steps 0.35 s, now 0.08 s, M the same to the byte).
+// and pass (bunny, this ball at L = mean edge: 10 steps 0.35 s, now 0.08 s, M the same to the
+// byte).
 TEST(Region, FocusedStepsWorkOnTheInsideOnly) {
   Mesh bunny = load_mesh(test::shared_mesh("bunny.off")).mesh;
   const RemeshParams p = refine_in_ball(bunny, 1000, 0.05);
