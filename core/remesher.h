@@ -155,12 +155,13 @@ class Remesher {
   DomainMoveReport move_domain(std::span<const int> vertices, std::span<const Vec3> positions);
 
   // The focus of the steps: M vertices whose link face is a focus face of D, and focus_rings()
-  // rings of neighbours around them. focus_on adds D faces and turns focusing on (an empty focus
-  // means steps do nothing). reset_focus drops what edits added and returns the steps to their
-  // whole scope: the region's D faces (region_faces, region.h) when there is a region, so the
-  // steps work on the region and two rings around it instead of planning all of M for the guard
-  // to refuse; all of M (unfocused) without one. A new Remesher, and one after set_region, keeps
-  // its focus until reset_focus (modeling's EditRemesher focuses it on edits alone).
+  // rings of neighbours around them; with a region, only those inside it (outside, the guard
+  // refuses every change). focus_on adds D faces and turns focusing on (an empty focus means
+  // steps do nothing). reset_focus drops what edits added and returns the steps to their whole
+  // scope: the region's D faces (region_faces, region.h) when there is a region, so the steps
+  // work on the vertices inside it instead of planning all of M for the guard to refuse; all of
+  // M (unfocused) without one. A new Remesher, and one after set_region, keeps its focus until
+  // reset_focus (modeling's EditRemesher focuses it on edits alone).
   void focus_on(std::span<const int> d_faces);
   void reset_focus();
   bool focused() const { return focused_; }
