@@ -72,7 +72,11 @@ try {
       const p = [0, 1, 2].map((k) => replica.quant.origin[k] + replica.q[3 * v + k] * replica.step());
       const ball = { x: p[0], y: p[1], z: p[2], radius: 0.1 * replica.quant.range };
       await upstream.unary(Remesh.method.setRegion, { session: ref, seq: ++seq, region: { shape: { case: "ball", value: ball } } });
-      await upstream.unary(Remesh.method.step, { session: ref, seq: ++seq, count: frames - half });
+      // Twice the iterations the remaining frames need: a stream sends the newest picture when
+      // its last write completes (server/README.md), so iterations faster than the writes share
+      // a frame, and a small region's iterations take a few ms since its focus is its inside
+      // (one run of seven came one frame short with exactly enough).
+      await upstream.unary(Remesh.method.step, { session: ref, seq: ++seq, count: 2 * (frames - half) });
       regionAt = rows.length;
     }
     if (rows.length >= frames) break;
