@@ -187,9 +187,9 @@ class Remesher {
   // the current region, installed as the cache's fixed map, and built again by every later
   // set_region. Returns whether a map was installed; false without a region or when its faces
   // have no disk map (not a disk even after closing holes, larger than kMaxRegionMapFaces): the
-  // steps then relax in local maps, as without it. Measured (README, dynremesh_bench_region): no
-  // faster than the cached local maps, which miss the cache for only 2-16 % of a region's
-  // relaxations.
+  // steps then relax in local maps, as without it. Measured (README, dynremesh_bench_region): at
+  // parity with the cached local maps (0.99-1.10x their instructions), which are built for only
+  // 7-21 % of a region's relaxations.
   bool use_region_map();
   bool uses_region_map() const;  // a map of the region is installed
 

@@ -308,6 +308,14 @@ TEST(Region, ResetFocusReturnsToTheRegion) {
   r.set_region(RegionSpec{});
   r.reset_focus();
   EXPECT_FALSE(r.focused()) << "no region: all of M";
+  // With a region, an edit outside it adds no vertex (the focus is the inside), so the edit's
+  // faces being dropped shows without one: the edit's focus, then all of M again.
+  r.focus_on(std::vector<int>{0, 1, 2});
+  ASSERT_TRUE(r.focused());
+  EXPECT_LT(r.focus_vertices().size(), r.num_vertices() / 2);
+  r.reset_focus();
+  EXPECT_FALSE(r.focused()) << "the edit's focus dropped";
+  EXPECT_EQ(r.focus_vertices().size(), r.num_vertices());
   r.set_region(p.region);
   r.reset_focus();
   EXPECT_EQ(r.focus_vertices().size(), in_region);
