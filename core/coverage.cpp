@@ -55,22 +55,14 @@ double overlap_area(const Vec2 (&t)[3], const Vec2 (&tri)[3]) {
 namespace {
 using Box = std::array<double, 4>;  // min x, min y, max x, max y
 
-Box box_of(const Vec2 (&tri)[3]) {
-  return {std::min({tri[0].x(), tri[1].x(), tri[2].x()}),
-          std::min({tri[0].y(), tri[1].y(), tri[2].y()}),
-          std::max({tri[0].x(), tri[1].x(), tri[2].x()}),
-          std::max({tri[0].y(), tri[1].y(), tri[2].y()})};
-}
-
 bool overlaps(const Box& a, const Box& b) {
   return !(a[2] < b[0] || b[2] < a[0] || a[3] < b[1] || b[3] < a[1]);
 }
 
-// Adds local face i's share of `tri` to `out`; returns the parameter area of the overlap.
-double add_overlap(const Domain& d, const LocalParam& param, int i, const Vec2 (&tri)[3],
-                   Coverage& out) {
-  Vec2 t[3];
-  param.triangle(i, t);
+// Adds local face i's share of `tri` (t: its corners) to `out`; returns the parameter area of the
+// overlap.
+double add_overlap(const Domain& d, const LocalParam& param, int i, const Vec2 (&t)[3],
+                   const Vec2 (&tri)[3], Coverage& out) {
   const double a = overlap_area(t, tri);
   if (a <= 0) return 0;
   const double face_area_2d = 0.5 * orient2d(t[0], t[1], t[2]);
@@ -84,7 +76,7 @@ double add_overlap(const Domain& d, const LocalParam& param, int i, const Vec2 (
 double measure_coverage(const Domain& d, const LocalParam& param, const Vec2 (&tri)[3],
                         Coverage& out) {
   thread_local std::vector<int> near;  // the hot path: no allocation per measured triangle
-  param.faces_near(box_of(tri), near);
+  param.faces_near(LocalParam::box_of(tri), near);
   return measure_coverage(d, param, tri, near, out);
 }
 
@@ -95,10 +87,13 @@ double measure_coverage(const Domain& d, const LocalParam& param, const Vec2 (&t
   out.area = 0;
   const double tri_area = 0.5 * orient2d(tri[0], tri[1], tri[2]);
   if (!(tri_area > 0)) return 1.0;  // degenerate (e.g. just split): covers nothing (thesis 3.2)
-  const Box box = box_of(tri);
+  const Box box = LocalParam::box_of(tri);
   double covered = 0;
-  for (int i : candidates)
-    if (overlaps(param.box(i), box)) covered += add_overlap(d, param, i, tri, out);
+  for (int i : candidates) {
+    Vec2 t[3];
+    param.triangle(i, t);
+    if (overlaps(LocalParam::box_of(t), box)) covered += add_overlap(d, param, i, t, tri, out);
+  }
   return covered / tri_area;  // faces() of a LocalParam are sorted, so out.faces is too
 }
 

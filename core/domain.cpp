@@ -138,6 +138,7 @@ std::vector<int> Domain::move_vertices(std::span<const int> vertices,
   if (!any) return changed;
   for (int f = 0; f < num_faces(); ++f)
     if (marked[f]) changed.push_back(f);
+  if (loaded_lengths_.empty()) loaded_lengths_ = lengths_;
   for (int f : changed) update_face(f);
   update_extent();
   revision_ = new_revision();

@@ -48,6 +48,13 @@ class Domain {
   // Squared lengths of face f's edges (corner k to corner k+1), the reference for strain(); kept
   // with the normals and areas, since a drag reads each moved face's from many local maps.
   const std::array<double, 3>& squared_edge_lengths(int f) const { return lengths_[f]; }
+  // The same as D was loaded, before any move_vertices (the reference of the local maps built
+  // on it: LocalParam::built_lengths); kept apart only once D moved.
+  const std::array<double, 3>& loaded_squared_edge_lengths(int f) const {
+    return loaded_lengths_.empty() ? lengths_[f] : loaded_lengths_[f];
+  }
+  // Whether move_vertices has moved anything since D was loaded.
+  bool moved() const { return !loaded_lengths_.empty(); }
   // How much face f changed shape since its edges had the `reference` squared lengths: the
   // largest relative change of an edge length, |l / l_ref - 1| (0 for a rigid motion; a triangle
   // is fixed up to a rigid motion by its edge lengths). Infinite for a reference edge of length 0.
@@ -70,7 +77,8 @@ class Domain {
   std::vector<Vec3> normals_;
   std::vector<double> areas_;
   std::vector<Vec3> centroids_;
-  std::vector<std::array<double, 3>> lengths_;  // squared edge lengths
+  std::vector<std::array<double, 3>> lengths_;         // squared edge lengths
+  std::vector<std::array<double, 3>> loaded_lengths_;  // lengths_ before the first move, then
   std::vector<std::vector<int>> vertex_faces_;
   std::uint64_t revision_ = 0;
   double diagonal_ = 0;

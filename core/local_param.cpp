@@ -97,6 +97,12 @@ void LocalParam::triangle(int i, Vec2 (&t)[3]) const {
   for (int k = 0; k < 3; ++k) t[k] = uv_[local_corners_[i][k]];
 }
 
+std::array<double, 4> LocalParam::box(int i) const {
+  Vec2 t[3];
+  triangle(i, t);
+  return box_of(t);
+}
+
 std::optional<Vec2> LocalParam::map(const Domain& d, const LinkPoint& lp) const {
   const int lf = local_face(lp.face);
   const auto& c = d.corners(lp.face);
@@ -132,7 +138,7 @@ void LocalParam::faces_near(const std::array<double, 4>& box, std::vector<int>& 
   out.clear();
   if (cell_start_.empty()) {
     for (int i = 0; i < num_faces(); ++i) {
-      const auto& b = boxes_[i];
+      const auto b = this->box(i);
       if (!(b[2] < box[0] || box[2] < b[0] || b[3] < box[1] || box[3] < b[1])) out.push_back(i);
     }
     return;
@@ -151,7 +157,7 @@ void LocalParam::faces_near(const std::array<double, 4>& box, std::vector<int>& 
         const int f = cell_faces_[k];
         const auto [fi, fj] = first_cell_[f];
         if (std::max(fi, i0) != i || std::max(fj, j0) != j) continue;
-        const auto& b = boxes_[f];
+        const auto b = this->box(f);
         if (!(b[2] < box[0] || box[2] < b[0] || b[3] < box[1] || box[3] < b[1])) out.push_back(f);
       }
   sort_ids(out);
@@ -250,9 +256,11 @@ class LocalParamBuilder {
     } else if (!parameterize(*p, loop, circle_after_fold)) {
       return {nullptr, LocalParamStatus::Folded, circle_after_fold};
     }
-    compute_boxes(*p);
-    p->built_lengths_.reserve(p->faces_.size());
-    for (int f : p->faces_) p->built_lengths_.push_back(d_.squared_edge_lengths(f));
+    build_grid(*p);
+    if (d_.moved()) {
+      p->built_lengths_.reserve(p->faces_.size());
+      for (int f : p->faces_) p->built_lengths_.push_back(d_.squared_edge_lengths(f));
+    }
     return {std::move(p), LocalParamStatus::Ok, circle_after_fold};
   }
 
@@ -372,24 +380,14 @@ class LocalParamBuilder {
     }
   }
 
-  // Per-face boxes: coverage measurement tests the local faces against each moved triangle.
-  static void compute_boxes(LocalParam& p) {
-    p.boxes_.resize(p.faces_.size());
-    for (int i = 0; i < p.num_faces(); ++i) {
-      Vec2 t[3];
-      p.triangle(i, t);
-      p.boxes_[i] = {
-          std::min({t[0].x(), t[1].x(), t[2].x()}), std::min({t[0].y(), t[1].y(), t[2].y()}),
-          std::max({t[0].x(), t[1].x(), t[2].x()}), std::max({t[0].y(), t[1].y(), t[2].y()})};
-    }
-    if (p.num_faces() >= kGridFaces) build_grid(p);
-  }
-
-  // About two faces per cell; face boxes grown slightly so that a point on a cell's border finds
-  // the faces of both sides.
+  // The grid of a large map (faces_near): about two faces per cell; face boxes grown slightly so
+  // that a point on a cell's border finds the faces of both sides.
   static void build_grid(LocalParam& p) {
-    std::array<double, 4> all = p.boxes_[0];
-    for (const auto& b : p.boxes_)
+    if (p.num_faces() < kGridFaces) return;
+    std::vector<std::array<double, 4>> boxes(p.faces_.size());
+    for (int i = 0; i < p.num_faces(); ++i) boxes[i] = p.box(i);
+    std::array<double, 4> all = boxes[0];
+    for (const auto& b : boxes)
       all = {std::min(all[0], b[0]), std::min(all[1], b[1]), std::max(all[2], b[2]),
              std::max(all[3], b[3])};
     const double w = all[2] - all[0], h = all[3] - all[1];
@@ -407,11 +405,11 @@ class LocalParamBuilder {
     // Each face's first cell (lowest i and j), which faces_near reports it in.
     p.first_cell_.resize(p.num_faces());
     for (int f = 0; f < p.num_faces(); ++f)
-      p.first_cell_[f] = {cell(p.boxes_[f][0] - e, p.grid_x0_, p.grid_nx_),
-                          cell(p.boxes_[f][1] - e, p.grid_y0_, p.grid_ny_)};
+      p.first_cell_[f] = {cell(boxes[f][0] - e, p.grid_x0_, p.grid_nx_),
+                          cell(boxes[f][1] - e, p.grid_y0_, p.grid_ny_)};
     // Two passes over the faces' cell ranges: count per cell, then fill in face order.
     auto for_cells = [&](int f, auto&& visit) {
-      const auto& b = p.boxes_[f];
+      const auto& b = boxes[f];
       const auto [i0, j0] = p.first_cell_[f];
       for (int j = j0; j <= cell(b[3] + e, p.grid_y0_, p.grid_ny_); ++j)
         for (int i = i0; i <= cell(b[2] + e, p.grid_x0_, p.grid_nx_); ++i)

@@ -33,7 +33,14 @@ class LocalParam {
   void triangle(int i, Vec2 (&t)[3]) const;
   int domain_face(int i) const { return faces_[i]; }
   // The parameter-plane bounding box of local face i (min x, min y, max x, max y).
-  const std::array<double, 4>& box(int i) const { return boxes_[i]; }
+  // Local face i's bounding box in the plane (min x, min y, max x, max y), from its corners:
+  // computed when asked rather than stored, since every vertex of M keeps a map (the cache) and
+  // stored boxes were the largest part of them (about 100 MiB of a remesh of igea).
+  std::array<double, 4> box(int i) const;
+  static std::array<double, 4> box_of(const Vec2 (&t)[3]) {
+    return {std::min({t[0].x(), t[1].x(), t[2].x()}), std::min({t[0].y(), t[1].y(), t[2].y()}),
+            std::max({t[0].x(), t[1].x(), t[2].x()}), std::max({t[0].y(), t[1].y(), t[2].y()})};
+  }
 
   // The local faces whose parameter box overlaps the box (min x, min y, max x, max y), ascending.
   // Large maps (a modeling region's, approach 2) answer from a uniform grid; small ones list all.
@@ -42,9 +49,14 @@ class LocalParam {
   // How much local face i changed shape since the map was built (Domain::strain against its edge
   // lengths then). The 2D positions stay a fold-free, one-to-one map of a moved face whatever its
   // shape; the strain says how far the map has drifted from the flattening it was built as.
-  double strain(const Domain& d, int i) const { return d.strain(faces_[i], built_lengths_[i]); }
-  // The squared 3D edge lengths of local face i when the map was built (strain's reference).
-  const std::array<double, 3>& built_lengths(int i) const { return built_lengths_[i]; }
+  double strain(const Domain& d, int i) const { return d.strain(faces_[i], built_lengths(d, i)); }
+  // The squared 3D edge lengths of local face i when the map was built (strain's reference). A
+  // map built on D as it was loaded reads them from D (Domain::loaded_squared_edge_lengths); only
+  // maps built after D moved keep their own: a batch remesh, whose D never moves, keeps none
+  // (they were a quarter of the cache's memory).
+  const std::array<double, 3>& built_lengths(const Domain& d, int i) const {
+    return built_lengths_.empty() ? d.loaded_squared_edge_lengths(faces_[i]) : built_lengths_[i];
+  }
 
   // Phi of a link point; nullopt when the point is outside the local domain. A point on an edge
   // or vertex of D maps through any local triangle that shares that edge or vertex.
@@ -55,12 +67,12 @@ class LocalParam {
  private:
   friend class LocalParamBuilder;
   Kind kind_ = Kind::Projection;
-  std::vector<int> faces_;                            // sorted D face indices
-  std::vector<std::array<int, 3>> local_corners_;     // local vertex indices per face
-  std::vector<int> vertices_;                         // D vertex indices, sorted
-  std::vector<Vec2> uv_;                              // parallel to vertices_
-  std::vector<std::array<double, 4>> boxes_;          // parallel to faces_, filled once mapped
-  std::vector<std::array<double, 3>> built_lengths_;  // squared 3D edge lengths when built
+  std::vector<int> faces_;                         // sorted D face indices
+  std::vector<std::array<int, 3>> local_corners_;  // local vertex indices per face
+  std::vector<int> vertices_;                      // D vertex indices, sorted
+  std::vector<Vec2> uv_;                           // parallel to vertices_
+  // Squared 3D edge lengths when built, if D had moved by then (else empty: D's loaded ones).
+  std::vector<std::array<double, 3>> built_lengths_;
   // A uniform grid of face boxes for large maps (empty cell_start_: none): cell c = j nx + i at
   // grid_x0_ + i grid_cell_, grid_y0_ + j grid_cell_ lists the faces overlapping it, ascending,
   // in cell_faces_[cell_start_[c] .. cell_start_[c + 1]) (flat: one allocation, not one per cell).

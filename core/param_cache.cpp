@@ -114,8 +114,8 @@ void LocalParamCache::domain_moved(const DomainChange& change) {
   auto fits = [&](const LocalParam& param) {
     for (int i = 0; i < param.num_faces(); ++i) {
       const int f = param.domain_face(i);
-      if (change.changed(f) &&
-          !strain_within(domain_.squared_edge_lengths(f), param.built_lengths(i), tolerance))
+      if (change.changed(f) && !strain_within(domain_.squared_edge_lengths(f),
+                                              param.built_lengths(domain_, i), tolerance))
         return false;
     }
     return true;

@@ -176,5 +176,25 @@ TEST(DomainMove, SmallStrainsAddUpUntilMapsAreRebuiltAndFacesFocused) {
   }
 }
 
+TEST(DomainMove, MapsBuiltAfterAMoveMeasureStrainFromTheirOwnBuild) {
+  // Maps built on D as loaded read their reference lengths from D (they keep none); maps built
+  // after D moved keep their own. A 6 % stretch drops every map, the step after it builds new ones
+  // on the stretched D, and 3 % more strains those by 3 % (kept), not by the 9.2 % since D was
+  // loaded (which would drop them).
+  Remesher r(bumpy(), params());
+  r.step();
+  const auto first = move_all(r, [](const Vec3& p) { return Vec3(p[0] * 1.06, p[1], p[2]); });
+  EXPECT_EQ(first.kept_maps, 0u);
+  EXPECT_GT(first.dropped_maps, 100u);
+  r.step();
+  const auto second = move_all(r, [](const Vec3& p) { return Vec3(p[0] * 1.03, p[1], p[2]); });
+  EXPECT_EQ(second.dropped_maps, 0u);
+  EXPECT_GT(second.kept_maps, 100u);
+  // And 3 % more again: 6.1 % since those maps were built, beyond the 5 % kept.
+  const auto third = move_all(r, [](const Vec3& p) { return Vec3(p[0] * 1.03, p[1], p[2]); });
+  EXPECT_EQ(third.kept_maps, 0u);
+  EXPECT_GT(third.dropped_maps, 100u);
+}
+
 }  // namespace
 }  // namespace dynremesh
