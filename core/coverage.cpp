@@ -73,15 +73,32 @@ double add_overlap(const Domain& d, const LocalParam& param, int i, const Vec2 (
 }
 }  // namespace
 
+void CoverageCandidates::assign(const LocalParam& param, std::span<const int> local_faces) {
+  if (faces.data() != local_faces.data()) faces.assign(local_faces.begin(), local_faces.end());
+  corners.resize(faces.size());
+  boxes.resize(faces.size());
+  for (std::size_t k = 0; k < faces.size(); ++k) {
+    Vec2 t[3];
+    param.triangle(faces[k], t);
+    corners[k] = {t[0], t[1], t[2]};
+    boxes[k] = LocalParam::box_of(t);
+  }
+}
+
+void CoverageCandidates::find(const LocalParam& param, const std::array<double, 4>& box) {
+  param.faces_near(box, faces);
+  assign(param, faces);
+}
+
 double measure_coverage(const Domain& d, const LocalParam& param, const Vec2 (&tri)[3],
                         Coverage& out) {
-  thread_local std::vector<int> near;  // the hot path: no allocation per measured triangle
-  param.faces_near(LocalParam::box_of(tri), near);
+  thread_local CoverageCandidates near;  // the hot path: no allocation per measured triangle
+  near.find(param, LocalParam::box_of(tri));
   return measure_coverage(d, param, tri, near, out);
 }
 
 double measure_coverage(const Domain& d, const LocalParam& param, const Vec2 (&tri)[3],
-                        std::span<const int> candidates, Coverage& out) {
+                        const CoverageCandidates& candidates, Coverage& out) {
   out.faces.clear();
   out.shares.clear();
   out.area = 0;
@@ -89,10 +106,11 @@ double measure_coverage(const Domain& d, const LocalParam& param, const Vec2 (&t
   if (!(tri_area > 0)) return 1.0;  // degenerate (e.g. just split): covers nothing (thesis 3.2)
   const Box box = LocalParam::box_of(tri);
   double covered = 0;
-  for (int i : candidates) {
-    Vec2 t[3];
-    param.triangle(i, t);
-    if (overlaps(LocalParam::box_of(t), box)) covered += add_overlap(d, param, i, t, tri, out);
+  for (std::size_t k = 0; k < candidates.faces.size(); ++k) {
+    if (!overlaps(candidates.boxes[k], box)) continue;
+    const auto& c = candidates.corners[k];
+    const Vec2 t[3] = {c[0], c[1], c[2]};
+    covered += add_overlap(d, param, candidates.faces[k], t, tri, out);
   }
   return covered / tri_area;  // faces() of a LocalParam are sorted, so out.faces is too
 }

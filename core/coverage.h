@@ -44,11 +44,22 @@ struct Coverage {
 // triangle's parameter area that lies inside the local domain (1 when the domain covers it).
 double measure_coverage(const Domain& d, const LocalParam& param, const Vec2 (&tri)[3],
                         Coverage& out);
-// The same, testing only `candidates` (ascending local face indices, a superset of the faces
-// whose box overlaps the triangle's, e.g. param.faces_near of a whole 1-ring's box): a moved
-// 1-ring's triangles share one search of the map instead of one each. Same result, bit for bit.
+// Local faces of a map to measure triangles against, with their corners and boxes fetched once:
+// a moved 1-ring's triangles share one search of the map and one read of each face near it
+// (the map stores no boxes: LocalParam::box).
+struct CoverageCandidates {
+  std::vector<int> faces;  // ascending local face indices
+  std::vector<std::array<Vec2, 3>> corners;
+  std::vector<std::array<double, 4>> boxes;
+  // The faces of `param` whose box overlaps `box` (LocalParam::faces_near).
+  void find(const LocalParam& param, const std::array<double, 4>& box);
+  // Exactly these faces (ascending).
+  void assign(const LocalParam& param, std::span<const int> local_faces);
+};
+// The same, testing only `candidates` (a superset of the faces whose box overlaps the
+// triangle's, e.g. those near a whole 1-ring's box). Same result, bit for bit.
 double measure_coverage(const Domain& d, const LocalParam& param, const Vec2 (&tri)[3],
-                        std::span<const int> candidates, Coverage& out);
+                        const CoverageCandidates& candidates, Coverage& out);
 
 class CoverageStore : public InfoBase {
  public:

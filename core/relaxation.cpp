@@ -302,12 +302,12 @@ bool measure_ring(const RemeshContext& ctx, const LocalParam& param, const RingI
     for (const Vec2& p : {f.pa, f.pb})
       box = {std::min(box[0], p.x()), std::min(box[1], p.y()), std::max(box[2], p.x()),
              std::max(box[3], p.y())};
-  thread_local std::vector<int> near;  // one search of the map for the whole ring
-  param.faces_near(box, near);
+  thread_local CoverageCandidates near;  // one search of the map for the whole ring
+  near.find(param, box);
   // Each overlap reads its D face's area, scattered over D's arrays: fetching them all now lets
   // the misses overlap instead of each waiting behind the clipping before it.
   const double* areas = ctx.domain.areas().data();
-  for (int i : near) __builtin_prefetch(areas + param.domain_face(i));
+  for (int i : near.faces) __builtin_prefetch(areas + param.domain_face(i));
   bool complete = true;
   for (const auto& f : r.faces) {
     const Vec2 tri[3] = {q, f.pa, f.pb};

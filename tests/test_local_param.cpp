@@ -259,8 +259,10 @@ TEST(Coverage, RingSearchGivesTheSameCoverageAsOneSearchPerTriangle) {
   const LocalParam& param = *built;
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> bary(0.05, 1.0);
-  std::vector<int> all(param.num_faces());
-  for (int i = 0; i < param.num_faces(); ++i) all[i] = i;
+  std::vector<int> faces(param.num_faces());
+  for (int i = 0; i < param.num_faces(); ++i) faces[i] = i;
+  CoverageCandidates all;
+  all.assign(param, faces);
   for (int trial = 0; trial < 50; ++trial) {
     Vec2 tri[3];
     for (auto& corner : tri) {  // a point inside a random local face
@@ -364,8 +366,10 @@ TEST(Coverage, MeasurementAgreesWithClippingEveryFace) {
   const LocalParamPtr built = map_holding(d, 140, 60, 230, 3);
   ASSERT_TRUE(built);
   const LocalParam& param = *built;
-  std::vector<int> all(param.num_faces());
-  for (int i = 0; i < param.num_faces(); ++i) all[i] = i;
+  std::vector<int> faces(param.num_faces());
+  for (int i = 0; i < param.num_faces(); ++i) faces[i] = i;
+  CoverageCandidates all;
+  all.assign(param, faces);
   std::mt19937 rng(11);
   Vec2 t0[3];
   param.triangle(param.local_face(140), t0);
