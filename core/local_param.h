@@ -32,7 +32,6 @@ class LocalParam {
   // The 2D triangle of local face i.
   void triangle(int i, Vec2 (&t)[3]) const;
   int domain_face(int i) const { return faces_[i]; }
-  // The parameter-plane bounding box of local face i (min x, min y, max x, max y).
   // Local face i's bounding box in the plane (min x, min y, max x, max y), from its corners:
   // computed when asked rather than stored, since every vertex of M keeps a map (the cache) and
   // stored boxes were the largest part of them (about 100 MiB of a remesh of igea).
