@@ -55,10 +55,6 @@ double overlap_area(const Vec2 (&t)[3], const Vec2 (&tri)[3]) {
 namespace {
 using Box = std::array<double, 4>;  // min x, min y, max x, max y
 
-bool overlaps(const Box& a, const Box& b) {
-  return !(a[2] < b[0] || b[2] < a[0] || a[3] < b[1] || b[3] < a[1]);
-}
-
 // Adds local face i's share of `tri` (t: its corners) to `out`; returns the parameter area of the
 // overlap.
 double add_overlap(const Domain& d, const LocalParam& param, int i, const Vec2 (&t)[3],
@@ -86,8 +82,25 @@ void CoverageCandidates::assign(const LocalParam& param, std::span<const int> lo
 }
 
 void CoverageCandidates::find(const LocalParam& param, const std::array<double, 4>& box) {
-  param.faces_near(box, faces);
-  assign(param, faces);
+  if (param.has_grid()) {
+    param.faces_near(box, faces);
+    assign(param, faces);
+    return;
+  }
+  // A small map (every local map but a region's): faces_near's scan, keeping the corners and box
+  // it reads of each face found instead of reading them again (the same faces, in order).
+  faces.clear();
+  corners.clear();
+  boxes.clear();
+  for (int i = 0; i < param.num_faces(); ++i) {
+    Vec2 t[3];
+    param.triangle(i, t);
+    const auto b = LocalParam::box_of(t);
+    if (!LocalParam::boxes_overlap(b, box)) continue;
+    faces.push_back(i);
+    corners.push_back({t[0], t[1], t[2]});
+    boxes.push_back(b);
+  }
 }
 
 double measure_coverage(const Domain& d, const LocalParam& param, const Vec2 (&tri)[3],
@@ -107,7 +120,7 @@ double measure_coverage(const Domain& d, const LocalParam& param, const Vec2 (&t
   const Box box = LocalParam::box_of(tri);
   double covered = 0;
   for (std::size_t k = 0; k < candidates.faces.size(); ++k) {
-    if (!overlaps(candidates.boxes[k], box)) continue;
+    if (!LocalParam::boxes_overlap(candidates.boxes[k], box)) continue;
     const auto& c = candidates.corners[k];
     const Vec2 t[3] = {c[0], c[1], c[2]};
     covered += add_overlap(d, param, candidates.faces[k], t, tri, out);

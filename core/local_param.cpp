@@ -138,8 +138,7 @@ void LocalParam::faces_near(const std::array<double, 4>& box, std::vector<int>& 
   out.clear();
   if (cell_start_.empty()) {
     for (int i = 0; i < num_faces(); ++i) {
-      const auto b = this->box(i);
-      if (!(b[2] < box[0] || box[2] < b[0] || b[3] < box[1] || box[3] < b[1])) out.push_back(i);
+      if (boxes_overlap(this->box(i), box)) out.push_back(i);
     }
     return;
   }
@@ -157,8 +156,7 @@ void LocalParam::faces_near(const std::array<double, 4>& box, std::vector<int>& 
         const int f = cell_faces_[k];
         const auto [fi, fj] = first_cell_[f];
         if (std::max(fi, i0) != i || std::max(fj, j0) != j) continue;
-        const auto b = this->box(f);
-        if (!(b[2] < box[0] || box[2] < b[0] || b[3] < box[1] || box[3] < b[1])) out.push_back(f);
+        if (boxes_overlap(this->box(f), box)) out.push_back(f);
       }
   sort_ids(out);
 }

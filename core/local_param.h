@@ -36,6 +36,9 @@ class LocalParam {
   // computed when asked rather than stored, since every vertex of M keeps a map (the cache) and
   // stored boxes were the largest part of them (about 100 MiB of a remesh of igea).
   std::array<double, 4> box(int i) const;
+  static bool boxes_overlap(const std::array<double, 4>& a, const std::array<double, 4>& b) {
+    return !(a[2] < b[0] || b[2] < a[0] || a[3] < b[1] || b[3] < a[1]);
+  }
   static std::array<double, 4> box_of(const Vec2 (&t)[3]) {
     return {std::min({t[0].x(), t[1].x(), t[2].x()}), std::min({t[0].y(), t[1].y(), t[2].y()}),
             std::max({t[0].x(), t[1].x(), t[2].x()}), std::max({t[0].y(), t[1].y(), t[2].y()})};
@@ -44,6 +47,7 @@ class LocalParam {
   // The local faces whose parameter box overlaps the box (min x, min y, max x, max y), ascending.
   // Large maps (a modeling region's, approach 2) answer from a uniform grid; small ones list all.
   void faces_near(const std::array<double, 4>& box, std::vector<int>& out) const;
+  bool has_grid() const { return !cell_start_.empty(); }  // faces_near answers from a grid
 
   // How much local face i changed shape since the map was built (Domain::strain against its edge
   // lengths then). The 2D positions stay a fold-free, one-to-one map of a moved face whatever its

@@ -283,6 +283,45 @@ TEST(Coverage, RingSearchGivesTheSameCoverageAsOneSearchPerTriangle) {
   }
 }
 
+TEST(Coverage, CandidatesOfABoxAreTheMapsFacesNearItWithTheirCorners) {
+  // find() scans a small map itself (keeping the corners it reads) and asks a large one's grid:
+  // either way exactly faces_near's faces, ascending, with each face's corners and box.
+  const Domain small = wavy_grid(8), large = wavy_grid(30);  // 128 and 1800 faces
+  std::vector<bool> grids;
+  for (const LocalParamPtr& built : {map_holding(small, 60, 40, 80, 3),         // a scan
+                                     map_holding(large, 900, 500, 1300, 5)}) {  // a grid
+    ASSERT_TRUE(built);
+    grids.push_back(built->has_grid());
+    const LocalParam& param = *built;
+    Vec2 t0[3];
+    param.triangle(0, t0);
+    const double edge = (t0[1] - t0[0]).norm();
+    std::mt19937 rng(3);
+    std::uniform_int_distribution<int> face(0, param.num_faces() - 1);
+    for (int trial = 0; trial < 20; ++trial) {
+      Vec2 t[3];
+      param.triangle(face(rng), t);
+      const double grow = 0.5 * edge * (trial % 4);
+      const std::array<double, 4> box = {t[0].x() - grow, t[0].y() - grow, t[0].x() + grow,
+                                         t[0].y() + grow};
+      std::vector<int> near;
+      param.faces_near(box, near);
+      CoverageCandidates found;
+      found.find(param, box);
+      ASSERT_EQ(found.faces, near);
+      ASSERT_EQ(found.corners.size(), near.size());
+      ASSERT_EQ(found.boxes.size(), near.size());
+      for (std::size_t k = 0; k < near.size(); ++k) {
+        Vec2 c[3];
+        param.triangle(near[k], c);
+        for (int j = 0; j < 3; ++j) EXPECT_EQ(found.corners[k][j], c[j]);
+        EXPECT_EQ(found.boxes[k], param.box(near[k]));
+      }
+    }
+  }
+  EXPECT_EQ(grids, (std::vector<bool>{false, true}));  // both paths were tested
+}
+
 TEST(LocalParam, LocalNumbersFindEveryFaceAndVertexOfTheMapAndNoOther) {
   const Domain d = wavy_grid(30);
   const LocalParamPtr built = map_holding(d, 900, 500, 1300, 5);
