@@ -73,6 +73,7 @@ class CoverageStore : public InfoBase {
   }
   // Sum of A over the faces around v: the relaxation weight of neighbour v.
   double ring_area(VertexHandle v) const;
+  double area(FaceHandle f) const { return mesh_.property(area_, f); }  // A of f alone
   // C(Delta) of all faces around v, merged (seeds of v's minimal local domain).
   void ring_faces(VertexHandle v, boost::container::small_vector_base<int>& out) const;
 
