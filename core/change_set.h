@@ -3,6 +3,7 @@
 // Element ids are M's handle indices, stable during a session because M is only garbage collected
 // by an explicit compact().
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "core/dynamic.h"
@@ -40,6 +41,21 @@ class ChangeRecorder : public InfoBase {
   explicit ChangeRecorder(const Mesh& mesh) : mesh_(mesh) {}
   void begin();
   ChangeSet finish();
+
+  // What was recorded after a mark, as appended (unsorted, repeats possible): for a pass that
+  // need only look again where the passes before it changed something (dcm.cpp's sliver passes).
+  struct Mark {
+    std::size_t moved = 0, faces = 0;
+  };
+  Mark mark() const { return {v_moved_.size(), f_changed_.size()}; }
+  // Vertices moved since m.
+  std::span<const int> moved_since(Mark m) const {
+    return std::span<const int>(v_moved_).subspan(m.moved);
+  }
+  // Faces made, or whose corners changed, since m.
+  std::span<const int> faces_changed_since(Mark m) const {
+    return std::span<const int>(f_changed_).subspan(m.faces);
+  }
 
   void post_flip(const OpData& d) override;
   void post_split(const OpData& d) override;

@@ -44,6 +44,9 @@ struct RemeshContext {
   // The nearest point of D (fold_split.h), for the test of triangles that cannot follow D; the
   // Remesher's (Remesher::context always sets it).
   DomainNearest* nearest = nullptr;
+  // The step's record of changes (the Remesher's): lets the sliver passes after the first look
+  // only where the one before changed M. Null: every pass looks at every face.
+  const ChangeRecorder* changes = nullptr;
   // Whether moves, flips and collapses are refused when they make a triangle that cannot follow
   // D (fold_split.h, with RemeshParams::follow_thin_parts).
   bool keep_following = true;

@@ -426,6 +426,7 @@ RemeshContext Remesher::context() {
                     *cache_, *valence_, params_, {},       0.0};
   ctx.skeleton = skeleton_.get();
   ctx.nearest = nearest_.get();
+  ctx.changes = &recorder_;
   ctx.split_origins = &split_origins_;
   ctx.undone_splits = &undone_splits_;
   ctx.iteration = iteration_ + 1;

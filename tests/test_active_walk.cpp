@@ -6,6 +6,7 @@
 
 #include "core/domain.h"
 #include "core/errors.h"
+#include "core/feature_detection.h"
 #include "core/io.h"
 #include "core/remesher.h"
 #include "tests/remesh_checks.h"
@@ -99,4 +100,27 @@ TEST(ActiveSetWalk, BadSliceCountIsRefused) {
   const Mesh d = test::sphere(1);
   RemeshParams p = active_params(d, 1.0, 0);
   EXPECT_NE(test::error_of([&] { Remesher r(d, p); }).find("check_slices"), std::string::npos);
+}
+
+// The sliver passes after a step's first look only at the faces the pass before left stuck or
+// changed since (dcm.cpp, SliverRevisit); walk_all_elements makes every pass look at every face.
+// Full steps of the thesis' iteration (no active set) on meshes with creases (features auto):
+// the same operations and the same mesh.
+TEST(ActiveSetWalk, SliverPassesAfterTheFirstMendWhatPassesOverEveryFaceMend) {
+  for (const char* name : {"kitten.off", "fandisk.obj"}) {
+    const Mesh d = load_mesh(test::shared_mesh(name)).mesh;
+    RemeshParams p;
+    p.targets = EdgeTargets::from_length(Domain(d).mean_edge_length());
+    p.skeleton = select_features(d, FeatureOptions{});
+    Remesher revisiting(d, p);
+    p.walk_all_elements = true;
+    Remesher reference(d, p);
+    test::step_side_by_side(
+        revisiting, reference, 5, -1, [&](int it, const ChangeSet& a, const ChangeSet& b) {
+          EXPECT_EQ(a.counts.collapses, b.counts.collapses) << name << " iteration " << it;
+          EXPECT_EQ(a.counts.flips, b.counts.flips) << name << " iteration " << it;
+          EXPECT_EQ(a.counts.moves, b.counts.moves) << name << " iteration " << it;
+          EXPECT_EQ(a.faces_added, b.faces_added) << name << " iteration " << it;
+        });
+  }
 }
