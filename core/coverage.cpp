@@ -92,15 +92,11 @@ void CoverageCandidates::find(const LocalParam& param, const std::array<double, 
   faces.clear();
   corners.clear();
   boxes.clear();
-  for (int i = 0; i < param.num_faces(); ++i) {
-    Vec2 t[3];
-    param.triangle(i, t);
-    const auto b = LocalParam::box_of(t);
-    if (!LocalParam::boxes_overlap(b, box)) continue;
+  param.scan_faces_near(box, [&](int i, const Vec2(&t)[3], const std::array<double, 4>& b) {
     faces.push_back(i);
     corners.push_back({t[0], t[1], t[2]});
     boxes.push_back(b);
-  }
+  });
 }
 
 double measure_coverage(const Domain& d, const LocalParam& param, const Vec2 (&tri)[3],

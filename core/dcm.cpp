@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <memory>
+#include <optional>
 
 #include "core/active_elements.h"
 #include "core/angle_smoothing.h"
@@ -438,11 +438,11 @@ void remove_slivers(RemeshContext& ctx, double min_angle_degrees) {
   // the passes after the first had tested every face again). walk_all_elements keeps every pass
   // whole, the tests' reference.
   const bool revisit = ctx.changes && !ctx.params.walk_all_elements;
-  std::unique_ptr<SliverRevisit> since_last;
+  std::optional<SliverRevisit> since_last;
   for (int pass = 0; pass < passes; ++pass) {
     const ChangeRecorder::Mark mark = revisit ? ctx.changes->mark() : ChangeRecorder::Mark{};
-    if (mend_slivers(ctx, threshold, since_last.get(), stuck) == 0) break;
-    if (revisit) since_last = std::make_unique<SliverRevisit>(ctx, mark, stuck);
+    if (mend_slivers(ctx, threshold, since_last ? &*since_last : nullptr, stuck) == 0) break;
+    if (revisit) since_last.emplace(ctx, mark, stuck);
   }
   if (!stuck.empty()) spdlog::debug("{} slivers could not be mended", stuck.size());
   ctx.dynamic.end(Op::Collapse);

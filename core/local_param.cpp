@@ -137,9 +137,8 @@ std::optional<Vec2> LocalParam::map(const Domain& d, const LinkPoint& lp) const 
 void LocalParam::faces_near(const std::array<double, 4>& box, std::vector<int>& out) const {
   out.clear();
   if (cell_start_.empty()) {
-    for (int i = 0; i < num_faces(); ++i) {
-      if (boxes_overlap(this->box(i), box)) out.push_back(i);
-    }
+    scan_faces_near(
+        box, [&](int i, const Vec2(&)[3], const std::array<double, 4>&) { out.push_back(i); });
     return;
   }
   auto cell = [&](double x, double x0, int n) {

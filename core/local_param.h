@@ -48,6 +48,18 @@ class LocalParam {
   // Large maps (a modeling region's, approach 2) answer from a uniform grid; small ones list all.
   void faces_near(const std::array<double, 4>& box, std::vector<int>& out) const;
   bool has_grid() const { return !cell_start_.empty(); }  // faces_near answers from a grid
+  // The scan of every face that faces_near does without a grid: visit(i, corners, box) for each
+  // local face whose box overlaps `box`, ascending (callers that also need the corners and box
+  // get them without reading the face again).
+  template <class Visit>
+  void scan_faces_near(const std::array<double, 4>& box, Visit&& visit) const {
+    for (int i = 0; i < num_faces(); ++i) {
+      Vec2 t[3];
+      triangle(i, t);
+      const auto b = box_of(t);
+      if (boxes_overlap(b, box)) visit(i, t, b);
+    }
+  }
 
   // How much local face i changed shape since the map was built (Domain::strain against its edge
   // lengths then). The 2D positions stay a fold-free, one-to-one map of a moved face whatever its
