@@ -635,13 +635,8 @@ void run_session(std::shared_ptr<Session> s, RemeshService& svc) {
     if (stepped && s->pending_steps > 0) --s->pending_steps;
     if (!failure.empty()) {
       fail_locked(*s);
-    } else if (s->state == v1::SESSION_STATE_RUNNING) {
-      if (iteration >= s->cap)
-        s->state = v1::SESSION_STATE_FINISHED;
-      else if (s->run_to_cap && converged && s->pending_steps == 0)
-        s->state = v1::SESSION_STATE_FINISHED;
-      else if (!s->run_to_cap && s->pending_steps == 0)
-        s->state = v1::SESSION_STATE_PAUSED;
+    } else {
+      s->settle_round_locked(iteration, converged, seq);
     }
     const auto state = s->state;
     s->publish_locked(

@@ -113,6 +113,24 @@ class Session {
   // checkpoint_m.
   std::uint64_t checkpoint_captured = 0, checkpoint_stored = 0;
 
+  // The state after a round that may have run an iteration (m held): RUNNING ends at the cap,
+  // at convergence when running to the cap, or after the steps asked for. `applied_seq` is the
+  // last edit the round handed the engine. A session that converged while later edits wait stays
+  // RUNNING: new targets undo the convergence, and a FINISHED session would leave them unrun until
+  // the client resumed it, although its SetTargets was answered RUNNING (the browser test's
+  // slider move that never changed the face count).
+  void settle_round_locked(std::uint32_t iteration, bool converged, std::uint64_t applied_seq) {
+    if (state != v1::SESSION_STATE_RUNNING) return;
+    const bool edits_waiting =
+        seq_to_apply != applied_seq || pending_targets.has_value() || !pending_edits.empty();
+    if (iteration >= cap)
+      state = v1::SESSION_STATE_FINISHED;
+    else if (run_to_cap && converged && pending_steps == 0 && !edits_waiting)
+      state = v1::SESSION_STATE_FINISHED;
+    else if (!run_to_cap && pending_steps == 0)
+      state = v1::SESSION_STATE_PAUSED;
+  }
+
   std::shared_ptr<const Published> current() {
     std::lock_guard lock(m);
     return published;

@@ -18,6 +18,7 @@
 #include "core/io.h"
 #include "core/remesher.h"
 #include "server/server.h"
+#include "server/session.h"
 #include "tests/service_fixture.h"
 
 namespace dynremesh {
@@ -501,6 +502,47 @@ TEST_F(LimitedServer, LimitsAreResourceExhaustedAndNamed) {
     EXPECT_EQ(e.code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
     EXPECT_NE(std::string(e.what()).find("max-sessions"), std::string::npos) << e.what();
   }
+}
+
+// The state a round leaves: a session running to its cap finishes at convergence unless an edit
+// accepted during the round waits for the engine (new targets undo the convergence). The race is
+// too narrow to provoke through the service; CI once lost a slider move to it.
+TEST(SessionState, ConvergenceFinishesARunOnlyWhenNoEditWaits) {
+  using service::Session;
+  auto running = [](std::uint64_t accepted) {
+    auto s = std::make_unique<Session>();
+    s->cap = 10;
+    s->state = v1::SESSION_STATE_RUNNING;
+    s->run_to_cap = true;
+    s->seq_to_apply = accepted;
+    return s;
+  };
+  auto s = running(4);
+  s->settle_round_locked(3, true, 4);
+  EXPECT_EQ(s->state, v1::SESSION_STATE_FINISHED) << "converged, nothing waits";
+  s = running(5);
+  s->settle_round_locked(3, true, 4);
+  EXPECT_EQ(s->state, v1::SESSION_STATE_RUNNING) << "edit 5 accepted after the round's last look";
+  s = running(5);
+  s->pending_targets = EdgeTargets::from_length(0.5);
+  s->settle_round_locked(3, true, 5);
+  EXPECT_EQ(s->state, v1::SESSION_STATE_RUNNING) << "targets waiting";
+  s = running(5);
+  s->settle_round_locked(3, false, 4);
+  EXPECT_EQ(s->state, v1::SESSION_STATE_RUNNING) << "not converged";
+  s = running(5);
+  s->settle_round_locked(10, true, 4);
+  EXPECT_EQ(s->state, v1::SESSION_STATE_FINISHED) << "the cap ends it whatever waits";
+  s = running(4);
+  s->run_to_cap = false;
+  s->pending_steps = 1;
+  s->settle_round_locked(3, true, 4);
+  EXPECT_EQ(s->state, v1::SESSION_STATE_RUNNING) << "a step still to run";
+  s->pending_steps = 0;
+  s->settle_round_locked(4, true, 4);
+  EXPECT_EQ(s->state, v1::SESSION_STATE_PAUSED) << "the steps asked for are done";
+  s->settle_round_locked(10, true, 4);
+  EXPECT_EQ(s->state, v1::SESSION_STATE_PAUSED) << "only a running session changes";
 }
 
 }  // namespace
