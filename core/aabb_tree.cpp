@@ -128,6 +128,33 @@ AabbTree::AabbTree(const Mesh& mesh) {
   build(0, static_cast<std::uint32_t>(triangles_.size()));
 }
 
+void AabbTree::refit(const Mesh& mesh) {
+  for (Triangle& t : triangles_) {
+    auto h = mesh.halfedge_handle(t.face);
+    t.a = mesh.point(mesh.to_vertex_handle(h));
+    h = mesh.next_halfedge_handle(h);
+    t.b = mesh.point(mesh.to_vertex_handle(h));
+    h = mesh.next_halfedge_handle(h);
+    t.c = mesh.point(mesh.to_vertex_handle(h));
+  }
+  // build() numbers a node before its children: in reverse order every child comes first.
+  for (std::size_t i = nodes_.size(); i-- > 0;) {
+    Node& node = nodes_[i];
+    Box3 box;
+    if (node.count > 0) {
+      for (std::uint32_t k = node.first; k < node.first + node.count; ++k) {
+        box.add(triangles_[k].a);
+        box.add(triangles_[k].b);
+        box.add(triangles_[k].c);
+      }
+    } else {
+      box.add(nodes_[node.first].box);
+      box.add(nodes_[node.second].box);
+    }
+    node.box = box;
+  }
+}
+
 // Top-down build: split at the median centroid along the longest axis of the centroid box.
 // Median splits give a balanced tree of depth log2(F / kLeafSize), which keeps the recursion and
 // the query stack shallow whatever the input.

@@ -4,7 +4,8 @@
 // (self-intersection candidates).
 //
 // The tree copies the triangle corners at construction, so it stays valid (but stale) when the
-// mesh is edited afterwards; rebuild it after changing the mesh. Const queries do not mutate
+// mesh is edited afterwards; rebuild it after changing the mesh, or refit it when only the
+// vertices moved. Const queries do not mutate
 // anything and may run concurrently from several threads.
 #include <cstdint>
 #include <limits>
@@ -60,6 +61,13 @@ class AabbTree {
 
   // Faces whose triangle's bounding box overlaps `box` (in tree order, deterministic).
   void faces_overlapping(const Box3& box, std::vector<FaceHandle>& out) const;
+
+  // Takes the triangles' corners from `mesh` again and recomputes every box bottom-up, keeping the
+  // tree's structure: for a mesh whose vertices moved since the build (the same faces, connectivity
+  // unchanged). Linear and several times cheaper than a build; the queries stay exact, only the
+  // tree may fit the moved triangles less tightly than a fresh build would (slower queries after
+  // large deformations).
+  void refit(const Mesh& mesh);
 
   std::size_t size() const { return triangles_.size(); }
   bool empty() const { return triangles_.empty(); }

@@ -26,7 +26,11 @@ AabbTree::Hit DomainNearest::closest_point(const Vec3& p) {
   {
     // Moves are planned concurrently (relaxation_classes.h): the first question builds the tree.
     const std::lock_guard<std::mutex> lock(mutex_);
-    if (!tree_) tree_ = std::make_unique<AabbTree>(domain_.mesh());
+    if (!tree_)
+      tree_ = std::make_unique<AabbTree>(domain_.mesh());
+    else if (stale_)
+      tree_->refit(domain_.mesh());
+    stale_ = false;
     tree = tree_.get();
   }
   return tree->closest_point(p);

@@ -34,19 +34,24 @@ namespace dynremesh {
 
 // The point of D nearest to a point: an AABB tree over D, built at the first question (asked only
 // for triangles whose C(Delta) holds a face turned away from them, and by the uniform
-// refinement's last-resort projection) and dropped when D moves. One per Remesher.
+// refinement's last-resort projection) and refitted at the first question after D moved (a
+// build takes 0.1-0.3 s on igea, a refit a few ms: each modeling update that asks no longer
+// stalls). One per Remesher.
 class DomainNearest {
  public:
   explicit DomainNearest(const Domain& d);
   ~DomainNearest();
   AabbTree::Hit closest_point(const Vec3& p);
   int nearest_face(const Vec3& p);
-  void reset() { tree_.reset(); }  // not while moves are planned
+  // D's vertices moved (its connectivity never changes): refit before the next answer. Not while
+  // moves are planned.
+  void domain_moved() { stale_ = true; }
 
  private:
   const Domain& domain_;
   std::mutex mutex_;
   std::unique_ptr<AabbTree> tree_;
+  bool stale_ = false;  // D moved since the tree was built or refitted
 };
 
 // True when triangle (a, b, c), covering the D faces `covered`, cannot follow D: the D face

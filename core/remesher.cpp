@@ -202,7 +202,7 @@ Remesher::DomainMoveReport Remesher::move_domain(std::span<const int> vertices,
   DomainChange change;
   change.threads = default_threads(params_.threads);
   change.changed_faces = domain_.move_vertices(vertices, positions);  // validates first
-  if (!change.changed_faces.empty()) nearest_->reset();               // its tree holds D as it was
+  if (!change.changed_faces.empty()) nearest_->domain_moved();        // its tree holds D as it was
   focus_on({});  // an edit always puts the steps in focus mode, even an identity edit
   recorder_.begin();
   if (!change.changed_faces.empty()) {

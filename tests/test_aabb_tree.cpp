@@ -106,6 +106,34 @@ TEST(AabbTree, MatchesBruteForceOnRandomSoups) {
   }
 }
 
+// A tree refitted after the vertices moved answers as brute force on the moved mesh does, and its
+// root box is the moved mesh's. The moves are large (each vertex up to 0.5 in each axis on a soup
+// in [-1, 1]^3), so a tree still fitted to the old corners would answer wrongly.
+TEST(AabbTree, RefitAfterVerticesMovedMatchesBruteForce) {
+  Mesh mesh = random_soup(5, 400);
+  AabbTree tree(mesh);
+  std::mt19937_64 rng(77);
+  std::uniform_real_distribution<double> shift(-0.5, 0.5), coord(-2.0, 2.0);
+  for (auto v : mesh.vertices())
+    mesh.set_point(v, mesh.point(v) + Vec3(shift(rng), shift(rng), shift(rng)));
+  tree.refit(mesh);
+  Box3 moved;
+  for (auto v : mesh.vertices()) moved.add(mesh.point(v));
+  EXPECT_EQ(tree.bounds().min, moved.min);
+  EXPECT_EQ(tree.bounds().max, moved.max);
+  for (int i = 0; i < 500; ++i) {
+    const Vec3 q(coord(rng), coord(rng), coord(rng));
+    const auto hit = tree.closest_point(q);
+    ASSERT_TRUE(hit.face.is_valid());
+    EXPECT_NEAR(hit.sqr_distance, brute_force_closest(mesh, q).sqr_distance, 1e-12) << i;
+    auto it = mesh.cfv_begin(hit.face);
+    const Vec3 a = mesh.point(*it++);
+    const Vec3 b = mesh.point(*it++);
+    const Vec3 c = mesh.point(*it);
+    expect_near(closest_point_on_triangle(q, a, b, c), hit.point);
+  }
+}
+
 TEST(AabbTree, SkipsDeletedFaces) {
   Mesh mesh = random_soup(7, 200);
   mesh.request_face_status();

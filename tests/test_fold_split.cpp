@@ -91,3 +91,30 @@ TEST(FoldSplit, PassSplitsTheTrianglesThatCannotFollowD) {
   test::expect_link_valid(r, "after the pass");
   test::expect_manifold(r.mesh(), "after the pass");
 }
+
+// D's nearest point after D moved: the tree built at the first question is refitted, and answers
+// as a tree built afresh over the moved D does (kitten, every vertex moved by a twist).
+TEST(DomainNearest, AnswersForDAsItIsAfterItMoved) {
+  const LoadedMesh in = load_mesh(test::shared_mesh("kitten.off"));
+  Domain d(in.mesh);
+  DomainNearest nearest(d);
+  const Vec3 q0 = d.point(0) + Vec3(0.01, 0.02, 0.03);
+  EXPECT_TRUE(nearest.closest_point(q0).face.is_valid());  // builds the tree
+  std::vector<int> vertices;
+  std::vector<Vec3> positions;
+  for (int v = 0; v < static_cast<int>(d.mesh().n_vertices()); ++v) {
+    const Vec3& p = d.point(v);
+    const double a = 0.3 * p[2];
+    vertices.push_back(v);
+    positions.emplace_back(std::cos(a) * p[0] - std::sin(a) * p[1],
+                           std::sin(a) * p[0] + std::cos(a) * p[1], p[2] * 1.2);
+  }
+  ASSERT_FALSE(d.move_vertices(vertices, positions).empty());
+  nearest.domain_moved();
+  const AabbTree fresh(d.mesh());
+  for (int v = 0; v < static_cast<int>(d.mesh().n_vertices()); v += 7) {
+    const Vec3 q = d.point(v) * 1.05 + Vec3(0.003, -0.002, 0.001);
+    EXPECT_NEAR(nearest.closest_point(q).sqr_distance, fresh.closest_point(q).sqr_distance, 1e-15)
+        << "query near vertex " << v;
+  }
+}
