@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <array>
+#include <vector>
+
+#include "core/parallel_for.h"
 
 namespace dynremesh {
 
@@ -260,11 +263,22 @@ bool CoverageStore::rescale(FaceHandle f, const Domain& d) {
 
 void CoverageStore::domain_moved(const DomainChange& change) {
   if (paused_) return;
-  for (auto f : mesh_.faces()) {
-    const auto& faces = coverage(f).faces;
-    if (std::any_of(faces.begin(), faces.end(), [&](int g) { return change.changed(g); }))
-      stale_.push_back(f);
-  }
+  // Every face of M is looked at (an edit of a 20k-vertex region of igea: 5 ms of each update on
+  // one core), in chunks on the change's threads; the chunks' lists join in face order, as one
+  // pass over the faces would make them.
+  constexpr std::size_t kChunk = 8192;
+  const std::size_t n = mesh_.n_faces();
+  std::vector<std::vector<FaceHandle>> found((n + kChunk - 1) / kChunk);
+  for_each_concurrently(found.size(), change.threads, [&](std::size_t c) {
+    for (std::size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
+      const FaceHandle f(static_cast<int>(i));
+      if (mesh_.status(f).deleted()) continue;
+      const auto& faces = coverage(f).faces;
+      if (std::any_of(faces.begin(), faces.end(), [&](int g) { return change.changed(g); }))
+        found[c].push_back(f);
+    }
+  });
+  for (const auto& part : found) stale_.insert(stale_.end(), part.begin(), part.end());
 }
 
 }  // namespace dynremesh
