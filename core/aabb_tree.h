@@ -5,8 +5,8 @@
 //
 // The tree copies the triangle corners at construction, so it stays valid (but stale) when the
 // mesh is edited afterwards; rebuild it after changing the mesh, or refit it when only the
-// vertices moved. Const queries do not mutate
-// anything and may run concurrently from several threads.
+// vertices moved. Const queries do not mutate anything and may run concurrently from several
+// threads.
 #include <cstdint>
 #include <limits>
 #include <vector>
