@@ -517,23 +517,29 @@ TEST(SessionState, ConvergenceFinishesARunOnlyWhenNoEditWaits) {
     s->seq_to_apply = accepted;
     return s;
   };
+  struct Case {
+    std::uint64_t accepted, applied;  // the last edit accepted, the last the round applied
+    bool targets_waiting;
+    std::uint32_t iteration;
+    bool converged;
+    v1::SessionState expected;
+    const char* why;
+  };
+  const Case cases[] = {
+      {4, 4, false, 3, true, v1::SESSION_STATE_FINISHED, "converged, nothing waits"},
+      {5, 4, false, 3, true, v1::SESSION_STATE_RUNNING, "edit 5 accepted after the last look"},
+      {5, 5, true, 3, true, v1::SESSION_STATE_RUNNING, "targets waiting"},
+      {5, 4, false, 3, false, v1::SESSION_STATE_RUNNING, "not converged"},
+      {5, 4, true, 10, true, v1::SESSION_STATE_FINISHED, "the cap ends it whatever waits"},
+  };
+  for (const Case& c : cases) {
+    auto s = running(c.accepted);
+    if (c.targets_waiting) s->pending_targets = EdgeTargets::from_length(0.5);
+    s->settle_round_locked(c.iteration, c.converged, c.applied);
+    EXPECT_EQ(s->state, c.expected) << c.why;
+  }
+  // Steps asked for: the session pauses once they are done, converged or not.
   auto s = running(4);
-  s->settle_round_locked(3, true, 4);
-  EXPECT_EQ(s->state, v1::SESSION_STATE_FINISHED) << "converged, nothing waits";
-  s = running(5);
-  s->settle_round_locked(3, true, 4);
-  EXPECT_EQ(s->state, v1::SESSION_STATE_RUNNING) << "edit 5 accepted after the round's last look";
-  s = running(5);
-  s->pending_targets = EdgeTargets::from_length(0.5);
-  s->settle_round_locked(3, true, 5);
-  EXPECT_EQ(s->state, v1::SESSION_STATE_RUNNING) << "targets waiting";
-  s = running(5);
-  s->settle_round_locked(3, false, 4);
-  EXPECT_EQ(s->state, v1::SESSION_STATE_RUNNING) << "not converged";
-  s = running(5);
-  s->settle_round_locked(10, true, 4);
-  EXPECT_EQ(s->state, v1::SESSION_STATE_FINISHED) << "the cap ends it whatever waits";
-  s = running(4);
   s->run_to_cap = false;
   s->pending_steps = 1;
   s->settle_round_locked(3, true, 4);
