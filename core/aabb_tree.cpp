@@ -4,6 +4,8 @@
 #include <array>
 #include <stdexcept>
 
+#include "core/geometry.h"
+
 namespace dynremesh {
 
 namespace {
@@ -113,12 +115,7 @@ double Box3::sqr_distance(const Vec3& p) const {
 AabbTree::AabbTree(const Mesh& mesh) {
   triangles_.reserve(mesh.n_faces());
   for (const auto f : mesh.faces()) {  // faces() skips status-deleted faces
-    auto h = mesh.halfedge_handle(f);
-    const Vec3 a = mesh.point(mesh.to_vertex_handle(h));
-    h = mesh.next_halfedge_handle(h);
-    const Vec3 b = mesh.point(mesh.to_vertex_handle(h));
-    h = mesh.next_halfedge_handle(h);
-    const Vec3 c = mesh.point(mesh.to_vertex_handle(h));
+    const auto [a, b, c] = face_corners(mesh, f);
     triangles_.push_back({a, b, c, f});
   }
   if (triangles_.size() >= std::numeric_limits<std::uint32_t>::max() / 2)
@@ -130,23 +127,18 @@ AabbTree::AabbTree(const Mesh& mesh) {
 
 void AabbTree::refit(const Mesh& mesh) {
   for (Triangle& t : triangles_) {
-    auto h = mesh.halfedge_handle(t.face);
-    t.a = mesh.point(mesh.to_vertex_handle(h));
-    h = mesh.next_halfedge_handle(h);
-    t.b = mesh.point(mesh.to_vertex_handle(h));
-    h = mesh.next_halfedge_handle(h);
-    t.c = mesh.point(mesh.to_vertex_handle(h));
+    const auto [a, b, c] = face_corners(mesh, t.face);
+    t.a = a;
+    t.b = b;
+    t.c = c;
   }
   // build() numbers a node before its children: in reverse order every child comes first.
   for (std::size_t i = nodes_.size(); i-- > 0;) {
     Node& node = nodes_[i];
     Box3 box;
     if (node.count > 0) {
-      for (std::uint32_t k = node.first; k < node.first + node.count; ++k) {
-        box.add(triangles_[k].a);
-        box.add(triangles_[k].b);
-        box.add(triangles_[k].c);
-      }
+      for (std::uint32_t k = node.first; k < node.first + node.count; ++k)
+        box.add(triangles_[k].box());
     } else {
       box.add(nodes_[node.first].box);
       box.add(nodes_[node.second].box);
@@ -164,9 +156,7 @@ std::uint32_t AabbTree::build(std::uint32_t begin, std::uint32_t end) {
   Box3 box, centroids;
   for (std::uint32_t i = begin; i < end; ++i) {
     const Triangle& t = triangles_[i];
-    box.add(t.a);
-    box.add(t.b);
-    box.add(t.c);
+    box.add(t.box());
     centroids.add((t.a + t.b + t.c) / 3.0);
   }
   nodes_[index].box = box;
@@ -247,11 +237,7 @@ void AabbTree::faces_overlapping(const Box3& box, std::vector<FaceHandle>& out) 
     if (node.count > 0) {
       for (std::uint32_t i = node.first; i < node.first + node.count; ++i) {
         const Triangle& t = triangles_[i];
-        Box3 tb;
-        tb.add(t.a);
-        tb.add(t.b);
-        tb.add(t.c);
-        if (tb.overlaps(box)) out.push_back(t.face);
+        if (t.box().overlaps(box)) out.push_back(t.face);
       }
       continue;
     }

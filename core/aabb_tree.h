@@ -77,6 +77,13 @@ class AabbTree {
   struct Triangle {
     Vec3 a, b, c;
     FaceHandle face;
+    Box3 box() const {
+      Box3 b3;
+      b3.add(a);
+      b3.add(b);
+      b3.add(c);
+      return b3;
+    }
   };
   // Inner nodes have two children: `first` is the left child, the right child is `second`.
   // Leaves hold `count` > 0 consecutive triangles starting at `first`.
