@@ -31,14 +31,6 @@ void append_marked(const char* marked, std::size_t n, std::vector<int>& ids) {
     if (marked[i]) ids.push_back(static_cast<int>(i));
 }
 
-// The marked ids below marked.size(), ascending (a byte scan: far cheaper than sorting the
-// incident ids, and cheaper than the per-element tests of a full walk).
-std::vector<int> marked_ids(const std::vector<char>& marked) {
-  std::vector<int> ids;
-  append_marked(marked.data(), marked.size(), ids);
-  return ids;
-}
-
 // Marks, per id below `end`, the elements `around(v, mark)` reaches from every live active
 // vertex.
 template <class Around>
@@ -51,6 +43,12 @@ std::vector<int> incident_ids(const RemeshContext& ctx, std::size_t end, Around 
   return marked_ids(marked);
 }
 }  // namespace
+
+std::vector<int> marked_ids(const std::vector<char>& marked) {
+  std::vector<int> ids;
+  append_marked(marked.data(), marked.size(), ids);
+  return ids;
+}
 
 std::vector<int> pass_vertices(const RemeshContext& ctx, std::size_t end) {
   if (!ctx.active || ctx.params.walk_all_elements) return all_ids(end);

@@ -17,6 +17,10 @@
 
 namespace dynremesh {
 
+// The ids i with marked[i] set, ascending (a scan of eight bytes at a time: far cheaper than
+// sorting the incident ids, and cheaper than the per-element tests of a full walk).
+std::vector<int> marked_ids(const std::vector<char>& marked);
+
 // Vertex ids below `end` the pass visits, ascending: every id when ctx.active is null (no
 // restriction, or RemeshParams::walk_all_elements), otherwise the active ones (ids beyond
 // ctx.active's size are new, hence active).

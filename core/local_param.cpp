@@ -90,7 +90,11 @@ int sorted_index(const std::vector<int>& sorted, int key) {
 }
 }  // namespace
 
-int LocalParam::local_face(int d_face) const { return sorted_index(faces_, d_face); }
+int LocalParam::local_face(int d_face) const {
+  if (!dense_face_.empty())
+    return static_cast<std::size_t>(d_face) < dense_face_.size() ? dense_face_[d_face] : -1;
+  return sorted_index(faces_, d_face);
+}
 int LocalParam::local_vertex(int d_vertex) const { return sorted_index(vertices_, d_vertex); }
 
 void LocalParam::triangle(int i, Vec2 (&t)[3]) const {
@@ -155,7 +159,7 @@ void LocalParam::faces_near(const std::array<double, 4>& box, std::vector<int>& 
         const int f = cell_faces_[k];
         const auto [fi, fj] = first_cell_[f];
         if (std::max(fi, i0) != i || std::max(fj, j0) != j) continue;
-        if (boxes_overlap(this->box(f), box)) out.push_back(f);
+        if (boxes_overlap(grid_boxes_[f], box)) out.push_back(f);
       }
   sort_ids(out);
 }
@@ -165,7 +169,7 @@ std::optional<LinkPoint> LocalParam::locate(const Domain& d, const Vec2& p) cons
   // for points on shared edges and vertices. A face containing p (within the tolerance) has p in
   // its box grown by the tolerance's reach, so faces_near finds every candidate, in the order of
   // a full scan.
-  std::vector<int> candidates;
+  thread_local std::vector<int> candidates;  // the hot path of relaxation: no allocation per call
   if (!cell_start_.empty()) {
     const double e = 1e-9 * grid_cell_;
     faces_near({p[0] - e, p[1] - e, p[0] + e, p[1] + e}, candidates);
@@ -254,6 +258,10 @@ class LocalParamBuilder {
       return {nullptr, LocalParamStatus::Folded, circle_after_fold};
     }
     build_grid(*p);
+    if (opt_.dense_index) {
+      p->dense_face_.assign(d_.num_faces(), -1);
+      for (int i = 0; i < p->num_faces(); ++i) p->dense_face_[p->faces_[i]] = i;
+    }
     if (d_.moved()) {
       p->built_lengths_.reserve(p->faces_.size());
       for (int f : p->faces_) p->built_lengths_.push_back(d_.squared_edge_lengths(f));
@@ -419,6 +427,7 @@ class LocalParamBuilder {
     std::vector<int> fill(p.cell_start_.begin(), p.cell_start_.end() - 1);
     for (int f = 0; f < p.num_faces(); ++f)
       for_cells(f, [&](int c) { p.cell_faces_[fill[c]++] = f; });
+    p.grid_boxes_ = std::move(boxes);
   }
   static constexpr int kGridFaces = 256;
 

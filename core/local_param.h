@@ -94,8 +94,13 @@ class LocalParam {
   double grid_x0_ = 0, grid_y0_ = 0, grid_cell_ = 0;
   int grid_nx_ = 0, grid_ny_ = 0;
   std::vector<int> cell_start_, cell_faces_;
-  // Per face: the first cell it is listed in (its lowest i and j).
+  // Per face: the first cell it is listed in (its lowest i and j), and its box (kept for the
+  // grid's maps only: there are few of them, and faces_near reads a box per listed face, which
+  // recomputed from the corners was most of a region map's queries).
   std::vector<std::array<int, 2>> first_cell_;
+  std::vector<std::array<double, 4>> grid_boxes_;
+  // With LocalParamOptions::dense_index: per D face its local face, -1 when not in the map.
+  std::vector<int> dense_face_;
 };
 
 using LocalParamPtr = std::shared_ptr<const LocalParam>;
@@ -118,6 +123,10 @@ struct LocalParamOptions {
   // 25 degrees off the fitting plane, i.e. up to 1 - cos 25 = 9.4 % shorter in the map, so a map
   // whose faces stretched by at most 5 % is still within the distortion a fresh map may have.
   double keep_strain = 0.05;
+  // Number the map's faces through an index over all of D (one int per D face) instead of a
+  // binary search in its sorted list: for the few maps that serve many vertices (a region's,
+  // where local_face was most of a relaxation's work outside the clipping).
+  bool dense_index = false;
 };
 
 enum class LocalParamStatus { Ok, NotDisk, TooLarge, Folded };

@@ -161,6 +161,7 @@ LocalParamResult build_region_map(const Domain& d, std::span<const int> faces) {
   center = area > 0 ? center / area : d.centroid(faces.front());
   LocalParamOptions opt;
   opt.max_faces = kMaxRegionMapFaces;
+  opt.dense_index = true;  // every vertex of the region looks its ring up in this one map
   // Every face of the region is both a start (taken first) and required (no disk is accepted
   // before all are in); the growth after them only closes holes and pinches.
   return build_local_param(d, center, faces, faces, {}, opt);

@@ -421,6 +421,21 @@ std::optional<RelaxOutcome> move_in(RemeshContext& ctx, VertexHandle v, const Lo
 // it), then plan_in. Counts the cache's work into `stats`; writes nothing but v's cache entry.
 PlannedMove plan_with(const RemeshContext& ctx, VertexHandle v, const MoveFinder& find,
                       ParamCacheStats& stats) {
+  // With one map of the whole region (thesis 4.1: "as no local parameterizations have to be
+  // updated, this will significantly speedup the algorithm"), the move is planned in it first,
+  // before finding out what v's map must hold (the ring's C(Delta), sorted: MapRequest) and
+  // testing that the map holds it. The plan is taken when the ring maps into the region's map,
+  // the move is found and the moved ring's C(Delta) lies wholly in the map: the map then covers
+  // the ring as a local map must. Otherwise (the region's rim, a veto) the move is planned as
+  // always: a veto in the region's map may yet be a move in a local map.
+  if (const LocalParam* region_map = ctx.cache.fixed(); ctx.region_map_first && region_map) {
+    PlannedMove plan = plan_in(ctx, v, *region_map, find, /*fresh=*/false, /*may_retry=*/true);
+    if (plan.kind == PlannedMove::Kind::Move || plan.kind == PlannedMove::Kind::Unmoved) {
+      ++stats.hits;
+      ++stats.fixed_hits;
+      return plan;
+    }
+  }
   const MapRequest request(ctx, v);
   PlannedMove skipped;
   skipped.vertex = v;

@@ -38,6 +38,9 @@ struct RemeshContext {
   // 1 where relaxation and DCM work; vertices created during the step (ids beyond the vector)
   // are active, they come from active edges. Null: every vertex.
   const std::vector<char>* active = nullptr;
+  // Region remeshing in one map of the region (thesis 4.1, Remesher::use_region_map): a move is
+  // planned in that map first, without working out which map would serve (relaxation.cpp).
+  bool region_map_first = false;
   // An incremental step: one the active set restricted or probes, or a focused one (modeling).
   // Not a full step of the thesis' iteration (dcm.cpp: no collapse then undoes a recent split).
   bool incremental = false;
@@ -51,21 +54,26 @@ struct RemeshContext {
   // D (fold_split.h, with RemeshParams::follow_thin_parts).
   bool keep_following = true;
   bool follows_thin_parts() const { return keep_following && params.follow_thin_parts; }
-  // Per M vertex id, for a vertex a split made: the step (RemeshContext::iteration) and the two
-  // ends of the edge it split; the Remesher's, kept across steps. In an incremental step no
-  // collapse merges a vertex split off in this step or the one before with an end of its edge
-  // (dcm.cpp).
+  // Per M vertex id from split_origins_base on, for a vertex a split made: the step
+  // (RemeshContext::iteration) and the two ends of the edge it split; the Remesher's, kept across
+  // steps. In an incremental step no collapse merges a vertex split off in this step or the one
+  // before with an end of its edge (dcm.cpp). Only vertices made after M0 can be split off, so
+  // the ids below the base (M0's vertex count) have no entries: a region's first split on igea
+  // otherwise set up 8.6 MB of entries for M0's 134k vertices, 0.05 s of one step.
   struct SplitOrigin {
     int step = -2;  // none
     int a = -1, b = -1;
     Vec3 pa, pb;  // where a and b were then
   };
   std::vector<SplitOrigin>* split_origins = nullptr;
+  std::size_t split_origins_base = 0;
   int iteration = 0;  // the step under way (1 for the first)
   void mark_split(VertexHandle created, VertexHandle a, VertexHandle b) {
     if (!split_origins) return;
-    const auto i = static_cast<std::size_t>(created.idx());
-    if (i >= split_origins->size()) split_origins->resize(mesh.n_vertices());
+    const auto id = static_cast<std::size_t>(created.idx());
+    if (id < split_origins_base) return;  // not made by an operation (cannot happen)
+    const std::size_t i = id - split_origins_base;
+    if (i >= split_origins->size()) split_origins->resize(mesh.n_vertices() - split_origins_base);
     (*split_origins)[i] = {iteration, a.idx(), b.idx(), mesh.point(a), mesh.point(b)};
   }
   // Whether merging u and v would undo a split of this step or the one before (either way
@@ -106,8 +114,10 @@ struct RemeshContext {
   // The split that made u from an edge with end v, or v from one with end u; null: none.
   const SplitOrigin* split_between(VertexHandle u, VertexHandle v) const {
     auto made_on = [this](VertexHandle created, VertexHandle end) -> const SplitOrigin* {
-      const auto i = static_cast<std::size_t>(created.idx());
-      if (!split_origins || i >= split_origins->size()) return nullptr;
+      const auto id = static_cast<std::size_t>(created.idx());
+      if (!split_origins || id < split_origins_base) return nullptr;
+      const std::size_t i = id - split_origins_base;
+      if (i >= split_origins->size()) return nullptr;
       const SplitOrigin& o = (*split_origins)[i];
       return o.step > -2 && (o.a == end.idx() || o.b == end.idx()) ? &o : nullptr;
     };

@@ -49,7 +49,10 @@ Remesher::Remesher(Domain domain, Mesh m, RemeshParams params, Private)
       link_(add_link_property(mesh_)),
       dynamic_(mesh_, hub_),
       link_upkeep_(mesh_, link_),
-      recorder_(mesh_) {
+      recorder_(mesh_),
+      counts_(mesh_),
+      focus_members_(mesh_, link_),
+      split_origins_base_(mesh_.n_vertices()) {
   params_.targets.validate();
   params_.active_set.validate();
   if (params_.sizing && params_.sizing->size() != domain_.mesh().n_vertices()) {
@@ -65,6 +68,7 @@ Remesher::Remesher(Mesh domain, RemeshParams params)
   for (auto v : mesh_.vertices())
     mesh_.property(link_, v) = link_of_domain_vertex(domain_, v.idx());
   register_clients();
+  reserve_for_region();  // before the coverage is filled in: moving empty sets is cheap
   skeleton_->init_identity();
   init_identity_coverage();
 }
@@ -88,6 +92,7 @@ Remesher::Remesher(Mesh domain, Mesh m0, const std::vector<LinkPoint>& link, Rem
     mesh_.set_point(v, lift(domain_, mesh_.property(link_, v)));
   }
   register_clients();
+  reserve_for_region();
   skeleton_->classify_from_link();
   init_coverage_from_link();
 }
@@ -105,6 +110,7 @@ void Remesher::register_clients() {
   // skeleton, whose vetoes stop an operation before any client that records state for it
   // (LinkUpkeep records nothing in pre). Otherwise order does not matter.
   hub_.register_callee(&link_upkeep_);
+  hub_.register_callee(&focus_members_);  // reads the link LinkUpkeep has just set
   hub_.register_callee(skeleton_.get());
   // The region's vetoes, like the skeleton's, come before any client that records state. It is
   // registered even without a region so that set_region() can add one later in this place.
@@ -114,6 +120,7 @@ void Remesher::register_clients() {
   hub_.register_callee(coverage_.get());
   hub_.register_callee(cache_.get());
   hub_.register_callee(&recorder_);
+  hub_.register_callee(&counts_);
   if (params_.active_set.enabled) {
     active_set_ = std::make_unique<ActiveSet>(mesh_, params_.active_set, [this](VertexHandle v) {
       const double l = params_.targets.target();
@@ -121,6 +128,21 @@ void Remesher::register_clients() {
     });
     hub_.register_callee(active_set_.get());
   }
+}
+
+void Remesher::reserve_for_region() {
+  // A region's steps grow M by a few faces at a time, and the first of them past the capacity of
+  // M's arrays moves every element of every property (OpenMesh grows them as std::vectors): on
+  // igea with a 1717-face ball that was one step of 0.2-0.3 s among steps of 5 ms, a stall in an
+  // interactive session. So M gets room for the region to be remeshed twice over at its target
+  // (more faces where the target is finer than D) when the region is chosen, not mid-step.
+  if (params_.region.empty()) return;
+  const double ratio = domain_.mean_edge_length() / params_.targets.target();
+  const double grow = 2.0 * static_cast<double>(region_faces(domain_, params_.region).size()) *
+                      std::max(1.0, ratio * ratio);
+  const auto faces = mesh_.n_faces() + static_cast<std::size_t>(grow) + 64;
+  mesh_.reserve(mesh_.n_vertices() + (faces - mesh_.n_faces()) / 2 + 1,
+                mesh_.n_edges() + 3 * (faces - mesh_.n_faces()) / 2 + 1, faces);
 }
 
 void Remesher::init_identity_coverage() {
@@ -314,11 +336,13 @@ void Remesher::focus_on(std::span<const int> d_faces) {
   }
   if (!d_faces.empty()) converged_ = false;
   focused_ = true;
+  focus_members_.faces_changed(&focus_faces_);
 }
 
 void Remesher::reset_focus() {
   focused_ = false;
   focus_faces_.clear();
+  focus_members_.faces_changed(nullptr);
   converged_ = false;
   if (!params_.region.empty()) focus_on(region_faces(domain_, params_.region));
 }
@@ -341,15 +365,18 @@ std::vector<char> Remesher::vertices_over(const std::vector<char>& d_faces) cons
 }
 
 std::vector<char> Remesher::active_vertices() const {
-  std::vector<char> active = vertices_over(focus_faces_);
+  std::vector<char> active(mesh_.n_vertices(), 0);
+  std::vector<VertexHandle> front = focus_members_.members();
+  for (auto v : front) active[v.idx()] = 1;
+  mark_rings(mesh_, std::move(front), focus_rings_, active);
   // With a region, a vertex outside it never changes (RegionGuard), so none is active. Otherwise
   // the steps plan moves, flips and mendings in the focus' rings outside for the guard to refuse,
   // every step and every pass: the input's own slivers there were retried by each sliver pass
   // (bunny, a ball of 0.05 x the diagonal, 10 steps: the mending was a third of the steps'
   // instructions; the steps took 0.35 s, now 0.08 s, and M is the same to the byte).
   if (!params_.region.empty())
-    for (auto v : mesh_.vertices())
-      if (active[v.idx()] && !region_->inside(v)) active[v.idx()] = 0;
+    for (int v : marked_ids(active))
+      if (!region_->inside(VertexHandle(v))) active[v] = 0;
   return active;
 }
 
@@ -428,8 +455,10 @@ RemeshContext Remesher::context() {
   ctx.nearest = nearest_.get();
   ctx.changes = &recorder_;
   ctx.split_origins = &split_origins_;
+  ctx.split_origins_base = split_origins_base_;
   ctx.undone_splits = &undone_splits_;
   ctx.iteration = iteration_ + 1;
+  ctx.region_map_first = uses_region_map();
   return ctx;
 }
 
@@ -463,6 +492,7 @@ void Remesher::set_region(const RegionSpec& region) {
   region_->set_spec(domain_, region);
   params_.region = region;
   converged_ = false;
+  reserve_for_region();
   if (region_map_wanted_) use_region_map();  // the old region's map does not fit the new one
   if (active_set_)  // the vertices the new region lets move (all of M when it is empty)
     for (auto v : mesh_.vertices())
@@ -765,17 +795,9 @@ int Remesher::run(const RunOptions& options) {
   return done;
 }
 
-std::size_t Remesher::num_vertices() const {
-  std::size_t n = 0;
-  for (auto v : mesh_.vertices()) (void)v, ++n;
-  return n;
-}
+std::size_t Remesher::num_vertices() const { return counts_.vertices(); }
 
-std::size_t Remesher::num_faces() const {
-  std::size_t n = 0;
-  for (auto f : mesh_.faces()) (void)f, ++n;
-  return n;
-}
+std::size_t Remesher::num_faces() const { return counts_.faces(); }
 
 Mesh Remesher::result() const { return compact_copy(mesh_); }
 

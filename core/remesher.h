@@ -15,7 +15,9 @@
 #include "core/coverage.h"
 #include "core/domain.h"
 #include "core/dynamic.h"
+#include "core/element_counts.h"
 #include "core/feature_snapping.h"
+#include "core/focus_members.h"
 #include "core/fold_split.h"
 #include "core/link_upkeep.h"
 #include "core/param_cache.h"
@@ -198,6 +200,7 @@ class Remesher {
   // The common part of both public constructors: D, a compact copy of M, validated parameters.
   Remesher(Domain domain, Mesh m, RemeshParams params, Private);
   void register_clients();
+  void reserve_for_region();  // room in M's arrays for the region's growth
   void init_identity_coverage();
   void init_coverage_from_link();
   // Measures C(Delta) of M face f: in the fixed map when it holds the corners, otherwise in a
@@ -254,10 +257,13 @@ class Remesher {
   std::unique_ptr<LocalParamCache> cache_;
   std::unique_ptr<DomainNearest> nearest_;  // D's AABB tree, built when first asked
   ChangeRecorder recorder_;
+  ElementCounts counts_;                   // live vertices and faces (num_vertices, num_faces)
+  FocusMembers focus_members_;             // the vertices over focus_faces_
   std::unique_ptr<ActiveSet> active_set_;  // null unless params_.active_set.enabled
   int iteration_ = 0;
   // Per M vertex id, the split that made it (RemeshContext::split_origins).
   std::vector<RemeshContext::SplitOrigin> split_origins_;
+  std::size_t split_origins_base_ = 0;  // M0's vertex count (RemeshContext::split_origins_base)
   // The splits collapses undid in incremental steps (RemeshContext::undone_splits).
   std::deque<std::array<Vec3, 2>> undone_splits_;
   bool converged_ = false;

@@ -349,3 +349,47 @@ TEST(Region, FocusedStepsWorkOnTheInsideOnly) {
   test::expect_link_valid(r, "after 4 steps");
   test::expect_manifold(r.mesh(), "after 4 steps");
 }
+
+// The focus' vertices (FocusMembers, kept by the Hub's calls) against a walk over M after each
+// step: those whose link point lies on a focus face, and focus_rings rings around them. Without
+// a region the focused steps move, split and collapse vertices across the focus' border.
+TEST(Region, FocusVerticesFollowTheLinkThroughTheSteps) {
+  Mesh bunny = load_mesh(test::shared_mesh("bunny.off")).mesh;
+  RemeshParams p = refine_in_ball(bunny, 1000, 0.05);
+  const RegionSpec ball = p.region;
+  p.region = RegionSpec{};
+  Remesher r(bunny, p);
+  const std::vector<int> faces = region_faces(r.domain(), ball);
+  std::vector<char> in_focus(r.domain().num_faces(), 0);
+  for (int f : faces) in_focus[f] = 1;
+  r.focus_on(faces);
+  auto walked = [&] {
+    const Mesh& m = r.mesh();
+    std::vector<char> marked(m.n_vertices(), 0);
+    std::vector<VertexHandle> front;
+    for (auto v : m.vertices())
+      if (in_focus[r.link(v).face]) marked[v.idx()] = 1, front.push_back(v);
+    for (int ring = 0; ring < r.focus_rings(); ++ring) {
+      std::vector<VertexHandle> next;
+      for (auto v : front)
+        for (auto n : m.vv_range(v))
+          if (!marked[n.idx()]) marked[n.idx()] = 1, next.push_back(n);
+      front = std::move(next);
+    }
+    std::vector<VertexHandle> out;
+    for (auto v : m.vertices())
+      if (marked[v.idx()]) out.push_back(v);
+    return out;
+  };
+  std::size_t changed = 0;
+  for (int i = 0; i < 4; ++i) {
+    const ChangeSet cs = r.step();
+    changed += cs.counts.splits + cs.counts.collapses + cs.counts.moves;
+    EXPECT_EQ(r.focus_vertices(), walked()) << "after step " << i + 1;
+  }
+  EXPECT_GT(changed, 100u);
+  r.reset_focus();  // no region: all of M
+  EXPECT_EQ(r.focus_vertices().size(), r.num_vertices());
+  r.focus_on(faces);  // the members are found again
+  EXPECT_EQ(r.focus_vertices(), walked());
+}

@@ -119,10 +119,18 @@ TEST_P(SharedMeshRemesh, InvariantsHoldAfterEveryStep) {
   Mesh original = in.mesh;
   Remesher r(in.mesh, params_for(original, 1.0));
   for (int i = 0; i < 3; ++i) {
-    r.step();
+    const ChangeSet cs = r.step();
     const std::string where = GetParam() + " step " + std::to_string(i + 1);
     expect_link_valid(r, where);
     expect_manifold(r.mesh(), where);
+    // The kept counts (ElementCounts) against a walk over M's live elements.
+    std::size_t vertices = 0, faces = 0;
+    for (auto v : r.mesh().vertices()) (void)v, ++vertices;
+    for (auto f : r.mesh().faces()) (void)f, ++faces;
+    EXPECT_EQ(r.num_vertices(), vertices) << where;
+    EXPECT_EQ(r.num_faces(), faces) << where;
+    EXPECT_EQ(cs.num_vertices, vertices) << where;
+    EXPECT_EQ(cs.num_faces, faces) << where;
   }
   const Mesh result = r.result();
   const TopologySummary a = topology_summary(original), b = topology_summary(result);
