@@ -269,8 +269,8 @@ void CoverageStore::domain_moved(const DomainChange& change) {
   constexpr std::size_t kChunk = 8192;
   const std::size_t n = mesh_.n_faces();
   std::vector<std::vector<FaceHandle>> found((n + kChunk - 1) / kChunk);
-  for_each_concurrently(found.size(), change.threads, [&](std::size_t c) {
-    for (std::size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
+  for_each_chunk(n, kChunk, change.threads, [&](std::size_t c, std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
       const FaceHandle f(static_cast<int>(i));
       if (mesh_.status(f).deleted()) continue;
       const auto& faces = coverage(f).faces;

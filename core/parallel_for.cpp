@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <exception>
 #include <mutex>
+#include <stdexcept>
 #include <thread>
 #include <vector>
 
@@ -102,6 +103,13 @@ class WorkerPool {
 };
 
 }  // namespace
+
+void for_each_chunk(std::size_t n, std::size_t chunk, int threads,
+                    const std::function<void(std::size_t, std::size_t, std::size_t)>& work) {
+  if (chunk == 0) throw std::invalid_argument("for_each_chunk: the chunk size must be positive");
+  for_each_concurrently((n + chunk - 1) / chunk, threads,
+                        [&](std::size_t c) { work(c, c * chunk, std::min(n, (c + 1) * chunk)); });
+}
 
 void for_each_concurrently(std::size_t n, int threads,
                            const std::function<void(std::size_t)>& work) {

@@ -14,6 +14,15 @@ namespace dynremesh {
 void for_each_concurrently(std::size_t n, int threads,
                            const std::function<void(std::size_t)>& work);
 
+// Splits [0, n) into consecutive chunks of `chunk` ids (the last may be shorter) and calls
+// work(c, begin, end) for chunk c = [begin, end) through for_each_concurrently: for scans of
+// many cheap items (every vertex or face of M), where one item per call would cost more to hand
+// out than it does. Callers that collect results keep one list per chunk and join them in chunk
+// order, which is id order.
+void for_each_chunk(
+    std::size_t n, std::size_t chunk, int threads,
+    const std::function<void(std::size_t c, std::size_t begin, std::size_t end)>& work);
+
 // Calls work(i) for every i in [0, n) on up to `threads` threads, one item per thread at a time,
 // however few the items: for a handful of long, independent tasks (the parts of a relaxation
 // sweep), which for_each_concurrently would keep on the caller's thread.

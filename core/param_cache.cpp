@@ -125,9 +125,8 @@ void LocalParamCache::domain_moved(const DomainChange& change) {
   enum Verdict : char { Untouched, Kept, Dropped };
   const std::size_t n = mesh_.n_vertices();
   std::vector<char> verdict(n, Untouched);
-  constexpr std::size_t kChunk = 4096;
-  for_each_concurrently((n + kChunk - 1) / kChunk, change.threads, [&](std::size_t c) {
-    for (std::size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
+  for_each_chunk(n, 4096, change.threads, [&](std::size_t, std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
       const Entry& entry = mesh_.property(prop_, VertexHandle(int(i)));
       if (!entry.param) continue;
       const auto& faces = entry.param->faces();

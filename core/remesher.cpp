@@ -310,16 +310,15 @@ void Remesher::add_folded_faces(const std::vector<VertexHandle>& relifted,
   // The tests read only: concurrently, one slot per face; the focus grows in the order the faces
   // were met, as before.
   std::vector<char> folded(faces.size(), 0);
-  constexpr std::size_t kChunk = 1024;
-  for_each_concurrently(
-      (faces.size() + kChunk - 1) / kChunk, default_threads(params_.threads), [&](std::size_t c) {
-        for (std::size_t i = c * kChunk; i < std::min(faces.size(), (c + 1) * kChunk); ++i) {
-          auto it = mesh_.cfv_iter(faces[i]);
-          const VertexHandle a = *it, b = *++it, d = *++it;
-          folded[i] = !faces_like_domain(domain_, mesh_.point(a), mesh_.point(b), mesh_.point(d),
-                                         link(a), link(b), link(d));
-        }
-      });
+  for_each_chunk(faces.size(), 1024, default_threads(params_.threads),
+                 [&](std::size_t, std::size_t begin, std::size_t end) {
+                   for (std::size_t i = begin; i < end; ++i) {
+                     auto it = mesh_.cfv_iter(faces[i]);
+                     const VertexHandle a = *it, b = *++it, d = *++it;
+                     folded[i] = !faces_like_domain(domain_, mesh_.point(a), mesh_.point(b),
+                                                    mesh_.point(d), link(a), link(b), link(d));
+                   }
+                 });
   for (std::size_t i = 0; i < faces.size(); ++i) {
     if (!folded[i]) continue;
     for (auto u : mesh_.fv_range(faces[i])) focus.push_back(link(u).face);
@@ -352,23 +351,22 @@ void Remesher::set_focus_rings(int rings) {
   focus_rings_ = rings;
 }
 
-std::vector<char> Remesher::vertices_over(const std::vector<char>& d_faces) const {
+std::vector<char> Remesher::with_focus_rings(std::vector<VertexHandle> front) const {
   std::vector<char> marked(mesh_.n_vertices(), 0);
-  std::vector<VertexHandle> front;
-  for (auto v : mesh_.vertices())
-    if (d_faces[mesh_.property(link_, v).face]) {
-      marked[v.idx()] = 1;
-      front.push_back(v);
-    }
+  for (auto v : front) marked[v.idx()] = 1;
   mark_rings(mesh_, std::move(front), focus_rings_, marked);
   return marked;
 }
 
+std::vector<char> Remesher::vertices_over(const std::vector<char>& d_faces) const {
+  std::vector<VertexHandle> front;
+  for (auto v : mesh_.vertices())
+    if (d_faces[mesh_.property(link_, v).face]) front.push_back(v);
+  return with_focus_rings(std::move(front));
+}
+
 std::vector<char> Remesher::active_vertices() const {
-  std::vector<char> active(mesh_.n_vertices(), 0);
-  std::vector<VertexHandle> front = focus_members_.members();
-  for (auto v : front) active[v.idx()] = 1;
-  mark_rings(mesh_, std::move(front), focus_rings_, active);
+  std::vector<char> active = with_focus_rings(focus_members_.members());
   // With a region, a vertex outside it never changes (RegionGuard), so none is active. Otherwise
   // the steps plan moves, flips and mendings in the focus' rings outside for the guard to refuse,
   // every step and every pass: the input's own slivers there were retried by each sliver pass
@@ -710,12 +708,11 @@ ActiveSet::Step Remesher::probe(RemeshContext& ctx, std::vector<char>& active) {
   std::vector<ParamCacheStats> stats(first.size());
   // In chunks of consecutive ids, each asked in id order on one thread: neighbouring vertices
   // read the same rings, which stay in that core's cache.
-  constexpr std::size_t kChunk = 32;
-  const std::size_t chunks = (first.size() + kChunk - 1) / kChunk;
-  for_each_concurrently(chunks, default_threads(params_.threads), [&](std::size_t c) {
-    for (std::size_t k = c * kChunk; k < std::min(first.size(), (c + 1) * kChunk); ++k)
-      answers[k] = probe_answer(ctx, first[k], stats[k]);
-  });
+  for_each_chunk(first.size(), 32, default_threads(params_.threads),
+                 [&](std::size_t, std::size_t begin, std::size_t end) {
+                   for (std::size_t k = begin; k < end; ++k)
+                     answers[k] = probe_answer(ctx, first[k], stats[k]);
+                 });
   for (const auto& s : stats) cache_->add_stats(s);
   std::size_t asked = 0, seeded = 0, next = 0, late = 0;
   for (auto v : mesh_.vertices()) {

@@ -211,6 +211,8 @@ class Remesher {
   void measure_merged_coverage();
   // The M vertices whose link point lies on a flagged D face, and focus_rings_ rings around them.
   std::vector<char> vertices_over(const std::vector<char>& d_faces) const;
+  // `front` and focus_rings_ rings around it, marked per vertex id.
+  std::vector<char> with_focus_rings(std::vector<VertexHandle> front) const;
   std::vector<char> active_vertices() const;
   // The moved D faces strained beyond focus_strain since they were last focused; they become the
   // reference of their next strain.

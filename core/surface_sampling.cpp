@@ -73,13 +73,11 @@ OneSidedDistance one_sided_distance(const std::vector<Vec3>& points, const AabbT
   // The queries (2 x up to a million per quality report) in chunks on the machine's threads; the
   // sums below in point order, so the figures are one thread's to the bit.
   std::vector<double> d2(points.size());
-  constexpr std::size_t kChunk = 4096;
-  const std::size_t chunks = (points.size() + kChunk - 1) / kChunk;
-  for_each_concurrently(chunks, default_threads(0), [&](std::size_t c) {
-    const std::size_t end = std::min(points.size(), (c + 1) * kChunk);
-    for (std::size_t i = c * kChunk; i < end; ++i)
-      d2[i] = target.closest_point(points[i]).sqr_distance;
-  });
+  for_each_chunk(points.size(), 4096, default_threads(0),
+                 [&](std::size_t, std::size_t begin, std::size_t end) {
+                   for (std::size_t i = begin; i < end; ++i)
+                     d2[i] = target.closest_point(points[i]).sqr_distance;
+                 });
   double sum = 0.0;
   double sum2 = 0.0;
   for (const double x : d2) {

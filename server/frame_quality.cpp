@@ -46,11 +46,10 @@ void FrameQuality::measure_all(const Mesh& mesh) {
   // Every element's figures go to a slot of its own, so chunks of ids are measured on the
   // machine's threads (the values are those of one element after another; the sums stay in id
   // order). The live test is that of OpenMesh's skipping iterators, as in sum().
-  constexpr std::size_t kChunk = 256;
   const int threads = default_threads(0);
   auto in_chunks = [&](std::size_t n, const std::function<void(std::size_t)>& measure) {
-    for_each_concurrently((n + kChunk - 1) / kChunk, threads, [&](std::size_t c) {
-      for (std::size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) measure(i);
+    for_each_chunk(n, 256, threads, [&](std::size_t, std::size_t begin, std::size_t end) {
+      for (std::size_t i = begin; i < end; ++i) measure(i);
     });
   };
   in_chunks(mesh.n_faces(), [&](std::size_t i) {

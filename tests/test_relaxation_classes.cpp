@@ -2,6 +2,7 @@
 // relaxation move (plan_relax_in, make_planned_move).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <atomic>
 #include <set>
 #include <stdexcept>
@@ -113,6 +114,25 @@ TEST(RelaxationClasses, EachItemRunsOnceOnAnyThreadCount) {
     for_each_concurrently(runs.size(), threads, [&](std::size_t i) { ++runs[i]; });
     for (std::size_t i = 0; i < runs.size(); ++i) EXPECT_EQ(runs[i], 1) << i << ", " << threads;
   }
+}
+
+TEST(RelaxationClasses, ChunksCoverEveryIdOnceInOrder) {
+  for (std::size_t n : {0u, 1u, 4095u, 4096u, 10001u})
+    for (int threads : {1, 2}) {
+      std::vector<std::atomic<int>> runs(n);
+      std::vector<std::array<std::size_t, 2>> ranges((n + 4095) / 4096);
+      for_each_chunk(n, 4096, threads, [&](std::size_t c, std::size_t begin, std::size_t end) {
+        ranges[c] = {begin, end};
+        for (std::size_t i = begin; i < end; ++i) ++runs[i];
+      });
+      for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(runs[i], 1) << i << " of " << n;
+      for (std::size_t c = 0; c < ranges.size(); ++c) {
+        EXPECT_EQ(ranges[c][0], c * 4096) << "chunk " << c << " of " << n;
+        EXPECT_EQ(ranges[c][1], std::min(n, (c + 1) * 4096)) << "chunk " << c << " of " << n;
+      }
+    }
+  EXPECT_THROW(for_each_chunk(10, 0, 1, [](std::size_t, std::size_t, std::size_t) {}),
+               std::invalid_argument);
 }
 
 TEST(RelaxationClasses, AnExceptionReachesTheCaller) {
