@@ -32,7 +32,7 @@ class CheckpointError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-inline constexpr std::uint32_t kCheckpointVersion = 3;
+inline constexpr std::uint32_t kCheckpointVersion = 4;
 
 // An accepted structural edit the engine had not applied yet (server/session.h PendingEdit).
 struct CheckpointEdit {
@@ -54,6 +54,7 @@ struct CheckpointData {
   // Session bookkeeping.
   std::uint32_t state = 0;  // v1::SessionState
   std::uint32_t cap = 0, iteration = 0, pending_steps = 0;
+  std::uint32_t budget = 0;  // version 4; older checkpoints: the cap
   bool run_to_cap = false;
   std::uint64_t last_seq = 0;     // last accepted edit
   std::uint64_t applied_seq = 0;  // last edit the engine had applied

@@ -491,11 +491,12 @@ void fail_locked(Session& s) {
 // The header fields every published version sets: where the engine is, the last seq it took in,
 // the band, and the note (a failure first). Notes stay in later frames until replaced: a
 // subscriber that skips a version still sees them (they name their seq).
-void set_progress(v1::Frame& h, std::uint32_t iteration, std::uint64_t seq, v1::SessionState state,
+void set_progress(v1::Frame& h, const Session& s, std::uint32_t iteration, std::uint64_t seq,
                   const EdgeTargets& band, const std::string& failure, const std::string& notes) {
   h.set_iteration(iteration);
   h.set_last_applied_seq(seq);
-  h.set_state(state);
+  h.set_state(s.state);
+  h.set_iterations_cap(s.cap);  // edits grow it (Session::grant_budget_locked)
   h.set_eps_min(band.eps_min);
   h.set_eps_max(band.eps_max);
   if (!failure.empty())
@@ -545,10 +546,9 @@ void publish_edits(std::shared_ptr<Session> s) {
     if (s->closed) return;
     if (!failure.empty()) fail_locked(*s);
     if (a.changed) s->dirty = true;
-    const auto state = s->state;
     s->publish_locked(
         [&](v1::Frame& h) {
-          set_progress(h, iteration, a.seq, state, band, failure, a.notes);
+          set_progress(h, *s, iteration, a.seq, band, failure, a.notes);
           if (mesh) set_picture(h, fig);
         },
         mesh);
@@ -638,10 +638,9 @@ void run_session(std::shared_ptr<Session> s, RemeshService& svc) {
     } else {
       s->settle_round_locked(iteration, converged, seq);
     }
-    const auto state = s->state;
     s->publish_locked(
         [&](v1::Frame& h) {
-          set_progress(h, iteration, seq, state, band, failure, edits.notes);
+          set_progress(h, *s, iteration, seq, band, failure, edits.notes);
           h.set_converged(converged);
           if (mesh) set_picture(h, fig);
           if (stepped) {
@@ -1067,6 +1066,7 @@ Status RemeshService::create_session(const v1::SessionParams& params, std::strin
     return Status(StatusCode::INTERNAL, e.what());
   }
   s->cap = params.iterations() ? params.iterations() : options_.default_iterations;
+  s->budget = s->cap;
   s->id = random_hex(12);
   s->token = random_hex(24);
   {
@@ -1251,12 +1251,14 @@ grpc::ServerUnaryReactor* RemeshService::edit(grpc::CallbackServerContext* ctx,
           return fail(StatusCode::FAILED_PRECONDITION,
                       std::string("session is ") + state_name(state));
         s->pending_targets = new_targets;
+        s->grant_budget_locked(iteration);
         break;
       case EditKind::Structural:
         if (terminal)
           return fail(StatusCode::FAILED_PRECONDITION,
                       std::string("session is ") + state_name(state));
         s->pending_edits.push_back(std::move(*pending));
+        s->grant_budget_locked(iteration);
         break;
       case EditKind::Close:
         s->closed = true;
@@ -1277,6 +1279,7 @@ grpc::ServerUnaryReactor* RemeshService::edit(grpc::CallbackServerContext* ctx,
     response->set_seq(seq);
     response->set_state(s->state);
     response->set_iteration(iteration);
+    response->set_iterations_cap(s->cap);
     s->last_response = *response;
     if (!closed_now) {
       schedule_locked(s, *this);

@@ -2,6 +2,7 @@
 // One remeshing session of the service: the engine, the edit bookkeeping, the published picture
 // subscribers follow, and the checkpoint bookkeeping. Shared by the service (service.cpp) and the
 // checkpoint conversion (session_checkpoint.cpp).
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <deque>
@@ -60,7 +61,10 @@ class Session {
  public:
   std::string id, token;
   wire::Quantization quant;
-  std::uint32_t cap = 0;
+  // The iteration cap, and the budget an accepted edit of the targets or of the shape grants from
+  // the iteration it arrives at (CreateSession's `iterations`): the cap bounds the work a request
+  // causes, and a slider moved after the cap was reached must still remesh.
+  std::uint32_t cap = 0, budget = 0;
   double mean_edge = 0, area = 0;
 
   // D's connectivity (and input positions) for validating edits on gRPC threads; never changes.
@@ -129,6 +133,14 @@ class Session {
       state = v1::SESSION_STATE_FINISHED;
     else if (!run_to_cap && pending_steps == 0)
       state = v1::SESSION_STATE_PAUSED;
+  }
+
+  // An accepted edit of the targets or the shape at `iteration` (m held): the cap grows to give it
+  // the session's budget of iterations.
+  void grant_budget_locked(std::uint32_t iteration) {
+    const std::uint64_t wanted = std::uint64_t{iteration} + budget;
+    cap = static_cast<std::uint32_t>(
+        std::max<std::uint64_t>(cap, std::min<std::uint64_t>(wanted, UINT32_MAX)));
   }
 
   std::shared_ptr<const Published> current() {

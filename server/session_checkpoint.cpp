@@ -98,6 +98,7 @@ CheckpointData checkpoint_of(Session& s) {
   c.token = s.token;
   c.state = static_cast<std::uint32_t>(s.state);
   c.cap = s.cap;
+  c.budget = s.budget;
   c.pending_steps = s.pending_steps;
   c.run_to_cap = s.run_to_cap;
   c.last_seq = s.last_seq;
@@ -142,6 +143,7 @@ std::shared_ptr<Session> session_from(const CheckpointData& c) {
   s->token = c.token;
   s->quant = c.quant;
   s->cap = c.cap;
+  s->budget = c.budget;
   s->mean_edge = c.mean_edge;
   s->area = c.area;
   s->iteration_base = c.iteration;

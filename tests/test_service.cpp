@@ -131,6 +131,47 @@ TEST_F(ServerFixture, SetTargetsIsReflectedWithItsSequenceNumber) {
   }
 }
 
+// The cap bounds the work a request causes, not the session's life: new targets after the cap
+// was reached grant the session's iterations again (the page's slider moved after a run ended).
+TEST_F(ServerFixture, NewTargetsAfterTheCapGrantItsIterationsAgain) {
+  RemeshClient c = make_client();
+  const auto created = c.create_session(bytes, params_rel(1.0, 3));
+  auto stream = c.attach(kStreamDeadline);
+  Replica r;
+  const auto run = c.step(3);
+  const v1::Frame done = read_until(
+      *stream, r, [&](const v1::Frame& f) { return settled(f, run.seq()) && f.iteration() == 3; });
+  EXPECT_EQ(done.state(), v1::SESSION_STATE_FINISHED);
+  EXPECT_EQ(done.iterations_cap(), 3u);
+  try {
+    c.step(1);
+    ADD_FAILURE() << "step past the cap accepted";
+  } catch (const RpcError& e) {
+    EXPECT_EQ(e.code(), grpc::StatusCode::FAILED_PRECONDITION);
+  }
+  const auto finer = c.set_targets([] {
+    v1::Targets t;
+    t.set_target_edge_rel(0.5);
+    return t;
+  }());
+  EXPECT_EQ(finer.iteration(), 3u);
+  EXPECT_EQ(finer.iterations_cap(), 6u);
+  const auto more = c.step(3);
+  const v1::Frame g = read_until(
+      *stream, r, [&](const v1::Frame& f) { return settled(f, more.seq()) && f.iteration() == 6; });
+  EXPECT_EQ(g.state(), v1::SESSION_STATE_FINISHED);
+  EXPECT_EQ(g.iterations_cap(), 6u);
+  EXPECT_GT(g.num_faces(), 2 * done.num_faces());  // the finer targets were remeshed
+  expect_matches_server(r, created.session_id());
+  // A pause, a step or a resume grants nothing: the new cap holds.
+  try {
+    c.step(1);
+    ADD_FAILURE() << "step past the new cap accepted";
+  } catch (const RpcError& e) {
+    EXPECT_EQ(e.code(), grpc::StatusCode::FAILED_PRECONDITION);
+  }
+}
+
 TEST_F(ServerFixture, ResumePauseCancelAreAppliedInOrder) {
   RemeshClient c = make_client();
   const auto created = c.create_session(bytes, params_rel(1.3, 1000));

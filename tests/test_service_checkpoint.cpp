@@ -55,6 +55,7 @@ CheckpointData small_checkpoint() {
   c.token = "secret";
   c.state = 1;
   c.cap = 9;
+  c.budget = 6;
   c.iteration = 3;
   c.last_seq = 4;
   c.applied_seq = 4;
@@ -75,6 +76,8 @@ TEST(CheckpointFormat, RoundTripsAndRejectsDamage) {
   EXPECT_EQ(d.session_id, c.session_id);
   EXPECT_EQ(d.token, c.token);
   EXPECT_EQ(d.iteration, 3u);
+  EXPECT_EQ(d.cap, 9u);
+  EXPECT_EQ(d.budget, 6u);
   EXPECT_EQ(d.last_seq, 4u);
   ASSERT_TRUE(d.pending_targets.has_value());
   EXPECT_DOUBLE_EQ(d.pending_targets->eps_max, 0.3);

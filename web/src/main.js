@@ -210,6 +210,7 @@ async function follow(s) {
 function onFrame(s, frame) {
   s.state = frame.state;
   s.iteration = frame.iteration;
+  if (frame.iterationsCap) s.cap = frame.iterationsCap;
   show("state", STATE_NAMES[frame.state] ?? "?");
   show("iteration", `${frame.iteration} / ${frame.iterationsCap}${frame.converged ? " (converged)" : ""}`);
   if (frame.message) $("streamError").textContent = frame.message;
@@ -293,8 +294,7 @@ function targetChanged(final) {
     if (targetSent === rel) return;
     targetSent = rel;
     const r = await edit("setTargets", { targets: { choice: { case: "targetEdgeRel", value: rel } } }, "targetError");
-    // A session that stopped because it converged runs again towards the new targets.
-    if (r && r.state === SessionState.FINISHED && r.iteration < current.cap) await edit("resume", {}, "targetError");
+    await runAgainIfFinished(r, "targetError");
   }, final ? 0 : 150);
 }
 
@@ -319,15 +319,22 @@ async function download(format, ext) {
   }
 }
 
-// The tools' edits take effect between iterations: a session that stopped because it converged
-// runs again (as after the slider).
+// A session that stopped (converged, or at its cap) runs again towards an edit: the server grants
+// the session's iterations again with new targets or a shape edit (EditResponse.iterationsCap).
+async function runAgainIfFinished(r, errorId) {
+  if (!r || !current) return;
+  if (r.iterationsCap) current.cap = r.iterationsCap;
+  if (r.state === SessionState.FINISHED && r.iteration < current.cap) await edit("resume", {}, errorId);
+}
+
+// The tools' edits take effect between iterations (after the slider's, as runAgainIfFinished says).
 async function editAndRun(method, fields, errorId) {
   if (!current) {
     $(errorId).textContent = "No session to edit (start one, or wait for it to open).";
     return null;
   }
   const r = await edit(method, fields, errorId);
-  if (r && r.state === SessionState.FINISHED && current && r.iteration < current.cap) await edit("resume", {}, errorId);
+  await runAgainIfFinished(r, errorId);
   return r;
 }
 const tools = new EditTools({ edit: editAndRun, view, $ });
