@@ -1,7 +1,9 @@
 // Region-restricted remeshing (thesis 4.1): the region relaxed in the vertices' cached local maps
 // against one map of the whole region (Remesher::use_region_map, the thesis' faster path for
 // small regions), side by side in one run, alternating: the time of the steps and the quality
-// inside the region. Each region is a ball around a vertex of a shared mesh.
+// inside the region. Each region is a ball around a vertex of a shared mesh. The ratio that
+// counts for a user is auto / local: auto takes the region's map only when it keeps D's shapes
+// (region_param.h, kRegionMapMaxAnisotropy), which is where it is the faster path.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -15,6 +17,7 @@
 #include "core/io.h"
 #include "core/quality.h"
 #include "core/region.h"
+#include "core/region_param.h"
 #include "core/remesher.h"
 
 using namespace dynremesh;
@@ -61,11 +64,14 @@ void quality_inside(const Mesh& m, const RegionSpec& ball, Run& run) {
   run.q_inside = sum / std::max<std::size_t>(run.faces_inside, 1);
 }
 
-Run remesh_ball(const Mesh& d, const RemeshParams& p, bool whole_map, int iterations) {
+enum class MapKind { Local, Whole, Auto };
+
+Run remesh_ball(const Mesh& d, const RemeshParams& p, MapKind kind, int iterations) {
   Run run;
   Remesher r(d, p);
   r.reset_focus();
-  run.whole = whole_map && r.use_region_map();
+  if (kind == MapKind::Whole) run.whole = r.use_region_map();
+  if (kind == MapKind::Auto) run.whole = r.use_region_map(kRegionMapMaxAnisotropy);
   for (int i = 0; i < iterations; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
     const ChangeSet cs = r.step();
@@ -110,25 +116,34 @@ int main(int argc, char** argv) {
       p.targets = EdgeTargets::from_length(b.target * dom.mean_edge_length());
       p.region.center = d.point(VertexHandle(b.vertex));
       p.region.radius = b.radius * dom.bbox_diagonal();
+      const std::vector<int> faces = region_faces(dom, p.region);
+      const LocalParamResult map = build_region_map(dom, faces);
       std::printf(
           "%s, ball of %.2f x the diagonal at vertex %d (%zu D faces), L = %.1f x mean "
-          "edge, %d steps\n",
-          b.mesh.c_str(), b.radius, b.vertex, region_faces(dom, p.region).size(), b.target,
-          iterations);
-      std::vector<double> local_s, whole_s;
+          "edge, %d steps; the region's map: anisotropy %.3f (auto takes it up to %.2f)\n",
+          b.mesh.c_str(), b.radius, b.vertex, faces.size(), b.target, iterations,
+          map.param ? map_anisotropy(dom, *map.param) : 0.0, kRegionMapMaxAnisotropy);
+      std::vector<double> local_s, whole_s, auto_s;
       for (int k = 0; k < runs; ++k) {
-        const Run local = remesh_ball(d, p, false, iterations);
-        const Run whole = remesh_ball(d, p, true, iterations);
+        const Run local = remesh_ball(d, p, MapKind::Local, iterations);
+        const Run whole = remesh_ball(d, p, MapKind::Whole, iterations);
+        const Run chosen = remesh_ball(d, p, MapKind::Auto, iterations);
         print_run("local", local);
         print_run("whole", whole);
+        print_run("auto", chosen);
         local_s.push_back(local.first_s + local.rest_s);
         whole_s.push_back(whole.first_s + whole.rest_s);
+        auto_s.push_back(chosen.first_s + chosen.rest_s);
       }
-      std::sort(local_s.begin(), local_s.end());
-      std::sort(whole_s.begin(), whole_s.end());
-      const double lm = local_s[local_s.size() / 2], wm = whole_s[whole_s.size() / 2];
-      std::printf("  median steps: local %.3f s, whole %.3f s, whole / local %.2f\n", lm, wm,
-                  wm / lm);
+      auto median = [](std::vector<double>& s) {
+        std::sort(s.begin(), s.end());
+        return s[s.size() / 2];
+      };
+      const double lm = median(local_s), wm = median(whole_s), am = median(auto_s);
+      std::printf(
+          "  median steps: local %.3f s, whole %.3f s, auto %.3f s; whole / local %.2f, auto / "
+          "local %.2f\n",
+          lm, wm, am, wm / lm, am / lm);
     }
     std::printf("load after the runs: %s\n", bench::machine_load().c_str());
   } catch (const std::exception& e) {

@@ -17,6 +17,7 @@
 #include "core/io.h"
 #include "core/number_list.h"
 #include "core/quality.h"
+#include "core/region_param.h"
 #include "core/remesher.h"
 #include "core/sizing_field.h"
 #include "core/vertex_set_file.h"
@@ -130,14 +131,17 @@ void run_remesh(const RemeshOptions& o) {
     params.skeleton =
         select_features(loaded.mesh, FeatureOptions::parse(o.features, o.feature_angle));
 
-  if (o.region_map == "whole" && params.region.empty())
-    throw InputError("--region-map whole needs a region");
+  if (o.region_map != "local" && params.region.empty())
+    throw InputError("--region-map " + o.region_map + " needs a region");
   const auto t0 = std::chrono::steady_clock::now();
   Remesher remesher(std::move(loaded.mesh), params);
   // The steps work on the region and the rings around it, not on all of M (core/region.h).
   remesher.reset_focus();
   if (o.region_map == "whole" && !remesher.use_region_map())
     std::cerr << "warning: the region has no map of its own; it relaxes in local maps\n";
+  // auto: the region's map only where it keeps D's shapes (region_param.h); quietly local maps
+  // otherwise, which is what auto asks for.
+  if (o.region_map == "auto") remesher.use_region_map(kRegionMapMaxAnisotropy);
   Remesher::RunOptions run;
   run.max_iterations = o.iterations;
   run.until_converged = o.until_converged;
@@ -267,9 +271,11 @@ void setup_remesh(CLI::App& app) {
                   "Remesh only over these faces of IN: a file of 0-based face indices, one per "
                   "line or a JSON array; the rest stays unchanged");
   sub->add_option("--region-map", o->region_map,
-                  "Relax the region in the vertices' cached local maps (default) or in one map "
-                  "of the whole region (thesis 4.1; local maps where it has none)")
-      ->check(CLI::IsMember({"local", "whole"}));
+                  "Relax the region in the vertices' cached local maps (default), in one map "
+                  "of the whole region (thesis 4.1; local maps where it has none), or auto: in "
+                  "the region's map when it keeps the shapes of the input's triangles "
+                  "(anisotropy at most 1.25), else in local maps")
+      ->check(CLI::IsMember({"local", "whole", "auto"}));
   sub->callback([o] { run_remesh(*o); });
 }
 

@@ -4,6 +4,7 @@
 #include <Eigen/SparseLU>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "core/errors.h"
@@ -146,6 +147,36 @@ LocalParamPtr build_region_param(const Domain& d, std::span<const int> faces,
     throw InputError("region parameterization: the map of the " + std::to_string(faces.size()) +
                      " faces folds even with a circle boundary");
   return result.param;
+}
+
+double map_anisotropy(const Domain& d, const LocalParam& map) {
+  double weighted = 0, area = 0;
+  for (int i = 0; i < map.num_faces(); ++i) {
+    Vec2 t[3];
+    map.triangle(i, t);
+    const auto& c = d.corners(map.domain_face(i));
+    // J = E U^-1 maps the plane's edge vectors U to D's E; its singular values are the square
+    // roots of the eigenvalues of the 2x2 metric G = J^T J = U^-T (E^T E) U^-1.
+    const Vec2 u1 = t[1] - t[0], u2 = t[2] - t[0];
+    const Vec3 e1 = d.point(c[1]) - d.point(c[0]), e2 = d.point(c[2]) - d.point(c[0]);
+    const double det = u1[0] * u2[1] - u2[0] * u1[1];
+    if (!(std::abs(det) > 0) || !(d.area(map.domain_face(i)) > 0)) continue;
+    // Rows of U^-1 (U has columns u1, u2).
+    const double r00 = u2[1] / det, r01 = -u2[0] / det, r10 = -u1[1] / det, r11 = u1[0] / det;
+    const double e11 = OpenMesh::dot(e1, e1), e12 = OpenMesh::dot(e1, e2),
+                 e22 = OpenMesh::dot(e2, e2);
+    // G = R^T (E^T E) R, R = U^-1.
+    const double g00 = r00 * (r00 * e11 + r10 * e12) + r10 * (r00 * e12 + r10 * e22);
+    const double g01 = r00 * (r01 * e11 + r11 * e12) + r10 * (r01 * e12 + r11 * e22);
+    const double g11 = r01 * (r01 * e11 + r11 * e12) + r11 * (r01 * e12 + r11 * e22);
+    const double mean = 0.5 * (g00 + g11);
+    const double spread = std::sqrt(std::max(0.0, 0.25 * (g00 - g11) * (g00 - g11) + g01 * g01));
+    const double lo = mean - spread, hi = mean + spread;
+    const double ratio = lo > 0 ? std::sqrt(hi / lo) : std::numeric_limits<double>::infinity();
+    weighted += d.area(map.domain_face(i)) * ratio;
+    area += d.area(map.domain_face(i));
+  }
+  return area > 0 ? weighted / area : std::numeric_limits<double>::infinity();
 }
 
 LocalParamResult build_region_map(const Domain& d, std::span<const int> faces) {

@@ -42,4 +42,18 @@ LocalParamPtr build_region_param(const Domain& d, std::span<const int> faces,
 inline constexpr int kMaxRegionMapFaces = 20000;
 LocalParamResult build_region_map(const Domain& d, std::span<const int> faces);
 
+// How far a map is from keeping the shapes of D's triangles: the area-weighted mean, over its
+// faces, of the ratio of the larger to the smaller singular value of the affine map from the
+// plane to D (1 when every face keeps its shape up to scale). Relaxation in a map makes M
+// isotropic in the plane; the area weights undo the map's change of scale, not of shape, so a
+// triangle of M is stretched by about this ratio on D, and DCM and the sliver mending repair it.
+double map_anisotropy(const Domain& d, const LocalParam& map);
+
+// Where the thesis is silent on when a region is "small enough" for one map: when its map keeps
+// the shapes (map_anisotropy at most this). The benchmark's balls: igea's 1.007 (a projection;
+// its steps 0.85x the local maps' time), bunny's 1.143 (0.99x), fertility's 1.478 (1.14x, more
+// sliver mending in its M). Remesher::use_region_map's `max_anisotropy` for
+// `remesh --region-map auto`.
+inline constexpr double kRegionMapMaxAnisotropy = 1.25;
+
 }  // namespace dynremesh

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <mutex>
 #include <sstream>
 #include <string>
@@ -429,15 +430,24 @@ void Remesher::use_region_parameterization(std::span<const int> d_faces) {
   if (active_set_) active_set_->activate_all();  // vertices in the region relax in a new map
 }
 
-bool Remesher::use_region_map() {
+bool Remesher::use_region_map(double max_anisotropy) {
   cache_->set_fixed(nullptr);
   region_map_wanted_ = true;
+  region_map_max_anisotropy_ = max_anisotropy;
   if (params_.region.empty()) return false;
   LocalParamResult map = build_region_map(domain_, region_faces(domain_, params_.region));
   if (!map.param) {
     spdlog::info("region map: none ({}); the region relaxes in local maps",
                  status_name(map.status));
     return false;
+  }
+  if (std::isfinite(max_anisotropy)) {
+    const double anisotropy = map_anisotropy(domain_, *map.param);
+    if (!(anisotropy <= max_anisotropy)) {
+      spdlog::info("region map: anisotropy {:.3f} above {:.3f}; the region relaxes in local maps",
+                   anisotropy, max_anisotropy);
+      return false;
+    }
   }
   cache_->set_fixed(std::move(map.param));
   if (active_set_) active_set_->activate_all();  // vertices in the region relax in a new map
@@ -491,7 +501,8 @@ void Remesher::set_region(const RegionSpec& region) {
   params_.region = region;
   converged_ = false;
   reserve_for_region();
-  if (region_map_wanted_) use_region_map();  // the old region's map does not fit the new one
+  // The old region's map does not fit the new one.
+  if (region_map_wanted_) use_region_map(region_map_max_anisotropy_);
   if (active_set_)  // the vertices the new region lets move (all of M when it is empty)
     for (auto v : mesh_.vertices())
       if (region_->inside(v)) active_set_->activate(v);

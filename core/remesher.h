@@ -7,6 +7,7 @@
 #include <atomic>
 #include <deque>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <span>
 
@@ -189,10 +190,13 @@ class Remesher {
   // the current region, installed as the cache's fixed map, and built again by every later
   // set_region. Returns whether a map was installed; false without a region or when its faces
   // have no disk map (not a disk even after closing holes, larger than kMaxRegionMapFaces): the
-  // steps then relax in local maps, as without it. Measured (README, dynremesh_bench_region): at
-  // parity with the cached local maps (0.99-1.10x their instructions), which are built for only
-  // 7-21 % of a region's relaxations.
-  bool use_region_map();
+  // steps then relax in local maps, as without it. With `max_anisotropy` (region_param.h,
+  // map_anisotropy; kRegionMapMaxAnisotropy for remesh --region-map auto) a map that stretches
+  // D's triangles more is not installed either: the region keeps its local maps, as for a region
+  // with none. Measured (README, dynremesh_bench_region): 0.83-0.92x the local maps' step time
+  // where the map keeps the shapes (igea's and bunny's balls), 1.14x where it does not
+  // (fertility's); the cached local maps are built for only 7-21 % of a region's relaxations.
+  bool use_region_map(double max_anisotropy = std::numeric_limits<double>::infinity());
   bool uses_region_map() const;  // a map of the region is installed
 
  private:
@@ -252,8 +256,9 @@ class Remesher {
   LinkUpkeep link_upkeep_;
   std::unique_ptr<DomainSkeleton> domain_skeleton_;
   std::unique_ptr<Skeleton> skeleton_;
-  std::unique_ptr<RegionGuard> region_;  // always there; vetoes nothing when empty
-  bool region_map_wanted_ = false;       // use_region_map was called: set_region builds again
+  std::unique_ptr<RegionGuard> region_;   // always there; vetoes nothing when empty
+  bool region_map_wanted_ = false;        // use_region_map was called: set_region builds again
+  double region_map_max_anisotropy_ = 0;  // use_region_map's bound, for set_region
   std::unique_ptr<ValenceStore> valence_;
   std::unique_ptr<CoverageStore> coverage_;
   std::unique_ptr<LocalParamCache> cache_;

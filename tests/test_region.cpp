@@ -2,6 +2,7 @@
 // the bit, inside the remesh follows the target, the mesh stays manifold and connected.
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <cstring>
 #include <fstream>
 #include <set>
@@ -9,6 +10,7 @@
 #include "core/domain.h"
 #include "core/io.h"
 #include "core/quality.h"
+#include "core/region_param.h"
 #include "core/remesher.h"
 #include "core/vertex_set_file.h"
 #include "tests/remesh_checks.h"
@@ -288,6 +290,93 @@ TEST(Region, WholeRegionMapFallsBackAndFollowsTheRegion) {
                     " /tmp/region_map_test.off --target-edge-rel 1 --region-map whole");
   EXPECT_EQ(code, 2) << output;
   EXPECT_NE(output.find("--region-map whole needs a region"), std::string::npos) << output;
+}
+
+// The map's anisotropy against the mean of the singular-value ratios worked out by Eigen's SVD:
+// 1 for a plane (every face keeps its shape), more where a curved region is flattened.
+TEST(Region, MapAnisotropyIsTheMeanRatioOfTheMapsSingularValues) {
+  auto reference = [](const Domain& d, const LocalParam& map) {
+    double weighted = 0, area = 0;
+    for (int i = 0; i < map.num_faces(); ++i) {
+      Vec2 t[3];
+      map.triangle(i, t);
+      const auto& c = d.corners(map.domain_face(i));
+      Eigen::Matrix2d u;
+      u << t[1][0] - t[0][0], t[2][0] - t[0][0], t[1][1] - t[0][1], t[2][1] - t[0][1];
+      Eigen::Matrix<double, 3, 2> e;
+      for (int k = 0; k < 3; ++k) {
+        e(k, 0) = d.point(c[1])[k] - d.point(c[0])[k];
+        e(k, 1) = d.point(c[2])[k] - d.point(c[0])[k];
+      }
+      const Eigen::JacobiSVD<Eigen::Matrix<double, 3, 2>> svd(e * u.inverse());
+      weighted += d.area(map.domain_face(i)) * svd.singularValues()(0) / svd.singularValues()(1);
+      area += d.area(map.domain_face(i));
+    }
+    return weighted / area;
+  };
+  auto region_map = [](const Domain& d, Vec3 center, double radius) {
+    const RegionSpec ball{{}, center, radius};
+    LocalParamResult r = build_region_map(d, region_faces(d, ball));
+    EXPECT_TRUE(r.param);
+    return std::move(r.param);
+  };
+  const Domain flat(test::grid(20, 1.0, [](double x, double y) { return 0.3 * x - 0.2 * y; }));
+  const auto plane = region_map(flat, Vec3(0.5, 0.5, 0.05), 0.3);
+  ASSERT_TRUE(plane);
+  EXPECT_NEAR(map_anisotropy(flat, *plane), 1.0, 1e-9);
+
+  const Domain dome(test::grid(20, 1.0, [](double x, double y) {
+    return 1.5 - 2 * ((x - 0.5) * (x - 0.5) + (y - 0.5) * (y - 0.5));
+  }));
+  const auto curved = region_map(dome, Vec3(0.5, 0.5, 1.5), 0.5);
+  ASSERT_TRUE(curved);
+  ASSERT_NE(curved->kind(), LocalParam::Kind::Projection);
+  const double a = map_anisotropy(dome, *curved);
+  EXPECT_GT(a, 1.02);
+  EXPECT_NEAR(a, reference(dome, *curved), 1e-9 * a);
+
+  const Domain fertility(load_mesh(test::shared_mesh("fertility.off")).mesh);
+  const auto ball = region_map(fertility, fertility.point(500), 0.08 * fertility.bbox_diagonal());
+  ASSERT_TRUE(ball);
+  EXPECT_NEAR(map_anisotropy(fertility, *ball), reference(fertility, *ball), 1e-9);
+}
+
+// --region-map auto: the region's map where it keeps D's shapes (bunny's ball, anisotropy 1.14),
+// local maps where it stretches them (fertility's, 1.48: its M needed more mending, slower than
+// the local maps), and the choice follows a new region.
+TEST(Region, AutoRegionMapTakesTheRegionsMapOnlyWhereItKeepsTheShapes) {
+  Mesh fertility = load_mesh(test::shared_mesh("fertility.off")).mesh;
+  Remesher curved(fertility, refine_in_ball(fertility, 500, 0.08));
+  curved.reset_focus();
+  EXPECT_TRUE(curved.use_region_map()) << "the map exists";
+  EXPECT_FALSE(curved.use_region_map(kRegionMapMaxAnisotropy)) << "but stretches D's triangles";
+  EXPECT_FALSE(curved.uses_region_map());
+  EXPECT_EQ(curved.step().counts.fixed_map_hits, 0u);
+
+  Mesh bunny = load_mesh(test::shared_mesh("bunny.off")).mesh;
+  const Domain bd(bunny);
+  RemeshParams p;
+  p.targets = EdgeTargets::from_length(bd.mean_edge_length());
+  p.region.center = bunny.point(VertexHandle(1000));
+  p.region.radius = 0.05 * bd.bbox_diagonal();
+  Remesher gentle(bunny, p);
+  gentle.reset_focus();
+  ASSERT_TRUE(gentle.use_region_map(kRegionMapMaxAnisotropy));
+  EXPECT_GT(gentle.step().counts.fixed_map_hits, 100u);
+  // A new region is judged again with the bound of the last call.
+  const RegionSpec same{
+      {}, fertility.point(VertexHandle(500)), 0.08 * Domain(fertility).bbox_diagonal()};
+  curved.set_region(same);
+  EXPECT_FALSE(curved.uses_region_map()) << "the bound is kept for the next region";
+  ASSERT_TRUE(curved.use_region_map());
+  curved.set_region(same);
+  EXPECT_TRUE(curved.uses_region_map()) << "and so is no bound";
+
+  const auto [code, output] =
+      test::run_cli("remesh " + test::shared_mesh("fertility.off") +
+                    " /tmp/region_map_auto_test.off --target-edge-rel 1 --region-map auto");
+  EXPECT_EQ(code, 2) << output;
+  EXPECT_NE(output.find("--region-map auto needs a region"), std::string::npos) << output;
 }
 
 // The steps' scope is the region: resetting the focus (after new targets, a handle edit or a
