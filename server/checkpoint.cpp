@@ -185,6 +185,7 @@ void write_payload(Writer& w, const CheckpointData& c) {
   write_v2(w, c);
   w.pod<std::uint8_t>(c.active_set);  // version 3
   w.pod(c.budget);                    // version 4
+  w.pod(c.region_map);                // version 4
 }
 
 void check_faces(const std::vector<std::array<std::int32_t, 3>>& faces, std::size_t vertices,
@@ -280,6 +281,7 @@ void read_payload(Reader& r, CheckpointData& c, std::uint32_t version) {
   if (version >= 2) read_v2(r, c);
   if (version >= 3) c.active_set = r.pod<std::uint8_t>("active set") != 0;
   c.budget = version >= 4 ? r.pod<std::uint32_t>("iteration budget") : c.cap;
+  if (version >= 4) c.region_map = r.pod<std::uint8_t>("region map mode");
   if (!r.done()) throw CheckpointError("trailing bytes after the payload");
 }
 

@@ -84,6 +84,8 @@ struct CheckpointData {
   std::optional<CheckpointHandle> handle;
   // Version 3: whether the session runs active-set iterations (RemeshParams::active_set).
   bool active_set = false;
+  // Version 4: SessionParams.region_map (0 before).
+  std::uint8_t region_map = 0;
 };
 
 std::string encode_checkpoint(const CheckpointData& c);

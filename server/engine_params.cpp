@@ -7,6 +7,7 @@
 #include "core/domain.h"
 #include "core/errors.h"
 #include "core/feature_detection.h"
+#include "core/region_param.h"
 
 namespace dynremesh::service {
 
@@ -258,6 +259,23 @@ ActiveSetParams session_active_set(bool enabled) {
   // that seeds nothing (bench/service, server/README.md).
   p.probe = true;
   return p;
+}
+
+Status check_region_map(v1::RegionMapMode mode) {
+  switch (mode) {
+    case v1::REGION_MAP_MODE_UNSPECIFIED:
+    case v1::REGION_MAP_MODE_LOCAL:
+    case v1::REGION_MAP_MODE_AUTO:
+    case v1::REGION_MAP_MODE_WHOLE:
+      return Status::OK;
+    default:
+      return invalid("region_map: unknown value " + std::to_string(mode));
+  }
+}
+
+void apply_region_map(Remesher& engine, v1::RegionMapMode mode) {
+  if (mode == v1::REGION_MAP_MODE_AUTO) engine.use_region_map(kRegionMapMaxAnisotropy);
+  if (mode == v1::REGION_MAP_MODE_WHOLE) engine.use_region_map();
 }
 
 Status to_active_set(v1::ActiveSetMode mode, bool batch, ActiveSetParams* out) {

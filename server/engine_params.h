@@ -15,6 +15,7 @@
 #include "core/fairing.h"
 #include "core/mesh.h"
 #include "core/region.h"
+#include "core/remesher.h"
 #include "core/sizing_field.h"
 #include "dynremesh/v1/remesh.pb.h"
 
@@ -47,6 +48,11 @@ grpc::Status to_sizing(const v1::Sizing& in, const Mesh& d, const double* target
 grpc::Status to_active_set(v1::ActiveSetMode mode, bool batch, ActiveSetParams* out);
 // The service's active-set parameters, on or off (also for a restored checkpoint).
 ActiveSetParams session_active_set(bool enabled);
+// SessionParams.region_map checked (INVALID_ARGUMENT for an unknown mode).
+grpc::Status check_region_map(v1::RegionMapMode mode);
+// Installs the map a session's region relaxes in (Remesher::use_region_map with the mode's bound;
+// nothing for local maps). Also for a restored checkpoint; later set_region calls follow it.
+void apply_region_map(Remesher& engine, v1::RegionMapMode mode);
 // The parts a session's relaxation sweep runs in (RemeshParams::relax_parts; also for a restored
 // checkpoint; ServiceOptions::relax_parts for new sessions).
 inline constexpr int kSessionRelaxParts = 2;

@@ -1048,6 +1048,7 @@ Status RemeshService::create_session(const v1::SessionParams& params, std::strin
       return st;
     if (Status st = to_active_set(params.active_set(), /*batch=*/start, &rp.active_set); !st.ok())
       return st;
+    if (Status st = check_region_map(params.region_map()); !st.ok()) return st;
     rp.active_set.probe = rp.active_set.probe && options_.active_set_probe;
     rp.relax_in_classes = options_.relax_in_classes;
     rp.relax_parts = options_.relax_parts;
@@ -1058,6 +1059,8 @@ Status RemeshService::create_session(const v1::SessionParams& params, std::strin
     s->topology = std::make_shared<const Mesh>(loaded.mesh);
     s->engine = std::make_unique<Remesher>(std::move(loaded.mesh), rp);
     s->engine->reset_focus();  // with a region, the steps work on it alone
+    s->region_map = params.region_map();
+    apply_region_map(*s->engine, s->region_map);
   } catch (const LimitError& e) {
     return Status(StatusCode::RESOURCE_EXHAUSTED, std::string("max-faces: ") + e.what());
   } catch (const InputError& e) {

@@ -74,6 +74,8 @@ class Session {
   std::unique_ptr<Remesher> engine;
   // FEATURES_MODE_SNAP: snap once the session reaches kSnapAfterIterations (guarded by engine_m).
   bool snap_pending = false;
+  // SessionParams.region_map, for checkpoints (the engine keeps applying it on set_region).
+  v1::RegionMapMode region_map = v1::REGION_MAP_MODE_UNSPECIFIED;
   std::optional<HandleCache> handle_cache;  // guarded by engine_m
   SessionDistance distance;                 // the frames' distance figure; guarded by engine_m
   // A restored engine counts iterations from 0; the session's iteration is base + engine's.

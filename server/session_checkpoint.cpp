@@ -82,6 +82,7 @@ CheckpointData checkpoint_of(Session& s) {
   c.region = p.region;
   c.snap_pending = s.snap_pending;
   c.active_set = p.active_set.enabled;
+  c.region_map = static_cast<std::uint8_t>(s.region_map);
   if (s.handle_cache) {
     const HandleCache& h = *s.handle_cache;
     CheckpointHandle ch;
@@ -132,6 +133,10 @@ std::shared_ptr<Session> session_from(const CheckpointData& c) {
   s->topology = std::make_shared<const Mesh>(dm);
   s->engine = std::make_unique<Remesher>(std::move(dm), remesh_mesh(c), c.link, p);
   s->engine->reset_focus();  // as a new session with this region
+  s->region_map = static_cast<v1::RegionMapMode>(c.region_map);
+  if (!v1::RegionMapMode_IsValid(c.region_map))
+    throw CheckpointError("region map mode " + std::to_string(c.region_map) + " is unknown");
+  apply_region_map(*s->engine, s->region_map);
   const Domain& d = s->engine->domain();
   for (int f = 0; f < d.num_faces(); ++f) {
     const auto& k = d.corners(f);

@@ -13,6 +13,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "core/domain.h"
+#include "core/remesher.h"
 #include "server/checkpoint.h"
 #include "tests/service_fixture.h"
 
@@ -191,6 +193,72 @@ TEST_F(CheckpointServer, RestartRestoresTheSession) {
   for (int i = 0; i < 400 && fs::exists(file_of(id)); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   EXPECT_FALSE(fs::exists(file_of(id)));
+}
+
+// SessionParams.region_map: the region relaxes in its own map (thesis 4.1's faster path) where
+// the mode allows it, later regions are judged the same way, and a restart keeps the mode.
+// kitten's ball at vertex 0 (5 % of the diagonal) maps with anisotropy 1.21, at vertex 2000
+// with 1.45 (over auto's 1.25).
+TEST_F(CheckpointServer, RegionMapModeChoosesTheRegionsMapAndSurvivesARestart) {
+  Mesh d;
+  {
+    RemeshClient probe = make_client();
+    const auto id = probe.create_session(bytes, params_rel(1.0, 20)).session_id();
+    server->service().inspect(id, [&](const Remesher& rm) { d = rm.domain().mesh(); });
+    probe.close();
+  }
+  const double diagonal = Domain(d).bbox_diagonal();
+  auto ball = [&](int vertex) {
+    v1::Region r;
+    const Vec3 p = d.point(VertexHandle(vertex));
+    r.mutable_ball()->set_x(p[0]);
+    r.mutable_ball()->set_y(p[1]);
+    r.mutable_ball()->set_z(p[2]);
+    r.mutable_ball()->set_radius(0.05 * diagonal);
+    return r;
+  };
+  auto uses_map = [&](const std::string& id) {
+    bool uses = false;
+    server->service().inspect(id, [&](const Remesher& rm) { uses = rm.uses_region_map(); });
+    return uses;
+  };
+  auto create = [&](RemeshClient& c, v1::RegionMapMode mode, int vertex) {
+    v1::SessionParams p = params_rel(1.0, 20);
+    p.set_region_map(mode);
+    *p.mutable_region() = ball(vertex);
+    return c.create_session(bytes, p).session_id();
+  };
+  RemeshClient local = make_client(), whole = make_client(), chosen = make_client();
+  EXPECT_FALSE(uses_map(create(local, v1::REGION_MAP_MODE_UNSPECIFIED, 0)));
+  EXPECT_TRUE(uses_map(create(whole, v1::REGION_MAP_MODE_WHOLE, 2000)));
+  const std::string id = create(chosen, v1::REGION_MAP_MODE_AUTO, 2000);
+  EXPECT_FALSE(uses_map(id)) << "auto: the map at vertex 2000 stretches D's triangles";
+  auto stream = chosen.attach(kStreamDeadline);
+  Replica r;
+  const auto moved = chosen.set_region(ball(0));
+  read_until(*stream, r, [&](const v1::Frame& f) { return f.last_applied_seq() >= moved.seq(); });
+  EXPECT_TRUE(uses_map(id)) << "auto: the map at vertex 0 keeps them";
+
+  restart();
+  EXPECT_TRUE(uses_map(id)) << "restored with its mode and region";
+  RemeshClient again = make_client();
+  again.use(id, chosen.session().token());
+  again.set_next_seq(moved.seq() + 1);
+  auto s2 = again.attach(kStreamDeadline);
+  Replica r2;
+  const auto back = again.set_region(ball(2000));
+  read_until(*s2, r2, [&](const v1::Frame& f) { return f.last_applied_seq() >= back.seq(); });
+  EXPECT_FALSE(uses_map(id)) << "the restored session still judges by auto's bound";
+
+  v1::SessionParams bad = params_rel(1.0, 20);
+  bad.set_region_map(static_cast<v1::RegionMapMode>(9));
+  try {
+    make_client().create_session(bytes, bad);
+    ADD_FAILURE() << "unknown region map mode accepted";
+  } catch (const RpcError& e) {
+    EXPECT_EQ(e.code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_NE(std::string(e.what()).find("region_map"), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(CheckpointServer, CorruptCheckpointsAreSkippedAndTheServerServes) {

@@ -481,6 +481,7 @@ TEST(CheckpointFormatV2, RoundTripsTheEditStateAndReadsVersions1And2) {
   c.state = 1;
   c.cap = 12;
   c.budget = 5;
+  c.region_map = 2;
   c.targets = EdgeTargets::from_length(0.5);
   c.domain_points = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)};
   c.domain_faces = {{0, 1, 2}};
@@ -499,6 +500,7 @@ TEST(CheckpointFormatV2, RoundTripsTheEditStateAndReadsVersions1And2) {
   const service::CheckpointData d = service::decode_checkpoint(service::encode_checkpoint(c));
   EXPECT_TRUE(d.active_set);
   EXPECT_EQ(d.budget, 5u);
+  EXPECT_EQ(d.region_map, 2);
   EXPECT_EQ(d.skeleton.bone_edges, c.skeleton.bone_edges);
   EXPECT_EQ(d.skeleton.corners, c.skeleton.corners);
   EXPECT_EQ(d.sizing, c.sizing);
@@ -516,7 +518,7 @@ TEST(CheckpointFormatV2, RoundTripsTheEditStateAndReadsVersions1And2) {
 
   // Older versions: the same payload without the later trailers, with the header's version,
   // size and FNV-1a hash. Version 3 added one byte (active set) after the v2 fields, which take
-  // 75 bytes when empty; version 4 four (the iteration budget).
+  // 75 bytes when empty; version 4 five (the iteration budget, the region map mode).
   auto as_version = [&](std::uint32_t version, std::size_t trailer) {
     constexpr std::size_t kHeader = 28;
     const std::string body = v1_like.substr(kHeader, v1_like.size() - kHeader - trailer);
@@ -529,10 +531,11 @@ TEST(CheckpointFormatV2, RoundTripsTheEditStateAndReadsVersions1And2) {
     out.append(reinterpret_cast<const char*>(&h), 8);
     return out + body;
   };
-  const std::string v1 = as_version(1, 75 + 1 + 4);
-  const service::CheckpointData v3 = service::decode_checkpoint(as_version(3, 4));
+  const std::string v1 = as_version(1, 75 + 1 + 5);
+  const service::CheckpointData v3 = service::decode_checkpoint(as_version(3, 5));
   EXPECT_EQ(v3.budget, 12u);  // before version 4 the budget was the cap
-  const service::CheckpointData v2 = service::decode_checkpoint(as_version(2, 1 + 4));
+  EXPECT_EQ(v3.region_map, 0) << "and regions relaxed in local maps";
+  const service::CheckpointData v2 = service::decode_checkpoint(as_version(2, 1 + 5));
   EXPECT_EQ(v2.session_id, "00ff");
   EXPECT_FALSE(v2.active_set);  // version 2 sessions ran full iterations
   const service::CheckpointData old = service::decode_checkpoint(v1);

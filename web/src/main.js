@@ -5,6 +5,7 @@ import { createConnectTransport, createGrpcWebTransport } from "@connectrpc/conn
 import {
   FrameSchema,
   Frame_Kind,
+  RegionMapMode,
   Remesh,
   SessionState,
   SnapshotFormat,
@@ -145,6 +146,9 @@ async function start() {
         iterations: Number($("iterations").value) || 0,
         targets: { choice: { case: "targetEdgeRel", value: rel } },
         features: featuresParam($("features").value, Number($("featureAngle").value)),
+        // A region picked later relaxes in one map of its own where that map keeps the shapes
+        // (thesis 4.1's faster path; server/README.md, region_map).
+        regionMap: RegionMapMode.AUTO,
       },
       (f) => ($("uploadProgress").value = f),
     );
