@@ -489,8 +489,8 @@ void fail_locked(Session& s) {
 // other sessions' rounds in the pool): run on the frame pool, this applies them and publishes the
 // header. When an iteration holds the engine, that round publishes them right after its step.
 // The header fields every published version sets: where the engine is, the last seq it took in,
-// the band, and the note (a failure first). Notes stay in later frames until replaced: a
-// subscriber that skips a version still sees them (they name their seq).
+// the state and the cap (m held), the band, and the note (a failure first). Notes stay in later
+// frames until replaced: a subscriber that skips a version still sees them (they name their seq).
 void set_progress(v1::Frame& h, const Session& s, std::uint32_t iteration, std::uint64_t seq,
                   const EdgeTargets& band, const std::string& failure, const std::string& notes) {
   h.set_iteration(iteration);
