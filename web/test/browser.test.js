@@ -183,7 +183,9 @@ async function main() {
 
   const fandisk = join(meshDir, "fandisk.obj");
   await check("upload fandisk.obj: progress reaches 100 %, frames arrive", async () => {
-    await startWith(fandisk, { rel: 1, cap: 400 });
+    // A cap the session does not reach before the pause, step and slider checks below: at 400 a
+    // fast machine finished the run first, and a finished session at its cap refuses a step.
+    await startWith(fandisk, { rel: 1, cap: 2000 });
     await waitFor("upload progress 1", async () => (await page.$eval("#uploadProgress", (e) => e.value)) === 1);
     assert.equal((await text("uploadError")).trim(), "");
     await waitFor("5 frames", async () => (await num("frames")) >= 5);
