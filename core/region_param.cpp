@@ -1,5 +1,6 @@
 #include "core/region_param.h"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Sparse>
 #include <Eigen/SparseLU>
 #include <algorithm>
@@ -156,22 +157,19 @@ double map_anisotropy(const Domain& d, const LocalParam& map) {
     map.triangle(i, t);
     const auto& c = d.corners(map.domain_face(i));
     // J = E U^-1 maps the plane's edge vectors U to D's E; its singular values are the square
-    // roots of the eigenvalues of the 2x2 metric G = J^T J = U^-T (E^T E) U^-1.
-    const Vec2 u1 = t[1] - t[0], u2 = t[2] - t[0];
-    const Vec3 e1 = d.point(c[1]) - d.point(c[0]), e2 = d.point(c[2]) - d.point(c[0]);
-    const double det = u1[0] * u2[1] - u2[0] * u1[1];
-    if (!(std::abs(det) > 0) || !(d.area(map.domain_face(i)) > 0)) continue;
-    // Rows of U^-1 (U has columns u1, u2).
-    const double r00 = u2[1] / det, r01 = -u2[0] / det, r10 = -u1[1] / det, r11 = u1[0] / det;
-    const double e11 = OpenMesh::dot(e1, e1), e12 = OpenMesh::dot(e1, e2),
-                 e22 = OpenMesh::dot(e2, e2);
-    // G = R^T (E^T E) R, R = U^-1.
-    const double g00 = r00 * (r00 * e11 + r10 * e12) + r10 * (r00 * e12 + r10 * e22);
-    const double g01 = r00 * (r01 * e11 + r11 * e12) + r10 * (r01 * e12 + r11 * e22);
-    const double g11 = r01 * (r01 * e11 + r11 * e12) + r11 * (r01 * e12 + r11 * e22);
-    const double mean = 0.5 * (g00 + g11);
-    const double spread = std::sqrt(std::max(0.0, 0.25 * (g00 - g11) * (g00 - g11) + g01 * g01));
-    const double lo = mean - spread, hi = mean + spread;
+    // roots of the eigenvalues of the 2x2 metric G = J^T J.
+    Eigen::Matrix2d u;
+    u << t[1][0] - t[0][0], t[2][0] - t[0][0], t[1][1] - t[0][1], t[2][1] - t[0][1];
+    if (!(std::abs(u.determinant()) > 0) || !(d.area(map.domain_face(i)) > 0)) continue;
+    Eigen::Matrix<double, 3, 2> e;
+    for (int k = 0; k < 3; ++k) {
+      e(k, 0) = d.point(c[1])[k] - d.point(c[0])[k];
+      e(k, 1) = d.point(c[2])[k] - d.point(c[0])[k];
+    }
+    const Eigen::Matrix<double, 3, 2> j = e * u.inverse();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> metric;
+    metric.computeDirect(j.transpose() * j, Eigen::EigenvaluesOnly);
+    const double lo = metric.eigenvalues()(0), hi = metric.eigenvalues()(1);  // ascending
     const double ratio = lo > 0 ? std::sqrt(hi / lo) : std::numeric_limits<double>::infinity();
     weighted += d.area(map.domain_face(i)) * ratio;
     area += d.area(map.domain_face(i));

@@ -262,15 +262,8 @@ ActiveSetParams session_active_set(bool enabled) {
 }
 
 Status check_region_map(v1::RegionMapMode mode) {
-  switch (mode) {
-    case v1::REGION_MAP_MODE_UNSPECIFIED:
-    case v1::REGION_MAP_MODE_LOCAL:
-    case v1::REGION_MAP_MODE_AUTO:
-    case v1::REGION_MAP_MODE_WHOLE:
-      return Status::OK;
-    default:
-      return invalid("region_map: unknown value " + std::to_string(mode));
-  }
+  if (v1::RegionMapMode_IsValid(mode)) return Status::OK;
+  return invalid("region_map: unknown value " + std::to_string(mode));
 }
 
 void apply_region_map(Remesher& engine, v1::RegionMapMode mode) {

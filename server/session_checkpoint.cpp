@@ -133,9 +133,9 @@ std::shared_ptr<Session> session_from(const CheckpointData& c) {
   s->topology = std::make_shared<const Mesh>(dm);
   s->engine = std::make_unique<Remesher>(std::move(dm), remesh_mesh(c), c.link, p);
   s->engine->reset_focus();  // as a new session with this region
-  s->region_map = static_cast<v1::RegionMapMode>(c.region_map);
   if (!v1::RegionMapMode_IsValid(c.region_map))
     throw CheckpointError("region map mode " + std::to_string(c.region_map) + " is unknown");
+  s->region_map = static_cast<v1::RegionMapMode>(c.region_map);
   apply_region_map(*s->engine, s->region_map);
   const Domain& d = s->engine->domain();
   for (int f = 0; f < d.num_faces(); ++f) {
