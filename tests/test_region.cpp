@@ -292,8 +292,10 @@ TEST(Region, WholeRegionMapFallsBackAndFollowsTheRegion) {
   EXPECT_NE(output.find("--region-map whole needs a region"), std::string::npos) << output;
 }
 
-// The map's anisotropy against the mean of the singular-value ratios worked out by Eigen's SVD:
-// 1 for a plane (every face keeps its shape), more where a curved region is flattened.
+// The map's anisotropy against a reference worked out another way: the metric G of each face
+// from its edge lengths alone (w^T G w = |D edge|^2 for the three plane edges w, a 3x3 solve),
+// its singular-value ratio from Eigen's SVD of G. 1 for a plane (every face keeps its shape),
+// more where a curved region is flattened.
 TEST(Region, MapAnisotropyIsTheMeanRatioOfTheMapsSingularValues) {
   auto reference = [](const Domain& d, const LocalParam& map) {
     double weighted = 0, area = 0;
@@ -301,15 +303,19 @@ TEST(Region, MapAnisotropyIsTheMeanRatioOfTheMapsSingularValues) {
       Vec2 t[3];
       map.triangle(i, t);
       const auto& c = d.corners(map.domain_face(i));
-      Eigen::Matrix2d u;
-      u << t[1][0] - t[0][0], t[2][0] - t[0][0], t[1][1] - t[0][1], t[2][1] - t[0][1];
-      Eigen::Matrix<double, 3, 2> e;
+      Eigen::Matrix3d a;
+      Eigen::Vector3d lengths;
       for (int k = 0; k < 3; ++k) {
-        e(k, 0) = d.point(c[1])[k] - d.point(c[0])[k];
-        e(k, 1) = d.point(c[2])[k] - d.point(c[0])[k];
+        const Vec2 w = t[(k + 1) % 3] - t[k];
+        a.row(k) << w[0] * w[0], 2 * w[0] * w[1], w[1] * w[1];
+        lengths(k) = (d.point(c[(k + 1) % 3]) - d.point(c[k])).sqrnorm();
       }
-      const Eigen::JacobiSVD<Eigen::Matrix<double, 3, 2>> svd(e * u.inverse());
-      weighted += d.area(map.domain_face(i)) * svd.singularValues()(0) / svd.singularValues()(1);
+      const Eigen::Vector3d g = a.fullPivLu().solve(lengths);
+      Eigen::Matrix2d metric;
+      metric << g(0), g(1), g(1), g(2);
+      const Eigen::JacobiSVD<Eigen::Matrix2d> svd(metric);  // singular values of J, squared
+      weighted +=
+          d.area(map.domain_face(i)) * std::sqrt(svd.singularValues()(0) / svd.singularValues()(1));
       area += d.area(map.domain_face(i));
     }
     return weighted / area;
