@@ -33,7 +33,7 @@ ActiveSet::ActiveSet(const Mesh& mesh, const ActiveSetParams& params,
   for (auto v : mesh_.vertices()) anchor_[v.idx()] = mesh_.point(v);
 }
 
-void ActiveSet::seed(VertexHandle v) {
+void ActiveSet::seed(VertexHandle v, SeedKind kind) {
   if (!v.is_valid() || mesh_.status(v).deleted()) return;
   const auto i = static_cast<std::size_t>(v.idx());
   if (i >= anchor_.size()) {
@@ -41,10 +41,8 @@ void ActiveSet::seed(VertexHandle v) {
     is_seed_.resize(mesh_.n_vertices(), 0);
   }
   anchor_[i] = mesh_.point(v);
-  if (!is_seed_[i]) {
-    is_seed_[i] = 1;
-    seeds_.push_back(v);
-  }
+  if (is_seed_[i] == kNoSeed) seeds_.push_back(v);
+  if (is_seed_[i] != kSeed) is_seed_[i] = kind;
 }
 
 void ActiveSet::forget_ring(VertexHandle v) {
@@ -132,7 +130,7 @@ void ActiveSet::domain_moved(const DomainChange& change) {
     const auto i = static_cast<std::size_t>(change.relifted[k].idx());
     if (i < anchor_.size()) anchor_[i] += change.shifts[k];
   }
-  for (auto v : params_.in_focus ? change.strained_relifted : change.relifted) seed(v);
+  for (auto v : params_.in_focus ? change.strained_relifted : change.relifted) seed(v, kStrainSeed);
   probed_.assign(probed_.size(), 0);  // D under the rings, and their maps, may have changed
   dcm_all_ = true;
 }
@@ -222,13 +220,22 @@ std::vector<VertexHandle> ActiveSet::live_seeds() const {
 }
 
 void ActiveSet::clear_seeds() {
-  for (auto v : seeds_) is_seed_[v.idx()] = 0;
+  ringless_.clear();
+  if (!params_.strain_seeds_with_rings)
+    for (auto v : seeds_)
+      if (is_seed_[v.idx()] == kStrainSeed && !mesh_.status(v).deleted()) ringless_.push_back(v);
+  for (auto v : seeds_) is_seed_[v.idx()] = kNoSeed;
   seeds_.clear();
 }
 
 void ActiveSet::mark_active(std::vector<VertexHandle> front, std::vector<char>& active) const {
   active.assign(mesh_.n_vertices(), 0);
   for (auto v : front) active[v.idx()] = 1;
+  if (!ringless_.empty()) {
+    std::vector<char> ringless(mesh_.n_vertices(), 0);
+    for (auto v : ringless_) ringless[v.idx()] = 1;
+    std::erase_if(front, [&](VertexHandle v) { return ringless[v.idx()] != 0; });
+  }
   mark_rings(mesh_, std::move(front), params_.rings, active);
 }
 

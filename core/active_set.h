@@ -81,6 +81,13 @@ struct ActiveSetParams {
   // barely changed is not relaxed again at every update. Off: focused steps work on all of the
   // focus and every re-lifted vertex is a seed.
   bool in_focus = false;
+  // Whether the seeds D moving makes (with in_focus: the vertices over strained faces) bring
+  // their `rings` rings along. Without (a modeling drag, EditRemesher), such a seed relaxes
+  // alone, and brings its rings only when its relaxation moves it by more than tau L (it is then
+  // a seed of the next step, as every such vertex is), so its neighbours follow where it really
+  // moved. A drag's strained faces come scattered (each crosses focus_strain in its own update),
+  // and their rings were most of what a step relaxed.
+  bool strain_seeds_with_rings = true;
   // Throws InputError naming the bad field.
   void validate() const;
 };
@@ -155,13 +162,16 @@ class ActiveSet : public InfoBase {
   void domain_moved(const DomainChange& change) override;
 
  private:
-  void seed(VertexHandle v);
+  // A seed of either kind; a vertex seeded as both is an ordinary seed (rings around it).
+  enum SeedKind : char { kNoSeed = 0, kSeed = 1, kStrainSeed = 2 };
+  void seed(VertexHandle v, SeedKind kind = kSeed);
   void seed_quad(const OpData& d);
   // Clears the probe's answers of v and the vertices within two edges of it (their umbrellas read
   // what changed at v).
   void forget_ring(VertexHandle v);
   // The seeds gathered since the last step that are still live; the seeds forgotten (used up);
-  // `front` and `params_.rings` rings around it marked in `active` (per vertex id).
+  // `front` and `params_.rings` rings around it marked in `active` (per vertex id), but for the
+  // ringless seeds.
   std::vector<VertexHandle> live_seeds() const;
   void clear_seeds();
   void mark_active(std::vector<VertexHandle> front, std::vector<char>& active) const;
@@ -185,8 +195,11 @@ class ActiveSet : public InfoBase {
   // Per vertex id: the position when it last was a seed (at the start for M's first vertices;
   // a new vertex is a seed when it is made), and whether it is a seed now.
   std::vector<Vec3> anchor_;
-  std::vector<char> is_seed_;
+  std::vector<char> is_seed_;  // SeedKind
   std::vector<VertexHandle> seeds_;
+  // Of the seeds used up last (clear_seeds), those mark_active marks without rings (strain seeds
+  // when !strain_seeds_with_rings).
+  std::vector<VertexHandle> ringless_;
   bool all_ = false;
   // The whole-mesh check in slices: the next slice (-1: no check under way; check_slices: all
   // given out), the vertex count it divides (fixed for the check; later vertices are seeds when

@@ -68,6 +68,10 @@ EditRemesher::EditRemesher(const Mesh& original, const EditRegion& region,
     params.active_set.enabled = true;
     params.active_set.in_focus = true;
     params.active_set.full_iterations = 1;
+    // A strained vertex relaxes alone; its rings follow where it moved by more than tau L.
+    // Benchmark (igea, 20k-vertex region, converged start): the step 0.047 -> 0.028 s, the
+    // region's min angle during the drag 23.9 -> 25.3 deg, after it 33.4 -> 30.8 deg.
+    params.active_set.strain_seeds_with_rings = false;
   }
   params.skeleton =
       select_features(original, FeatureOptions::parse(options.features, options.feature_angle));

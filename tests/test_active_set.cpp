@@ -163,3 +163,48 @@ TEST(ActiveSet, DMovingAVertexIsNoMoveOfTheRelaxations) {
   EXPECT_TRUE(set.would_seed(v, carried + 3.0 * small));  // beyond tau L of the carried anchor
   EXPECT_TRUE(set.would_seed(VertexHandle(5), m.point(VertexHandle(5)) + Vec3(0, 0, 2 * length)));
 }
+
+TEST(ActiveSet, StrainSeedsRelaxAloneUntilTheyMoveByTauL) {
+  // A modeling drag (EditRemesher) seeds the vertices over strained faces without their rings:
+  // a strain seed is active alone, an ordinary seed brings its ring, and a strain seed whose
+  // relaxation moves it beyond tau L becomes an ordinary seed of the next step.
+  const Mesh m = test::flat_grid(4);
+  const double length = 0.25;
+  const VertexHandle v(12), w(0);  // two edges apart at least
+  auto active_after = [&](bool with_rings, bool move_beyond_tau) {
+    ActiveSetParams params;
+    params.enabled = true;
+    params.in_focus = true;
+    params.strain_seeds_with_rings = with_rings;
+    ActiveSet set(m, params, [&](VertexHandle) { return length; });
+    DomainChange change;
+    change.relifted = change.strained_relifted = {v};
+    change.shifts = {Vec3(0, 0, 0)};
+    set.domain_moved(change);
+    if (move_beyond_tau) {
+      OpData d;
+      d.vertex = v;
+      d.position = m.point(v) + Vec3(2 * params.tau * length, 0, 0);
+      set.post_move(d);
+    }
+    set.activate(w);
+    std::vector<char> active;
+    EXPECT_EQ(set.next_step(params.full_iterations, active), ActiveSet::Step::Restricted);
+    return active;
+  };
+  auto count = [](const std::vector<char>& a) { return std::count(a.begin(), a.end(), 1); };
+  auto ring_active = [&](const std::vector<char>& a, VertexHandle c) {
+    for (auto n : m.vv_range(c))
+      if (!a[n.idx()]) return false;
+    return true;
+  };
+  const std::vector<char> ringless = active_after(false, false);
+  EXPECT_TRUE(ringless[v.idx()]);
+  EXPECT_TRUE(ring_active(ringless, w));                                // the ordinary seed's ring
+  EXPECT_EQ(count(ringless), 1 + 1 + static_cast<long>(m.valence(w)));  // v alone
+  const std::vector<char> ringed = active_after(true, false);
+  EXPECT_TRUE(ring_active(ringed, v));
+  const std::vector<char> moved = active_after(false, true);
+  EXPECT_TRUE(ring_active(moved, v));
+  EXPECT_EQ(moved, ringed);
+}
