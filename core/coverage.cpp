@@ -130,8 +130,10 @@ double measure_coverage(const Domain& d, const LocalParam& param, const Vec2 (&t
 CoverageStore::CoverageStore(Mesh& mesh) : mesh_(mesh) {
   mesh_.add_property(prop_, "coverage");
   mesh_.add_property(area_, "coverage_area");
+  mesh_.add_property(over_moved_, "coverage_over_moved");
 }
 CoverageStore::~CoverageStore() {
+  mesh_.remove_property(over_moved_);
   mesh_.remove_property(area_);
   mesh_.remove_property(prop_);
 }
@@ -269,13 +271,21 @@ void CoverageStore::domain_moved(const DomainChange& change) {
   constexpr std::size_t kChunk = 8192;
   const std::size_t n = mesh_.n_faces();
   std::vector<std::vector<FaceHandle>> found((n + kChunk - 1) / kChunk);
+  const auto set = static_cast<std::int64_t>(change.moved_set);
   for_each_chunk(n, kChunk, change.threads, [&](std::size_t c, std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       const FaceHandle f(static_cast<int>(i));
+      std::int64_t& over = mesh_.property(over_moved_, f);
+      if (set != 0 && over == -set) continue;
       if (mesh_.status(f).deleted()) continue;
-      const auto& faces = coverage(f).faces;
-      if (std::any_of(faces.begin(), faces.end(), [&](int g) { return change.changed(g); }))
-        found[c].push_back(f);
+      if (set == 0 || over != set) {
+        const auto& faces = coverage(f).faces;
+        const bool any =
+            std::any_of(faces.begin(), faces.end(), [&](int g) { return change.changed(g); });
+        over = any ? set : -set;
+        if (!any) continue;
+      }
+      found[c].push_back(f);
     }
   });
   for (const auto& part : found) stale_.insert(stale_.end(), part.begin(), part.end());

@@ -8,6 +8,7 @@
 // Delta in the parameter plane), not the whole area of every touched domain triangle, so the
 // weights do not jump when a corner of Delta crosses a domain edge.
 #include <boost/container/small_vector.hpp>
+#include <cstdint>
 #include <iterator>
 #include <span>
 #include <utility>
@@ -70,6 +71,7 @@ class CoverageStore : public InfoBase {
   void set(FaceHandle f, Coverage c) {
     mesh_.property(area_, f) = c.area;
     mesh_.property(prop_, f) = std::move(c);
+    mesh_.property(over_moved_, f) = 0;
   }
   // Sum of A over the faces around v: the relaxation weight of neighbour v.
   double ring_area(VertexHandle v) const;
@@ -120,6 +122,10 @@ class CoverageStore : public InfoBase {
   // Each face's A again, densely: ring_area (every relaxation weight) reads 36 of them per move,
   // and in the sets' own array (~150 bytes a face) nearly every one missed the cache.
   OpenMesh::FPropHandleT<double> area_;
+  // Whether the face's set holds a face of the moved set m (DomainChange::moved_set): m when it
+  // does, -m when it does not, 0 when not known (the set changed since): a drag's moves then
+  // read only the sets that changed since the last one, not every face's set behind a pointer.
+  OpenMesh::FPropHandleT<std::int64_t> over_moved_;
   std::vector<std::pair<FaceHandle, Coverage>> pending_;
   std::array<Coverage, 2> saved_;  // coverage of the faces an operation replaces
   std::vector<FaceHandle> stale_;

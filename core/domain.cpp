@@ -42,6 +42,25 @@ Domain::Domain(Mesh mesh) : mesh_(std::move(mesh)), revision_(new_revision()) {
   for (auto v : mesh_.vertices())
     for (auto f : v.faces()) vertex_faces_[v.idx()].push_back(f.idx());
   update_extent();
+  build_patches();
+}
+
+void Domain::build_patches() {
+  patches_.assign(corners_.size(), -1);
+  std::vector<int> queue;
+  for (int seed = 0; seed < num_faces(); ++seed) {
+    if (patches_[seed] >= 0) continue;
+    const int id = num_patches();
+    queue.assign(1, seed);
+    patches_[seed] = id;
+    for (std::size_t head = 0; head < queue.size(); ++head)
+      for (int g : neighbors_[queue[head]])
+        if (g >= 0 && patches_[g] < 0 && queue.size() < std::size_t{kPatchFaces}) {
+          patches_[g] = id;
+          queue.push_back(g);
+        }
+    patch_sizes_.push_back(static_cast<int>(queue.size()));
+  }
 }
 
 void Domain::update_face(int f) {
@@ -65,6 +84,16 @@ double strain_of(const std::array<double, 3>& now, const std::array<double, 3>& 
     worst = std::max(worst, std::abs(std::sqrt(now[k] / reference[k]) - 1.0));
   }
   return worst;
+}
+
+double growth_of(const std::array<double, 3>& before, const std::array<double, 3>& now) {
+  double g = 1.0;
+  for (int k = 0; k < 3; ++k) {
+    if (before[k] == now[k]) continue;
+    if (!(before[k] > 0) || !(now[k] > 0)) return HUGE_VAL;
+    g = std::max({g, now[k] / before[k], before[k] / now[k]});
+  }
+  return g;
 }
 }  // namespace
 
@@ -92,6 +121,25 @@ bool strain_within(const std::array<double, 3>& now, const std::array<double, 3>
     return strain_of(now, reference) <= tolerance;
   }
   return true;
+}
+
+double strain_headroom(const std::array<double, 3>& now, const std::array<double, 3>& reference,
+                       double tolerance) {
+  if (!(tolerance >= 0)) return 0;
+  constexpr double kHair = 1e-12;  // strain_within's
+  const double lo = tolerance >= 1 ? 0.0 : (1 - tolerance) * (1 - tolerance) * (1 + kHair);
+  const double hi = (1 + tolerance) * (1 + tolerance) * (1 - kHair);
+  double room = HUGE_VAL;
+  for (int k = 0; k < 3; ++k) {
+    if (!(reference[k] > 0)) {
+      if (now[k] != reference[k]) return 0;
+      continue;
+    }
+    const double q = now[k] / reference[k];
+    room = std::min(room, hi / q);
+    if (lo > 0) room = std::min(room, q / lo);
+  }
+  return room;
 }
 
 void Domain::update_extent() {
@@ -139,7 +187,12 @@ std::vector<int> Domain::move_vertices(std::span<const int> vertices,
   for (int f = 0; f < num_faces(); ++f)
     if (marked[f]) changed.push_back(f);
   if (loaded_lengths_.empty()) loaded_lengths_ = lengths_;
-  for (int f : changed) update_face(f);
+  growth_.resize(corners_.size(), 1.0);
+  for (int f : changed) {
+    const std::array<double, 3> before = lengths_[f];
+    update_face(f);
+    growth_[f] = growth_of(before, lengths_[f]);
+  }
   update_extent();
   revision_ = new_revision();
   return changed;

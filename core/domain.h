@@ -19,6 +19,13 @@ namespace dynremesh {
 bool strain_within(const std::array<double, 3>& now, const std::array<double, 3>& reference,
                    double tolerance);
 
+// How far inside the tolerance face lengths `now` are against `reference`, as a factor: the
+// largest g such that each ratio now / reference of squared edge lengths may still grow or shrink
+// by g and stay within the band strain_within decides by its bounds alone (1e-12 inside the
+// tolerance). Above 1 inside that band; 0 when the tolerance is off or a zero-length edge grew.
+double strain_headroom(const std::array<double, 3>& now, const std::array<double, 3>& reference,
+                       double tolerance);
+
 class Domain {
  public:
   explicit Domain(Mesh mesh);
@@ -60,6 +67,22 @@ class Domain {
   // is fixed up to a rigid motion by its edge lengths). Infinite for a reference edge of length 0.
   double strain(int f, const std::array<double, 3>& reference) const;
 
+  // For a face the last move_vertices changed: the largest factor by which one of its squared
+  // edge lengths grew or shrank in that move, max over edges of max(now / before, before / now)
+  // (1 for an edge of length 0 that stayed so, infinite for one that did not). Strains against
+  // any reference change by at most this factor in the move: what lets a cache of maps keep a
+  // bound on each map's strain without reading its faces (LocalParamCache::domain_moved).
+  double last_growth(int f) const { return growth_[f]; }
+
+  // A partition of D's faces into patches of at most kPatchFaces edge-connected faces (grown
+  // breadth-first in face order when D is built; from the connectivity alone, so moves keep it).
+  // Whatever is derived from a few faces of D (a local map) can name the patches it touches in a
+  // few bytes, and a move of D is judged for it by those bytes (LocalParamCache::domain_moved).
+  static constexpr int kPatchFaces = 128;
+  int patch(int f) const { return patches_[f]; }
+  int num_patches() const { return static_cast<int>(patch_sizes_.size()); }
+  int patch_size(int p) const { return patch_sizes_[p]; }
+
   // Moves D vertices to new positions (parallel spans) and refreshes what derives from them:
   // the normals and areas of their faces and the bounding box diagonal.
   // A position equal to the current one is no move. Returns the faces with a moved corner,
@@ -70,6 +93,7 @@ class Domain {
  private:
   void update_face(int f);
   void update_extent();
+  void build_patches();
 
   Mesh mesh_;
   std::vector<std::array<int, 3>> corners_;
@@ -80,6 +104,9 @@ class Domain {
   std::vector<std::array<double, 3>> lengths_;         // squared edge lengths
   std::vector<std::array<double, 3>> loaded_lengths_;  // lengths_ before the first move, then
   std::vector<std::vector<int>> vertex_faces_;
+  std::vector<double> growth_;    // per face, for the faces of the last move (last_growth)
+  std::vector<int> patches_;      // per face
+  std::vector<int> patch_sizes_;  // per patch
   std::uint64_t revision_ = 0;
   double diagonal_ = 0;
 };

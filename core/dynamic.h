@@ -6,6 +6,7 @@
 // valences, parameterization caches, coverage sets, statistics, the service's delta recorder) are
 // Hub clients that own their data, never special cases inside the operators.
 #include <array>
+#include <cstdint>
 #include <vector>
 
 #include "core/link.h"
@@ -53,6 +54,9 @@ struct DomainChange {
   // was last focused (Remesher::move_domain); the rest moved with a D that kept its shape.
   std::vector<VertexHandle> strained_relifted;
   int threads = 1;  // the clients' upkeep may use this many threads (parallel_for.h)
+  // A number (>= 1) kept while moves move the same faces (a drag moves its region every time):
+  // clients may remember, per item, whether it lies over the moved faces of this set.
+  std::uint64_t moved_set = 0;
   bool changed(int d_face) const { return face_changed[d_face] != 0; }
 };
 

@@ -10,6 +10,8 @@
 // A fixed map (thesis 4.4.5, approach 2: one parameterization of the modeling region, computed
 // before the edits) is tried first for every vertex and is kept when D moves: its 2D positions
 // are the point of it.
+#include <array>
+#include <cstdint>
 #include <vector>
 
 #include "core/dynamic.h"
@@ -58,7 +60,12 @@ class LocalParamCache : public InfoBase {
   const LocalParam* get(VertexHandle v, const Vec3& center, std::span<const int> start,
                         std::span<const int> required, std::span<const LinkPoint> points,
                         bool force_rebuild, ParamCacheStats& stats);
-  void drop(VertexHandle v) { mesh_.property(prop_, v).param.reset(); }
+  // v's cached map, if any (for tests and tools).
+  LocalParamPtr cached(VertexHandle v) const { return mesh_.property(prop_, v).param; }
+  void drop(VertexHandle v) {
+    mesh_.property(prop_, v).param.reset();
+    mesh_.property(signature_, v) = PatchSignature{};
+  }
   // Installs (or with nullptr removes) the fixed map.
   void set_fixed(LocalParamPtr param) { fixed_ = std::move(param); }
   const LocalParam* fixed() const { return fixed_.get(); }
@@ -92,6 +99,23 @@ class LocalParamCache : public InfoBase {
     int failures = 0;
     std::shared_ptr<const FailedRequest> failed;
   };
+  // Beside each vertex's entry, contiguous: the D patches (Domain::patch) its map holds faces
+  // of, up to four (kMany: more; none: no map), and a lower bound on the map's strain headroom
+  // (strain_headroom, over all its faces; 0: not known), so that a move of D judges most maps
+  // without reading them (domain_moved).
+  struct PatchSignature {
+    static constexpr int kMany = -2;
+    std::array<int, 4> ids = {-1, -1, -1, -1};
+    double headroom = 0;
+    // Whether the map holds a face of the moved set holds_set (DomainChange::moved_set; 0: not
+    // known).
+    std::uint64_t holds_set = 0;
+    bool holds = false;
+  };
+  static PatchSignature signature_of(const Domain& d, const LocalParam& param);
+  void sign(VertexHandle v);  // v's signature from its entry, headroom not known
+  double headroom_of(const LocalParam& param) const;
+
   Mesh& mesh_;
   const Domain& domain_;
   LocalParamOptions options_;
@@ -99,6 +123,7 @@ class LocalParamCache : public InfoBase {
               std::span<const LinkPoint> points) const;
 
   OpenMesh::VPropHandleT<Entry> prop_;
+  OpenMesh::VPropHandleT<PatchSignature> signature_;
   LocalParamPtr fixed_;
   ParamCacheStats stats_;
 };

@@ -231,6 +231,11 @@ Remesher::DomainMoveReport Remesher::move_domain(std::span<const int> vertices,
   if (!change.changed_faces.empty()) {
     change.face_changed.assign(domain_.num_faces(), 0);
     for (int f : change.changed_faces) change.face_changed[f] = 1;
+    if (change.changed_faces != last_moved_faces_) {
+      last_moved_faces_ = change.changed_faces;
+      ++moved_set_;
+    }
+    change.moved_set = moved_set_;
     // The link is kept: the M vertices over moved faces follow D.
     for (auto v : mesh_.vertices()) {
       const LinkPoint& lp = mesh_.property(link_, v);

@@ -280,6 +280,9 @@ class Remesher {
   // Per D face, its squared edge lengths when it was last focused (or at the first move): the
   // reference of the strain that puts it in focus again (empty until D first moves).
   std::vector<std::array<double, 3>> focus_reference_;
+  // The faces the last move of D moved, and DomainChange::moved_set (renewed when they differ).
+  std::vector<int> last_moved_faces_;
+  std::uint64_t moved_set_ = 0;
 };
 
 // A compact copy of any mesh (live elements only, renumbered in order, points only).

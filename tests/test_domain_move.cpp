@@ -198,3 +198,70 @@ TEST(DomainMove, MapsBuiltAfterAMoveMeasureStrainFromTheirOwnBuild) {
 
 }  // namespace
 }  // namespace dynremesh
+
+namespace dynremesh {
+namespace {
+
+TEST(DomainMove, EveryMapIsJudgedAsFaceByFace) {
+  // The cache judges most maps by the D patches they touch and a bound on their strain headroom
+  // (LocalParamCache::domain_moved); the verdicts must be those of testing each map's moved
+  // faces. Likewise the covered areas found stale must be those over a moved face. A drag of
+  // part of D (patches moved in part), strains growing unevenly so that maps cross the tolerance
+  // at different moves, steps in between building new maps.
+  Remesher r(bumpy(), params());
+  r.step();
+  const Mesh& dm = r.domain().mesh();
+  std::vector<int> ids;
+  for (auto v : dm.vertices())
+    if (dm.point(v)[0] < 0.55) ids.push_back(v.idx());
+  const double tolerance = LocalParamOptions{}.keep_strain;
+  std::size_t bound_kept = 0, dropped = 0;
+  for (int k = 1; k <= 12; ++k) {
+    std::vector<LocalParamPtr> before(r.mesh().n_vertices());
+    for (auto v : r.mesh().vertices()) before[v.idx()] = r.context().cache.cached(v);
+    std::vector<Vec3> to;
+    for (int v : ids) {
+      const Vec3 p = dm.point(VertexHandle(v));
+      to.push_back(Vec3(p[0] * (1 + 0.004 * (1 + p[1])), p[1], p[2] + 0.002 * p[0]));
+    }
+    std::vector<char> moved(r.domain().num_faces(), 0);
+    for (int v : ids)
+      for (int f : r.domain().vertex_faces(v)) moved[f] = 1;
+    // The M faces whose covered areas are stale (CoverageStore::domain_moved, which also skips
+    // what it read at the last move of the same faces).
+    std::size_t over_moved = 0;
+    for (auto f : r.mesh().faces()) {
+      const auto& covered = r.context().coverage.coverage(f).faces;
+      over_moved += std::any_of(covered.begin(), covered.end(), [&](int g) { return moved[g]; });
+    }
+    const auto report = r.move_domain(ids, to);
+    EXPECT_EQ(report.rescaled_faces + report.remeasured_faces, over_moved) << "move " << k;
+    std::size_t kept_expected = 0, dropped_expected = 0;
+    for (auto v : r.mesh().vertices()) {
+      const LocalParamPtr& map = before[v.idx()];
+      if (!map) continue;
+      bool holds = false, fits = true;
+      for (int i = 0; i < map->num_faces(); ++i) {
+        const int f = map->domain_face(i);
+        if (!moved[f]) continue;
+        holds = true;
+        fits = fits && strain_within(r.domain().squared_edge_lengths(f),
+                                     map->built_lengths(r.domain(), i), tolerance);
+      }
+      kept_expected += holds && fits;
+      dropped_expected += holds && !fits;
+      EXPECT_EQ(r.context().cache.cached(v), fits ? map : nullptr)
+          << "move " << k << ", vertex " << v.idx();
+    }
+    EXPECT_EQ(report.kept_maps, kept_expected) << "move " << k;
+    EXPECT_EQ(report.dropped_maps, dropped_expected) << "move " << k;
+    bound_kept += kept_expected;
+    dropped += dropped_expected;
+    if (k % 3 == 0) r.step();
+  }
+  EXPECT_GT(bound_kept, 1000u);
+  EXPECT_GT(dropped, 100u);
+}
+
+}  // namespace
+}  // namespace dynremesh
