@@ -196,12 +196,6 @@ TEST(DomainMove, MapsBuiltAfterAMoveMeasureStrainFromTheirOwnBuild) {
   EXPECT_GT(third.dropped_maps, 100u);
 }
 
-}  // namespace
-}  // namespace dynremesh
-
-namespace dynremesh {
-namespace {
-
 TEST(DomainMove, EveryMapIsJudgedAsFaceByFace) {
   // The cache judges most maps by the D patches they touch and a bound on their strain headroom
   // (LocalParamCache::domain_moved); the verdicts must be those of testing each map's moved
@@ -215,7 +209,7 @@ TEST(DomainMove, EveryMapIsJudgedAsFaceByFace) {
   for (auto v : dm.vertices())
     if (dm.point(v)[0] < 0.55) ids.push_back(v.idx());
   const double tolerance = LocalParamOptions{}.keep_strain;
-  std::size_t bound_kept = 0, dropped = 0;
+  std::size_t kept = 0, dropped = 0;
   for (int k = 1; k <= 12; ++k) {
     std::vector<LocalParamPtr> before(r.mesh().n_vertices());
     for (auto v : r.mesh().vertices()) before[v.idx()] = r.context().cache.cached(v);
@@ -255,11 +249,11 @@ TEST(DomainMove, EveryMapIsJudgedAsFaceByFace) {
     }
     EXPECT_EQ(report.kept_maps, kept_expected) << "move " << k;
     EXPECT_EQ(report.dropped_maps, dropped_expected) << "move " << k;
-    bound_kept += kept_expected;
+    kept += kept_expected;
     dropped += dropped_expected;
     if (k % 3 == 0) r.step();
   }
-  EXPECT_GT(bound_kept, 1000u);
+  EXPECT_GT(kept, 1000u);
   EXPECT_GT(dropped, 100u);
 }
 
