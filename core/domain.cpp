@@ -86,6 +86,17 @@ double strain_of(const std::array<double, 3>& now, const std::array<double, 3>& 
   return worst;
 }
 
+// |sqrt(q) - 1| <= t  <=>  lo <= q <= hi for the ratio q of squared lengths (lo < 0: none).
+// Ratios farther than kHair (relative) from a bound are decided by the bounds alone.
+constexpr double kHair = 1e-12;
+struct RatioBand {
+  double lo, hi;
+};
+RatioBand ratio_band(double tolerance) {
+  return {tolerance >= 1 ? -1.0 : (1 - tolerance) * (1 - tolerance),
+          (1 + tolerance) * (1 + tolerance)};
+}
+
 double growth_of(const std::array<double, 3>& before, const std::array<double, 3>& now) {
   double g = 1.0;
   for (int k = 0; k < 3; ++k) {
@@ -107,9 +118,7 @@ bool strain_within(const std::array<double, 3>& now, const std::array<double, 3>
   // rounding of sqrt and of the bounds is some 1e-16 relative; ratios farther than 1e-12 from a
   // bound are decided by the bounds alone, the rest by strain_of itself.
   if (!(tolerance >= 0)) return false;
-  constexpr double kHair = 1e-12;
-  const double lo = tolerance >= 1 ? -1.0 : (1 - tolerance) * (1 - tolerance);
-  const double hi = (1 + tolerance) * (1 + tolerance);
+  const auto [lo, hi] = ratio_band(tolerance);
   for (int k = 0; k < 3; ++k) {
     if (!(reference[k] > 0)) {
       if (now[k] != reference[k]) return false;
@@ -126,9 +135,9 @@ bool strain_within(const std::array<double, 3>& now, const std::array<double, 3>
 double strain_headroom(const std::array<double, 3>& now, const std::array<double, 3>& reference,
                        double tolerance) {
   if (!(tolerance >= 0)) return 0;
-  constexpr double kHair = 1e-12;  // strain_within's
-  const double lo = tolerance >= 1 ? 0.0 : (1 - tolerance) * (1 - tolerance) * (1 + kHair);
-  const double hi = (1 + tolerance) * (1 + tolerance) * (1 - kHair);
+  const auto [band_lo, band_hi] = ratio_band(tolerance);
+  // strain_within's inner bounds, the same doubles.
+  const double lo = band_lo > 0 ? band_lo * (1 + kHair) : 0.0, hi = band_hi * (1 - kHair);
   double room = HUGE_VAL;
   for (int k = 0; k < 3; ++k) {
     if (!(reference[k] > 0)) {

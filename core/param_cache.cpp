@@ -222,8 +222,11 @@ void LocalParamCache::domain_moved(const DomainChange& change) {
       sig.holds_set = change.moved_set;
       sig.holds = std::any_of(faces.begin(), faces.end(), [&](int f) { return change.changed(f); });
       if (!sig.holds) continue;
-      verdict[i] = tolerance >= 0 && fits(*entry.param) ? Kept : Dropped;
-      sig.headroom = verdict[i] == Kept ? headroom_of(*entry.param) : 0.0;
+      // One pass for the headroom; a map inside the band by its bounds alone is within the
+      // tolerance (strain_within decides so too), and only maps near it are judged face by face.
+      const double room = tolerance >= 0 ? headroom_of(*entry.param) : 0.0;
+      verdict[i] = tolerance >= 0 && (room > 1 || fits(*entry.param)) ? Kept : Dropped;
+      sig.headroom = verdict[i] == Kept ? room : 0.0;
     }
   });
   for (auto v : mesh_.vertices()) {
