@@ -3,8 +3,10 @@
 // process (relaxation classes, the active set's probe, C(Delta) measurement, the quality
 // report's distances, the service's frame figures). Results must not depend on the thread
 // count: callers give each item its own output and combine them in item order.
+#include <atomic>
 #include <cstddef>
 #include <functional>
+#include <thread>
 
 namespace dynremesh {
 
@@ -32,5 +34,21 @@ void run_tasks_concurrently(std::size_t n, int threads,
 // The thread count a `threads` option of 0 stands for: the machine's hardware threads (at least
 // 1).
 int default_threads(int threads);
+
+// A lock for very short critical sections between the few threads of one job (a relaxation
+// part's move made through Dynamic, about a microsecond): it spins instead of sleeping, since a
+// futex sleep and wake cost several times the section. It yields while it spins, so a holder the
+// OS preempted (more threads than cores: the pipelined edit) gets its core back.
+class SpinLock {
+ public:
+  void lock() {
+    while (flag_.exchange(true, std::memory_order_acquire))
+      while (flag_.load(std::memory_order_relaxed)) std::this_thread::yield();
+  }
+  void unlock() { flag_.store(false, std::memory_order_release); }
+
+ private:
+  std::atomic<bool> flag_{false};
+};
 
 }  // namespace dynremesh

@@ -645,7 +645,7 @@ void Remesher::relax_in_parts(RemeshContext& ctx, const std::vector<VertexHandle
   const auto t1 = std::chrono::steady_clock::now();
   // Plans read only their own slab's inside and its band (relaxation_parts.h); the moves go
   // through Dynamic, whose Hub clients (and the step's counts) are shared: one move at a time.
-  std::mutex making;
+  SpinLock making;
   run_tasks_concurrently(parts.inside.size(), default_threads(params_.threads), [&](std::size_t k) {
     for (auto v : parts.inside[k]) {
       ParamCacheStats stats;
