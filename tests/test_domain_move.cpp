@@ -157,10 +157,11 @@ TEST(DomainMove, StrongStretchRebuildsMapsAndRemeshesWell) {
 }
 
 TEST(DomainMove, SmallStrainsAddUpUntilMapsAreRebuiltAndFacesFocused) {
-  // 0.8 % more in x per move, no steps in between: the focus takes the faces whenever 2 % have
-  // gathered since they were last focused (moves 3 and 6: 1.008^3 = 1.024); the maps built
-  // before the first move are kept until 5 % (1.008^6 = 1.049 kept, 1.008^7 = 1.057 dropped).
-  Remesher r(bumpy(), params());
+  // 0.8 % more in x per move, no steps in between: with a focus tolerance of 2 % the focus takes
+  // the faces whenever 2 % have gathered since they were last focused (moves 3 and 6: 1.008^3 =
+  // 1.024); the maps built before the first move are kept until 5 % (1.008^6 = 1.049 kept,
+  // 1.008^7 = 1.057 dropped).
+  Remesher r(bumpy(), params(LocalParamOptions{}.keep_strain, 0.02));
   r.step();
   for (int k = 1; k <= 7; ++k) {
     const auto report = move_all(r, [](const Vec3& p) { return Vec3(p[0] * 1.008, p[1], p[2]); });
@@ -173,6 +174,19 @@ TEST(DomainMove, SmallStrainsAddUpUntilMapsAreRebuiltAndFacesFocused) {
       EXPECT_EQ(report.kept_maps, 0u);
       EXPECT_GT(report.dropped_maps, 100u);
     }
+  }
+}
+
+TEST(DomainMove, ByDefaultFacesAreFocusedWhenTheMapsOverThemAreRebuilt) {
+  // The default focus tolerance is the maps' (remesh_params.h): the same 0.8 % steps focus no
+  // face while the maps are kept (moves 1-6) and every face at the move that drops them (7).
+  EXPECT_EQ(RemeshParams{}.focus_strain, LocalParamOptions{}.keep_strain);
+  Remesher r(bumpy(), params());
+  r.step();
+  for (int k = 1; k <= 7; ++k) {
+    const auto report = move_all(r, [](const Vec3& p) { return Vec3(p[0] * 1.008, p[1], p[2]); });
+    EXPECT_EQ(report.strained_faces, k == 7 ? report.changed_faces : 0u) << "move " << k;
+    EXPECT_EQ(report.dropped_maps > 0, k == 7) << "move " << k;
   }
 }
 
