@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <boost/container/small_vector.hpp>
 #include <chrono>
 #include <cmath>
 #include <mutex>
@@ -384,6 +385,28 @@ std::vector<char> Remesher::active_vertices() const {
   return active;
 }
 
+bool Remesher::in_focus(VertexHandle v) const {
+  if (mesh_.status(v).deleted()) return false;
+  if (!params_.region.empty() && !region_->inside(v)) return false;
+  auto over_focus = [&](VertexHandle u) {
+    return focus_faces_[static_cast<std::size_t>(mesh_.property(link_, u).face)] != 0;
+  };
+  // Breadth first out to focus_rings_ edges, stopping at the first vertex over a focus face
+  // (within a drag's focus, v itself nearly always is one).
+  boost::container::small_vector<VertexHandle, 64> seen{v};
+  std::size_t ring_begin = 0;
+  for (int ring = 0;; ++ring) {
+    const std::size_t ring_end = seen.size();
+    for (std::size_t i = ring_begin; i < ring_end; ++i)
+      if (over_focus(seen[i])) return true;
+    if (ring == focus_rings_) return false;
+    for (std::size_t i = ring_begin; i < ring_end; ++i)
+      for (auto n : mesh_.vv_range(seen[i]))
+        if (std::find(seen.begin(), seen.end(), n) == seen.end()) seen.push_back(n);
+    ring_begin = ring_end;
+  }
+}
+
 std::vector<VertexHandle> Remesher::focus_vertices() const {
   std::vector<VertexHandle> out;
   if (!focused_) {
@@ -528,16 +551,21 @@ ChangeSet Remesher::step() {
   std::vector<char> active;
   ActiveSet::Step kind = ActiveSet::Step::Full;
   if (focused_) {
-    active = active_vertices();
-    ctx.active = &active;
     // Modeling drags: the active set narrows the focus to its seeds and their rings.
     // A probe (nothing seeded) works on all of the focus, as a full step does.
     std::vector<char> seeded;
     const ActiveSet::Step narrowed = active_set_ && params_.active_set.in_focus
                                          ? active_set_->next_step(iteration_, seeded)
                                          : ActiveSet::Step::Full;
-    if (narrowed == ActiveSet::Step::Restricted || narrowed == ActiveSet::Step::Slice)
-      for (std::size_t i = 0; i < active.size(); ++i) active[i] = active[i] && seeded[i];
+    if (narrowed == ActiveSet::Step::Restricted || narrowed == ActiveSet::Step::Slice) {
+      // The few seeded vertices are asked whether they are in focus: marking all of the focus
+      // and its rings first (a drag's region, 20k vertices) cost 5 % of an update.
+      active = std::move(seeded);
+      for (int v : marked_ids(active)) active[v] = in_focus(VertexHandle(v));
+    } else {
+      active = active_vertices();
+    }
+    ctx.active = &active;
   } else if (active_set_) {
     kind = active_set_->next_step(iteration_, active);
     if (kind == ActiveSet::Step::Restricted || kind == ActiveSet::Step::Slice) ctx.active = &active;

@@ -433,6 +433,7 @@ TEST(Region, FocusedStepsWorkOnTheInsideOnly) {
   const auto focus = r.focus_vertices();
   EXPECT_EQ(focus.size(), in_ball) << "every vertex inside, and only those";
   for (auto v : focus) EXPECT_TRUE(inside(v)) << "vertex " << v.idx();
+  for (auto v : r.mesh().vertices()) EXPECT_EQ(r.in_focus(v), inside(v)) << "vertex " << v.idx();
   const Snapshot before = outside_ball(r, c, p.region.radius);
   const ChangeSet first = r.step();
   // The step counts the vertices it made as active too.
@@ -476,13 +477,27 @@ TEST(Region, FocusVerticesFollowTheLinkThroughTheSteps) {
       if (marked[v.idx()]) out.push_back(v);
     return out;
   };
+  // The same vertices asked one by one (Remesher::in_focus, what a drag's steps ask their seeds).
+  auto asked = [&] {
+    std::vector<VertexHandle> out;
+    for (auto v : r.mesh().vertices())
+      if (r.in_focus(v)) out.push_back(v);
+    return out;
+  };
   std::size_t changed = 0;
   for (int i = 0; i < 4; ++i) {
     const ChangeSet cs = r.step();
     changed += cs.counts.splits + cs.counts.collapses + cs.counts.moves;
     EXPECT_EQ(r.focus_vertices(), walked()) << "after step " << i + 1;
+    EXPECT_EQ(asked(), walked()) << "after step " << i + 1;
   }
   EXPECT_GT(changed, 100u);
+  for (int rings : {0, 1, 3}) {
+    r.set_focus_rings(rings);
+    EXPECT_EQ(asked(), walked()) << rings << " rings";
+    EXPECT_EQ(r.focus_vertices(), walked()) << rings << " rings";
+  }
+  r.set_focus_rings(2);
   r.reset_focus();  // no region: all of M
   EXPECT_EQ(r.focus_vertices().size(), r.num_vertices());
   r.focus_on(faces);  // the members are found again
