@@ -387,6 +387,7 @@ std::vector<char> Remesher::active_vertices() const {
 
 bool Remesher::in_focus(VertexHandle v) const {
   if (mesh_.status(v).deleted()) return false;
+  if (!focused_) return true;  // as focus_vertices: all of M
   if (!params_.region.empty() && !region_->inside(v)) return false;
   auto over_focus = [&](VertexHandle u) {
     return focus_faces_[static_cast<std::size_t>(mesh_.property(link_, u).face)] != 0;

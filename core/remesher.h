@@ -173,9 +173,9 @@ class Remesher {
                                     // up to two rings out: their faces, and those faces' angles)
   // The M vertices the next step would work on (all live vertices when not focused).
   std::vector<VertexHandle> focus_vertices() const;
-  // Whether focused steps work on v, asked of one vertex (a focused step asks its active set's
-  // few seeds instead of marking the whole focus): v is live, a vertex over a focus face lies
-  // within focus_rings() edges of it, and v is inside the region when there is one.
+  // Whether v is one of focus_vertices(), asked of one vertex (a focused step asks its active
+  // set's few seeds instead of marking the whole focus): v is live and, when focused, a vertex
+  // over a focus face lies within focus_rings() edges of it and v is inside the region if any.
   bool in_focus(VertexHandle v) const;
   // Builds the cached local maps of the M vertices over the given D faces and focus_rings()
   // rings around them, moving nothing (e.g. before a drag of a region: maps kept across the moves

@@ -500,6 +500,7 @@ TEST(Region, FocusVerticesFollowTheLinkThroughTheSteps) {
   r.set_focus_rings(2);
   r.reset_focus();  // no region: all of M
   EXPECT_EQ(r.focus_vertices().size(), r.num_vertices());
+  EXPECT_EQ(asked().size(), r.num_vertices());
   r.focus_on(faces);  // the members are found again
   EXPECT_EQ(r.focus_vertices(), walked());
 }
