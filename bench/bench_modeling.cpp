@@ -390,7 +390,7 @@ int main(int argc, char** argv) {
   bool skip_igea = false, only_igea = false;
   std::string tolerances = "both";
   double keep_strain = dynremesh::LocalParamOptions{}.keep_strain;
-  double focus_strain = dynremesh::RemeshParams{}.focus_strain;
+  double focus_strain = -1;  // set below: the maps' tolerance unless given
   int updates = 20;
   int relax_parts = dynremesh::EditRemeshOptions{}.relax_parts;
   app.add_option("--mesh-dir", dir, "Folder of the shared meshes");
@@ -401,8 +401,9 @@ int main(int argc, char** argv) {
          "Section 3's runs: both, on (the default strain tolerances) or off (for profiling)")
       ->check(CLI::IsMember({"both", "on", "off"}));
   app.add_option("--keep-strain", keep_strain, "Section 3's map tolerance when on (default 0.05)");
-  app.add_option("--focus-strain", focus_strain,
-                 "Section 3's focus tolerance when on (default 0.02)");
+  auto* focus_option =
+      app.add_option("--focus-strain", focus_strain,
+                     "Section 3's focus tolerance when on (default: the map tolerance)");
   app.add_option("--parts", relax_parts,
                  "Section 3: the steps' relaxation sweep in this many parts at once (0: vertex "
                  "order)")
@@ -412,6 +413,7 @@ int main(int argc, char** argv) {
   bool debug = false;
   app.add_flag("--debug", debug, "Log the engine's per-step timing (spdlog debug)");
   CLI11_PARSE(app, argc, argv);
+  if (focus_option->count() == 0) focus_strain = keep_strain;
   if (debug) spdlog::set_level(spdlog::level::debug);
   try {
     if (!only_igea) {

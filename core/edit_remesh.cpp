@@ -60,10 +60,10 @@ EditRemesher::EditRemesher(const Mesh& original, const EditRegion& region,
   params.focus_strain = options.focus_strain;
   params.relax_parts = options.relax_parts;
   params.threads = options.threads;
-  if (options.approach == EditRemeshApproach::Approach1 && options.focus_strain >= 0) {
+  if (options.approach == EditRemeshApproach::Approach1 && params.focus_tolerance() >= 0) {
     // Within the focus, steps after the first work only where something happens: vertices over
-    // faces strained beyond focus_strain, vertices that moved more than tau L, and the quads of
-    // DCM's operations, one ring around them (active_set.h). The first step (the first edit's)
+    // faces strained beyond the focus tolerance, vertices that moved more than tau L, and the quads
+    // of DCM's operations, one ring around them (active_set.h). The first step (the first edit's)
     // still relaxes the whole region, which is D's own triangulation until then.
     params.active_set.enabled = true;
     params.active_set.in_focus = true;

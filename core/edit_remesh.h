@@ -12,6 +12,7 @@
 //     the faces with every corner in the region (RegionGuard), one face inside the map's border. M
 //     sits at the relaxation's equilibrium in that map, so it does not move until an edit changes
 //     D's areas or stretches its edges.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,11 +30,11 @@ struct EditRemeshOptions {
   std::string features = "auto";
   double feature_angle = 40;  // kDefaultFeatureAngle
   // Approach 1's tolerances when D moves (negative: off, every map over a moved face rebuilt and
-  // every moved face focused): LocalParamOptions::keep_strain, RemeshParams::focus_strain. With
-  // focus_strain >= 0 the steps after the first also use active-set iterations within the focus
-  // (ActiveSetParams::in_focus).
+  // every moved face focused): LocalParamOptions::keep_strain, RemeshParams::focus_strain (unset:
+  // keep_strain, remesh_params.h). With a focus tolerance >= 0 the steps after the first also use
+  // active-set iterations within the focus (ActiveSetParams::in_focus).
   double keep_strain = LocalParamOptions{}.keep_strain;
-  double focus_strain = RemeshParams{}.focus_strain;
+  std::optional<double> focus_strain;
   // Approach 1: build the local maps of the region's M vertices at set-up (Remesher::
   // prepare_maps), so the first update finds them cached like the later ones do.
   bool prepare_maps = true;

@@ -99,18 +99,20 @@ struct RemeshParams {
   // Modeling (Remesher::move_domain, thesis 4.4.5): a moved D face joins the focus of the steps
   // only once its strain (Domain::strain) since it was last focused exceeds this; below it M
   // just follows D through its link. A rigid motion strains nothing, so M moves with it and the
-  // steps have nothing to do; negative: every moved face is focused. The default is the maps'
-  // own tolerance (LocalParamOptions::keep_strain, 5 %) on purpose: a vertex whose map is kept
-  // relaxes in the 2D picture the map had before D moved (the same map positions, the same link
-  // points), so its move answers the strain only through the umbrella's weights, and the default
-  // AreaRatio weights divide D's covered area by M's, which stretch together. Below the maps'
-  // tolerance relaxing a strained vertex thus only goes on with what earlier changes left to
+  // steps have nothing to do; negative: every moved face is focused. Unset (the default): the
+  // maps' own tolerance, local_param.keep_strain (5 % unless set), on purpose: a vertex whose map
+  // is kept relaxes in the 2D picture the map had before D moved (the same map positions, the same
+  // link points), so its move answers the strain only through the umbrella's weights, and the
+  // default AreaRatio weights divide D's covered area by M's, which stretch together. Below the
+  // maps' tolerance relaxing a strained vertex thus only goes on with what earlier changes left to
   // relax (which the active set's tau rule and the later steps do anyway); at it, its map is
   // rebuilt on the moved D and its relaxation sees the new shape. Benchmark (igea drag, 20k-vertex
   // region, converged start, alternating runs): 2 % -> 5 % relaxed half as many vertices (cache
   // hits 67k -> 21k in 20 updates, misses the same 27k), 1.4-1.5x the updates per second; the
   // region's minimum angle during the drag 26.6 -> 23.6 deg, after it 31.3 -> 28.3 deg.
-  double focus_strain = LocalParamOptions{}.keep_strain;
+  std::optional<double> focus_strain;
+  // The focus tolerance in force: focus_strain, or the maps' keep_strain when it is unset.
+  double focus_tolerance() const { return focus_strain.value_or(local_param.keep_strain); }
 };
 
 }  // namespace dynremesh

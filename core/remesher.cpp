@@ -291,9 +291,10 @@ std::vector<int> Remesher::strained_faces(const std::vector<int>& moved) {
   // Against the shape the face had when it was last focused, not before this move: many small
   // strains of a slow drag add up until the face is relaxed again.
   std::vector<int> out;
+  const double tolerance = params_.focus_tolerance();
   for (int f : moved) {
-    if (params_.focus_strain >= 0 &&
-        strain_within(domain_.squared_edge_lengths(f), focus_reference_[f], params_.focus_strain))
+    if (tolerance >= 0 &&
+        strain_within(domain_.squared_edge_lengths(f), focus_reference_[f], tolerance))
       continue;
     out.push_back(f);
     focus_reference_[f] = domain_.squared_edge_lengths(f);

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <functional>
+#include <optional>
 
 #include "core/quality.h"
 #include "core/remesher.h"
@@ -24,7 +25,7 @@ Mesh bumpy() {
 }
 
 RemeshParams params(double keep_strain = LocalParamOptions{}.keep_strain,
-                    double focus_strain = RemeshParams{}.focus_strain) {
+                    std::optional<double> focus_strain = std::nullopt) {
   RemeshParams p;
   p.targets = EdgeTargets::from_length(1.3 / kN);
   p.local_param.keep_strain = keep_strain;
@@ -178,9 +179,12 @@ TEST(DomainMove, SmallStrainsAddUpUntilMapsAreRebuiltAndFacesFocused) {
 }
 
 TEST(DomainMove, ByDefaultFacesAreFocusedWhenTheMapsOverThemAreRebuilt) {
-  // The default focus tolerance is the maps' (remesh_params.h): the same 0.8 % steps focus no
-  // face while the maps are kept (moves 1-6) and every face at the move that drops them (7).
-  EXPECT_EQ(RemeshParams{}.focus_strain, LocalParamOptions{}.keep_strain);
+  // The default focus tolerance is the maps' (remesh_params.h), whatever they are set to: the
+  // same 0.8 % steps focus no face while the maps are kept (moves 1-6) and every face at the
+  // move that drops them (7).
+  EXPECT_EQ(RemeshParams{}.focus_tolerance(), LocalParamOptions{}.keep_strain);
+  EXPECT_EQ(params(0.08).focus_tolerance(), 0.08);
+  EXPECT_EQ(params(0.08, 0.02).focus_tolerance(), 0.02);
   Remesher r(bumpy(), params());
   r.step();
   for (int k = 1; k <= 7; ++k) {
